@@ -1,0 +1,40 @@
+# bondlift developer commands. Each target creates .venv itself on first use.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+
+.PHONY: demo test bench lint format clean
+
+$(BIN)/activate:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+
+$(VENV)/.installed: $(BIN)/activate pyproject.toml
+	$(BIN)/python -m pip install --quiet -e .
+	touch $@
+
+$(VENV)/.installed-test: $(VENV)/.installed
+	$(BIN)/python -m pip install --quiet -e ".[test]"
+	touch $@
+
+$(VENV)/.installed-bench: $(VENV)/.installed-test
+	$(BIN)/python -m pip install --quiet -e ".[test,bench]"
+	touch $@
+
+demo: $(VENV)/.installed        ## install, then run the main job
+	$(BIN)/bondlift demo
+
+test: $(VENV)/.installed-test   ## install, then run the whole test suite
+	$(BIN)/python -m pytest
+
+bench: $(VENV)/.installed-bench ## benchmarks side by side with the peers
+	$(BIN)/python benchmarks/run.py
+
+lint: $(VENV)/.installed-test
+	$(BIN)/ruff check src tests benchmarks
+
+format: $(VENV)/.installed-test
+	$(BIN)/ruff format src tests benchmarks
+
+clean:
+	rm -rf $(VENV) bondlift-demo bondlift-out .pytest_cache

@@ -1,0 +1,3 @@
+from bondlift.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,59 @@
+"""The ``bondlift`` command line.
+
+Every user error becomes one line on stderr and exit code 2; a solver failure
+exits 1 after writing what was computed to files marked partial.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from bondlift.errors import BondliftError, SimulationError
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, exit 2 (argparse prints usage too)
+        sys.stderr.write(f"bondlift: error: {message} (see bondlift {self._subcommand()}--help)\n")
+        raise SystemExit(2)
+
+    def _subcommand(self) -> str:
+        words = self.prog.split()[1:]
+        return " ".join(words) + " " if words else ""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from bondlift import __version__
+    from bondlift.cli import graph_commands
+
+    parser = _Parser(prog="bondlift", description="Bond-graph modelling and dynamic analysis "
+                     "of mechanisms, starting with scissor lifts.")
+    parser.add_argument("--version", action="version", version=f"bondlift {__version__}")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    graph_commands.register(commands)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit code."""
+    parser = build_parser()
+    arguments = parser.parse_args(argv)
+    if arguments.command is None:
+        parser.print_help(sys.stderr)
+        return 2
+    try:
+        return int(arguments.run(arguments) or 0)
+    except SimulationError as exc:
+        sys.stderr.write(f"bondlift: simulation failed: {exc}\n")
+        return 1
+    except BondliftError as exc:
+        sys.stderr.write(f"bondlift: error: {exc}\n")
+        return 2
+    except KeyboardInterrupt:
+        sys.stderr.write("bondlift: interrupted\n")
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,165 @@
+"""Commands on bond graph netlists: ``simulate``, ``causality``, ``equations``, ``demo``."""
+
+from __future__ import annotations
+
+import argparse
+import difflib
+import json
+import sys
+from importlib import resources
+from pathlib import Path
+
+from bondlift.cli.progress import SimulationProgress
+from bondlift.core.causality import assign_causality
+from bondlift.core.equations import derive_equations
+from bondlift.errors import BondliftError, ModelError, SimulationError
+from bondlift.io.files import atomic_write
+from bondlift.io.netlist import METHODS, Netlist, load_netlist
+from bondlift.numerics.compiled import CompiledModel, StopEvent, compile_system
+from bondlift.numerics.result import Result
+from bondlift.numerics.simulate import simulate
+
+
+def register(commands: argparse._SubParsersAction) -> None:
+    """Add the netlist commands to the ``bondlift`` parser."""
+    run = commands.add_parser("simulate", help="simulate a bond graph netlist (YAML)",
+                              description="Simulate a netlist; write timeseries.csv and "
+                              "summary.json (and a plot) to the output folder.")
+    run.add_argument("file", type=Path, help="netlist file (.yaml)")
+    run.add_argument("--t-end", type=float, help="final time (s), overrides simulate.t_end")
+    run.add_argument("--dt-out", type=float, help="output interval (s)")
+    run.add_argument("--method", choices=METHODS, help="solver (default cvodes)")
+    run.add_argument("--rtol", type=float, help="relative tolerance")
+    run.add_argument("--atol", type=float, help="absolute tolerance")
+    run.add_argument("--out", type=Path, help="output folder (default: bondlift-out/NAME)")
+    run.add_argument("--plot", action="store_true", help="also write timeseries.png/.svg")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.set_defaults(run=simulate_command)
+
+    causality = commands.add_parser("causality", help="print the causality assignment")
+    causality.add_argument("file", type=Path, help="netlist file (.yaml)")
+    causality.set_defaults(run=causality_command)
+
+    equations = commands.add_parser("equations", help="print the state equations")
+    equations.add_argument("file", type=Path, help="netlist file (.yaml)")
+    equations.add_argument("--latex", action="store_true", help="print LaTeX")
+    equations.set_defaults(run=equations_command)
+
+    demo = commands.add_parser("demo", help="run the packaged example and write its outputs")
+    demo.add_argument("--out", type=Path, default=Path("bondlift-demo"), help="output folder")
+    demo.add_argument("--quiet", action="store_true", help="no progress bar")
+    demo.set_defaults(run=demo_command)
+
+
+def component_library() -> dict:
+    """Library components available to netlists by type name."""
+    try:
+        from bondlift.library.registry import COMPONENTS
+    except ImportError:  # the library is optional for the engine
+        return {}
+    return COMPONENTS
+
+
+def read(path: Path) -> Netlist:
+    return load_netlist(path, component_library())
+
+
+def located(path: Path, action):
+    """Run ``action()``; prefix any bondlift error with the file name."""
+    try:
+        return action()
+    except BondliftError as exc:
+        raise exc.located(str(path)) from None
+
+
+def causality_command(arguments: argparse.Namespace) -> int:
+    netlist = read(arguments.file)
+    causal = located(arguments.file, lambda: assign_causality(netlist.graph))
+    print(causal.describe())
+    return 0
+
+
+def equations_command(arguments: argparse.Namespace) -> int:
+    netlist = read(arguments.file)
+    system = located(arguments.file, lambda: derive_equations(netlist.graph))
+    print(system.to_latex() if arguments.latex else system.to_text())
+    return 0
+
+
+def check_outputs(model: CompiledModel, outputs: list[str]) -> None:
+    """Raise ModelError for an output name the model does not have."""
+    known = set(model.output_names) | set(model.state_names)
+    for name in outputs:
+        if name not in known:
+            close = difflib.get_close_matches(name, sorted(known), n=1)
+            hint = f"did you mean {close[0]!r}?" if close else "use ELEMENT.e, .f, .power, " \
+                ".p (I), .q (C), a signal or an integrator"
+            raise ModelError(f"unknown output; {hint}", f"outputs: {name!r}")
+
+
+def simulate_command(arguments: argparse.Namespace) -> int:
+    netlist = read(arguments.file)
+    options = netlist.simulation
+    for key in ("t_end", "dt_out", "method", "rtol", "atol"):
+        value = getattr(arguments, key)
+        if value is not None:
+            setattr(options, key, value)
+    model = located(arguments.file, lambda: compile_system(derive_equations(netlist.graph)))
+    outputs = netlist.outputs or list(model.state_names)
+    located(arguments.file, lambda: check_outputs(model, outputs))
+    events = [StopEvent(name, expression, direction)
+              for name, expression, direction in options.stop_when]
+    out = arguments.out or Path("bondlift-out") / netlist.graph.name
+    with SimulationProgress(f"simulating {netlist.graph.name}", options.t_end,
+                            arguments.quiet) as progress:
+        try:
+            result = located(arguments.file, lambda: simulate(
+                model, options.t_end, options.dt_out, method=options.method,
+                rtol=options.rtol, atol=options.atol, events=events, progress=progress))
+        except SimulationError as exc:
+            write_outputs(out, exc.partial, outputs, partial=True)
+            raise
+    write_outputs(out, result, outputs, partial=False, plot=arguments.plot)
+    if not arguments.quiet:
+        print(f"{netlist.graph.name}: {result.status}, t = {result.time[-1]:.6g} s, "
+              f"{result.statistics.get('steps', 0)} steps, "
+              f"{result.statistics['wall_time'] * 1e3:.1f} ms; wrote {out}/timeseries.csv, "
+              f"{out}/summary.json")
+    return 0
+
+
+def write_outputs(out: Path, result: Result | None, outputs: list[str], partial: bool,
+                  plot: bool = False) -> None:
+    """Write the CSV and summary; a failed run's files are named and marked partial."""
+    out.mkdir(parents=True, exist_ok=True)
+    if partial:
+        (out / "timeseries.csv").unlink(missing_ok=True)  # never leave a stale complete file
+        if result is not None:
+            result.to_csv(out / "timeseries.partial.csv", outputs)
+            summary = result.summary(outputs)
+        else:
+            summary = {"status": "failed"}
+        summary["partial"] = True
+        with atomic_write(out / "summary.json") as handle:
+            json.dump(summary, handle, indent=2)
+        return
+    (out / "timeseries.partial.csv").unlink(missing_ok=True)
+    result.to_csv(out / "timeseries.csv", outputs)
+    result.write_summary(out / "summary.json", outputs)
+    if plot:
+        from bondlift.reporting.plots import plot_result, save_figure
+
+        save_figure(plot_result(result, outputs), out / "timeseries")
+
+
+def demo_command(arguments: argparse.Namespace) -> int:
+    example = resources.files("bondlift.examples") / "msd.yaml"
+    with resources.as_file(example) as path:
+        netlist = read(path)
+        namespace = argparse.Namespace(file=path, t_end=None, dt_out=None, method=None,
+                                       rtol=None, atol=None, out=arguments.out, plot=True,
+                                       quiet=arguments.quiet)
+        code = simulate_command(namespace)
+    print(f"demo: mass-spring-damper '{netlist.graph.name}' simulated; see "
+          f"{arguments.out}/timeseries.png", file=sys.stdout)
+    return code

@@ -1,0 +1,428 @@
+"""From a causal graph to one equation system: the contract numerics receive.
+
+Each element, in its assigned causality, defines the variables it outputs
+(efforts and flows of its bonds) from the variables it receives; signals are
+further definitions. The definitions are sorted so that every variable is
+computed after what it depends on; strongly connected groups (algebraic loops)
+are solved symbolically when they are linear. The result is an explicit ODE
+
+    x' = F(t, x, parameters)
+
+written as an ordered list of definitions (no expression swell) plus the state
+rates, and output expressions for every effort, flow and power.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import sympy as sp
+
+from bondlift.core.causality import CausalGraph, assign_causality
+from bondlift.core.elements import Element, ElementType, exposed_variables
+from bondlift.core.expressions import TIME, symbol
+from bondlift.core.graph import BondGraph
+from bondlift.core.sorting import strongly_connected_components
+from bondlift.errors import AlgebraicLoopError, ModelError
+
+
+@dataclass(frozen=True)
+class State:
+    """One state variable.
+
+    Attributes
+    ----------
+    name
+        ``ELEMENT.p`` (momentum of an I), ``ELEMENT.q`` (displacement of a C) or the
+        integrator's name.
+    kind
+        ``"momentum"``, ``"displacement"`` or ``"integrator"``.
+    initial
+        Initial value, an expression in the parameters.
+    """
+
+    name: str
+    kind: str
+    initial: sp.Expr
+
+    @property
+    def symbol(self) -> sp.Symbol:
+        return symbol(self.name)
+
+
+@dataclass(frozen=True)
+class AlgebraicLoop:
+    """An algebraic loop solved symbolically: its unknowns and the elements involved."""
+
+    variables: tuple[str, ...]
+    elements: tuple[str, ...]
+
+
+@dataclass
+class EquationSystem:
+    """An explicit ODE ``x' = F(t, x, p)`` with outputs, the only thing numerics see.
+
+    Attributes
+    ----------
+    name
+        Model name.
+    states
+        State variables, in order.
+    parameters
+        Parameter names and default values (SI).
+    definitions
+        Ordered ``(variable, expression)`` pairs; each expression uses only time,
+        states, parameters and variables defined before it.
+    rates
+        ``d state / dt`` for each state, in terms of the same symbols.
+    outputs
+        Output name (``mass.f``, ``spring.power``, a signal, a state) to expression.
+    inputs
+        Source element name to its prescribed effort or flow expression.
+    loops
+        Algebraic loops that were solved.
+    derivative_storage
+        Storage elements in derivative causality (eliminated or rejected upstream).
+    """
+
+    name: str
+    states: list[State]
+    parameters: dict[str, float]
+    definitions: list[tuple[sp.Symbol, sp.Expr]]
+    rates: list[sp.Expr]
+    outputs: dict[str, sp.Expr]
+    inputs: dict[str, sp.Expr] = field(default_factory=dict)
+    loops: list[AlgebraicLoop] = field(default_factory=list)
+    derivative_storage: list[str] = field(default_factory=list)
+
+    @property
+    def state_names(self) -> list[str]:
+        return [s.name for s in self.states]
+
+    def explicit(self) -> tuple[list[sp.Expr], dict[str, sp.Expr]]:
+        """Rates and outputs with every definition substituted (for printing and checks)."""
+        substitution: dict[sp.Symbol, sp.Expr] = {}
+        for variable, expression in self.definitions:
+            substitution[variable] = expression.xreplace(substitution)
+        rates = [rate.xreplace(substitution) for rate in self.rates]
+        outputs = {name: expr.xreplace(substitution) for name, expr in self.outputs.items()}
+        return rates, outputs
+
+    def to_text(self) -> str:
+        """The state equations as text, one line per state."""
+        rates, _ = self.explicit()
+        lines = [f"model {self.name!r}: {len(self.states)} states, "
+                 f"{len(self.parameters)} parameters"]
+        for state, rate in zip(self.states, rates, strict=True):
+            lines.append(f"d({state.name})/dt = {to_text(rate)}")
+        for loop in self.loops:
+            lines.append(f"# algebraic loop solved symbolically: {', '.join(loop.elements)}")
+        return "\n".join(lines)
+
+    def to_latex(self) -> str:
+        """The state equations as a LaTeX ``align`` environment."""
+        rates, _ = self.explicit()
+        names = _latex_names(self)
+        rows = []
+        for state, rate in zip(self.states, rates, strict=True):
+            lhs = rf"\frac{{d {names[state.symbol]}}}{{dt}}"
+            rows.append(f"{lhs} &= {sp.latex(rate, symbol_names=names)}")
+        return "\\begin{align}\n" + " \\\\\n".join(rows) + "\n\\end{align}"
+
+
+def to_text(expression: sp.Expr) -> str:
+    """Print a sympy expression in bondlift's expression grammar (re-parseable)."""
+    return _GrammarPrinter().doprint(expression)
+
+
+class _GrammarPrinter(sp.printing.str.StrPrinter):
+    def _print_Heaviside(self, expr):
+        argument = expr.args[0]
+        start = sp.solve(argument, TIME)
+        if len(start) == 1 and sp.simplify(argument - (TIME - start[0])) == 0:
+            return f"step({self._print(start[0])})"
+        return f"step(t - ({self._print(TIME - argument)}))"
+
+    def _print_Min(self, expr):
+        return "min(" + ", ".join(self._print(a) for a in expr.args) + ")"
+
+    def _print_Max(self, expr):
+        return "max(" + ", ".join(self._print(a) for a in expr.args) + ")"
+
+    def _print_Abs(self, expr):
+        return f"abs({self._print(expr.args[0])})"
+
+    def _print_Pi(self, expr):
+        return "pi"
+
+
+def _latex_names(system: EquationSystem) -> dict[sp.Symbol, str]:
+    names: dict[sp.Symbol, str] = {}
+    symbols: set[sp.Symbol] = set()
+    for _, expression in system.definitions:
+        symbols |= expression.free_symbols
+    symbols |= {s.symbol for s in system.states} | {symbol(p) for p in system.parameters}
+    for sym in symbols:
+        head, dot, tail = sym.name.rpartition(".")
+        if dot:
+            escaped = head.replace("_", r"\_")
+            names[sym] = rf"{tail}_{{\mathrm{{{escaped}}}}}"
+        else:
+            names[sym] = sym.name.replace("_", r"\_") if len(sym.name) > 1 else sym.name
+    return names
+
+
+def derive_equations(model: BondGraph | CausalGraph) -> EquationSystem:
+    """Derive the equation system of a bond graph.
+
+    Parameters
+    ----------
+    model
+        A bond graph (causality is assigned first) or a causal graph.
+
+    Returns
+    -------
+    EquationSystem
+
+    Raises
+    ------
+    ModelError
+        Storage in derivative causality (not yet eliminated), or a constitutive law
+        that cannot be used in the assigned causality.
+    AlgebraicLoopError
+        A nonlinear or singular algebraic loop.
+    """
+    causal = model if isinstance(model, CausalGraph) else assign_causality(model)
+    return _Deriver(causal).run()
+
+
+class _Deriver:
+    def __init__(self, causal: CausalGraph) -> None:
+        self.causal = causal
+        self.graph = causal.graph
+        self.definitions: dict[sp.Symbol, sp.Expr] = {}
+        self.origin: dict[sp.Symbol, tuple[str, ...]] = {}
+        self.states: list[State] = []
+        self.rates: list[sp.Expr] = []
+        self.aliases: dict[str, sp.Expr] = {}
+
+    # symbols of bond variables
+    @staticmethod
+    def effort(index: int) -> sp.Symbol:
+        return symbol(f"e_{index + 1}")
+
+    @staticmethod
+    def flow(index: int) -> sp.Symbol:
+        return symbol(f"f_{index + 1}")
+
+    def define(self, variable: sp.Symbol, expression: sp.Expr, *elements: str) -> None:
+        self.definitions[variable] = sp.sympify(expression)
+        self.origin[variable] = elements
+
+    def run(self) -> EquationSystem:
+        derivative = self.causal.derivative_storage
+        if derivative:
+            raise ModelError(
+                f"storage element(s) {', '.join(derivative)} are in derivative causality; "
+                "the explicit formulation needs independent states. Add compliance between "
+                "the rigidly coupled elements, or use the exact formulation "
+                "(bondlift.core.constraints) when it is available",
+                f"model {self.graph.name!r}")
+        for element in self.graph.elements.values():
+            self.element_equations(element)
+        for name, expression in self.graph.signals.items():
+            self.define(symbol(name), expression, name)
+        for name, integ in self.graph.integrators.items():
+            self.states.append(State(name, "integrator", integ.initial))
+            self.rates.append(integ.rate)
+        for name, expression in self.aliases.items():
+            self.define(symbol(name), expression, name.rpartition(".")[0])
+        ordered, loops = self.sort()
+        outputs = self.outputs()
+        inputs = {n: next(iter(e.laws.values())) for n, e in self.graph.elements.items()
+                  if e.kind.is_source}
+        return EquationSystem(self.graph.name, self.states, dict(self.graph.parameters),
+                              ordered, self.rates, outputs, inputs, loops,
+                              list(self.causal.derivative_storage))
+
+    # ------------------------------------------------------------ element laws
+    def orientation(self, element: Element, index: int) -> int:
+        """+1 if the bond is drawn in the element's standard direction, else -1."""
+        bond = self.graph.bonds[index]
+        points_in = bond.head == element.name
+        return 1 if points_in == element.kind.standard_direction_in else -1
+
+    def element_equations(self, element: Element) -> None:
+        kind = element.kind
+        if kind.is_one_port:
+            self.one_port(element)
+        elif kind.is_junction:
+            self.junction(element)
+        elif kind.is_transformer:
+            self.transformer(element)
+        else:
+            self.gyrator(element)
+
+    def one_port(self, element: Element) -> None:
+        name = element.name
+        (index,) = self.graph.bonds_of(name)
+        sign = self.orientation(element, index)
+        e, f = self.effort(index), self.flow(index)
+        element_flow = sign * f
+        self.aliases[f"{name}.e"] = e
+        self.aliases[f"{name}.f"] = element_flow
+        self.aliases[f"{name}.power"] = e * element_flow
+        key, law = element.law
+        kind = element.kind
+        if kind.is_effort_source:
+            self.define(e, law, name)
+        elif kind.is_source:
+            self.define(f, sign * law, name)
+        elif kind is ElementType.C:
+            q = symbol(f"{name}.q")
+            law = {"stiffness": law * q, "compliance": q / law, "effort": law}[key]
+            self.define(e, law, name)
+            self.states.append(State(f"{name}.q", "displacement", self.initial(name)))
+            self.rates.append(element_flow)
+        elif kind is ElementType.I:
+            p = symbol(f"{name}.p")
+            law = {"inertia": p / law, "flow": law}[key]
+            self.define(f, sign * law, name)
+            self.states.append(State(f"{name}.p", "momentum", self.initial(name)))
+            self.rates.append(e)
+        else:
+            self.resistor(element, index, sign, key, law)
+
+    def resistor(self, element: Element, index: int, sign: int, key: str, law: sp.Expr) -> None:
+        name = element.name
+        e, f = self.effort(index), self.flow(index)
+        own_e, own_f = symbol(f"{name}.e"), symbol(f"{name}.f")
+        if self.causal.resistor_causality(name) == "resistance":  # flow in, effort out
+            if key == "flow":
+                raise ModelError("causality needs the effort as a function of the flow (R in "
+                                 "resistance causality) but only a flow law is given; give "
+                                 "'effort:' or 'resistance:', or fix the causal stroke",
+                                 f"element {name!r}")
+            effort = {"resistance": law * own_f, "conductance": own_f / law, "effort": law}[key]
+            self.define(e, effort.xreplace({own_f: sign * f}), name)
+        else:
+            if key == "effort":
+                raise ModelError("causality needs the flow as a function of the effort (R in "
+                                 "conductance causality) but only an effort law is given; give "
+                                 "'flow:' or 'resistance:', or fix the causal stroke",
+                                 f"element {name!r}")
+            flow = {"resistance": own_e / law, "conductance": law * own_e, "flow": law}[key]
+            self.define(f, sign * flow.xreplace({own_e: e}), name)
+
+    def initial(self, name: str) -> sp.Expr:
+        return self.graph.initial.get(name, sp.Integer(0))
+
+    def junction(self, element: Element) -> None:
+        name = element.name
+        bonds = self.graph.bonds_of(name)
+        zero = element.kind is ElementType.ZERO
+        if zero:  # the strong bond brings the effort in
+            strong = next(i for i in bonds if not self.causal.sets_effort(name, i))
+        else:  # the strong bond brings the flow in: the junction sets its effort
+            strong = next(i for i in bonds if self.causal.sets_effort(name, i))
+        into = {i: (1 if self.graph.bonds[i].head == name else -1) for i in bonds}
+        common, summed = (self.effort, self.flow) if zero else (self.flow, self.effort)
+        for i in bonds:
+            if i != strong:
+                self.define(common(i), common(strong), name)
+        balance = -into[strong] * sp.Add(*[into[i] * summed(i) for i in bonds if i != strong])
+        self.define(summed(strong), balance, name)
+        self.aliases[f"{name}.{'e' if zero else 'f'}"] = common(strong)
+
+    def two_port_bonds(self, element: Element) -> tuple[int, int]:
+        bonds = self.graph.bonds_of(element.name)
+        first = next(i for i in bonds if self.graph.bonds[i].head == element.name)
+        second = next(i for i in bonds if self.graph.bonds[i].tail == element.name)
+        return first, second
+
+    def two_port_aliases(self, element: Element, first: int, second: int) -> None:
+        name = element.name
+        self.aliases[f"{name}.e1"] = self.effort(first)
+        self.aliases[f"{name}.f1"] = self.flow(first)
+        self.aliases[f"{name}.e2"] = self.effort(second)
+        self.aliases[f"{name}.f2"] = self.flow(second)
+        self.aliases[f"{name}.power"] = self.effort(first) * self.flow(first)
+
+    def transformer(self, element: Element) -> None:
+        # e1 = m e2, f2 = m f1
+        first, second = self.two_port_bonds(element)
+        m = element.laws["modulus"]
+        e1, f1, e2, f2 = (self.effort(first), self.flow(first),
+                          self.effort(second), self.flow(second))
+        if self.causal.sets_effort(element.name, second):  # receives e1 and f2
+            self.define(e2, e1 / m, element.name)
+            self.define(f1, f2 / m, element.name)
+        else:  # receives e2 and f1
+            self.define(e1, m * e2, element.name)
+            self.define(f2, m * f1, element.name)
+        self.two_port_aliases(element, first, second)
+
+    def gyrator(self, element: Element) -> None:
+        # e1 = r f2, e2 = r f1
+        first, second = self.two_port_bonds(element)
+        r = element.laws["modulus"]
+        e1, f1, e2, f2 = (self.effort(first), self.flow(first),
+                          self.effort(second), self.flow(second))
+        if self.causal.sets_effort(element.name, first):  # flows in, efforts out
+            self.define(e1, r * f2, element.name)
+            self.define(e2, r * f1, element.name)
+        else:  # efforts in, flows out
+            self.define(f2, e1 / r, element.name)
+            self.define(f1, e2 / r, element.name)
+        self.two_port_aliases(element, first, second)
+
+    # ------------------------------------------------------------ sorting
+    def sort(self) -> tuple[list[tuple[sp.Symbol, sp.Expr]], list[AlgebraicLoop]]:
+        variables = list(self.definitions)
+        known = set(variables)
+        dependencies = {v: [s for s in self.definitions[v].free_symbols if s in known]
+                        for v in variables}
+        ordered: list[tuple[sp.Symbol, sp.Expr]] = []
+        loops: list[AlgebraicLoop] = []
+        for component in strongly_connected_components(variables, dependencies):
+            if len(component) == 1 and component[0] not in dependencies[component[0]]:
+                ordered.append((component[0], self.definitions[component[0]]))
+                continue
+            solution, loop = self.solve_loop(component)
+            ordered.extend(solution)
+            loops.append(loop)
+        return ordered, loops
+
+    def solve_loop(self, unknowns: list[sp.Symbol]):
+        elements = tuple(dict.fromkeys(e for v in unknowns for e in self.origin[v]))
+        equations = [v - self.definitions[v] for v in unknowns]
+        where = f"model {self.graph.name!r}"
+        try:
+            matrix, rhs = sp.linear_eq_to_matrix(equations, unknowns)
+        except (sp.polys.polyerrors.PolynomialError, ValueError):
+            raise AlgebraicLoopError(
+                f"nonlinear algebraic loop through {', '.join(elements)}; add a storage "
+                "element to break it or linearise the laws involved", where) from None
+        if len(unknowns) <= 8:
+            if sp.simplify(matrix.det()) == 0:
+                raise AlgebraicLoopError(
+                    f"singular algebraic loop through {', '.join(elements)}: the efforts and "
+                    "flows of this loop are not determined (check the junction structure)",
+                    where)
+        values = matrix.LUsolve(rhs)
+        solution = [(v, sp.cancel(values[i])) for i, v in enumerate(unknowns)]
+        return solution, AlgebraicLoop(tuple(v.name for v in unknowns), elements)
+
+    # ------------------------------------------------------------ outputs
+    def outputs(self) -> dict[str, sp.Expr]:
+        outputs: dict[str, sp.Expr] = {}
+        for element in self.graph.elements.values():
+            for variable in exposed_variables(element.kind):
+                key = f"{element.name}.{variable}"
+                if key in self.aliases:
+                    outputs[key] = symbol(key)
+        for state in self.states:
+            outputs[state.name] = state.symbol
+        for name in self.graph.signals:
+            outputs[name] = symbol(name)
+        return outputs

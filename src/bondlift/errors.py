@@ -1,0 +1,73 @@
+"""Exceptions of bondlift.
+
+Every error a user can cause derives from :class:`BondliftError`. Each carries
+``where`` (the file, element, bond, key or parameter at fault) and a message
+that says what to do; ``str(err)`` is the one line the command line prints.
+"""
+
+from __future__ import annotations
+
+
+class BondliftError(Exception):
+    """Base class of all errors raised for bad input or failed analysis.
+
+    Parameters
+    ----------
+    message
+        What is wrong and what to do about it.
+    where
+        The element, bond, key, parameter or file at fault (may be empty).
+    """
+
+    def __init__(self, message: str, where: str = "") -> None:
+        self.message = message
+        self.where = where
+        super().__init__(f"{where}: {message}" if where else message)
+
+    def located(self, prefix: str) -> BondliftError:
+        """Return a copy of this error with ``prefix`` (e.g. a file name) in front of ``where``."""
+        where = f"{prefix}: {self.where}" if self.where else prefix
+        clone = type(self).__new__(type(self))
+        BondliftError.__init__(clone, self.message, where)
+        for key, value in self.__dict__.items():
+            if key not in ("message", "where", "args"):
+                setattr(clone, key, value)
+        return clone
+
+
+class ModelError(BondliftError):
+    """A bond graph description is invalid (unknown element, bad bond, missing parameter)."""
+
+
+class ExpressionError(BondliftError):
+    """An expression is malformed, unsafe or refers to an unknown name."""
+
+
+class UnitError(BondliftError):
+    """A quantity has unknown or incompatible units."""
+
+
+class CausalityError(BondliftError):
+    """Causality cannot be assigned consistently (a causal conflict).
+
+    Attributes
+    ----------
+    diagnostics
+        The :class:`~bondlift.core.causality.Diagnostic` records that caused the error.
+    """
+
+    diagnostics: list = []
+
+
+class AlgebraicLoopError(BondliftError):
+    """An algebraic loop could not be solved symbolically (e.g. it is nonlinear)."""
+
+
+class SimulationError(BondliftError):
+    """The numerical solver failed; the partial result is attached as ``partial``."""
+
+    partial = None
+
+
+class NetlistError(BondliftError):
+    """A netlist (YAML) file is malformed."""

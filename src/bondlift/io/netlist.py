@@ -1,0 +1,320 @@
+"""The netlist file: a bond graph as YAML.
+
+.. code-block:: yaml
+
+    bondgraph: msd                      # model name
+    parameters: {m: 2.0, k: "50 N/m", c: 1.5}
+    elements:
+      force:  {type: Se, effort: "10*step(0.5)"}
+      j:      {type: "1"}
+      mass:   {type: I, inertia: m}
+      spring: {type: C, stiffness: k}
+      damper: {type: R, resistance: c}
+    bonds: [[force, j], [j, mass], [j, spring], [j, damper]]
+    signals: {}
+    integrators: {}
+    initial: {mass: 0.0, spring: 0.0}
+    outputs: [mass.f, spring.e, spring.q]
+    simulate: {t_end: 5.0, dt_out: 0.01}
+
+Reusable sub-graphs go under ``components:`` (each a netlist body with ``ports``
+and optional ``inputs``); an element whose ``type`` names a component (or a
+registered library component) is an instance, its other keys parameter
+overrides, ``inputs:`` its input bindings. A bond may be ``{from, to, stroke}``.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from bondlift.core.elements import LOCAL_VARIABLES, ElementType
+from bondlift.core.equations import to_text
+from bondlift.core.expressions import symbol
+from bondlift.core.graph import BondGraph, element_type_of
+from bondlift.errors import BondliftError, NetlistError
+from bondlift.io.files import atomic_write
+from bondlift.units import to_si
+
+TOP_KEYS = ("bondgraph", "parameters", "components", "elements", "bonds", "signals",
+            "integrators", "initial", "outputs", "simulate", "description")
+COMPONENT_KEYS = ("parameters", "elements", "bonds", "signals", "integrators", "initial",
+                  "ports", "inputs", "description")
+SIMULATE_KEYS = ("t_end", "dt_out", "method", "rtol", "atol", "stop_when")
+
+ComponentFactory = Callable[..., BondGraph]
+METHODS = ("cvodes", "adams", "RK45", "DOP853", "Radau", "BDF", "LSODA")
+
+
+@dataclass
+class SimulationOptions:
+    """The ``simulate:`` section: run length, output step, solver and stop events.
+
+    Attributes
+    ----------
+    t_end
+        Final time (s).
+    dt_out
+        Output interval (s); ``None`` for t_end / 500.
+    method, rtol, atol
+        Solver and tolerances.
+    stop_when
+        Stop events as ``(name, expression, direction)``.
+    """
+
+    t_end: float = 1.0
+    dt_out: float | None = None
+    method: str = "cvodes"
+    rtol: float = 1e-6
+    atol: float = 1e-8
+    stop_when: list[tuple[str, str, int]] = field(default_factory=list)
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any]) -> SimulationOptions:
+        for key in data:
+            if key not in SIMULATE_KEYS:
+                raise _unknown_key(key, SIMULATE_KEYS, "simulate")
+        options = cls()
+        for key in ("t_end", "dt_out"):
+            if key in data:
+                setattr(options, key, to_si(data[key], f"simulate.{key}", "s"))
+        for key in ("rtol", "atol"):
+            if key in data:
+                value = to_si(data[key], f"simulate.{key}", "")
+                if not value > 0:
+                    raise NetlistError(f"must be positive, got {value}", f"simulate.{key}")
+                setattr(options, key, value)
+        if "method" in data:
+            if data["method"] not in METHODS:
+                raise NetlistError(f"unknown solver {data['method']!r} (choose from "
+                                   f"{', '.join(METHODS)})", "simulate.method")
+            options.method = data["method"]
+        events = data.get("stop_when") or []
+        events = [events] if isinstance(events, str | Mapping) else events
+        for index, event in enumerate(events):
+            options.stop_when.append(_stop_event(index, event))
+        return options
+
+    def to_mapping(self) -> dict[str, Any]:
+        data: dict[str, Any] = {"t_end": self.t_end}
+        if self.dt_out is not None:
+            data["dt_out"] = self.dt_out
+        data.update(method=self.method, rtol=self.rtol, atol=self.atol)
+        if self.stop_when:
+            data["stop_when"] = [{"name": n, "when": e, "direction": d}
+                                 for n, e, d in self.stop_when]
+        return data
+
+
+def _stop_event(index: int, event: Any) -> tuple[str, str, int]:
+    where = f"simulate.stop_when[{index}]"
+    if isinstance(event, str):
+        return (f"event{index + 1}", event, 0)
+    spec = _mapping(event, where)
+    for key in spec:
+        if key not in ("name", "when", "direction"):
+            raise _unknown_key(key, ("name", "when", "direction"), where)
+    if "when" not in spec:
+        raise NetlistError("a stop event needs 'when: EXPRESSION' (stops where it crosses 0)",
+                           where)
+    direction = spec.get("direction", 0)
+    if direction not in (-1, 0, 1):
+        raise NetlistError("direction is -1 (falling), 0 (any) or 1 (rising)", where)
+    return (str(spec.get("name", f"event{index + 1}")), str(spec["when"]), int(direction))
+
+
+@dataclass
+class Netlist:
+    """A parsed netlist: the bond graph, the outputs to record and run options."""
+
+    graph: BondGraph
+    outputs: list[str] = field(default_factory=list)
+    simulation: SimulationOptions = field(default_factory=SimulationOptions)
+    source: str = ""
+
+
+def _unknown_key(key: str, allowed, where: str) -> NetlistError:
+    close = difflib.get_close_matches(str(key), list(allowed), n=1)
+    hint = f"; did you mean {close[0]!r}?" if close else f"; allowed: {', '.join(allowed)}"
+    return NetlistError(f"unknown key {key!r}{hint}", where)
+
+
+def _mapping(value: Any, where: str) -> dict:
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise NetlistError(f"expected a mapping (key: value), got {type(value).__name__}", where)
+    return dict(value)
+
+
+def load_netlist(path: str | Path,
+                 library: Mapping[str, ComponentFactory] | None = None) -> Netlist:
+    """Read a netlist file.
+
+    Parameters
+    ----------
+    path
+        The YAML file.
+    library
+        Component factories by type name (``RigidLink``, ...), for library instances.
+
+    Raises
+    ------
+    BondliftError
+        Any problem, located as ``FILE: element 'x': ...``.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise NetlistError(f"cannot read the file ({exc.strerror})", str(path)) from None
+    try:
+        return parse_netlist(text, library, source=str(path))
+    except BondliftError as exc:
+        raise exc.located(str(path)) from None
+
+
+def parse_netlist(text: str, library: Mapping[str, ComponentFactory] | None = None,
+                  source: str = "") -> Netlist:
+    """Parse netlist text (see :func:`load_netlist`)."""
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = f" at line {mark.line + 1}" if mark is not None else ""
+        raise NetlistError(f"not valid YAML{line}: {getattr(exc, 'problem', exc)}") from None
+    if not isinstance(data, Mapping) or "bondgraph" not in data:
+        raise NetlistError("a netlist is a mapping that starts with 'bondgraph: NAME'")
+    for key in data:
+        if key not in TOP_KEYS:
+            raise _unknown_key(key, TOP_KEYS, "top level")
+    components: dict[str, BondGraph] = {}
+    for name, body in _mapping(data.get("components"), "components").items():
+        components[name] = _build_graph(str(name), _mapping(body, f"component {name!r}"),
+                                        components, library or {}, COMPONENT_KEYS)
+    body = {k: v for k, v in data.items() if k in COMPONENT_KEYS}
+    graph = _build_graph(str(data["bondgraph"]), body, components, library or {}, COMPONENT_KEYS)
+    outputs = data.get("outputs") or []
+    if not isinstance(outputs, list) or not all(isinstance(o, str) for o in outputs):
+        raise NetlistError("outputs must be a list of names such as mass.f", "outputs")
+    simulation = SimulationOptions.from_mapping(_mapping(data.get("simulate"), "simulate"))
+    return Netlist(graph, list(outputs), simulation, source)
+
+
+def _build_graph(name: str, body: dict, components: Mapping[str, BondGraph],
+                 library: Mapping[str, ComponentFactory], keys) -> BondGraph:
+    for key in body:
+        if key not in keys:
+            raise _unknown_key(key, keys, f"component {name!r}")
+    graph = BondGraph(name)
+    for key, value in _mapping(body.get("parameters"), "parameters").items():
+        graph.parameter(str(key), value)
+    for key, value in _mapping(body.get("inputs"), "inputs").items():
+        graph.declare_input(str(key), value)
+    for key, value in _mapping(body.get("elements"), "elements").items():
+        _add_element(graph, str(key), value, components, library)
+    for key, value in _mapping(body.get("signals"), "signals").items():
+        graph.signal(str(key), value)
+    for key, value in _mapping(body.get("integrators"), "integrators").items():
+        spec = _mapping(value, f"integrator {key!r}")
+        for sub in spec:
+            if sub not in ("rate", "initial"):
+                raise _unknown_key(sub, ("rate", "initial"), f"integrator {key!r}")
+        if "rate" not in spec:
+            raise NetlistError("an integrator needs 'rate'", f"integrator {key!r}")
+        graph.integrator(str(key), spec["rate"], spec.get("initial", 0.0))
+    bonds = body.get("bonds") or []
+    if not isinstance(bonds, list):
+        raise NetlistError("bonds must be a list of [from, to] pairs", "bonds")
+    for index, bond in enumerate(bonds):
+        _add_bond(graph, index, bond)
+    for key, value in _mapping(body.get("initial"), "initial").items():
+        graph.set_initial(str(key), value)
+    for key, value in _mapping(body.get("ports"), "ports").items():
+        graph.expose(str(key), str(value))
+    return graph
+
+
+def _add_element(graph: BondGraph, name: str, spec: Any, components, library) -> None:
+    where = f"element {name!r}"
+    spec = _mapping(spec, where)
+    if "type" not in spec:
+        raise NetlistError("every element needs a 'type' (Se Sf MSe MSf C I R TF MTF GY MGY "
+                           "0 1, or a component name)", where)
+    kind = str(spec.pop("type"))
+    description = str(spec.pop("description", ""))
+    if kind in components or kind in library:
+        inputs = _mapping(spec.pop("inputs", None), f"{where}, inputs")
+        component = components[kind] if kind in components else library[kind](**spec)
+        overrides = spec if kind in components else {}
+        graph.instantiate(name, component, overrides, inputs)
+        return
+    if kind not in [t.value for t in ElementType]:
+        known = [t.value for t in ElementType] + sorted(components) + sorted(library)
+        close = difflib.get_close_matches(kind, known, n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else f" (valid: {', '.join(known)})"
+        raise NetlistError(f"unknown element type {kind!r}{hint}", where)
+    graph.add(name, element_type_of(kind, where), description, **spec)
+
+
+def _add_bond(graph: BondGraph, index: int, bond: Any) -> None:
+    where = f"bond {index + 1}"
+    if isinstance(bond, list | tuple):
+        if len(bond) != 2:
+            raise NetlistError(f"a bond is [from, to], got {bond!r}", where)
+        graph.connect(str(bond[0]), str(bond[1]))
+        return
+    spec = _mapping(bond, where)
+    for key in spec:
+        if key not in ("from", "to", "stroke"):
+            raise _unknown_key(key, ("from", "to", "stroke"), where)
+    if "from" not in spec or "to" not in spec:
+        raise NetlistError("a bond needs 'from' and 'to'", where)
+    graph.connect(str(spec["from"]), str(spec["to"]), spec.get("stroke"))
+
+
+# ---------------------------------------------------------------------- writing
+def netlist_dict(graph: BondGraph, outputs: list[str] | None = None,
+                 simulation: SimulationOptions | None = None) -> dict:
+    """The netlist mapping of ``graph``, flattened (components expanded)."""
+    flat = graph.flatten()
+    data: dict[str, Any] = {"bondgraph": flat.name}
+    data["parameters"] = {name: float(value) for name, value in flat.parameters.items()}
+    elements = {}
+    for element in flat.elements.values():
+        entry: dict[str, Any] = {"type": element.kind.value}
+        for key, law in element.laws.items():
+            entry[key] = _law_text(element.name, element.kind, key, law)
+        if element.description:
+            entry["description"] = element.description
+        elements[element.name] = entry
+    data["elements"] = elements
+    data["bonds"] = [[b.tail, b.head] if b.stroke is None else
+                     {"from": b.tail, "to": b.head, "stroke": b.stroke} for b in flat.bonds]
+    data["signals"] = {name: to_text(expr) for name, expr in flat.signals.items()}
+    data["integrators"] = {name: {"rate": to_text(i.rate), "initial": to_text(i.initial)}
+                           for name, i in flat.integrators.items()}
+    data["initial"] = {name: to_text(value) for name, value in flat.initial.items()}
+    if outputs:
+        data["outputs"] = list(outputs)
+    if simulation is not None:
+        data["simulate"] = simulation.to_mapping()
+    return data
+
+
+def _law_text(name: str, kind: ElementType, key: str, law) -> str:
+    local = LOCAL_VARIABLES.get(kind, {}).get(key, ())
+    return to_text(law.xreplace({symbol(f"{name}.{short}"): symbol(short) for short in local}))
+
+
+def save_netlist(graph: BondGraph, path: str | Path, outputs: list[str] | None = None,
+                 simulation: SimulationOptions | None = None) -> None:
+    """Write ``graph`` (flattened) as a netlist file, atomically."""
+    data = netlist_dict(graph, outputs, simulation)
+    with atomic_write(path) as handle:
+        yaml.safe_dump(data, handle, sort_keys=False, default_flow_style=None, width=100)

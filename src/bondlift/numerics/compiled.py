@@ -1,0 +1,200 @@
+"""Compile an equation system once; simulate it for any parameter set.
+
+:func:`compile_system` turns an :class:`~bondlift.core.equations.EquationSystem`
+into a :class:`CompiledModel`: CasADi functions for the right-hand side, its
+exact Jacobian, the initial state and every output, with the parameters as a
+run-time argument. Nothing is derived again when parameters change.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from functools import cached_property
+
+import casadi as ca
+import numpy as np
+import sympy as sp
+
+from bondlift.core.equations import EquationSystem
+from bondlift.core.expressions import TIME, parse_expression, symbol
+from bondlift.errors import ModelError
+from bondlift.numerics.codegen import CasadiTranslator
+
+
+@dataclass(frozen=True)
+class StopEvent:
+    """Stop the simulation when ``expression`` crosses zero.
+
+    Parameters
+    ----------
+    name
+        Name reported in the result.
+    expression
+        Expression text in the model's names (states, outputs, parameters, ``t``).
+    direction
+        ``+1`` only rising crossings, ``-1`` only falling, ``0`` both.
+    """
+
+    name: str
+    expression: str
+    direction: int = 0
+
+
+class CompiledModel:
+    """A model compiled to CasADi functions, reusable across parameter sets.
+
+    Parameters
+    ----------
+    system
+        The equation system.
+
+    Attributes
+    ----------
+    state_names, parameter_names, output_names
+        Orders of the state vector, the parameter vector and the output vector.
+    compile_time
+        Wall time of the compilation (s).
+    """
+
+    def __init__(self, system: EquationSystem) -> None:
+        started = time.perf_counter()
+        self.system = system
+        self.state_names = system.state_names
+        self.parameter_names = list(system.parameters)
+        self.defaults = np.array([system.parameters[n] for n in self.parameter_names], float)
+        self.t = ca.SX.sym("t")
+        self.x = ca.SX.sym("x", len(self.state_names))
+        self.p = ca.SX.sym("p", len(self.parameter_names))
+        environment = {TIME: self.t}
+        environment.update({symbol(n): self.x[i] for i, n in enumerate(self.state_names)})
+        environment.update({symbol(n): self.p[i] for i, n in enumerate(self.parameter_names)})
+        self.translator = CasadiTranslator(environment)
+        for variable, expression in system.definitions:
+            self.translator.define(variable, expression)
+        self.rhs_expression = ca.vertcat(*[self.translator(r) for r in system.rates]) \
+            if system.rates else ca.SX(0, 1)
+        self.rhs = ca.Function("rhs", [self.t, self.x, self.p], [self.rhs_expression])
+        self.jacobian = ca.Function("rhs_jacobian", [self.t, self.x, self.p],
+                                    [ca.jacobian(self.rhs_expression, self.x)])
+        initial = [self._parameter_expression(s.initial, f"initial value of {s.name}")
+                   for s in system.states]
+        self.initial_state_function = ca.Function("x0", [self.p], [ca.vertcat(*initial)]) \
+            if initial else None
+        self.output_names = list(system.outputs)
+        outputs = [self.translator(expr) for expr in system.outputs.values()]
+        self.output_function = ca.Function("outputs", [self.t, self.x, self.p],
+                                           [ca.vertcat(*outputs)])
+        self._integrators: dict[tuple, ca.Function] = {}
+        self.compile_time = time.perf_counter() - started
+
+    # ------------------------------------------------------------------ helpers
+    def _parameter_expression(self, expression: sp.Expr, where: str) -> ca.SX:
+        value = self.translator(expression)
+        if ca.depends_on(value, self.x) or ca.depends_on(value, self.t):
+            raise ModelError("must depend on parameters only", where)
+        return value
+
+    @cached_property
+    def jacobian_sparsity(self) -> float:
+        """Fraction of non-zero entries of the Jacobian."""
+        n = max(len(self.state_names), 1)
+        return self.jacobian.sparsity_out(0).nnz() / (n * n)
+
+    def parameter_vector(self, parameters: Mapping[str, float] | None = None) -> np.ndarray:
+        """Parameter vector with ``parameters`` overriding the defaults.
+
+        Raises
+        ------
+        ModelError
+            An unknown parameter name (the message lists close matches).
+        """
+        vector = self.defaults.copy()
+        for name, value in (parameters or {}).items():
+            try:
+                vector[self.parameter_names.index(name)] = float(value)
+            except ValueError:
+                import difflib
+
+                close = difflib.get_close_matches(name, self.parameter_names, n=1)
+                hint = f" (did you mean {close[0]!r}?)" if close else ""
+                raise ModelError(f"unknown parameter{hint}", f"parameter {name!r}") from None
+        return vector
+
+    def initial_state(self, parameters: Mapping[str, float] | None = None,
+                      overrides: Mapping[str, float] | None = None) -> np.ndarray:
+        """Initial state vector from the model's initial values, then ``overrides``."""
+        p = self.parameter_vector(parameters)
+        x0 = (np.array(self.initial_state_function(p)).ravel()
+              if self.initial_state_function is not None else np.zeros(0))
+        for name, value in (overrides or {}).items():
+            if name not in self.state_names:
+                raise ModelError(f"not a state (states: {', '.join(self.state_names)})",
+                                 f"initial {name!r}")
+            x0[self.state_names.index(name)] = float(value)
+        return x0
+
+    def event_function(self, events: Sequence[StopEvent]) -> ca.Function:
+        """Compile stop-event expressions into one CasADi function g(t, x, p)."""
+        values = []
+        for event in events:
+            expression = parse_expression(event.expression, f"stop event {event.name!r}")
+            for sym in expression.free_symbols:
+                if sym != TIME and sym not in self.translator.environment:
+                    raise ModelError(f"unknown name {sym.name!r} in {event.expression!r}",
+                                     f"stop event {event.name!r}")
+            values.append(self.translator(expression))
+        return ca.Function("events", [self.t, self.x, self.p], [ca.vertcat(*values)])
+
+    def integrator(self, method: str, grid: np.ndarray, rtol: float, atol: float,
+                   max_steps: int, shifted: bool = False) -> ca.Function:
+        """A cached CasADi integrator over ``grid`` (relative to a start time if ``shifted``)."""
+        key = (method, shifted, grid[0], grid[-1], len(grid), rtol, atol, max_steps)
+        if key not in self._integrators:
+            self._integrators[key] = self._make_integrator(method, grid, rtol, atol,
+                                                           max_steps, shifted)
+        return self._integrators[key]
+
+    def step_integrator(self, method: str, rtol: float, atol: float,
+                        max_steps: int) -> ca.Function:
+        """A cached integrator from ``t0`` over a duration ``h``, both run-time parameters.
+
+        Time is scaled, ``t = t0 + h tau`` with ``tau`` in [0, 1], so one integrator
+        serves every step length (used to locate events). Its parameters are
+        ``[p, t0, h]``.
+        """
+        key = ("step", method, rtol, atol, max_steps)
+        if key not in self._integrators:
+            t0, h, tau = ca.SX.sym("t0"), ca.SX.sym("h"), ca.SX.sym("tau")
+            ode = h * ca.substitute(self.rhs_expression, self.t, t0 + h * tau)
+            dae = {"x": self.x, "p": ca.vertcat(self.p, t0, h), "t": tau, "ode": ode}
+            self._integrators[key] = ca.integrator("bondlift_step", "cvodes", dae, 0.0, [1.0],
+                                                   self._options(method, rtol, atol, max_steps))
+        return self._integrators[key]
+
+    def _options(self, method: str, rtol: float, atol: float, max_steps: int) -> dict:
+        options = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps,
+                   "print_stats": False}
+        if method == "adams":
+            options.update(linear_multistep_method="adams",
+                           nonlinear_solver_iteration="functional")
+        if len(self.state_names) > 60 and self.jacobian_sparsity < 0.2:
+            options["linear_solver"] = "csparse"
+        return options
+
+    def _make_integrator(self, method: str, grid: np.ndarray, rtol: float, atol: float,
+                         max_steps: int, shifted: bool) -> ca.Function:
+        options = self._options(method, rtol, atol, max_steps)
+        if shifted:  # time relative to a start time t0 carried as an extra parameter
+            t0 = ca.SX.sym("t0")
+            ode = ca.substitute(self.rhs_expression, self.t, self.t + t0)
+            dae = {"x": self.x, "p": ca.vertcat(self.p, t0), "t": self.t, "ode": ode}
+        else:
+            dae = {"x": self.x, "p": self.p, "t": self.t, "ode": self.rhs_expression}
+        return ca.integrator("bondlift", "cvodes", dae, float(grid[0]), list(grid), options)
+
+
+def compile_system(system: EquationSystem) -> CompiledModel:
+    """Compile ``system`` once into a :class:`CompiledModel` (reusable for any parameters)."""
+    return CompiledModel(system)

@@ -1,0 +1,122 @@
+"""Simulation results: time, states, and any effort, flow or power by name."""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from bondlift.errors import ModelError
+from bondlift.io.files import atomic_write
+
+if TYPE_CHECKING:
+    from bondlift.numerics.compiled import CompiledModel
+
+
+@dataclass
+class Result:
+    """The outcome of one simulation.
+
+    Attributes
+    ----------
+    time
+        Output times (s), shape (N,).
+    states
+        State trajectories, shape (N, number of states), columns in ``state_names``.
+    parameters
+        The parameter vector used (SI), in ``model.parameter_names`` order.
+    model
+        The compiled model, used to evaluate outputs on demand.
+    status
+        ``"complete"``, ``"event"`` (a stop event fired) or ``"failed"`` (partial result).
+    message
+        Why the run stopped early, if it did.
+    statistics
+        Solver name, tolerances, step counts, wall time (s).
+
+    Examples
+    --------
+    >>> result["mass.f"]           # any effort, flow, power, state or signal  # doctest: +SKIP
+    """
+
+    time: np.ndarray
+    states: np.ndarray
+    parameters: np.ndarray
+    model: CompiledModel
+    status: str = "complete"
+    message: str = ""
+    event: str | None = None
+    statistics: dict[str, Any] = field(default_factory=dict)
+    _outputs: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def state_names(self) -> list[str]:
+        return self.model.state_names
+
+    @property
+    def names(self) -> list[str]:
+        """Every name that can be looked up."""
+        return list(dict.fromkeys(["time", *self.state_names, *self.model.output_names]))
+
+    def outputs(self) -> np.ndarray:
+        """All outputs on the time grid, shape (N, number of outputs), computed once."""
+        if self._outputs is None:
+            n = len(self.time)
+            if n == 0:
+                self._outputs = np.zeros((0, len(self.model.output_names)))
+            else:
+                mapped = self.model.output_function.map(n)
+                values = mapped(self.time.reshape(1, -1), self.states.T,
+                                np.tile(self.parameters.reshape(-1, 1), (1, n)))
+                self._outputs = np.array(values).T.reshape(n, -1)
+        return self._outputs
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name == "time":
+            return self.time
+        if name in self.model.state_names:
+            return self.states[:, self.model.state_names.index(name)]
+        try:
+            column = self.model.output_names.index(name)
+        except ValueError:
+            import difflib
+
+            close = difflib.get_close_matches(name, self.names, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ModelError(f"no such variable in the result{hint}; use ELEMENT.e, .f, "
+                             ".power, .p (I), .q (C), a signal or an integrator",
+                             f"output {name!r}") from None
+        return self.outputs()[:, column]
+
+    def final(self, names: Sequence[str]) -> dict[str, float]:
+        """Final values of ``names``."""
+        return {name: float(self[name][-1]) for name in names} if len(self.time) else {}
+
+    def to_csv(self, path: str | Path, columns: Sequence[str]) -> None:
+        """Write ``time`` and ``columns`` to a CSV file (atomically)."""
+        data = np.column_stack([self.time, *[self[name] for name in columns]]) \
+            if len(self.time) else np.zeros((0, len(columns) + 1))
+        with atomic_write(path, newline="") as handle:
+            writer = csv.writer(handle)
+            writer.writerow(["time", *columns])
+            for row in data:
+                writer.writerow([repr(float(v)) for v in row])
+
+    def summary(self, columns: Sequence[str]) -> dict[str, Any]:
+        """A JSON-ready summary: status, statistics and final values of ``columns``."""
+        return {"model": self.model.system.name, "status": self.status,
+                "message": self.message, "event": self.event,
+                "statistics": self.statistics,
+                "t_final": float(self.time[-1]) if len(self.time) else None,
+                "final": self.final(columns)}
+
+    def write_summary(self, path: str | Path, columns: Sequence[str]) -> None:
+        """Write :meth:`summary` as JSON (atomically)."""
+        with atomic_write(path) as handle:
+            json.dump(self.summary(columns), handle, indent=2)
+            handle.write("\n")

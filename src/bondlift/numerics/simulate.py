@@ -1,0 +1,282 @@
+"""Time integration of a compiled model.
+
+Solvers
+-------
+``"cvodes"`` (default)
+    SUNDIALS CVODES, variable-order BDF with Newton iterations and the exact
+    Jacobian: for stiff systems (parasitic joints, motors).
+``"adams"``
+    CVODES Adams-Moulton with functional iteration: non-stiff systems.
+``"RK45"``, ``"DOP853"``, ``"Radau"``, ``"BDF"``, ``"LSODA"``
+    :func:`scipy.integrate.solve_ivp`, fed the compiled right-hand side and Jacobian.
+"""
+
+from __future__ import annotations
+
+import time as clock
+from collections.abc import Callable, Mapping, Sequence
+
+import numpy as np
+
+from bondlift.errors import ModelError, SimulationError
+from bondlift.numerics.compiled import CompiledModel, StopEvent
+from bondlift.numerics.result import Result
+
+CASADI_METHODS = ("cvodes", "adams")
+SCIPY_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
+METHODS = CASADI_METHODS + SCIPY_METHODS
+CHUNK = 200  # output intervals per integrator call when the run is watched (events, progress)
+
+
+def output_grid(t_end: float, dt_out: float, t_start: float = 0.0) -> np.ndarray:
+    """Uniform output times from ``t_start`` to ``t_end`` inclusive (s)."""
+    if not t_end > t_start:
+        raise ModelError(f"t_end must exceed the start time {t_start}, got {t_end}", "t_end")
+    if not dt_out > 0:
+        raise ModelError(f"dt_out must be positive, got {dt_out}", "dt_out")
+    count = int(np.floor((t_end - t_start) / dt_out + 1e-9))
+    grid = t_start + dt_out * np.arange(count + 1)
+    if t_end - grid[-1] > 1e-9 * max(1.0, abs(t_end)):
+        grid = np.append(grid, t_end)
+    return grid
+
+
+def simulate(model: CompiledModel, t_end: float, dt_out: float | None = None, *,
+             t_eval: Sequence[float] | None = None,
+             parameters: Mapping[str, float] | None = None,
+             initial: Mapping[str, float] | np.ndarray | None = None,
+             method: str = "cvodes", rtol: float = 1e-6, atol: float = 1e-8,
+             events: Sequence[StopEvent] = (), max_steps: int = 500_000,
+             progress: Callable[[float], None] | None = None) -> Result:
+    """Simulate ``model`` from t = 0 (or ``t_eval[0]``) to ``t_end``.
+
+    Parameters
+    ----------
+    model
+        A compiled model.
+    t_end
+        Final time (s).
+    dt_out
+        Output interval (s); default ``t_end / 500``.
+    t_eval
+        Explicit output times instead of ``dt_out``.
+    parameters
+        Parameter values overriding the model's defaults (SI).
+    initial
+        Initial state overrides by state name, or a full state vector.
+    method
+        One of :data:`METHODS`.
+    rtol, atol
+        Relative and absolute tolerances.
+    events
+        Stop events: the run ends where the first one fires.
+    max_steps
+        Maximum internal steps per integrator call.
+    progress
+        Called with the simulated time reached (s) as the run advances.
+
+    Returns
+    -------
+    Result
+
+    Raises
+    ------
+    SimulationError
+        The solver failed; ``err.partial`` holds the result up to the failure.
+    """
+    if method not in METHODS:
+        raise ModelError(f"unknown solver {method!r} (choose from {', '.join(METHODS)})",
+                         "method")
+    grid = np.asarray(t_eval, float) if t_eval is not None else \
+        output_grid(t_end, dt_out if dt_out is not None else t_end / 500)
+    if grid.ndim != 1 or len(grid) < 2 or np.any(np.diff(grid) <= 0):
+        raise ModelError("output times must be increasing, at least two", "t_eval")
+    p = model.parameter_vector(parameters)
+    if isinstance(initial, np.ndarray):
+        x0 = np.asarray(initial, float).copy()
+        if x0.shape != (len(model.state_names),):
+            raise ModelError(f"initial state must have {len(model.state_names)} entries",
+                             "initial")
+    else:
+        x0 = model.initial_state(parameters, initial)
+    started = clock.perf_counter()
+    if method in CASADI_METHODS:
+        run = _CasadiRun(model, grid, p, x0, method, rtol, atol, events, max_steps, progress)
+    else:
+        run = _ScipyRun(model, grid, p, x0, method, rtol, atol, events, progress)
+    result = run.execute()
+    result.statistics.update(solver=method, rtol=rtol, atol=atol, states=len(x0),
+                             wall_time=clock.perf_counter() - started)
+    if result.status == "failed":
+        error = SimulationError(result.message, f"model {model.system.name!r}")
+        error.partial = result
+        raise error
+    return result
+
+
+class _CasadiRun:
+    def __init__(self, model, grid, p, x0, method, rtol, atol, events, max_steps, progress):
+        self.model, self.grid, self.p, self.x0 = model, grid, p, x0
+        self.method, self.rtol, self.atol, self.max_steps = method, rtol, atol, max_steps
+        self.events = list(events)
+        self.progress = progress
+        self.event_function = model.event_function(self.events) if self.events else None
+        self.steps = 0
+
+    def execute(self) -> Result:
+        if not self.events and self.progress is None:
+            try:
+                integrator = self.model.integrator(self.method, self.grid, self.rtol, self.atol,
+                                                   self.max_steps)
+                states = np.array(integrator(x0=self.x0, p=self.p)["xf"]).T
+                self.steps = int(integrator.stats().get("nsteps", 0))
+                return self.result(self.grid, states)
+            except RuntimeError:
+                pass  # rerun in chunks to keep what can be computed and report where it failed
+        return self.chunked()
+
+    def result(self, times, states, status="complete", message="", event=None) -> Result:
+        return Result(np.asarray(times, float), np.asarray(states, float).reshape(len(times), -1),
+                      self.p, self.model, status, message, event, {"steps": self.steps})
+
+    def chunked(self) -> Result:
+        times, states = [self.grid[0]], [self.x0]
+        start, x = 0, self.x0
+        while start < len(self.grid) - 1:
+            stop = min(start + CHUNK, len(self.grid) - 1)
+            relative = self.grid[start:stop + 1] - self.grid[start]
+            integrator = self.model.integrator(self.method, np.round(relative, 12), self.rtol,
+                                               self.atol, self.max_steps, shifted=True)
+            try:
+                out = integrator(x0=x, p=np.append(self.p, self.grid[start]))
+            except RuntimeError as exc:
+                return self.result(times, states, "failed", _solver_failure(exc, times[-1]))
+            self.steps += int(integrator.stats().get("nsteps", 0))
+            chunk = np.array(out["xf"]).T[1:]
+            chunk_times = self.grid[start + 1:stop + 1]
+            if self.event_function is not None:
+                hit = self.first_event(times[-1], states[-1], chunk_times, chunk)
+                if hit is not None:
+                    index, name, t_event, x_event = hit
+                    times += list(chunk_times[:index]) + [t_event]
+                    states += list(chunk[:index]) + [x_event]
+                    return self.result(times, states, "event", f"stop event {name!r} at "
+                                       f"t = {t_event:.6g} s", name)
+            times += list(chunk_times)
+            states += list(chunk)
+            x = chunk[-1]
+            start = stop
+            if self.progress is not None:
+                self.progress(float(times[-1]))
+        return self.result(times, states)
+
+    def event_values(self, t, x) -> np.ndarray:
+        return np.array(self.event_function(t, x, self.p)).ravel()
+
+    def first_event(self, t_prev, x_prev, chunk_times, chunk):
+        previous = self.event_values(t_prev, x_prev)
+        for k, (t_k, x_k) in enumerate(zip(chunk_times, chunk, strict=True)):
+            current = self.event_values(t_k, x_k)
+            for i, event in enumerate(self.events):
+                if _crossed(previous[i], current[i], event.direction):
+                    t_left = chunk_times[k - 1] if k else t_prev
+                    x_left = chunk[k - 1] if k else x_prev
+                    t_event, x_event = self.locate(i, t_left, x_left, t_k)
+                    return k, event.name, t_event, x_event
+            previous = current
+        return None
+
+    def locate(self, i, t_left, x_left, t_right):
+        """Find the crossing of event ``i`` in (t_left, t_right] by regula falsi (Illinois)."""
+        step = self.model.step_integrator(self.method, self.rtol, self.atol, self.max_steps)
+
+        def state_at(t):
+            out = step(x0=x_left, p=np.concatenate([self.p, [t_left, t - t_left]]))
+            return np.array(out["xf"]).ravel()
+
+        a, b = t_left, t_right
+        ga = self.event_values(a, x_left)[i]
+        xb = state_at(b)
+        gb = self.event_values(b, xb)[i]
+        side = 0
+        for _ in range(60):
+            if abs(b - a) <= 1e-12 * max(1.0, abs(b)):
+                break
+            c = b - gb * (b - a) / (gb - ga) if gb != ga else 0.5 * (a + b)
+            if not a < c < b:
+                c = 0.5 * (a + b)
+            xc = state_at(c)
+            gc = self.event_values(c, xc)[i]
+            if gc == 0:
+                return c, xc
+            if np.sign(gc) == np.sign(gb):
+                b, gb, xb = c, gc, xc
+                if side == -1:
+                    ga /= 2
+                side = -1
+            else:
+                a, ga = c, gc
+                if side == 1:
+                    gb /= 2
+                side = 1
+        return b, xb
+
+
+def _crossed(previous: float, current: float, direction: int) -> bool:
+    if direction >= 0 and previous < 0 <= current:
+        return True
+    return direction <= 0 and previous > 0 >= current
+
+
+def _solver_failure(exc: Exception, t_reached: float) -> str:
+    text = str(exc).strip().splitlines()
+    reason = next((line for line in reversed(text) if line.strip()), "unknown error")
+    return (f"the solver failed after t = {t_reached:.6g} s ({reason.strip()[:200]}); "
+            "the model may be singular or too stiff for the tolerances")
+
+
+class _ScipyRun:
+    def __init__(self, model, grid, p, x0, method, rtol, atol, events, progress):
+        self.model, self.grid, self.p, self.x0 = model, grid, p, x0
+        self.method, self.rtol, self.atol = method, rtol, atol
+        self.events = list(events)
+        self.progress = progress
+
+    def execute(self) -> Result:
+        from scipy.integrate import solve_ivp
+
+        rhs, jacobian, p = self.model.rhs, self.model.jacobian, self.p
+
+        def fun(t, x):
+            return np.array(rhs(t, x, p)).ravel()
+
+        def jac(t, x):
+            return np.array(jacobian(t, x, p))
+
+        scipy_events = []
+        if self.events:
+            g = self.model.event_function(self.events)
+            for i, event in enumerate(self.events):
+                def crossing(t, x, i=i):
+                    return float(g(t, x, p)[i])
+                crossing.terminal = True
+                crossing.direction = event.direction
+                scipy_events.append(crossing)
+        options = {"jac": jac} if self.method in ("Radau", "BDF", "LSODA") else {}
+        solution = solve_ivp(fun, (self.grid[0], self.grid[-1]), self.x0, method=self.method,
+                             t_eval=self.grid, rtol=self.rtol, atol=self.atol,
+                             events=scipy_events or None, **options)
+        times, states = solution.t, solution.y.T
+        stats = {"steps": int(solution.nfev), "rhs_evaluations": int(solution.nfev)}
+        if solution.status == 1:
+            fired = next(i for i, te in enumerate(solution.t_events) if len(te))
+            t_event = float(solution.t_events[fired][0])
+            times = np.append(times, t_event)
+            states = np.vstack([states, solution.y_events[fired][0]])
+            name = self.events[fired].name
+            return Result(times, states, p, self.model, "event",
+                          f"stop event {name!r} at t = {t_event:.6g} s", name, stats)
+        if solution.status < 0:
+            return Result(times, states, p, self.model, "failed",
+                          f"the solver failed: {solution.message}", None, stats)
+        return Result(times, states, p, self.model, "complete", "", None, stats)
