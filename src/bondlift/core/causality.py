@@ -45,7 +45,7 @@ class Diagnostic:
         return f"{self.kind}: {self.message}"
 
 
-class _Conflict(Exception):
+class _ConflictFound(Exception):
     def __init__(self, diagnostic: Diagnostic) -> None:
         super().__init__(diagnostic.message)
         self.diagnostic = diagnostic
@@ -124,12 +124,18 @@ class _Assignment:
     def __init__(self, graph: BondGraph) -> None:
         self.graph = graph
         self.setter: list[str | None] = [None] * len(graph.bonds)
+        self.reason: list[str] = [""] * len(graph.bonds)
         self.attached = {name: graph.bonds_of(name) for name in graph.elements}
 
     def copy(self) -> _Assignment:
         clone = _Assignment.__new__(_Assignment)
         clone.graph, clone.attached, clone.setter = self.graph, self.attached, list(self.setter)
+        clone.reason = list(self.reason)
         return clone
+
+    def adopt(self, other: _Assignment) -> None:
+        """Take over the assignment of a successful trial."""
+        self.setter, self.reason = other.setter, other.reason
 
     def assign(self, bond: int, setter: str, reason: str) -> None:
         """Set bond ``bond``'s effort setter and propagate; raise _Conflict on contradiction."""
@@ -139,9 +145,10 @@ class _Assignment:
             current = self.setter[index]
             if current is not None:
                 if current != who:
-                    raise _Conflict(self._contradiction(index, who, why))
+                    raise _ConflictFound(self._contradiction(index, who, why))
                 continue
             self.setter[index] = who
+            self.reason[index] = why
             b = self.graph.bonds[index]
             for end in (b.tail, b.head):
                 queue.extend(self._implications(end))
@@ -150,7 +157,8 @@ class _Assignment:
         b = self.graph.bonds[index]
         return Diagnostic("conflict", (b.tail, b.head),
                           f"bond {b.tail} -> {b.head}: {why} requires {who} to set the effort, "
-                          f"but {self.setter[index]} already does")
+                          f"but {self.setter[index]} already does because of "
+                          f"{self.reason[index]}")
 
     def _implications(self, name: str) -> list[tuple[int, str, str]]:
         element = self.graph.elements[name]
@@ -166,11 +174,12 @@ class _Assignment:
             wanted = name if kind.is_effort_source else b.other(name)
             if self.setter[bond] not in (None, wanted):
                 what = "effort" if kind.is_effort_source else "flow"
-                raise _Conflict(Diagnostic(
+                raise _ConflictFound(Diagnostic(
                     "conflict", (name, b.other(name)),
                     f"{kind.value} {name!r} must set the {what} on its bond, but "
-                    f"{b.other(name)!r} already imposes it (two sources, or a source "
-                    "against a fixed stroke, fight over one variable)"))
+                    f"{b.other(name)!r} already imposes it because of {self.reason[bond]} "
+                    "(two sources, or a source against a fixed stroke, fight over one "
+                    "variable)"))
         return []
 
     def _junction_rule(self, name: str, kind: ElementType,
@@ -195,7 +204,7 @@ class _Assignment:
         variable = "effort" if kind is ElementType.ZERO else "flow"
         if len(strong) > 1:
             imposers = [self.graph.bonds[i].other(name) for i in strong]
-            raise _Conflict(Diagnostic(
+            raise _ConflictFound(Diagnostic(
                 "conflict", (name, *imposers),
                 f"{kind.value}-junction {name!r} has its {variable} imposed by more than one "
                 f"element: {', '.join(imposers)}; only one may (a causal conflict: e.g. two "
@@ -206,7 +215,7 @@ class _Assignment:
             return [(i, weak_setter(i), why) for i in free]
         if not free:
             members = [self.graph.bonds[i].other(name) for i in bonds]
-            raise _Conflict(Diagnostic(
+            raise _ConflictFound(Diagnostic(
                 "conflict", (name, *members),
                 f"{kind.value}-junction {name!r}: no attached element imposes the {variable} "
                 f"(attached: {', '.join(members)}); every bond takes it from the junction"))
@@ -259,7 +268,7 @@ def assign_causality(graph: BondGraph) -> CausalGraph:
         _storage(state, diagnostics)
         _resistors(state, diagnostics)
         _remaining(state, diagnostics)
-    except _Conflict as conflict:
+    except _ConflictFound as conflict:
         error = CausalityError(conflict.diagnostic.message, f"model {flat.name!r}")
         error.diagnostics = [conflict.diagnostic]
         raise error from None
@@ -300,10 +309,10 @@ def _storage(state: _Assignment, diagnostics: list[Diagnostic]) -> None:
         trial = state.copy()
         try:
             trial.assign(bond, integral, f"integral causality of {name!r}")
-        except _Conflict:
+        except _ConflictFound:
             state.assign(bond, derivative, f"derivative causality of {name!r}")
             continue
-        state.setter = trial.setter
+        state.adopt(trial)
 
 
 def _resistors(state: _Assignment, diagnostics: list[Diagnostic]) -> None:
@@ -319,10 +328,10 @@ def _resistors(state: _Assignment, diagnostics: list[Diagnostic]) -> None:
         trial = state.copy()
         try:
             trial.assign(bond, preferred, f"arbitrary causality of resistor {name!r}")
-        except _Conflict:
+        except _ConflictFound:
             trial = state.copy()
             trial.assign(bond, fallback, f"arbitrary causality of resistor {name!r}")
-        state.setter = trial.setter
+        state.adopt(trial)
         fixed_now = _resistors_fixed_between(state, before)
         diagnostics.append(Diagnostic(
             "algebraic_loop", tuple(fixed_now),
@@ -355,10 +364,10 @@ def _remaining(state: _Assignment, diagnostics: list[Diagnostic]) -> None:
         trial = state.copy()
         try:
             trial.assign(index, bond.tail, "arbitrary choice on a free bond")
-        except _Conflict:
+        except _ConflictFound:
             trial = state.copy()
             trial.assign(index, bond.head, "arbitrary choice on a free bond")
-        state.setter = trial.setter
+        state.adopt(trial)
         diagnostics.append(Diagnostic(
             "zero_order", (bond.tail, bond.head),
             f"bond {bond.tail} -> {bond.head} had no causality implied by any source, storage "

@@ -1,0 +1,52 @@
+"""Run the benchmarks side by side with the peers; print tables, write results.json.
+
+Usage: ``python benchmarks/run.py [--repeats N] [--only WORKLOAD ...]`` (``make bench``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from benchmarks import stiff_chain  # noqa: E402
+
+WORKLOADS = {stiff_chain.WORKLOAD: stiff_chain.measure}
+
+
+def table(measurements) -> str:
+    base = measurements[0]
+    lines = [f"== {base.workload} ==",
+             f"{'tool':40s} {'wall (s)':>10s} {'compile (s)':>12s} {'error':>10s} "
+             f"{'x bondlift':>11s}"]
+    for m in measurements:
+        lines.append(f"{m.tool:40s} {m.wall_s:10.4f} {m.compile_s:12.3f} {m.error:10.2e} "
+                     f"{m.wall_s / base.wall_s:11.2f}")
+    return "\n".join(lines)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--only", nargs="*", choices=sorted(WORKLOADS))
+    parser.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results.json")
+    arguments = parser.parse_args()
+    records = []
+    for name in arguments.only or WORKLOADS:
+        measurements = WORKLOADS[name](arguments.repeats)
+        print(table(measurements), flush=True)
+        records += [m.record() for m in measurements]
+    temporary = arguments.out.with_suffix(".json.part")
+    temporary.write_text(json.dumps(records, indent=2) + "\n")
+    os.replace(temporary, arguments.out)
+    print(f"wrote {arguments.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,206 @@
+"""Planar mechanics components (x to the right, y up, angles counter-clockwise).
+
+Ports are **velocity ports**: each is a 1-junction whose common flow is one
+velocity component of a point (m/s); its efforts are forces (N). A bond
+between two velocity ports makes the two velocities equal whatever its drawn
+direction, so connections need no orientation care. A body's port ``A`` of a
+link is exposed as ``A_x`` and ``A_y``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from bondlift.core.graph import BondGraph
+from bondlift.errors import ModelError
+from bondlift.units import to_si
+
+STANDARD_GRAVITY = 9.80665  # m/s^2
+
+
+def _positive(value: float | str, where: str, dimension: str, allow_zero: bool = False) -> float:
+    number = to_si(value, where, dimension)
+    if number < 0 or (number == 0 and not allow_zero):
+        bound = "non-negative" if allow_zero else "positive"
+        raise ModelError(f"must be {bound}, got {number:g}", where)
+    return number
+
+
+def rigid_link(mass: float | str, length: float | str | None = None,
+               inertia: float | str | None = None,
+               ports: Mapping[str, tuple[float, float]] | None = None,
+               gravity: float | str = STANDARD_GRAVITY, theta0: float | str = 0.0,
+               positions: bool = True, name: str = "RigidLink") -> BondGraph:
+    """A planar rigid body (Karnopp): centre G, angle theta, ports at body points.
+
+    Parameters
+    ----------
+    mass
+        Mass m (kg), positive.
+    length
+        Pin-to-pin length L (m); default ports ``A`` at (-L/2, 0) and ``B`` at (+L/2, 0).
+    inertia
+        Centroidal moment of inertia J_G (kg m^2); default m L^2 / 12 (uniform bar).
+    ports
+        Port name to body coordinates (a, b) from G (m): a along the link axis, b
+        perpendicular (to the left of the axis). Overrides the default A and B.
+    gravity
+        Gravitational acceleration g (m/s^2), acting in -y; 0 for none.
+    theta0
+        Initial angle (rad) of the link axis to +x.
+    positions
+        Integrate the centre position ``x``, ``y`` as states too (m).
+    name
+        Component name.
+
+    Returns
+    -------
+    BondGraph
+        A component. Parameters ``mass``, ``inertia``, ``gravity``, ``theta0``,
+        ``<port>_a``, ``<port>_b``.
+
+    States
+    ------
+    ``px.p``, ``py.p`` (N s) linear momenta; ``pw.p`` (N m s) angular momentum;
+    ``theta`` (rad); ``x``, ``y`` (m) if ``positions``.
+
+    Ports
+    -----
+    ``<port>_x``, ``<port>_y``: velocity of the body point (m/s), force (N) into the body.
+    Also ``G_x``, ``G_y`` (centre) and ``w`` (angular velocity rad/s, torque N m).
+
+    Notes
+    -----
+    A point at body coordinates (a, b) is at r = (a cos th - b sin th, a sin th + b cos th)
+    from G; its velocity is v_G + omega x r, realised by one MTF per axis with moduli
+    -r_y(theta) and r_x(theta) on the angular-velocity junction.
+    """
+    where = f"{name}"
+    m = _positive(mass, f"{where}: mass", "kg")
+    if length is not None:
+        L = _positive(length, f"{where}: length", "m")
+    else:
+        L = None
+    if inertia is None:
+        if L is None:
+            raise ModelError("give 'inertia' or 'length' (for the uniform-bar m L^2/12)",
+                             f"{where}: inertia")
+        J = m * L * L / 12.0
+    else:
+        J = _positive(inertia, f"{where}: inertia", "kg*m^2")
+    if ports is None:
+        if L is None:
+            raise ModelError("give 'length' or explicit 'ports'", f"{where}: ports")
+        ports = {"A": (-L / 2, 0.0), "B": (L / 2, 0.0)}
+    if not ports:
+        raise ModelError("a link needs at least one port", f"{where}: ports")
+    g = to_si(gravity, f"{where}: gravity", "m/s^2")
+    link = BondGraph(name)
+    link.parameter("mass", m)
+    link.parameter("inertia", J)
+    link.parameter("gravity", g)
+    link.parameter("theta0", to_si(theta0, f"{where}: theta0", "rad"))
+    for junction in ("vx", "vy", "w"):
+        link.add(junction, "1")
+    link.add("px", "I", inertia="mass", description="translational inertia, x")
+    link.add("py", "I", inertia="mass", description="translational inertia, y")
+    link.add("pw", "I", inertia="inertia", description="rotational inertia about G")
+    link.add("weight", "Se", effort="-mass*gravity")
+    link.connect("vx", "px")
+    link.connect("vy", "py")
+    link.connect("w", "pw")
+    link.connect("weight", "vy")
+    link.integrator("theta", "w.f", "theta0")
+    if positions:
+        link.integrator("x", "vx.f")
+        link.integrator("y", "vy.f")
+    for port, (a, b) in ports.items():
+        _add_port(link, port, a, b, where)
+    link.expose("G_x", "vx")
+    link.expose("G_y", "vy")
+    link.expose("w", "w")
+    return link
+
+
+def _add_port(link: BondGraph, port: str, a: float, b: float, where: str) -> None:
+    link.parameter(f"{port}_a", to_si(a, f"{where}: port {port} a", "m"))
+    link.parameter(f"{port}_b", to_si(b, f"{where}: port {port} b", "m"))
+    r_x = f"({port}_a*cos(theta) - {port}_b*sin(theta))"
+    r_y = f"({port}_a*sin(theta) + {port}_b*cos(theta))"
+    for axis, centre, modulus in (("x", "vx", f"-{r_y}"), ("y", "vy", r_x)):
+        total, lever, velocity = f"{port}_sum_{axis}", f"{port}_arm_{axis}", f"{port}_{axis}"
+        link.add(total, "0", description=f"v_{port}{axis} = v_G{axis} + rotation part")
+        link.add(lever, "MTF", modulus=modulus)
+        link.add(velocity, "1", description=f"velocity port {port}_{axis}")
+        link.connect(centre, total)
+        link.connect("w", lever)
+        link.connect(lever, total)
+        link.connect(total, velocity)
+        link.expose(velocity, velocity)
+
+
+def revolute_joint(stiffness: float | str, damping: float | str = 0.0,
+                   name: str = "RevoluteJoint") -> BondGraph:
+    """A pin between two velocity ports, closed by parasitic stiffness and damping.
+
+    Parameters
+    ----------
+    stiffness
+        Pin stiffness k per axis (N/m), positive.
+    damping
+        Pin damping c per axis (N s/m), non-negative.
+    name
+        Component name.
+
+    Returns
+    -------
+    BondGraph
+        A component with parameters ``stiffness``, ``damping``.
+
+    States
+    ------
+    ``gap_x.q``, ``gap_y.q``: pin gap (m), first point minus second point.
+
+    Ports
+    -----
+    ``first_x``, ``first_y``, ``second_x``, ``second_y``: velocity ports of the two points.
+
+    Notes
+    -----
+    The pin force F = k gap + c d(gap)/dt (signal ``force_x``/``force_y``, N) pulls the
+    first point towards the second (-F on the first body, +F on the second).
+    """
+    k = _positive(stiffness, f"{name}: stiffness", "N/m")
+    c = _positive(damping, f"{name}: damping", "N*s/m", allow_zero=True)
+    joint = BondGraph(name)
+    joint.parameter("stiffness", k)
+    joint.parameter("damping", c)
+    for axis in ("x", "y"):
+        first, second, pin, relative = (f"first_{axis}", f"second_{axis}", f"pin_{axis}",
+                                        f"relative_{axis}")
+        joint.add(first, "1")
+        joint.add(second, "1")
+        joint.add(pin, "0", description=f"pin force, {axis}")
+        joint.add(relative, "1", description="relative velocity, first minus second")
+        joint.add(f"gap_{axis}", "C", stiffness="stiffness")
+        joint.add(f"damper_{axis}", "R", resistance="damping")
+        joint.connect(first, pin)
+        joint.connect(pin, second)
+        joint.connect(pin, relative)
+        joint.connect(relative, f"gap_{axis}")
+        joint.connect(relative, f"damper_{axis}")
+        joint.signal(f"force_{axis}", f"{pin}.e")
+        joint.expose(first, first)
+        joint.expose(second, second)
+    return joint
+
+
+def ground(name: str = "Ground") -> BondGraph:
+    """A fixed point: velocity ports ``x`` and ``y`` held at zero velocity."""
+    fixed = BondGraph(name)
+    for axis in ("x", "y"):
+        fixed.add(f"still_{axis}", "Sf", flow=0)
+        fixed.add(axis, "1")
+        fixed.connect(f"still_{axis}", axis)
+        fixed.expose(axis, axis)
+    return fixed
