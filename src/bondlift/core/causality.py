@@ -269,7 +269,8 @@ def assign_causality(graph: BondGraph) -> CausalGraph:
         _resistors(state, diagnostics)
         _remaining(state, diagnostics)
     except _ConflictFound as conflict:
-        error = CausalityError(conflict.diagnostic.message, f"model {flat.name!r}")
+        error = CausalityError(f"causal conflict: {conflict.diagnostic.message}",
+                               f"model {flat.name!r}")
         error.diagnostics = [conflict.diagnostic]
         raise error from None
     setter = [s if s is not None else "" for s in state.setter]

@@ -224,9 +224,8 @@ class _Deriver:
         if derivative:
             raise ModelError(
                 f"storage element(s) {', '.join(derivative)} are in derivative causality; "
-                "the explicit formulation needs independent states. Add compliance between "
-                "the rigidly coupled elements, or use the exact formulation "
-                "(bondlift.core.constraints) when it is available",
+                "the explicit formulation needs independent states: add compliance (a C) "
+                "between the rigidly coupled elements, or free one of them",
                 f"model {self.graph.name!r}")
         for element in self.graph.elements.values():
             self.element_equations(element)

@@ -104,6 +104,8 @@ class _Translator:
             name = _dotted_name(node)
             if name is None:
                 raise self.fail("attribute access on something that is not a name")
+            if any(part.startswith("__") for part in name.split(".")):
+                raise self.fail(f"name {name!r} is not allowed (no double underscores)")
             if name == "pi":
                 return sp.pi
             if name == "t":

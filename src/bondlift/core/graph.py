@@ -350,8 +350,8 @@ def _merge_instance(flat: BondGraph, instance: Instance, port_map: dict[str, str
 
 def _validate_flat(flat: BondGraph) -> None:
     elements = flat.elements
-    if not elements:
-        raise ModelError("the bond graph has no elements", f"model {flat.name!r}")
+    if not elements and not flat.integrators:
+        raise ModelError("the model has no elements and no integrators", f"model {flat.name!r}")
     for index, bond in enumerate(flat.bonds):
         for end in (bond.tail, bond.head):
             if end not in elements:

@@ -175,7 +175,8 @@ class CompiledModel:
 
     def _options(self, method: str, rtol: float, atol: float, max_steps: int) -> dict:
         options = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps,
-                   "print_stats": False}
+                   "print_stats": False, "disable_internal_warnings": True,
+                   "show_eval_warnings": False}
         if method == "adams":
             options.update(linear_multistep_method="adams",
                            nonlinear_solver_iteration="functional")

@@ -46,7 +46,7 @@ def simulate(model: CompiledModel, t_end: float, dt_out: float | None = None, *,
              parameters: Mapping[str, float] | None = None,
              initial: Mapping[str, float] | np.ndarray | None = None,
              method: str = "cvodes", rtol: float = 1e-6, atol: float = 1e-8,
-             events: Sequence[StopEvent] = (), max_steps: int = 500_000,
+             events: Sequence[StopEvent] = (), max_steps: int = 100_000,
              progress: Callable[[float], None] | None = None) -> Result:
     """Simulate ``model`` from t = 0 (or ``t_eval[0]``) to ``t_end``.
 
@@ -150,6 +150,7 @@ class _CasadiRun:
             try:
                 out = integrator(x0=x, p=np.append(self.p, self.grid[start]))
             except RuntimeError as exc:
+                self.advance_to_failure(times, states, start, stop)
                 return self.result(times, states, "failed", _solver_failure(exc, times[-1]))
             self.steps += int(integrator.stats().get("nsteps", 0))
             chunk = np.array(out["xf"]).T[1:]
@@ -169,6 +170,23 @@ class _CasadiRun:
             if self.progress is not None:
                 self.progress(float(times[-1]))
         return self.result(times, states)
+
+    def advance_to_failure(self, times: list, states: list, start: int, stop: int) -> None:
+        """Integrate a failed chunk one output interval at a time, keeping what succeeds."""
+        for k in range(start, stop):
+            relative = np.round(self.grid[k:k + 2] - self.grid[k], 12)
+            integrator = self.model.integrator(self.method, relative, self.rtol, self.atol,
+                                               self.max_steps, shifted=True)
+            try:
+                out = integrator(x0=states[-1], p=np.append(self.p, self.grid[k]))
+            except RuntimeError:
+                return
+            x_next = np.array(out["xf"])[:, -1]
+            if self.event_function is not None and self.first_event(
+                    times[-1], states[-1], self.grid[k + 1:k + 2], x_next[None, :]):
+                return
+            times.append(self.grid[k + 1])
+            states.append(x_next)
 
     def event_values(self, t, x) -> np.ndarray:
         return np.array(self.event_function(t, x, self.p)).ravel()
@@ -228,11 +246,21 @@ def _crossed(previous: float, current: float, direction: int) -> bool:
     return direction <= 0 and previous > 0 >= current
 
 
+_SUNDIALS_REASONS = {
+    "CV_TOO_MUCH_WORK": "too many internal steps (raise max_steps, or the solution escapes)",
+    "CV_CONV_FAILURE": "Newton iterations did not converge",
+    "CV_ERR_FAILURE": "the error test failed repeatedly at the smallest step",
+    "CV_RHSFUNC_FAIL": "the right-hand side could not be evaluated (infinite or NaN)",
+    "CV_TOO_CLOSE": "the output interval is too short",
+}
+
+
 def _solver_failure(exc: Exception, t_reached: float) -> str:
-    text = str(exc).strip().splitlines()
-    reason = next((line for line in reversed(text) if line.strip()), "unknown error")
-    return (f"the solver failed after t = {t_reached:.6g} s ({reason.strip()[:200]}); "
-            "the model may be singular or too stiff for the tolerances")
+    text = str(exc)
+    reason = next((plain for code, plain in _SUNDIALS_REASONS.items() if code in text),
+                  text.strip().splitlines()[-1][:160] if text.strip() else "unknown error")
+    return (f"the solver failed after t = {t_reached:.6g} s: {reason}; the model may be "
+            "singular there, or too stiff for the tolerances")
 
 
 class _ScipyRun:

@@ -1,0 +1,126 @@
+import numpy as np
+import pytest
+
+from bondlift import BondGraph, assign_causality, compile_system, derive_equations, simulate
+from bondlift.errors import CausalityError, ModelError
+
+
+def junction_with(kind: str, *leaves: tuple[str, str, dict]) -> BondGraph:
+    bg = BondGraph("case")
+    bg.add("j", kind)
+    for name, element, laws in leaves:
+        bg.add(name, element, **laws)
+        if element in ("Se", "Sf", "MSe", "MSf"):
+            bg.connect(name, "j")
+        else:
+            bg.connect("j", name)
+    return bg
+
+
+def test_two_effort_sources_on_a_zero_junction_conflict_names_both():
+    bg = junction_with("0", ("s1", "Se", {"effort": 1}), ("s2", "Se", {"effort": 2}))
+    with pytest.raises(CausalityError) as info:
+        assign_causality(bg)
+    message = str(info.value)
+    assert "s1" in message and "s2" in message
+    assert info.value.diagnostics[0].kind == "conflict"
+
+
+def test_two_flow_sources_on_a_one_junction_conflict():
+    bg = junction_with("1", ("v1", "Sf", {"flow": 1}), ("v2", "Sf", {"flow": 2}))
+    with pytest.raises(CausalityError, match="v1|v2"):
+        assign_causality(bg)
+
+
+def test_rigidly_coupled_inertias_derivative_causality_is_reported_not_patched():
+    bg = junction_with("1", ("force", "Se", {"effort": 1}), ("m1", "I", {"inertia": 1}),
+                       ("m2", "I", {"inertia": 2}))
+    causal = assign_causality(bg)
+    assert causal.storage_causality("m1") == "integral"
+    assert causal.derivative_storage == ["m2"]
+    (note,) = [d for d in causal.diagnostics if d.kind == "derivative"]
+    assert note.elements == ("m2",)
+    with pytest.raises(ModelError, match="m2.*derivative causality"):
+        derive_equations(causal)
+
+
+def test_flow_source_forces_inertia_into_derivative_causality():
+    bg = junction_with("1", ("v", "Sf", {"flow": 1}), ("m", "I", {"inertia": 1}))
+    assert assign_causality(bg).derivative_storage == ["m"]
+
+
+def resistive_divider() -> BondGraph:
+    """E -- R1 -- node(R2 to ground) -- R3 -- C: resistors in an algebraic loop."""
+    bg = BondGraph("divider")
+    for name, value in (("E", 10.0), ("R1", 1.0), ("R2", 2.0), ("R3", 0.5), ("Cap", 0.1)):
+        bg.parameter(name, value)
+    bg.add("source", "Se", effort="E")
+    bg.add("series1", "1")
+    bg.add("node", "0")
+    bg.add("series3", "1")
+    bg.add("r1", "R", resistance="R1")
+    bg.add("r2", "R", resistance="R2")
+    bg.add("r3", "R", resistance="R3")
+    bg.add("cap", "C", compliance="Cap")
+    for tail, head in (("source", "series1"), ("series1", "r1"), ("series1", "node"),
+                       ("node", "r2"), ("node", "series3"), ("series3", "r3"),
+                       ("series3", "cap")):
+        bg.connect(tail, head)
+    return bg
+
+
+def test_algebraic_loop_is_reported_with_resistors_and_solved_exactly():
+    causal = assign_causality(resistive_divider())
+    loops = causal.algebraic_loops
+    assert loops and set(loops[0].elements) >= {"r1"}
+    system = derive_equations(causal)
+    assert system.loops, "the linear loop is solved symbolically"
+    (rate,), _ = system.explicit()
+    # Thevenin: q' = (E R2/(R1+R2) - q/C) / (R1 R2/(R1+R2) + R3)
+    import sympy as sp
+
+    from bondlift.core.expressions import symbol
+
+    values = {symbol("E"): 10, symbol("R1"): 1, symbol("R2"): 2, symbol("R3"): 0.5,
+              symbol("Cap"): 0.1, symbol("cap.q"): 0.3}
+    thevenin = (10 * 2 / 3 - 0.3 / 0.1) / (2 / 3 + 0.5)
+    assert float(rate.xreplace(values)) == pytest.approx(thevenin, rel=1e-12)
+    result = simulate(compile_system(system), 1.0, 0.1, rtol=1e-10, atol=1e-12)
+    tau = (2 / 3 + 0.5) * 0.1
+    expected = 0.1 * (20 / 3) * (1 - np.exp(-result.time / tau))
+    assert np.allclose(result["cap.q"], expected, rtol=1e-7, atol=1e-10)
+
+
+def test_user_fixed_stroke_is_honoured():
+    bg = BondGraph("fixed")
+    bg.add("v", "Sf", flow=1)
+    bg.add("j", "0")
+    bg.add("r", "R", resistance=2)
+    bg.add("c", "C", stiffness=1)
+    bg.connect("v", "j")
+    bg.connect("j", "r", stroke="tail")  # effort acts on j: the resistor sets the effort
+    bg.connect("j", "c")
+    causal = assign_causality(bg)
+    assert causal.resistor_causality("r") == "resistance"
+    assert causal.storage_causality("c") == "derivative"
+
+
+def test_fixed_stroke_against_a_source_is_a_conflict():
+    bg = BondGraph("against")
+    bg.add("s", "Se", effort=1)
+    bg.add("r", "R", resistance=1)
+    bg.connect("s", "r", stroke="tail")
+    with pytest.raises(CausalityError, match="'s'"):
+        assign_causality(bg)
+
+
+def test_assignment_is_repeatable():
+    first = assign_causality(resistive_divider())
+    second = assign_causality(resistive_divider())
+    assert first.effort_setter == second.effort_setter
+    assert [str(d) for d in first.diagnostics] == [str(d) for d in second.diagnostics]
+
+
+def test_describe_lists_storage_and_diagnostics():
+    text = assign_causality(resistive_divider()).describe()
+    assert "cap (C): integral" in text and "algebraic_loop" in text
