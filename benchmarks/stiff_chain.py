@@ -13,7 +13,6 @@ import numpy as np
 
 from benchmarks.peers import chain5
 from benchmarks.timing import Measurement, median_time
-
 from bondlift import compile_system, derive_equations, simulate
 from bondlift.library.mechanisms import pendulum_chain
 

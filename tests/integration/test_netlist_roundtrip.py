@@ -11,7 +11,6 @@ from __future__ import annotations
 from importlib.resources import files
 
 import numpy as np
-import pytest
 import sympy as sp
 
 from bondlift import (
@@ -173,9 +172,6 @@ def test_rich_model_roundtrip(tmp_path):
     assert (tmp_path / "again.yaml").read_text() == path.read_text()
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "BUG: save_netlist prints floats inside expressions with only 15 significant digits "
-    "(to_text uses sympy's default Float printing), so 1/3 comes back as 0.333333333333333"))
 def test_roundtrip_keeps_full_float_precision(tmp_path):
     graph = BondGraph("precise")
     graph.parameter("k", 1 / 3)
@@ -323,9 +319,6 @@ def test_component_built_in_python_matches_netlist():
     assert_identical_results(result, run_netlist(netlist), list(PAIRS))
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "BUG: save_netlist writes the flattened graph with dotted instance names "
-    "('a.m', 'a.mass'), which load_netlist rejects as invalid names"))
 def test_component_netlist_roundtrip(tmp_path):
     original = parse_netlist(COMPONENT_NETLIST)
     path = tmp_path / "x.yaml"

@@ -45,7 +45,7 @@ class Diagnostic:
         return f"{self.kind}: {self.message}"
 
 
-class _ConflictFound(Exception):
+class _CausalConflictError(Exception):
     def __init__(self, diagnostic: Diagnostic) -> None:
         super().__init__(diagnostic.message)
         self.diagnostic = diagnostic
@@ -145,7 +145,7 @@ class _Assignment:
             current = self.setter[index]
             if current is not None:
                 if current != who:
-                    raise _ConflictFound(self._contradiction(index, who, why))
+                    raise _CausalConflictError(self._contradiction(index, who, why))
                 continue
             self.setter[index] = who
             self.reason[index] = why
@@ -174,7 +174,7 @@ class _Assignment:
             wanted = name if kind.is_effort_source else b.other(name)
             if self.setter[bond] not in (None, wanted):
                 what = "effort" if kind.is_effort_source else "flow"
-                raise _ConflictFound(Diagnostic(
+                raise _CausalConflictError(Diagnostic(
                     "conflict", (name, b.other(name)),
                     f"{kind.value} {name!r} must set the {what} on its bond, but "
                     f"{b.other(name)!r} already imposes it because of {self.reason[bond]} "
@@ -204,18 +204,19 @@ class _Assignment:
         variable = "effort" if kind is ElementType.ZERO else "flow"
         if len(strong) > 1:
             imposers = [self.graph.bonds[i].other(name) for i in strong]
-            raise _ConflictFound(Diagnostic(
+            raise _CausalConflictError(Diagnostic(
                 "conflict", (name, *imposers),
                 f"{kind.value}-junction {name!r} has its {variable} imposed by more than one "
                 f"element: {', '.join(imposers)}; only one may (a causal conflict: e.g. two "
                 f"{'effort sources' if variable == 'effort' else 'flow sources'} or rigidly "
                 "constrained sources on one junction)"))
         if len(strong) == 1:
-            why = f"{kind.value}-junction {name!r} ({variable} from {self.graph.bonds[strong[0]].other(name)})"
+            source = self.graph.bonds[strong[0]].other(name)
+            why = f"{kind.value}-junction {name!r} ({variable} from {source})"
             return [(i, weak_setter(i), why) for i in free]
         if not free:
             members = [self.graph.bonds[i].other(name) for i in bonds]
-            raise _ConflictFound(Diagnostic(
+            raise _CausalConflictError(Diagnostic(
                 "conflict", (name, *members),
                 f"{kind.value}-junction {name!r}: no attached element imposes the {variable} "
                 f"(attached: {', '.join(members)}); every bond takes it from the junction"))
@@ -268,7 +269,7 @@ def assign_causality(graph: BondGraph) -> CausalGraph:
         _storage(state, diagnostics)
         _resistors(state, diagnostics)
         _remaining(state, diagnostics)
-    except _ConflictFound as conflict:
+    except _CausalConflictError as conflict:
         error = CausalityError(f"causal conflict: {conflict.diagnostic.message}",
                                f"model {flat.name!r}")
         error.diagnostics = [conflict.diagnostic]
@@ -285,7 +286,8 @@ def _fixed_strokes(state: _Assignment) -> None:
     for index, bond in enumerate(state.graph.bonds):
         if bond.stroke is not None:
             setter = bond.tail if bond.stroke == "head" else bond.head
-            state.assign(index, setter, f"the causal stroke fixed on bond {bond.tail} -> {bond.head}")
+            state.assign(index, setter,
+                         f"the causal stroke fixed on bond {bond.tail} -> {bond.head}")
 
 
 def _sources(state: _Assignment) -> None:
@@ -310,7 +312,7 @@ def _storage(state: _Assignment, diagnostics: list[Diagnostic]) -> None:
         trial = state.copy()
         try:
             trial.assign(bond, integral, f"integral causality of {name!r}")
-        except _ConflictFound:
+        except _CausalConflictError:
             state.assign(bond, derivative, f"derivative causality of {name!r}")
             continue
         state.adopt(trial)
@@ -329,7 +331,7 @@ def _resistors(state: _Assignment, diagnostics: list[Diagnostic]) -> None:
         trial = state.copy()
         try:
             trial.assign(bond, preferred, f"arbitrary causality of resistor {name!r}")
-        except _ConflictFound:
+        except _CausalConflictError:
             trial = state.copy()
             trial.assign(bond, fallback, f"arbitrary causality of resistor {name!r}")
         state.adopt(trial)
@@ -365,7 +367,7 @@ def _remaining(state: _Assignment, diagnostics: list[Diagnostic]) -> None:
         trial = state.copy()
         try:
             trial.assign(index, bond.tail, "arbitrary choice on a free bond")
-        except _ConflictFound:
+        except _CausalConflictError:
             trial = state.copy()
             trial.assign(index, bond.head, "arbitrary choice on a free bond")
         state.adopt(trial)

@@ -152,6 +152,9 @@ class _GrammarPrinter(sp.printing.str.StrPrinter):
     def _print_Abs(self, expr):
         return f"abs({self._print(expr.args[0])})"
 
+    def _print_Float(self, expr):
+        return repr(float(expr))
+
     def _print_Pi(self, expr):
         return "pi"
 
@@ -402,12 +405,10 @@ class _Deriver:
             raise AlgebraicLoopError(
                 f"nonlinear algebraic loop through {', '.join(elements)}; add a storage "
                 "element to break it or linearise the laws involved", where) from None
-        if len(unknowns) <= 8:
-            if sp.simplify(matrix.det()) == 0:
-                raise AlgebraicLoopError(
-                    f"singular algebraic loop through {', '.join(elements)}: the efforts and "
-                    "flows of this loop are not determined (check the junction structure)",
-                    where)
+        if len(unknowns) <= 8 and sp.simplify(matrix.det()) == 0:
+            raise AlgebraicLoopError(
+                f"singular algebraic loop through {', '.join(elements)}: the efforts and "
+                "flows of this loop are not determined (check the junction structure)", where)
         values = matrix.LUsolve(rhs)
         solution = [(v, sp.cancel(values[i])) for i, v in enumerate(unknowns)]
         return solution, AlgebraicLoop(tuple(v.name for v in unknowns), elements)

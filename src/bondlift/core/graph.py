@@ -32,12 +32,14 @@ from bondlift.core.expressions import FUNCTIONS, RESERVED, TIME, names_in, parse
 from bondlift.errors import ModelError
 from bondlift.units import is_quantity_text, to_si
 
-_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+# Dotted names are paths into component instances, as written by a flattened netlist.
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
 
 
 def check_name(name: str, what: str) -> str:
     """Return ``name`` if it is a valid identifier for ``what``; else raise ModelError."""
-    if not isinstance(name, str) or not _NAME.match(name) or keyword.iskeyword(name):
+    if (not isinstance(name, str) or not _NAME.match(name)
+            or any(keyword.iskeyword(part) for part in name.split("."))):
         raise ModelError(f"{name!r} is not a valid name (letters, digits and _, "
                          "not starting with a digit)", what)
     if name in RESERVED or name in FUNCTIONS:
@@ -316,7 +318,8 @@ def _merge_instance(flat: BondGraph, instance: Instance, port_map: dict[str, str
         rename[symbol(name)] = symbol(prefix + name)
     for element in inner.elements.values():
         for variable in exposed_variables(element.kind):
-            rename[symbol(f"{element.name}.{variable}")] = symbol(f"{prefix}{element.name}.{variable}")
+            inner_name = f"{element.name}.{variable}"
+            rename[symbol(inner_name)] = symbol(prefix + inner_name)
     for key, default in inner.inputs.items():
         rename[symbol(key)] = instance.inputs.get(key, default)
     for key, value in instance.parameters.items():
@@ -357,7 +360,8 @@ def _validate_flat(flat: BondGraph) -> None:
             if end not in elements:
                 close = _closest(end, elements)
                 raise ModelError(f"bond {index + 1} ({bond.tail} -> {bond.head}) refers to "
-                                 f"unknown element {end!r}{close}", f"bond {bond.tail} -> {bond.head}")
+                                 f"unknown element {end!r}{close}",
+                                 f"bond {bond.tail} -> {bond.head}")
         if bond.tail == bond.head:
             raise ModelError("a bond cannot connect an element to itself",
                              f"bond {bond.tail} -> {bond.head}")

@@ -77,10 +77,7 @@ def rigid_link(mass: float | str, length: float | str | None = None,
     """
     where = f"{name}"
     m = _positive(mass, f"{where}: mass", "kg")
-    if length is not None:
-        L = _positive(length, f"{where}: length", "m")
-    else:
-        L = None
+    L = _positive(length, f"{where}: length", "m") if length is not None else None
     if inertia is None:
         if L is None:
             raise ModelError("give 'inertia' or 'length' (for the uniform-bar m L^2/12)",

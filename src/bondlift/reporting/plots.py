@@ -44,7 +44,8 @@ def plot_result(result: Result, columns: Sequence[str], title: str | None = None
     return figure
 
 
-def save_figure(figure: Figure, stem: str | Path, formats: Sequence[str] = ("png", "svg")) -> list[Path]:
+def save_figure(figure: Figure, stem: str | Path,
+                formats: Sequence[str] = ("png", "svg")) -> list[Path]:
     """Save ``figure`` as ``stem.png`` and ``stem.svg`` (atomically); close it."""
     paths = []
     for extension in formats:

@@ -77,7 +77,6 @@ def test_algebraic_loop_is_reported_with_resistors_and_solved_exactly():
     assert system.loops, "the linear loop is solved symbolically"
     (rate,), _ = system.explicit()
     # Thevenin: q' = (E R2/(R1+R2) - q/C) / (R1 R2/(R1+R2) + R3)
-    import sympy as sp
 
     from bondlift.core.expressions import symbol
 
