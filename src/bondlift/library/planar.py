@@ -30,6 +30,7 @@ def rigid_link(mass: float | str, length: float | str | None = None,
                inertia: float | str | None = None,
                ports: Mapping[str, tuple[float, float]] | None = None,
                gravity: float | str = STANDARD_GRAVITY, theta0: float | str = 0.0,
+               x0: float | str = 0.0, y0: float | str = 0.0,
                positions: bool = True, name: str = "RigidLink") -> BondGraph:
     """A planar rigid body (Karnopp): centre G, angle theta, ports at body points.
 
@@ -48,6 +49,8 @@ def rigid_link(mass: float | str, length: float | str | None = None,
         Gravitational acceleration g (m/s^2), acting in -y; 0 for none.
     theta0
         Initial angle (rad) of the link axis to +x.
+    x0, y0
+        Initial position of the centre G (m), for the position states.
     positions
         Integrate the centre position ``x``, ``y`` as states too (m).
     name
@@ -56,8 +59,8 @@ def rigid_link(mass: float | str, length: float | str | None = None,
     Returns
     -------
     BondGraph
-        A component. Parameters ``mass``, ``inertia``, ``gravity``, ``theta0``,
-        ``<port>_a``, ``<port>_b``.
+        A component. Parameters ``mass``, ``inertia``, ``gravity``, ``theta0``, ``x0``,
+        ``y0``, ``<port>_a``, ``<port>_b``.
 
     States
     ------
@@ -108,9 +111,11 @@ def rigid_link(mass: float | str, length: float | str | None = None,
     link.connect("w", "pw")
     link.connect("weight", "vy")
     link.integrator("theta", "w.f", "theta0")
+    link.parameter("x0", to_si(x0, f"{where}: x0", "m"))
+    link.parameter("y0", to_si(y0, f"{where}: y0", "m"))
     if positions:
-        link.integrator("x", "vx.f")
-        link.integrator("y", "vy.f")
+        link.integrator("x", "vx.f", "x0")
+        link.integrator("y", "vy.f", "y0")
     for port, (a, b) in ports.items():
         _add_port(link, port, a, b, where)
     link.expose("G_x", "vx")
@@ -136,7 +141,7 @@ def _add_port(link: BondGraph, port: str, a: float, b: float, where: str) -> Non
         link.expose(velocity, velocity)
 
 
-def revolute_joint(stiffness: float | str, damping: float | str = 0.0,
+def revolute_joint(stiffness: float | str, damping: float | str = 0.0, axes: str = "xy",
                    name: str = "RevoluteJoint") -> BondGraph:
     """A pin between two velocity ports, closed by parasitic stiffness and damping.
 
@@ -146,6 +151,8 @@ def revolute_joint(stiffness: float | str, damping: float | str = 0.0,
         Pin stiffness k per axis (N/m), positive.
     damping
         Pin damping c per axis (N s/m), non-negative.
+    axes
+        ``"xy"`` for a pin; ``"x"`` or ``"y"`` for a one-axis contact (a roller).
     name
         Component name.
 
@@ -169,10 +176,12 @@ def revolute_joint(stiffness: float | str, damping: float | str = 0.0,
     """
     k = _positive(stiffness, f"{name}: stiffness", "N/m")
     c = _positive(damping, f"{name}: damping", "N*s/m", allow_zero=True)
+    if axes not in ("xy", "x", "y"):
+        raise ModelError(f"axes must be 'xy', 'x' or 'y', got {axes!r}", f"{name}: axes")
     joint = BondGraph(name)
     joint.parameter("stiffness", k)
     joint.parameter("damping", c)
-    for axis in ("x", "y"):
+    for axis in axes:
         first, second, pin, relative = (f"first_{axis}", f"second_{axis}", f"pin_{axis}",
                                         f"relative_{axis}")
         joint.add(first, "1")
@@ -201,3 +210,133 @@ def ground(name: str = "Ground") -> BondGraph:
         fixed.connect(f"still_{axis}", axis)
         fixed.expose(axis, axis)
     return fixed
+
+
+def slider(mass: float | str, friction: float | str = 0.0, position0: float | str = 0.0,
+           axis: str = "x", name: str = "Slider") -> BondGraph:
+    """A point mass that moves along one axis of a frictional prismatic guide.
+
+    Parameters
+    ----------
+    mass
+        Mass (kg), positive.
+    friction
+        Viscous friction coefficient in the guide (N s/m), non-negative.
+    position0
+        Initial position along the axis (m).
+    axis
+        ``"x"`` or ``"y"``: the free direction; the other one is held by the guide.
+    name
+        Component name.
+
+    States
+    ------
+    ``mass.p`` (N s) momentum; ``position`` (m).
+
+    Ports
+    -----
+    ``x``, ``y``: velocity ports (the one across the guide has zero velocity).
+    Signals ``velocity`` (m/s) and ``guide_force`` (N, the guide's reaction).
+    """
+    if axis not in ("x", "y"):
+        raise ModelError(f"axis must be 'x' or 'y', got {axis!r}", f"{name}: axis")
+    m = _positive(mass, f"{name}: mass", "kg")
+    b = _positive(friction, f"{name}: friction", "N*s/m", allow_zero=True)
+    other = "y" if axis == "x" else "x"
+    body = BondGraph(name)
+    body.parameter("mass", m)
+    body.parameter("friction", b)
+    body.parameter("position0", to_si(position0, f"{name}: position0", "m"))
+    body.add(axis, "1", description="free direction")
+    body.add("inertia", "I", inertia="mass")
+    body.add("guide_friction", "R", resistance="friction")
+    body.connect(axis, "inertia")
+    body.connect(axis, "guide_friction")
+    body.add(other, "1", description="held by the guide")
+    body.add("guide", "Sf", flow=0)
+    body.connect("guide", other)
+    body.integrator("position", f"{axis}.f", "position0")
+    body.signal("velocity", f"{axis}.f")
+    body.signal("guide_force", "guide.e")
+    body.expose(axis, axis)
+    body.expose(other, other)
+    return body
+
+
+def guide(axis: str, name: str = "Guide") -> BondGraph:
+    """A one-axis constraint to the ground (roller contact or prismatic guide).
+
+    Parameters
+    ----------
+    axis
+        The constrained direction, ``"x"`` or ``"y"``: port ``axis`` has zero velocity.
+
+    Ports
+    -----
+    ``<axis>``: velocity port held still; signal ``reaction`` (N).
+    """
+    if axis not in ("x", "y"):
+        raise ModelError(f"axis must be 'x' or 'y', got {axis!r}", f"{name}: axis")
+    held = BondGraph(name)
+    held.add("still", "Sf", flow=0)
+    held.add(axis, "1")
+    held.connect("still", axis)
+    held.signal("reaction", "still.e")
+    held.expose(axis, axis)
+    return held
+
+
+def applied_effort(name: str = "AppliedForce") -> BondGraph:
+    """A prescribed force (N) or torque (N m) on a velocity port, from input ``value``.
+
+    Ports
+    -----
+    ``port``: connect to a body's ``<port>_x``/``_y`` (force) or ``w`` (torque); positive
+    ``value`` pushes along the positive axis (counter-clockwise for a torque).
+    """
+    load = BondGraph(name)
+    load.declare_input("value")
+    load.add("source", "MSe", effort="value")
+    load.add("port", "1")
+    load.connect("source", "port")
+    load.expose("port", "port")
+    return load
+
+
+def point_mass(mass: float | str, gravity: float | str = STANDARD_GRAVITY,
+               x0: float | str = 0.0, y0: float | str = 0.0,
+               name: str = "PointMass") -> BondGraph:
+    """A body that translates in the plane without rotating (e.g. a level platform).
+
+    Parameters
+    ----------
+    mass
+        Mass (kg), positive.
+    gravity
+        g (m/s^2), in -y.
+    x0, y0
+        Initial position (m).
+
+    States
+    ------
+    ``inertia_x.p``, ``inertia_y.p`` (N s); ``x``, ``y`` (m).
+
+    Ports
+    -----
+    ``x``, ``y``: velocity ports.
+    """
+    m = _positive(mass, f"{name}: mass", "kg")
+    body = BondGraph(name)
+    body.parameter("mass", m)
+    body.parameter("gravity", to_si(gravity, f"{name}: gravity", "m/s^2"))
+    body.parameter("x0", to_si(x0, f"{name}: x0", "m"))
+    body.parameter("y0", to_si(y0, f"{name}: y0", "m"))
+    for axis in ("x", "y"):
+        body.add(axis, "1")
+        body.add(f"inertia_{axis}", "I", inertia="mass")
+        body.connect(axis, f"inertia_{axis}")
+        body.integrator(axis + "_position", f"{axis}.f", f"{axis}0")
+        body.expose(axis, axis)
+    body.add("weight", "Se", effort="-mass*gravity")
+    body.connect("weight", "y")
+    return body

@@ -1,0 +1,395 @@
+"""Signal blocks: PID controller, limiter, set-point profiles, sensor.
+
+Each factory returns a component :class:`~bondlift.core.graph.BondGraph` built
+from signals and integrators only (no power bonds, no ports). Inputs are
+*declared inputs*, bound by the parent when it places the block::
+
+    bg.instantiate("pid", pid(kp=20, ti=2, td=0.1, limit=24),
+                   inputs={"error": "reference.value - lift.height"})
+
+and the block's signals are then ``pid.output``, ``pid.integral``, ... in the
+parent. Numbers may be given in SI or as strings with units (``"2 s"``); a
+value whose units cannot be known in advance (a gain, a set-point) accepts any
+units and is converted to SI base units.
+
+Functions used in the expressions (``min``, ``max``, ``clip``, ``sign``, ``step``,
+``sqrt``, ``abs``) are those of :mod:`bondlift.core.expressions`;
+``step(a)`` is the unit step at time ``a`` (1 for ``t >= a``).
+"""
+
+from __future__ import annotations
+
+import math
+
+from bondlift.core.graph import BondGraph
+from bondlift.errors import ModelError
+from bondlift.library.drive import quantity
+
+ANTI_WINDUP = (None, "clamping", "back_calculation")
+
+
+def _disabled_time(value: float | str | None, where: str) -> float | None:
+    """``None`` for a disabled integral time (None, inf, "inf", "none"), else seconds > 0."""
+    if value is None:
+        return None
+    if isinstance(value, str) and value.strip().lower() in ("inf", "+inf", "infinity", "none"):
+        return None
+    if isinstance(value, int | float) and not isinstance(value, bool) and math.isinf(value) \
+            and value > 0:
+        return None
+    return quantity(value, where, "s", positive=True)
+
+
+# ------------------------------------------------------------------------ PID
+def pid(kp: float | str, ti: float | str | None = None, td: float | str = 0.0,
+        tameness: float | str = 0.1, anti_windup: str | None = None,
+        limit: float | str | None = None, tracking_time: float | str | None = None,
+        integral0: float | str = 0.0, filter0: float | str = 0.0,
+        name: str = "PID") -> BondGraph:
+    """A PID controller in the 20-sim form, with an optional limiter and anti-windup.
+
+    ``u = kp (e + (1/ti) integral(e) dt + td D)``, ``D = s / (1 + tameness td s) e``,
+    then ``output = clip(u, -limit, limit)``.
+
+    Parameters
+    ----------
+    kp
+        Proportional gain (output units per error unit, e.g. V/m), finite and non-zero
+        (negative for a reverse-acting loop).
+    ti
+        Integral time (s), positive; ``None`` or ``inf`` disables the integral action.
+    td
+        Derivative time (s), non-negative; 0 disables the derivative action.
+    tameness
+        Derivative filter factor beta (dimensionless), positive; the filter time
+        constant is ``tameness * td`` (s). 20-sim's default 0.1.
+    anti_windup
+        ``None``, ``"clamping"`` or ``"back_calculation"``; needs ``limit`` and ``ti``.
+    limit
+        Output limit L (output units), positive: ``|output| <= L``; ``None`` for none.
+    tracking_time
+        Back-calculation tracking time T_t (s), positive; default ``sqrt(ti*td)`` with
+        a derivative action, else ``ti`` (Astrom and Hagglund's rule of thumb). Only
+        for ``anti_windup="back_calculation"``.
+    integral0
+        Initial value of the integral action (output units): preload it with the
+        holding output to start a loop in equilibrium. Without an integral action
+        it is a constant output bias.
+    filter0
+        Initial state of the derivative filter (error units): the error the filter
+        has settled at, so that the derivative action starts at zero for that error.
+    name
+        Component name.
+
+    Returns
+    -------
+    BondGraph
+        A component with the declared input ``error`` (error units) and the
+        parameters ``kp``, ``integral0``, ``filter0`` and, as enabled, ``ti``, ``td``,
+        ``tameness``, ``limit``, ``tracking_time``.
+
+    States
+    ------
+    ``integral``: the integral action ``(kp/ti) integral(e) dt`` in output units
+    (if ``ti`` is given); ``filtered_error``: the derivative filter state z (error
+    units, if ``td > 0``).
+
+    Signals
+    -------
+    ``proportional`` = kp e; ``integral`` (a constant ``integral0`` without integral
+    action); ``derivative`` = kp td D (0 without derivative action);
+    ``unlimited`` = their sum; ``output`` (the limited value, equal to ``unlimited``
+    without ``limit``); ``integral_rate`` = (kp/ti) e; ``frozen`` (clamping only: 1
+    while the integrator is held, else 0).
+
+    Notes
+    -----
+    *Derivative filter.* ``D = s/(1 + a s) e`` with ``a = tameness*td`` is realised
+    with one state z, the first-order low-pass of the error:
+    ``z' = (e - z)/a`` and ``D = (e - z)/a = z'``; indeed
+    ``(e - e/(1 + a s))/a = s/(1 + a s) e``. So ``derivative = kp td D =
+    kp (e - z)/tameness``, and a step of the error by Delta gives a derivative kick
+    ``kp Delta/tameness`` decaying with the time constant ``a``.
+
+    *Clamping* (conditional integration): the integrator is held (rate 0) while the
+    output is saturated (``unlimited > L`` or ``< -L``) and its rate would drive
+    ``unlimited`` further into that saturation; otherwise it integrates normally.
+    While saturated with a fixed error the integral therefore stays where it was.
+
+    *Back-calculation*: ``integral' = (kp/ti) e + (output - unlimited)/T_t``. While
+    saturated high, ``integral`` relaxes with time constant T_t towards
+    ``L - kp e - kp td D + (kp/ti) T_t e``, so it stays bounded:
+    ``|integral(t)| <= max(|integral0|, L + |kp| (1 + T_t/ti) E + Dmax)``, with E the
+    largest ``|e|`` and Dmax the largest ``|derivative|`` seen so far. Under a constant
+    error it settles at exactly ``L - kp e (1 - T_t/ti)`` (sign mirrored when
+    saturated low).
+    """
+    where = f"{name}"
+    gain = quantity(kp, f"{where}: kp")
+    if gain == 0:
+        raise ModelError("must be non-zero (the 20-sim form multiplies every action by kp)",
+                         f"{where}: kp")
+    integral_time = _disabled_time(ti, f"{where}: ti")
+    derivative_time = quantity(td, f"{where}: td", "s", non_negative=True)
+    if anti_windup not in ANTI_WINDUP:
+        raise ModelError(f"must be None, 'clamping' or 'back_calculation', got {anti_windup!r}",
+                         f"{where}: anti_windup")
+    bound = None if limit is None else quantity(limit, f"{where}: limit", positive=True)
+    if anti_windup is not None and bound is None:
+        raise ModelError("anti-windup acts on a saturated output: give 'limit' too",
+                         f"{where}: anti_windup")
+    if anti_windup is not None and integral_time is None:
+        raise ModelError("anti-windup needs an integral action: give a finite 'ti'",
+                         f"{where}: anti_windup")
+    if tracking_time is not None and anti_windup != "back_calculation":
+        raise ModelError("is used by anti_windup='back_calculation' only",
+                         f"{where}: tracking_time")
+
+    block = BondGraph(name)
+    block.declare_input("error")
+    block.parameter("kp", gain)
+    block.parameter("integral0", quantity(integral0, f"{where}: integral0"))
+    block.parameter("filter0", quantity(filter0, f"{where}: filter0"))
+    block.signal("proportional", "kp*error")
+
+    if derivative_time > 0:
+        beta = quantity(tameness, f"{where}: tameness", "", positive=True)
+        block.parameter("td", derivative_time)
+        block.parameter("tameness", beta)
+        block.integrator("filtered_error", "(error - filtered_error)/(tameness*td)", "filter0")
+        block.signal("derivative", "kp*(error - filtered_error)/tameness")
+    else:
+        block.signal("derivative", 0.0)
+
+    if bound is None:
+        block.signal("unlimited", "proportional + integral + derivative")
+        block.signal("output", "unlimited")
+    else:
+        block.parameter("limit", bound)
+        block.signal("unlimited", "proportional + integral + derivative")
+        block.signal("output", "clip(unlimited, -limit, limit)")
+
+    if integral_time is None:
+        block.signal("integral", "integral0")
+        return block
+    block.parameter("ti", integral_time)
+    block.signal("integral_rate", "kp/ti*error")
+    if anti_windup is None:
+        rate = "integral_rate"
+    elif anti_windup == "clamping":
+        block.signal("frozen", "max(sign(unlimited - limit), 0)*max(sign(integral_rate), 0)"
+                               " + max(sign(-limit - unlimited), 0)*max(sign(-integral_rate), 0)")
+        rate = "integral_rate*(1 - frozen)"
+    else:
+        if tracking_time is None:
+            default = (math.sqrt(integral_time * derivative_time) if derivative_time > 0
+                       else integral_time)
+            tracking = default
+        else:
+            tracking = quantity(tracking_time, f"{where}: tracking_time", "s", positive=True)
+        block.parameter("tracking_time", tracking)
+        rate = "integral_rate + (output - unlimited)/tracking_time"
+    block.integrator("integral", rate, "integral0")
+    return block
+
+
+# ------------------------------------------------------------------- limiter
+def limiter(lower: float | str, upper: float | str, name: str = "Limiter") -> BondGraph:
+    """A saturation: ``output = clip(u, lower, upper)``.
+
+    Parameters
+    ----------
+    lower, upper
+        Bounds (units of the input, any), ``lower < upper``.
+    name
+        Component name.
+
+    Returns
+    -------
+    BondGraph
+        A component with the declared input ``u`` and parameters ``lower``, ``upper``.
+
+    Signals
+    -------
+    ``output``: the limited input; ``saturated``: +1 above ``upper``, -1 below
+    ``lower``, else 0.
+    """
+    low = quantity(lower, f"{name}: lower")
+    high = quantity(upper, f"{name}: upper")
+    if not low < high:
+        raise ModelError(f"must exceed lower ({low:g}), got {high:g}", f"{name}: upper")
+    block = BondGraph(name)
+    block.declare_input("u")
+    block.parameter("lower", low)
+    block.parameter("upper", high)
+    block.signal("output", "clip(u, lower, upper)")
+    block.signal("saturated", "max(sign(u - upper), 0) - max(sign(lower - u), 0)")
+    return block
+
+
+# ----------------------------------------------------------------- set-points
+def setpoint_step(initial: float | str, final: float | str, t0: float | str = 0.0,
+                  name: str = "SetpointStep") -> BondGraph:
+    """A step set-point: ``initial`` before ``t0``, ``final`` from ``t0`` on.
+
+    Parameters
+    ----------
+    initial, final
+        Values before and after the step (any units, e.g. ``"5 m"``).
+    t0
+        Step time (s).
+    name
+        Component name.
+
+    Returns
+    -------
+    BondGraph
+        A component with parameters ``initial``, ``final``, ``t0`` and the signal
+        ``value``.
+    """
+    block = BondGraph(name)
+    block.parameter("initial", quantity(initial, f"{name}: initial"))
+    block.parameter("final", quantity(final, f"{name}: final"))
+    block.parameter("t0", quantity(t0, f"{name}: t0", "s"))
+    block.signal("value", "initial + (final - initial)*step(t0)")
+    return block
+
+
+def setpoint_ramp(initial: float | str, final: float | str, rate: float | str,
+                  t0: float | str = 0.0, name: str = "SetpointRamp") -> BondGraph:
+    """A ramp set-point from ``initial`` to ``final`` at constant speed, starting at ``t0``.
+
+    Parameters
+    ----------
+    initial, final
+        Start and end values (any units).
+    rate
+        Ramp speed (value units per second), positive; the direction follows
+        ``final - initial``.
+    t0
+        Start time of the ramp (s).
+    name
+        Component name.
+
+    Returns
+    -------
+    BondGraph
+        A component with parameters ``initial``, ``final``, ``rate``, ``t0``.
+
+    Signals
+    -------
+    ``value``; ``speed`` (value units/s, +-rate while ramping, else 0); ``duration``
+    (s) = ``|final - initial| / rate``.
+    """
+    block = BondGraph(name)
+    block.parameter("initial", quantity(initial, f"{name}: initial"))
+    block.parameter("final", quantity(final, f"{name}: final"))
+    block.parameter("rate", quantity(rate, f"{name}: rate", positive=True))
+    block.parameter("t0", quantity(t0, f"{name}: t0", "s"))
+    block.signal("duration", "abs(final - initial)/rate")
+    block.signal("value", "clip(initial + sign(final - initial)*rate*max(t - t0, 0), "
+                          "min(initial, final), max(initial, final))")
+    block.signal("speed", "sign(final - initial)*rate*(step(t0) - step(t0 + duration))")
+    return block
+
+
+def setpoint_scurve(initial: float | str, final: float | str, max_speed: float | str,
+                    max_acceleration: float | str, t0: float | str = 0.0,
+                    name: str = "SetpointSCurve") -> BondGraph:
+    """A smooth rest-to-rest set-point with a trapezoidal speed profile.
+
+    The value moves from ``initial`` to ``final`` starting at ``t0`` with constant
+    acceleration ``A`` up to the peak speed, cruises, and decelerates with ``-A`` to
+    rest at ``final``. The value and the speed are continuous, the acceleration is
+    piecewise constant (bang-coast-bang).
+
+    Parameters
+    ----------
+    initial, final
+        Start and end values (any units, e.g. ``"5 m"``).
+    max_speed
+        Speed limit V (value units/s), positive.
+    max_acceleration
+        Acceleration limit A (value units/s^2), positive.
+    t0
+        Start time (s).
+    name
+        Component name.
+
+    Returns
+    -------
+    BondGraph
+        A component with parameters ``initial``, ``final``, ``max_speed``,
+        ``max_acceleration``, ``t0``.
+
+    Signals
+    -------
+    ``value``; ``speed`` (units/s), ``|speed| <= V``; ``acceleration`` (units/s^2),
+    ``|acceleration| <= A``; and the constant profile data ``distance`` D =
+    ``|final - initial|``, ``peak_speed`` Vp = ``min(V, sqrt(D A))``,
+    ``acceleration_time`` Ta = Vp/A, ``cruise_time`` Tc = ``max(D - Vp Ta, 0)/V`` and
+    ``duration`` T = 2 Ta + Tc (s).
+
+    Notes
+    -----
+    With ``tau = t - t0``, ``a = clip(tau, 0, Ta)``, ``c = clip(tau - Ta, 0, Tc)`` and
+    ``d = clip(tau - Ta - Tc, 0, Ta)`` (time spent in each phase), the distance
+    travelled is ``s = A a^2/2 + Vp c + Vp d - A d^2/2`` and the speed ``A (a - d)``.
+    A short move (D < V^2/A) never reaches V: the profile is triangular, Tc = 0.
+    From ``t0 + T`` on, the value is ``final`` exactly (the formula switches to it by
+    a unit step, so no rounding is left over); the profile is exact, not sampled.
+    """
+    block = BondGraph(name)
+    block.parameter("initial", quantity(initial, f"{name}: initial"))
+    block.parameter("final", quantity(final, f"{name}: final"))
+    block.parameter("max_speed", quantity(max_speed, f"{name}: max_speed", positive=True))
+    block.parameter("max_acceleration", quantity(max_acceleration, f"{name}: max_acceleration",
+                                                 positive=True))
+    block.parameter("t0", quantity(t0, f"{name}: t0", "s"))
+    block.signal("distance", "abs(final - initial)")
+    block.signal("peak_speed", "min(max_speed, sqrt(distance*max_acceleration))")
+    block.signal("acceleration_time", "peak_speed/max_acceleration")
+    block.signal("cruise_time", "max(distance - peak_speed*acceleration_time, 0)/max_speed")
+    block.signal("duration", "2*acceleration_time + cruise_time")
+    block.signal("accelerating", "clip(t - t0, 0, acceleration_time)")
+    block.signal("cruising", "clip(t - t0 - acceleration_time, 0, cruise_time)")
+    block.signal("decelerating", "clip(t - t0 - acceleration_time - cruise_time, 0, "
+                                 "acceleration_time)")
+    block.signal("travelled", "max_acceleration*accelerating^2/2 + peak_speed*cruising"
+                              " + peak_speed*decelerating - max_acceleration*decelerating^2/2")
+    block.signal("value", "(1 - step(t0 + duration))*(initial + sign(final - initial)*travelled)"
+                          " + step(t0 + duration)*final")
+    block.signal("speed", "sign(final - initial)*max_acceleration*(accelerating - decelerating)")
+    block.signal("acceleration", "sign(final - initial)*max_acceleration*(step(t0)"
+                                 " - step(t0 + acceleration_time)"
+                                 " - step(t0 + acceleration_time + cruise_time)"
+                                 " + step(t0 + duration))")
+    return block
+
+
+# -------------------------------------------------------------------- sensor
+def sensor(expression: str, name: str = "Sensor") -> BondGraph:
+    """A measurement: exposes any expression of the parent as the signal ``value``.
+
+    Parameters
+    ----------
+    expression
+        An expression in the parent's names: an effort, flow or state
+        (``"motor.speed"``, ``"carriage.f"``, ``"spring.q"``), a signal, or any
+        formula of them.
+    name
+        Component name.
+
+    Returns
+    -------
+    BondGraph
+        A component with the declared input ``measured``, bound by default to
+        ``expression`` (a binding ``inputs={"measured": ...}`` replaces it), and the
+        signal ``value`` (units of the measured quantity).
+    """
+    if not isinstance(expression, str | int | float) or isinstance(expression, bool):
+        raise ModelError(f"must be an expression, got {expression!r}", f"{name}: expression")
+    block = BondGraph(name)
+    block.declare_input("measured", expression)
+    block.signal("value", "measured")
+    return block

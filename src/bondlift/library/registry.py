@@ -1,0 +1,54 @@
+"""Library components by netlist type name.
+
+A netlist element whose ``type`` is a key of :data:`COMPONENTS` is an instance of
+that library component: its other YAML keys are passed to the factory
+(``factory(**keys)``; numbers in SI or strings with units), ``inputs:`` binds its
+declared inputs.
+
+.. code-block:: yaml
+
+    elements:
+      motor:  {type: DCMotor, resistance: "1.2 ohm", inductance: "0.5 mH",
+               torque_constant: "0.05 N*m/A", rotor_inertia: "1e-4 kg*m^2"}
+      supply: {type: VoltageSource, inputs: {u: "pid.output"}}
+    bonds: [[supply.electrical, motor.electrical]]
+
+Use ``parse_netlist(text, COMPONENTS)`` or ``load_netlist(path, COMPONENTS)``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from bondlift.core.graph import BondGraph
+from bondlift.library.control import (
+    limiter,
+    pid,
+    sensor,
+    setpoint_ramp,
+    setpoint_scurve,
+    setpoint_step,
+)
+from bondlift.library.drive import dc_motor, gearbox, lead_screw, rack_and_pinion, voltage_source
+from bondlift.library.planar import ground, revolute_joint, rigid_link
+
+COMPONENTS: dict[str, Callable[..., BondGraph]] = {
+    # planar mechanics
+    "RigidLink": rigid_link,
+    "RevoluteJoint": revolute_joint,
+    "Ground": ground,
+    # drive
+    "DCMotor": dc_motor,
+    "VoltageSource": voltage_source,
+    "Gearbox": gearbox,
+    "LeadScrew": lead_screw,
+    "RackAndPinion": rack_and_pinion,
+    # control
+    "PID": pid,
+    "Limiter": limiter,
+    "SetpointStep": setpoint_step,
+    "SetpointRamp": setpoint_ramp,
+    "SetpointSCurve": setpoint_scurve,
+    "Sensor": sensor,
+}
+"""Netlist type name to component factory."""

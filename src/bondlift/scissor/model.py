@@ -1,0 +1,143 @@
+"""The n-stage scissor lift as a bond graph, generated from library components.
+
+Layout (paper-notes s. 2 and Fig. 9): stage i has links ``A<i>`` (rising towards +x)
+and ``B<i>`` (rising towards -x), crossed at their centres by pin ``cross<i>``. The
+base has the fixed pin (ground to the bottom of A1) and the slider (pinned to the
+bottom of B1). Stages join at ``knee_right<i>`` (top of A_i to bottom of B_{i+1},
+at x = s) and ``knee_left<i>`` (top of B_i to bottom of A_{i+1}, at x = 0). The
+platform rides on ``top_pin`` (top of B_n) and ``roller`` (top of A_n, vertical
+contact only). Every joint has parasitic stiffness and damping.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bondlift.core.graph import BondGraph
+from bondlift.errors import ModelError
+from bondlift.library.mechanisms import pin
+from bondlift.library.planar import (
+    STANDARD_GRAVITY,
+    applied_effort,
+    ground,
+    point_mass,
+    revolute_joint,
+    rigid_link,
+    slider,
+)
+from bondlift.scissor.geometry import angle_at_height
+
+
+@dataclass(frozen=True)
+class LiftDesign:
+    """The numbers of a scissor lift (SI).
+
+    Attributes
+    ----------
+    stages
+        Number of stages n (>= 1).
+    length, link_mass
+        Link length L (m) pin to pin, link mass m (kg).
+    platform_mass
+        Platform plus payload M_p (kg).
+    slider_mass, slider_friction
+        Slider mass m_s (kg) and viscous friction (N s/m).
+    joint_stiffness, joint_damping
+        Parasitic pin stiffness k (N/m) and damping c (N s/m) per axis.
+    gravity
+        g (m/s^2).
+    link_inertia
+        Centroidal inertia J_G (kg m^2); default m L^2 / 12.
+    """
+
+    stages: int
+    length: float
+    link_mass: float
+    platform_mass: float
+    slider_mass: float
+    slider_friction: float = 0.0
+    joint_stiffness: float = 1e8
+    joint_damping: float = 5e4
+    gravity: float = STANDARD_GRAVITY
+    link_inertia: float | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.stages, int | np.integer) or self.stages < 1:
+            raise ModelError(f"must be a whole number >= 1, got {self.stages!r}", "stages")
+        for key in ("length", "link_mass", "platform_mass", "slider_mass", "joint_stiffness"):
+            if not getattr(self, key) > 0:
+                raise ModelError(f"must be positive, got {getattr(self, key)!r}", key)
+
+    @property
+    def platform_weight(self) -> float:
+        return self.platform_mass * self.gravity
+
+    @property
+    def links_weight(self) -> float:
+        return 2 * self.stages * self.link_mass * self.gravity
+
+
+def build_lift(design: LiftDesign, initial_height: float,
+               slider_force: str | float = 0.0) -> BondGraph:
+    """Generate the lift's bond graph at rest at ``initial_height`` (m).
+
+    Parameters
+    ----------
+    design
+        The lift.
+    initial_height
+        Platform height H (m) at t = 0, in 0 < H < n L.
+    slider_force
+        Horizontal force on the slider (N, +x away from the fixed pin): an expression
+        of ``t`` and the model's names.
+
+    Returns
+    -------
+    BondGraph
+        With signals ``platform_height`` (m), ``link_angle`` (rad) and
+        ``slider_position`` (m).
+    """
+    n, L = design.stages, design.length
+    theta = angle_at_height(initial_height, n, L)
+    s, h = L * np.cos(theta), L * np.sin(theta)
+    lift = BondGraph(f"scissor{n}")
+    lift.instantiate("base", ground())
+    for i in range(1, n + 1):
+        centre = {"x0": s / 2, "y0": (i - 0.5) * h}
+        ports = {"A": (-L / 2, 0.0), "B": (L / 2, 0.0), "C": (0.0, 0.0)}
+        for name, angle in ((f"A{i}", theta), (f"B{i}", np.pi - theta)):
+            lift.instantiate(name, rigid_link(design.link_mass, L, design.link_inertia, ports,
+                                              design.gravity, angle, name=name, **centre))
+    lift.instantiate("slider", slider(design.slider_mass, design.slider_friction, s))
+    lift.instantiate("platform", point_mass(design.platform_mass, design.gravity, 0.0, n * h))
+    lift.instantiate("drive", applied_effort(), inputs={"value": slider_force})
+    lift.connect("drive.port", "slider.x")
+    joints = [("fixed", "base", "A1.A"), ("slide", "B1.A", "slider")]
+    for i in range(1, n + 1):
+        joints.append((f"cross{i}", f"A{i}.C", f"B{i}.C"))
+        if i < n:
+            joints.append((f"knee_right{i}", f"A{i}.B", f"B{i + 1}.A"))
+            joints.append((f"knee_left{i}", f"B{i}.B", f"A{i + 1}.A"))
+    joints.append(("top_pin", f"B{n}.B", "platform"))
+    for name, first, second in joints:
+        lift.instantiate(name, revolute_joint(design.joint_stiffness, design.joint_damping))
+        _pin_to(lift, name, first, second)
+    lift.instantiate("roller", revolute_joint(design.joint_stiffness, design.joint_damping,
+                                              axes="y"))
+    lift.connect(f"A{n}.B_y", "roller.first_y")
+    lift.connect("roller.second_y", "platform.y")
+    lift.signal("platform_height", "platform.y_position")
+    lift.signal("link_angle", "A1.theta")
+    lift.signal("slider_position", "slider.position")
+    return lift
+
+
+def _pin_to(lift: BondGraph, joint: str, first: str, second: str) -> None:
+    if second in ("slider", "platform"):
+        for axis in ("x", "y"):
+            lift.connect(f"{first}_{axis}", f"{joint}.first_{axis}")
+            lift.connect(f"{joint}.second_{axis}", f"{second}.{axis}")
+        return
+    pin(lift, joint, first, second)
