@@ -51,6 +51,22 @@ class State:
 
 
 @dataclass(frozen=True)
+class DependentStorage:
+    """A storage element in derivative causality: ``unknown = d(integral)/dt``.
+
+    For an I, ``unknown`` is its bond effort and ``integral`` its momentum
+    ``inertia * flow``; for a C, ``unknown`` is its bond flow and ``integral`` its
+    displacement (signed like the bond). ``integral`` is a function of the independent
+    states, so the numerics differentiate it along the motion and solve the linear
+    system this makes with the state rates (the implicit inertia of the constraint).
+    """
+
+    element: str
+    unknown: sp.Symbol
+    integral: sp.Expr
+
+
+@dataclass(frozen=True)
 class AlgebraicLoop:
     """An algebraic loop solved symbolically: its unknowns and the elements involved."""
 
@@ -82,7 +98,9 @@ class EquationSystem:
     loops
         Algebraic loops that were solved.
     derivative_storage
-        Storage elements in derivative causality (eliminated or rejected upstream).
+        Storage elements in derivative causality.
+    dependent
+        How each of them is eliminated: ``unknown = d(integral)/dt``.
     """
 
     name: str
@@ -94,16 +112,24 @@ class EquationSystem:
     inputs: dict[str, sp.Expr] = field(default_factory=dict)
     loops: list[AlgebraicLoop] = field(default_factory=list)
     derivative_storage: list[str] = field(default_factory=list)
+    dependent: list[DependentStorage] = field(default_factory=list)
 
     @property
     def state_names(self) -> list[str]:
         return [s.name for s in self.states]
 
-    def explicit(self) -> tuple[list[sp.Expr], dict[str, sp.Expr]]:
-        """Rates and outputs with every definition substituted (for printing and checks)."""
+    def _substitution(self) -> dict[sp.Symbol, sp.Expr]:
         substitution: dict[sp.Symbol, sp.Expr] = {}
         for variable, expression in self.definitions:
             substitution[variable] = expression.xreplace(substitution)
+        return substitution
+
+    def explicit(self) -> tuple[list[sp.Expr], dict[str, sp.Expr]]:
+        """Rates and outputs with every definition substituted (for printing and checks).
+
+        Unknowns of storage in derivative causality stay as symbols (see ``dependent``).
+        """
+        substitution = self._substitution()
         rates = [rate.xreplace(substitution) for rate in self.rates]
         outputs = {name: expr.xreplace(substitution) for name, expr in self.outputs.items()}
         return rates, outputs
@@ -115,6 +141,11 @@ class EquationSystem:
                  f"{len(self.parameters)} parameters"]
         for state, rate in zip(self.states, rates, strict=True):
             lines.append(f"d({state.name})/dt = {to_text(rate)}")
+        substitution = self._substitution()
+        for storage in self.dependent:
+            integral = storage.integral.xreplace(substitution)
+            lines.append(f"# {storage.element} (derivative causality, eliminated): "
+                         f"{storage.unknown} = d({to_text(integral)})/dt")
         for loop in self.loops:
             lines.append(f"# algebraic loop solved symbolically: {', '.join(loop.elements)}")
         return "\n".join(lines)
@@ -208,6 +239,7 @@ class _Deriver:
         self.states: list[State] = []
         self.rates: list[sp.Expr] = []
         self.aliases: dict[str, sp.Expr] = {}
+        self.dependent: list[DependentStorage] = []
 
     # symbols of bond variables
     @staticmethod
@@ -223,13 +255,6 @@ class _Deriver:
         self.origin[variable] = elements
 
     def run(self) -> EquationSystem:
-        derivative = self.causal.derivative_storage
-        if derivative:
-            raise ModelError(
-                f"storage element(s) {', '.join(derivative)} are in derivative causality; "
-                "the explicit formulation needs independent states: add compliance (a C) "
-                "between the rigidly coupled elements, or free one of them",
-                f"model {self.graph.name!r}")
         for element in self.graph.elements.values():
             self.element_equations(element)
         for name, expression in self.graph.signals.items():
@@ -245,7 +270,7 @@ class _Deriver:
                   if e.kind.is_source}
         return EquationSystem(self.graph.name, self.states, dict(self.graph.parameters),
                               ordered, self.rates, outputs, inputs, loops,
-                              list(self.causal.derivative_storage))
+                              list(self.causal.derivative_storage), self.dependent)
 
     # ------------------------------------------------------------ element laws
     def orientation(self, element: Element, index: int) -> int:
@@ -276,7 +301,9 @@ class _Deriver:
         self.aliases[f"{name}.power"] = e * element_flow
         key, law = element.law
         kind = element.kind
-        if kind.is_effort_source:
+        if kind.is_storage and self.causal.storage_causality(name) == "derivative":
+            self.dependent_storage(element, key, law, e, f, sign)
+        elif kind.is_effort_source:
             self.define(e, law, name)
         elif kind.is_source:
             self.define(f, sign * law, name)
@@ -294,6 +321,23 @@ class _Deriver:
             self.rates.append(e)
         else:
             self.resistor(element, index, sign, key, law)
+
+    def dependent_storage(self, element: Element, key: str, law: sp.Expr, e: sp.Symbol,
+                          f: sp.Symbol, sign: int) -> None:
+        """Storage in derivative causality: its output is the rate of its energy variable."""
+        name = element.name
+        if key not in ("inertia", "stiffness", "compliance"):
+            raise ModelError(f"a nonlinear {element.kind.value} law ({key!r}) cannot be used in "
+                             "derivative causality; give a linear modulus or free the element",
+                             f"element {name!r}")
+        if element.kind is ElementType.I:  # receives the flow; effort = d(inertia * f)/dt
+            momentum = law * sign * f
+            self.aliases[f"{name}.p"] = momentum
+            self.dependent.append(DependentStorage(name, e, momentum))
+        else:  # receives the effort; flow = d(q)/dt with q = compliance * e
+            displacement = e / law if key == "stiffness" else law * e
+            self.aliases[f"{name}.q"] = displacement
+            self.dependent.append(DependentStorage(name, f, sign * displacement))
 
     def resistor(self, element: Element, index: int, sign: int, key: str, law: sp.Expr) -> None:
         name = element.name

@@ -30,13 +30,25 @@ from bondlift.library.control import (
     setpoint_step,
 )
 from bondlift.library.drive import dc_motor, gearbox, lead_screw, rack_and_pinion, voltage_source
-from bondlift.library.planar import ground, revolute_joint, rigid_link
+from bondlift.library.planar import (
+    applied_effort,
+    ground,
+    guide,
+    point_mass,
+    revolute_joint,
+    rigid_link,
+    slider,
+)
 
 COMPONENTS: dict[str, Callable[..., BondGraph]] = {
     # planar mechanics
     "RigidLink": rigid_link,
     "RevoluteJoint": revolute_joint,
     "Ground": ground,
+    "Slider": slider,
+    "Guide": guide,
+    "PointMass": point_mass,
+    "AppliedForce": applied_effort,
     # drive
     "DCMotor": dc_motor,
     "VoltageSource": voltage_source,

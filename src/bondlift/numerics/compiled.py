@@ -70,11 +70,17 @@ class CompiledModel:
         environment = {TIME: self.t}
         environment.update({symbol(n): self.x[i] for i, n in enumerate(self.state_names)})
         environment.update({symbol(n): self.p[i] for i, n in enumerate(self.parameter_names)})
+        unknowns = ca.SX.sym("z", len(system.dependent))
+        environment.update({storage.unknown: unknowns[i]
+                            for i, storage in enumerate(system.dependent)})
         self.translator = CasadiTranslator(environment)
         for variable, expression in system.definitions:
             self.translator.define(variable, expression)
-        self.rhs_expression = ca.vertcat(*[self.translator(r) for r in system.rates]) \
+        rates = ca.vertcat(*[self.translator(r) for r in system.rates]) \
             if system.rates else ca.SX(0, 1)
+        self.dependent_values = self._eliminate(system, unknowns, rates)
+        self._unknowns = unknowns
+        self.rhs_expression = ca.substitute(rates, unknowns, self.dependent_values)
         self.rhs = ca.Function("rhs", [self.t, self.x, self.p], [self.rhs_expression])
         self.jacobian = ca.Function("rhs_jacobian", [self.t, self.x, self.p],
                                     [ca.jacobian(self.rhs_expression, self.x)])
@@ -83,11 +89,37 @@ class CompiledModel:
         self.initial_state_function = ca.Function("x0", [self.p], [ca.vertcat(*initial)]) \
             if initial else None
         self.output_names = list(system.outputs)
-        outputs = [self.translator(expr) for expr in system.outputs.values()]
-        self.output_function = ca.Function("outputs", [self.t, self.x, self.p],
-                                           [ca.vertcat(*outputs)])
+        outputs = ca.vertcat(*[self.translator(expr) for expr in system.outputs.values()])
+        outputs = ca.substitute(outputs, unknowns, self.dependent_values)
+        self.output_function = ca.Function("outputs", [self.t, self.x, self.p], [outputs])
         self._integrators: dict[tuple, ca.Function] = {}
         self.compile_time = time.perf_counter() - started
+
+    def _eliminate(self, system: EquationSystem, unknowns: ca.SX, rates: ca.SX) -> ca.SX:
+        """Solve for the outputs of storage in derivative causality.
+
+        Each unknown is ``z_k = dP_k/dt = (dP_k/dx) x' + dP_k/dt`` with the energy
+        variable ``P_k(x, t)``, and ``x' = F(x, z)`` is affine in ``z``:
+        ``(I - J_P F_z) z = J_P F(x, 0) + P_t``, solved symbolically (the constraint's
+        implicit inertia). Returns ``z(x, t)``.
+        """
+        if not system.dependent:
+            return ca.SX(0, 1)
+        where = f"model {system.name!r}"
+        integrals = ca.vertcat(*[self.translator(s.integral) for s in system.dependent])
+        names = ", ".join(s.element for s in system.dependent)
+        if ca.depends_on(integrals, unknowns):
+            raise ModelError(f"the energy variables of {names} (derivative causality) depend "
+                             "on each other's rates; this coupling cannot be eliminated", where)
+        coupling = ca.jacobian(rates, unknowns)
+        if ca.depends_on(coupling, unknowns):
+            raise ModelError(f"the state rates are nonlinear in the efforts/flows of {names} "
+                             "(derivative causality); only linear coupling is eliminated", where)
+        free_rates = ca.substitute(rates, unknowns, ca.SX.zeros(unknowns.shape))
+        sensitivity = ca.jacobian(integrals, self.x)
+        explicit_time = ca.jacobian(integrals, self.t)
+        matrix = ca.SX.eye(unknowns.numel()) - ca.mtimes(sensitivity, coupling)
+        return ca.solve(matrix, ca.mtimes(sensitivity, free_rates) + explicit_time)
 
     # ------------------------------------------------------------------ helpers
     def _parameter_expression(self, expression: sp.Expr, where: str) -> ca.SX:
@@ -145,7 +177,8 @@ class CompiledModel:
                     raise ModelError(f"unknown name {sym.name!r} in {event.expression!r}",
                                      f"stop event {event.name!r}")
             values.append(self.translator(expression))
-        return ca.Function("events", [self.t, self.x, self.p], [ca.vertcat(*values)])
+        values = ca.substitute(ca.vertcat(*values), self._unknowns, self.dependent_values)
+        return ca.Function("events", [self.t, self.x, self.p], [values])
 
     def integrator(self, method: str, grid: np.ndarray, rtol: float, atol: float,
                    max_steps: int, shifted: bool = False) -> ca.Function:
@@ -187,6 +220,9 @@ class CompiledModel:
     def _make_integrator(self, method: str, grid: np.ndarray, rtol: float, atol: float,
                          max_steps: int, shifted: bool) -> ca.Function:
         options = self._options(method, rtol, atol, max_steps)
+        # never step over more than one output interval: a quiet start (zero rates)
+        # must not let the solver jump past a later input such as step(t0)
+        options["max_step_size"] = float(np.max(np.diff(grid)))
         if shifted:  # time relative to a start time t0 carried as an extra parameter
             t0 = ca.SX.sym("t0")
             ode = ca.substitute(self.rhs_expression, self.t, self.t + t0)

@@ -293,6 +293,7 @@ class _ScipyRun:
         options = {"jac": jac} if self.method in ("Radau", "BDF", "LSODA") else {}
         solution = solve_ivp(fun, (self.grid[0], self.grid[-1]), self.x0, method=self.method,
                              t_eval=self.grid, rtol=self.rtol, atol=self.atol,
+                             max_step=float(np.max(np.diff(self.grid))),
                              events=scipy_events or None, **options)
         times, states = solution.t, solution.y.T
         stats = {"steps": int(solution.nfev), "rhs_evaluations": int(solution.nfev)}

@@ -81,7 +81,7 @@ class LiftDesign:
 
 def build_lift(design: LiftDesign, initial_height: float,
                slider_force: str | float = 0.0) -> BondGraph:
-    """Generate the lift's bond graph at rest at ``initial_height`` (m).
+    """The lift's bond graph at ``initial_height`` (m) with a prescribed slider force.
 
     Parameters
     ----------
@@ -96,8 +96,39 @@ def build_lift(design: LiftDesign, initial_height: float,
     Returns
     -------
     BondGraph
-        With signals ``platform_height`` (m), ``link_angle`` (rad) and
-        ``slider_position`` (m).
+        See :func:`build_mechanism`.
+    """
+    lift = build_mechanism(design, initial_height)
+    lift.instantiate("drive", applied_effort(), inputs={"value": slider_force})
+    lift.connect("drive.port", "slider.x")
+    return lift
+
+
+JOINT_AXES = {"roller": "y"}
+
+
+def joint_names(stages: int) -> list[str]:
+    """Names of the lift's joints, base to platform."""
+    names = ["fixed", "slide"]
+    for i in range(1, stages + 1):
+        names.append(f"cross{i}")
+        if i < stages:
+            names += [f"knee_right{i}", f"knee_left{i}"]
+    return [*names, "top_pin", "roller"]
+
+
+def build_mechanism(design: LiftDesign, initial_height: float) -> BondGraph:
+    """The lift mechanism (links, slider, platform, joints) at ``initial_height`` (m).
+
+    The slider's velocity port ``slider.x`` is left free for a drive.
+
+    Returns
+    -------
+    BondGraph
+        With signals ``platform_height`` (m), ``platform_velocity`` (m/s),
+        ``platform_acceleration`` (m/s^2), ``link_angle`` (rad), ``slider_position``
+        (m), ``slider_velocity`` (m/s), ``slider_acceleration`` (m/s^2), and
+        ``pin_force_<joint>_x``/``_y`` (N, the force on the joint's second body).
     """
     n, L = design.stages, design.length
     theta = angle_at_height(initial_height, n, L)
@@ -112,8 +143,6 @@ def build_lift(design: LiftDesign, initial_height: float,
                                               design.gravity, angle, name=name, **centre))
     lift.instantiate("slider", slider(design.slider_mass, design.slider_friction, s))
     lift.instantiate("platform", point_mass(design.platform_mass, design.gravity, 0.0, n * h))
-    lift.instantiate("drive", applied_effort(), inputs={"value": slider_force})
-    lift.connect("drive.port", "slider.x")
     joints = [("fixed", "base", "A1.A"), ("slide", "B1.A", "slider")]
     for i in range(1, n + 1):
         joints.append((f"cross{i}", f"A{i}.C", f"B{i}.C"))
@@ -129,8 +158,15 @@ def build_lift(design: LiftDesign, initial_height: float,
     lift.connect(f"A{n}.B_y", "roller.first_y")
     lift.connect("roller.second_y", "platform.y")
     lift.signal("platform_height", "platform.y_position")
+    lift.signal("platform_velocity", "platform.y.f")
+    lift.signal("platform_acceleration", "platform.inertia_y.e/platform.mass")
     lift.signal("link_angle", "A1.theta")
     lift.signal("slider_position", "slider.position")
+    lift.signal("slider_velocity", "slider.x.f")
+    lift.signal("slider_acceleration", "slider.inertia.e/slider.mass")
+    for joint in joint_names(n):
+        for axis in JOINT_AXES.get(joint, "xy"):
+            lift.signal(f"pin_force_{joint}_{axis}", f"{joint}.force_{axis}")
     return lift
 
 

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from bondlift import BondGraph, assign_causality, compile_system, derive_equations, simulate
-from bondlift.errors import CausalityError, ModelError
+from bondlift.errors import CausalityError
 
 
 def junction_with(kind: str, *leaves: tuple[str, str, dict]) -> BondGraph:
@@ -40,8 +40,14 @@ def test_rigidly_coupled_inertias_derivative_causality_is_reported_not_patched()
     assert causal.derivative_storage == ["m2"]
     (note,) = [d for d in causal.diagnostics if d.kind == "derivative"]
     assert note.elements == ("m2",)
-    with pytest.raises(ModelError, match="m2.*derivative causality"):
-        derive_equations(causal)
+    system = derive_equations(causal)
+    assert [s.name for s in system.states] == ["m1.p"]
+    assert [d.element for d in system.dependent] == ["m2"]
+    # eliminated exactly: the pair moves as one mass of 3 kg under 1 N
+    result = simulate(compile_system(system), 2.0, 0.5, rtol=1e-10, atol=1e-12)
+    assert np.allclose(result["m1.f"], result.time / 3.0, rtol=1e-9)
+    assert np.allclose(result["m2.e"], 2.0 / 3.0, rtol=1e-9)  # the force that drags m2
+    assert np.allclose(result["m2.p"], 2.0 * result.time / 3.0, rtol=1e-9)
 
 
 def test_flow_source_forces_inertia_into_derivative_causality():

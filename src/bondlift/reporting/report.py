@@ -1,0 +1,217 @@
+"""A self-contained HTML report of one or more lift runs.
+
+One file, no external CSS, JS or images: plots and animations are embedded as base64
+``data:`` URIs, every piece of text is escaped with :func:`html.escape`, and the file is
+written atomically.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import math
+from collections.abc import Iterable, Mapping
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from bondlift.io.files import atomic_write
+
+# metric name -> (description, unit); the order is the order of the metrics table
+METRICS: dict[str, tuple[str, str]] = {
+    "peak_motor_torque": ("peak motor torque", "N·m"),
+    "rms_motor_torque": ("RMS motor torque", "N·m"),
+    "peak_motor_current": ("peak motor current", "A"),
+    "peak_electrical_power": ("peak electrical power", "W"),
+    "peak_platform_speed": ("peak platform speed", "m/s"),
+    "overshoot": ("overshoot (of the commanded step)", "%"),
+    "settling_time_2pct": ("settling time, 2 % band", "s"),
+    "final_error": ("final height error", "m"),
+    "energy_drawn": ("energy drawn", "J"),
+}
+# keys of a summary that are not metrics (shown elsewhere)
+_NOT_METRICS = {"warnings", "status", "scenario"}
+
+MIME = {".png": "image/png", ".gif": "image/gif", ".svg": "image/svg+xml",
+        ".jpg": "image/jpeg", ".jpeg": "image/jpeg"}
+
+STYLE = """
+body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 62em;
+       color: #222; line-height: 1.4; padding: 0 1em; }
+h1 { border-bottom: 2px solid #446; padding-bottom: .2em; }
+h2 { margin-top: 2em; border-bottom: 1px solid #bbb; }
+table { border-collapse: collapse; margin: .6em 0 1.2em; }
+th, td { border: 1px solid #ccc; padding: .25em .7em; text-align: left; }
+th { background: #eef; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; }
+td.key { font-family: monospace; }
+.warnings { background: #fff4d6; border-left: 5px solid #e0a000; padding: .5em 1em;
+            margin: .8em 0; }
+.warnings li { color: #7a4b00; }
+.ok { color: #1d6b2a; font-weight: bold; }
+.bad { color: #a3161b; font-weight: bold; }
+figure { margin: 1em 0; }
+figure img { max-width: 100%; border: 1px solid #ddd; }
+figcaption { font-size: .9em; color: #555; }
+.meta { color: #666; font-size: .9em; }
+"""
+
+
+def _text(value: Any) -> str:
+    return html.escape(str(value), quote=True)
+
+
+def format_value(value: Any) -> str:
+    """A readable, unescaped text form of a parameter or metric value."""
+    if value is None:
+        return "n/a"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "NaN"
+        return f"{value:.6g}"
+    if isinstance(value, (list, tuple)):
+        return ", ".join(format_value(item) for item in value)
+    return str(value)
+
+
+def flatten(parameters: Mapping[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
+    """``[("a.b.c", value), ...]`` for a nested dict; lists of dicts get index keys."""
+    rows: list[tuple[str, Any]] = []
+    for key, value in parameters.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            rows += flatten(value, f"{name}.") if value else [(name, "{}")]
+        elif isinstance(value, (list, tuple)) and any(isinstance(v, Mapping) for v in value):
+            for index, item in enumerate(value):
+                if isinstance(item, Mapping):
+                    rows += flatten(item, f"{name}.{index}.")
+                else:
+                    rows.append((f"{name}.{index}", item))
+        else:
+            rows.append((name, value))
+    return rows
+
+
+def data_uri(path: str | Path) -> str:
+    """``data:<mime>;base64,...`` of an image file (PNG, GIF, SVG, JPEG)."""
+    file = Path(path)
+    mime = MIME.get(file.suffix.lower())
+    if mime is None:
+        raise ValueError(f"cannot embed {file}: unknown image type {file.suffix!r}")
+    return f"data:{mime};base64,{base64.b64encode(file.read_bytes()).decode('ascii')}"
+
+
+def _figure(path: Path, caption: str | None = None) -> str:
+    caption = caption if caption is not None else path.stem.replace("_", " ")
+    return (f'<figure><img src="{data_uri(path)}" alt="{_text(caption)}">'
+            f"<figcaption>{_text(caption)}</figcaption></figure>")
+
+
+def _parameters_table(parameters: Mapping[str, Any]) -> str:
+    rows = flatten(parameters)
+    if not rows:
+        return "<p>No parameters given.</p>"
+    body = "".join(f'<tr><td class="key">{_text(key)}</td><td>{_text(format_value(value))}'
+                   "</td></tr>" for key, value in rows)
+    return f"<table><tr><th>parameter</th><th>value</th></tr>{body}</table>"
+
+
+def _metrics_table(summary: Mapping[str, Any]) -> str:
+    names = [name for name in METRICS if name in summary] + [
+        name for name in summary if name not in METRICS and name not in _NOT_METRICS]
+    rows = []
+    for name in names:
+        description, unit = METRICS.get(name, ("", ""))
+        rows.append(f'<tr><td class="key">{_text(name)}</td><td>{_text(description)}</td>'
+                    f'<td class="num">{_text(format_value(summary[name]))}</td>'
+                    f"<td>{_text(unit)}</td></tr>")
+    return ("<table><tr><th>metric</th><th>meaning</th><th>value</th><th>unit</th></tr>"
+            + "".join(rows) + "</table>")
+
+
+def _warnings(warnings: Iterable[Any]) -> str:
+    items = [f"<li>{_text(warning)}</li>" for warning in warnings]
+    if not items:
+        return "<p>No warnings.</p>"
+    return ('<div class="warnings"><strong>Warnings</strong><ul>' + "".join(items)
+            + "</ul></div>")
+
+
+def _run_section(name: str, run: Mapping[str, Any]) -> str:
+    summary = run.get("summary") or {}
+    status = summary.get("status")
+    status_class = "ok" if str(status).lower() in ("ok", "success", "succeeded") else "bad"
+    parts = [f"<h2>Run: {_text(name)}</h2>"]
+    meta = []
+    if summary.get("scenario") is not None:
+        meta.append(f"scenario <strong>{_text(summary['scenario'])}</strong>")
+    if status is not None:
+        meta.append(f'status <span class="{status_class}">{_text(status)}</span>')
+    if meta:
+        parts.append(f"<p>{', '.join(meta)}</p>")
+    parts.append(_warnings(summary.get("warnings") or []))
+    parts.append(_metrics_table(summary))
+    for path in run.get("figures") or []:
+        parts.append(_figure(Path(path)))
+    animation = run.get("animation")
+    if animation is not None:
+        parts.append(_figure(Path(animation), "animation of the mechanism"))
+    return "\n".join(parts)
+
+
+def render_report(title: str, runs: Mapping[str, Mapping[str, Any]],
+                  parameters: Mapping[str, Any], images: Iterable[Path] | None = None) -> str:
+    """The HTML text of :func:`write_report`."""
+    generated = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
+    parts = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        '<meta name="viewport" content="width=device-width, initial-scale=1">',
+        f"<title>{_text(title)}</title><style>{STYLE}</style></head><body>",
+        f"<h1>{_text(title)}</h1>",
+        f'<p class="meta">Generated by bondlift on {_text(generated)}.</p>',
+        "<h2>Parameters</h2>",
+        _parameters_table(parameters),
+    ]
+    images = list(images or [])
+    if images:
+        parts.append("<h2>Figures</h2>")
+        parts += [_figure(Path(path)) for path in images]
+    parts += [_run_section(name, run) for name, run in runs.items()]
+    parts.append("</body></html>\n")
+    return "\n".join(parts)
+
+
+def write_report(path: str | Path, title: str, runs: Mapping[str, Mapping[str, Any]],
+                 parameters: Mapping[str, Any], images: list[Path] | None = None) -> Path:
+    """Write a single self-contained HTML report.
+
+    Parameters
+    ----------
+    path
+        Output ``.html`` (written atomically).
+    title
+        Report title.
+    runs
+        ``{name: {"summary": summary, "figures": [png, ...], "animation": gif or None}}``;
+        ``summary`` holds the metrics (SI; overshoot in percent; ``None`` when not
+        applicable), ``warnings``, ``status`` and ``scenario``.
+    parameters
+        The lift description, a nested dict; shown flattened as ``key.path | value``.
+    images
+        Further images shown before the runs (e.g. a comparison plot).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    text = render_report(title, runs, parameters, images)
+    target = Path(path)
+    with atomic_write(target, "w", encoding="utf-8") as handle:
+        handle.write(text)
+    return target

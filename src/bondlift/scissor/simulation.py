@@ -1,0 +1,194 @@
+"""A lift scenario from description to time series and summary.
+
+:func:`prepare` builds the bond graph of a :class:`~bondlift.io.liftfile.LiftSpec`,
+derives and compiles it once and finds the static equilibrium it starts from;
+:func:`run` simulates it (any number of times, for any parameter overrides) and
+returns a :class:`LiftRun` with the time series and summary.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from bondlift.core.equations import derive_equations
+from bondlift.core.graph import BondGraph
+from bondlift.errors import SimulationError
+from bondlift.io.files import atomic_write
+from bondlift.library.control import setpoint_ramp, setpoint_scurve, setpoint_step
+from bondlift.numerics.compiled import CompiledModel, compile_system
+from bondlift.numerics.equilibrium import equilibrium
+from bondlift.numerics.result import Result
+from bondlift.numerics.simulate import simulate
+from bondlift.scissor.drives import MotorDrive, add_force_drive, add_motor_drive
+from bondlift.scissor.geometry import angle_at_height, static_slider_force
+from bondlift.scissor.metrics import lift_summary
+from bondlift.scissor.model import JOINT_AXES, LiftDesign, build_mechanism, joint_names
+
+SERIES_COLUMNS = ("time", "platform_height", "platform_velocity", "platform_acceleration",
+                  "link_angle", "slider_position", "slider_velocity", "slider_acceleration",
+                  "motor_speed", "motor_current", "motor_voltage", "motor_torque",
+                  "reference_height")
+MOTOR_COLUMNS = ("motor_speed", "motor_current", "motor_voltage", "motor_torque",
+                 "reference_height")
+
+
+def design_of(spec) -> LiftDesign:
+    """The mechanism numbers of a lift description."""
+    return LiftDesign(spec.stages, spec.link.length, spec.link.mass, spec.platform.mass,
+                      spec.slider.mass, spec.slider.friction, spec.joints.stiffness,
+                      spec.joints.damping, spec.gravity, spec.link.inertia)
+
+
+def motor_drive_of(spec) -> MotorDrive:
+    """The motor, transmission and controller numbers of a motor-driven lift."""
+    motor, controller = spec.drive.motor, spec.controller
+    ti = controller.ti if controller.ti is not None and math.isfinite(controller.ti) else None
+    return MotorDrive(motor.resistance, motor.inductance, motor.torque_constant,
+                      motor.rotor_inertia, motor.viscous_friction, spec.drive.gear_ratio,
+                      spec.drive.screw_lead, controller.kp, ti, controller.td,
+                      controller.tameness, controller.voltage_limit, controller.anti_windup)
+
+
+def holding_force(design: LiftDesign, height: float) -> float:
+    """Slider force (N) that holds the lift still at ``height`` (m)."""
+    theta = angle_at_height(height, design.stages, design.length)
+    return float(static_slider_force(theta, design.stages, design.platform_weight,
+                                     design.links_weight))
+
+
+def _reference(lift: BondGraph, scenario) -> None:
+    start, end = scenario.initial_height, scenario.target_height
+    if scenario.reference == "step":
+        block = setpoint_step(start, end, 0.0)
+    elif scenario.reference == "ramp":
+        block = setpoint_ramp(start, end, scenario.max_speed, 0.0)
+    else:
+        block = setpoint_scurve(start, end, scenario.max_speed, scenario.max_acceleration, 0.0)
+    lift.instantiate("reference", block)
+
+
+def build_lift_graph(spec) -> BondGraph:
+    """The complete bond graph of a lift description: mechanism, drive, controller."""
+    design = design_of(spec)
+    scenario = spec.scenario
+    lift = build_mechanism(design, scenario.initial_height)
+    hold = holding_force(design, scenario.initial_height)
+    lift.parameter("holding_force", hold)
+    if spec.drive.type == "force":
+        # before t = 0 the lift is held (drive_hold = 1 for the equilibrium); then the
+        # prescribed force acts
+        lift.parameter("drive_hold", 0.0)
+        add_force_drive(lift, f"drive_hold*holding_force + (1 - drive_hold)*({spec.drive.force})")
+        return lift
+    drive = motor_drive_of(spec)
+    _reference(lift, scenario)
+    add_motor_drive(lift, drive, "reference.value", drive.holding_voltage(hold))
+    lift.signal("controller_unlimited", "controller.unlimited")
+    return lift
+
+
+@dataclass
+class PreparedLift:
+    """A lift compiled once, with the equilibrium state it starts from."""
+
+    spec: object
+    graph: BondGraph
+    model: CompiledModel
+    initial_state: np.ndarray
+    hold_parameters: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def motor_driven(self) -> bool:
+        return self.spec.drive.type == "motor"
+
+
+def prepare(spec, graph: BondGraph | None = None) -> PreparedLift:
+    """Build (or take ``graph``), derive, compile and find the starting equilibrium."""
+    graph = graph if graph is not None else build_lift_graph(spec)
+    model = compile_system(derive_equations(graph))
+    hold = {"drive_hold": 1.0} if "drive_hold" in model.parameter_names else {}
+    return PreparedLift(spec, graph, model, starting_state(model, hold), hold)
+
+
+def starting_state(model: CompiledModel, parameters: Mapping[str, float] | None = None,
+                   ) -> np.ndarray:
+    """Rest at the initial height: pin gaps deflected and armature current at holding."""
+    gaps = [s for s in model.state_names if s.endswith(".q")]
+    momenta = [s for s in model.state_names if s.endswith(".p")]
+    free = gaps + [s for s in momenta if s.startswith("motor.armature")]
+    return equilibrium(model, model.initial_state(parameters), free, momenta,
+                       parameters=parameters, t=-1.0)
+
+
+@dataclass
+class LiftRun:
+    """A simulated lift scenario: its time series (SI) and summary."""
+
+    series: dict[str, np.ndarray]
+    summary: dict
+    result: Result
+
+    @property
+    def columns(self) -> list[str]:
+        return list(self.series)
+
+
+def pin_force_columns(stages: int) -> list[str]:
+    return [f"pin_force_{joint}_{axis}" for joint in joint_names(stages)
+            for axis in JOINT_AXES.get(joint, "xy")]
+
+
+def run(prepared: PreparedLift, parameters: Mapping[str, float] | None = None,
+        progress: Callable[[float], None] | None = None, rtol: float = 1e-6,
+        atol: float = 1e-8) -> LiftRun:
+    """Simulate the scenario; on solver failure the partial run is attached to the error."""
+    scenario = prepared.spec.scenario
+    initial = prepared.initial_state if not parameters else \
+        starting_state(prepared.model, {**prepared.hold_parameters, **parameters})
+    try:
+        result = simulate(prepared.model, scenario.duration, scenario.output_step,
+                          parameters=parameters, initial=initial, rtol=rtol, atol=atol,
+                          progress=progress)
+    except SimulationError as error:
+        error.partial_run = _lift_run(prepared, error.partial)
+        raise
+    return _lift_run(prepared, result)
+
+
+def _lift_run(prepared: PreparedLift, result: Result | None) -> LiftRun | None:
+    if result is None:
+        return None
+    spec = prepared.spec
+    series: dict[str, np.ndarray] = {}
+    for column in SERIES_COLUMNS:
+        if column in MOTOR_COLUMNS and not prepared.motor_driven:
+            series[column] = np.full(len(result.time), np.nan)
+        else:
+            series[column] = np.asarray(result[column], float)
+    for column in pin_force_columns(spec.stages):
+        series[column] = np.asarray(result[column], float)
+    if prepared.motor_driven:
+        series["controller_unlimited"] = np.asarray(result["controller_unlimited"], float)
+    limit = spec.controller.voltage_limit if spec.controller is not None else None
+    summary = lift_summary(series, spec.scenario.initial_height, spec.scenario.target_height,
+                           limit if prepared.motor_driven else None)
+    series.pop("controller_unlimited", None)
+    summary["status"] = result.status
+    summary["solver"] = dict(result.statistics)
+    return LiftRun(series, summary, result)
+
+
+def write_timeseries(series: Mapping[str, np.ndarray], path: str | Path) -> None:
+    """Write the time series as CSV (atomically); NaN (no motor) is written empty."""
+    columns = list(series)
+    with atomic_write(path, newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(columns)
+        for row in np.column_stack([series[c] for c in columns]):
+            writer.writerow(["" if not np.isfinite(v) else repr(float(v)) for v in row])
