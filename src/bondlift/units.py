@@ -62,6 +62,8 @@ def to_si(value: float | int | str, where: str, dimension: str | None = None) ->
     if not isinstance(value, str) or not (_QUANTITY_TEXT.match(value) or _NUMBER_TEXT.match(value)):
         raise UnitError(f"{value!r} is not a number or a quantity with units "
                         "(write e.g. '4 m' or '50 N/m')", where)
+    if _NUMBER_TEXT.match(value):  # a bare number (YAML reads 1e8 as text) is SI
+        return float(value)
     try:
         quantity = _parse(value.strip())
     except pint.errors.DimensionalityError as exc:

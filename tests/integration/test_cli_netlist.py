@@ -79,9 +79,9 @@ def test_causality_and_equations_printouts(tmp_path, capsys):
     assert "\\begin{align}" in capsys.readouterr().out
 
 
-def test_demo_runs_the_packaged_example(tmp_path):
-    out = tmp_path / "demo"
-    assert main(["demo", "--out", str(out), "--quiet"]) == 0
+def test_packaged_netlist_example_simulates(tmp_path):
+    out = tmp_path / "msd"
+    assert main(["simulate", str(EXAMPLE), "--out", str(out), "--quiet", "--plot"]) == 0
     assert (out / "timeseries.csv").exists() and (out / "timeseries.png").exists()
 
 

@@ -25,13 +25,14 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     from bondlift import __version__
-    from bondlift.cli import graph_commands
+    from bondlift.cli import graph_commands, lift_commands
 
     parser = _Parser(prog="bondlift", description="Bond-graph modelling and dynamic analysis "
                      "of mechanisms, starting with scissor lifts.")
     parser.add_argument("--version", action="version", version=f"bondlift {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     graph_commands.register(commands)
+    lift_commands.register(commands)
     return parser
 
 

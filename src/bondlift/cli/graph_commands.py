@@ -22,10 +22,13 @@ from bondlift.numerics.simulate import simulate
 
 def register(commands: argparse._SubParsersAction) -> None:
     """Add the netlist commands to the ``bondlift`` parser."""
-    run = commands.add_parser("simulate", help="simulate a bond graph netlist (YAML)",
-                              description="Simulate a netlist; write timeseries.csv and "
-                              "summary.json (and a plot) to the output folder.")
-    run.add_argument("file", type=Path, help="netlist file (.yaml)")
+    run = commands.add_parser("simulate", help="simulate a lift file or a bond graph netlist",
+                              description="Simulate a lift file (or --preset) or a netlist; "
+                              "write timeseries.csv, summary.json, plots (and for a lift an "
+                              "animation and report.html) to the output folder.")
+    run.add_argument("file", type=Path, nargs="?", help="lift file or netlist (.yaml)")
+    run.add_argument("--preset", help="simulate a lift preset (see 'bondlift presets')")
+    run.add_argument("--no-animation", action="store_true", help="lift: skip the GIF")
     run.add_argument("--t-end", type=float, help="final time (s), overrides simulate.t_end")
     run.add_argument("--dt-out", type=float, help="output interval (s)")
     run.add_argument("--method", choices=METHODS, help="solver (default cvodes)")
@@ -45,7 +48,8 @@ def register(commands: argparse._SubParsersAction) -> None:
     equations.add_argument("--latex", action="store_true", help="print LaTeX")
     equations.set_defaults(run=equations_command)
 
-    demo = commands.add_parser("demo", help="run the packaged example and write its outputs")
+    demo = commands.add_parser("demo", help="the paper's two experiments (up 5->6 m, down "
+                               "5->4 m) on the paper-2stage preset, with plots and a report")
     demo.add_argument("--out", type=Path, default=Path("bondlift-demo"), help="output folder")
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
     demo.set_defaults(run=demo_command)
@@ -98,6 +102,16 @@ def check_outputs(model: CompiledModel, outputs: list[str]) -> None:
 
 
 def simulate_command(arguments: argparse.Namespace) -> int:
+    from bondlift.cli import lift_commands
+
+    if arguments.preset or (arguments.file is not None and lift_commands.is_lift_file(
+            arguments.file)):
+        spec, label = lift_commands.lift_source(arguments)
+        out = arguments.out or Path("bondlift-out") / spec.name
+        return lift_commands.simulate_lift(spec, label, out, arguments.quiet,
+                                           not arguments.no_animation)
+    if arguments.file is None:
+        raise ModelError("give a lift file, a netlist or --preset NAME", "command line")
     netlist = read(arguments.file)
     options = netlist.simulation
     for key in ("t_end", "dt_out", "method", "rtol", "atol"):
@@ -153,10 +167,18 @@ def write_outputs(out: Path, result: Result | None, outputs: list[str], partial:
 
 
 def demo_command(arguments: argparse.Namespace) -> int:
+    from bondlift.cli.lift_commands import demo_lift
+
+    return demo_lift(arguments.out, arguments.quiet)
+
+
+def netlist_demo_command(arguments: argparse.Namespace) -> int:
+    """The packaged mass-spring-damper netlist (the engine's smallest example)."""
     example = resources.files("bondlift.examples") / "msd.yaml"
     with resources.as_file(example) as path:
         netlist = read(path)
-        namespace = argparse.Namespace(file=path, t_end=None, dt_out=None, method=None,
+        namespace = argparse.Namespace(file=path, preset=None, t_end=None, dt_out=None,
+                                       method=None,
                                        rtol=None, atol=None, out=arguments.out, plot=True,
                                        quiet=arguments.quiet)
         code = simulate_command(namespace)

@@ -403,9 +403,15 @@ def _missing(path: str) -> ModelError:
 
 
 def _plain(value: Any) -> Any:
-    """Numbers of any kind (numpy included) as float; everything else unchanged."""
+    """Numbers of any kind (numpy included, or number text such as YAML's ``1e8``, which
+    PyYAML reads as a string) as float; everything else unchanged."""
     if isinstance(value, numbers.Real) and not isinstance(value, bool | int | float):
         return float(value)
+    if isinstance(value, str):
+        try:
+            return float(value.strip())
+        except ValueError:
+            return value
     return value
 
 
@@ -634,10 +640,10 @@ def _controller(data: dict | None) -> ControllerSpec | None:
         return None
     where = "scissor_lift.controller"
     kp = _quantity(data, "kp", where, check="positive")
-    ti_value = data.get("ti")
-    if isinstance(ti_value, str) and ti_value.strip().lower() in ("inf", "infinity", "none"):
+    ti_value = _plain(data.get("ti"))  # "inf", .inf and null disable the integral action
+    if isinstance(ti_value, float) and math.isinf(ti_value) and ti_value > 0:
         ti_value = None
-    if isinstance(_plain(ti_value), float) and math.isinf(ti_value):
+    if isinstance(ti_value, str) and ti_value.strip().lower() == "none":
         ti_value = None
     ti = _quantity({"ti": ti_value}, "ti", where, default=None, check="positive")
     td = _quantity(data, "td", where, default=0.0, check="nonnegative")

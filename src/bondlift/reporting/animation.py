@@ -105,10 +105,11 @@ def animate_lift(series: Series, stages: int, length: float, path: str | Path,
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
     figure = _Frame(stages, length, time, theta[indices], height, reference, dpi)
-    descriptor, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".gif",
-                                             dir=target.parent)
-    os.close(descriptor)
+    temporary = None
     try:
+        descriptor, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".gif",
+                                                 dir=target.parent)
+        os.close(descriptor)
         writer = _BlitPillowWriter(fps=fps)
         with writer.saving(figure.figure, temporary, dpi):
             figure.draw_background()
@@ -117,7 +118,8 @@ def animate_lift(series: Series, stages: int, length: float, path: str | Path,
                 writer.grab_frame()
         os.replace(temporary, target)
     except BaseException:
-        Path(temporary).unlink(missing_ok=True)
+        if temporary is not None:
+            Path(temporary).unlink(missing_ok=True)
         raise
     finally:
         plt.close(figure.figure)

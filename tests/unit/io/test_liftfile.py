@@ -213,7 +213,7 @@ def test_bad_yaml_and_not_a_mapping():
     ("scissor_lift.platfrom", {"mass": 1}, "platform"),
     ("scenaro", {}, "scenario"),
     ("scissor_lift.drive.motor.torque_const", 0.2, "torque_constant"),
-    ("scissor_lift.controller.kd", 1, "td"),
+    ("scissor_lift.controller.tamenes", 1, "tameness"),
     ("scenario.target_hight", 6, "target_height"),
 ])
 def test_unknown_keys_suggest_the_closest(path, wrong, right):

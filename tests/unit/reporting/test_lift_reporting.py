@@ -221,7 +221,7 @@ def test_animation_failure_leaves_no_file(tmp_path):
 def _summary(warning: str) -> dict:
     return {
         "scenario": "up 5->6 m",
-        "status": "ok",
+        "status": "complete",
         "peak_motor_torque": 1.25,
         "rms_motor_torque": 0.5,
         "peak_motor_current": 25.0,
@@ -232,6 +232,7 @@ def _summary(warning: str) -> dict:
         "final_error": 1e-4,
         "energy_drawn": None,
         "warnings": [warning],
+        "solver": {"method": "BDF", "steps": 321},
     }
 
 
@@ -270,9 +271,30 @@ def test_report_is_self_contained_and_escaped(series, tmp_path):
     assert "<link" not in text.lower() and "@import" not in text
     assert not re.search(r"https?://", text)
     assert "class=\"warnings\"" in text
+    assert "solver.steps" in text and "321" in text
+    assert '<span class="ok">complete</span>' in text
+    assert '<span class="bad">failed</span>' in text
     assert [p.name for p in path.parent.iterdir()] == ["report.html"]
 
 
 def test_flatten_nested_parameters():
     rows = flatten({"a": {"b": 1, "c": {"d": "x"}}, "e": [1, 2], "f": [{"g": 3.5}], "h": {}})
     assert rows == [("a.b", 1), ("a.c.d", "x"), ("e", [1, 2]), ("f.0.g", 3.5), ("h", "{}")]
+
+
+@pytest.mark.parametrize("stages", [1, 2, 3])
+def test_mechanism_geometry_follows_the_paper(stages):
+    from bondlift.reporting.animation import mechanism_segments
+
+    theta = np.radians(40.0)
+    points = mechanism_segments(theta, stages, LENGTH)
+    for links in (points["A"], points["B"]):
+        lengths = np.linalg.norm(links[:, 1] - links[:, 0], axis=1)
+        np.testing.assert_allclose(lengths, LENGTH)
+        np.testing.assert_allclose(links.mean(axis=1), points["cross"])
+    assert points["H"] == pytest.approx(stages * LENGTH * np.sin(theta))
+    np.testing.assert_allclose(points["A"][0, 0], [0.0, 0.0])  # fixed pin
+    np.testing.assert_allclose(points["B"][0, 0], [points["s"], 0.0])  # slider
+    np.testing.assert_allclose(points["B"][-1, 1], [0.0, points["H"]])  # platform pin
+    np.testing.assert_allclose(points["A"][-1, 1], [points["s"], points["H"]])  # roller
+    assert points["knees"].shape == (2 * (stages - 1), 2)
