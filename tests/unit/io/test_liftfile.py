@@ -457,7 +457,8 @@ def test_preset_facts():
     paper = load_preset("paper-2stage")
     assert paper.stages == 2 and paper.link.length == 4.0
     assert (paper.scenario.initial_height, paper.scenario.target_height) == (5.0, 6.0)
-    assert any("to be tuned" in s for s in paper.sources)
+    assert any("tuned by a grid search" in s for s in paper.sources)
+    assert paper.controller.anti_windup == "back_calculation"
     simscape = load_preset("simscape-3stage")
     assert simscape.stages == 3 and simscape.link.length == pytest.approx(2.40)
     assert simscape.scenario.reference == "ramp"
