@@ -14,9 +14,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from benchmarks import stiff_chain  # noqa: E402
+from benchmarks import passive_lift, stiff_chain  # noqa: E402
 
-WORKLOADS = {stiff_chain.WORKLOAD: stiff_chain.measure}
+WORKLOADS = {
+    passive_lift.WORKLOAD: passive_lift.measure,
+    stiff_chain.WORKLOAD: stiff_chain.measure,
+}
 
 
 def table(measurements) -> str:

@@ -283,7 +283,7 @@ def write_export(prepared: PreparedLift, path: Path) -> None:
 
     spec = prepared.spec
     outputs = [c for c in SERIES_COLUMNS[1:] if c in prepared.model.output_names]
-    outputs += pin_force_columns(spec.stages)
+    outputs += pin_force_columns(spec.stages, spec.scenario.formulation)
     options = SimulationOptions(spec.scenario.duration, spec.scenario.output_step)
     data = netlist_dict(prepared.graph, outputs, options)
     model = prepared.model

@@ -171,9 +171,10 @@ class _Assignment:
         if kind.is_source:
             (bond,) = bonds
             b = self.graph.bonds[bond]
-            wanted = name if kind.is_effort_source else b.other(name)
+            sets_effort = kind.is_effort_source or element.constraint
+            wanted = name if sets_effort else b.other(name)
             if self.setter[bond] not in (None, wanted):
-                what = "effort" if kind.is_effort_source else "flow"
+                what = "effort" if sets_effort else "flow"
                 raise _CausalConflictError(Diagnostic(
                     "conflict", (name, b.other(name)),
                     f"{kind.value} {name!r} must set the {what} on its bond, but "
@@ -295,7 +296,8 @@ def _sources(state: _Assignment) -> None:
         if element.kind.is_source:
             (bond,) = state.attached[name]
             other = state.graph.bonds[bond].other(name)
-            state.assign(bond, name if element.kind.is_effort_source else other,
+            sets_effort = element.kind.is_effort_source or element.constraint
+            state.assign(bond, name if sets_effort else other,
                          f"{element.kind.value} {name!r}")
 
 

@@ -132,12 +132,18 @@ class Element:
         Constitutive attributes (``inertia``, ``modulus``, ...) as sympy expressions.
     description
         Free text shown in printouts.
+    constraint
+        Sf/MSf only: an *ideal constraint* (a residual sink): the flow is held at the
+        prescribed value by an unknown effort, a Lagrange multiplier that the compiler
+        solves for, instead of the element imposing the flow causally. Closed kinematic
+        loops with ideal joints use it.
     """
 
     name: str
     kind: ElementType
     laws: dict[str, sp.Expr] = field(default_factory=dict)
     description: str = ""
+    constraint: bool = False
 
     @property
     def law(self) -> tuple[str, sp.Expr] | None:

@@ -67,6 +67,22 @@ class DependentStorage:
 
 
 @dataclass(frozen=True)
+class Constraint:
+    """An ideal constraint (Sf/MSf with ``constraint``): ``flow = target`` held by ``unknown``.
+
+    ``unknown`` is the element's effort, a Lagrange multiplier; ``flow`` is the flow the
+    rest of the graph delivers to it, a function of the states. The numerics keep
+    ``d(flow - target)/dt = -stabilization * (flow - target)`` (index reduction with
+    Baumgarte stabilisation), which is linear in the multipliers.
+    """
+
+    element: str
+    unknown: sp.Symbol
+    flow: sp.Expr
+    target: sp.Expr
+
+
+@dataclass(frozen=True)
 class AlgebraicLoop:
     """An algebraic loop solved symbolically: its unknowns and the elements involved."""
 
@@ -101,6 +117,10 @@ class EquationSystem:
         Storage elements in derivative causality.
     dependent
         How each of them is eliminated: ``unknown = d(integral)/dt``.
+    constraints
+        Ideal constraints (Lagrange multipliers), see :class:`Constraint`.
+    stabilization
+        Baumgarte rate (1/s) pulling constraint flows back to their targets.
     """
 
     name: str
@@ -113,6 +133,8 @@ class EquationSystem:
     loops: list[AlgebraicLoop] = field(default_factory=list)
     derivative_storage: list[str] = field(default_factory=list)
     dependent: list[DependentStorage] = field(default_factory=list)
+    constraints: list[Constraint] = field(default_factory=list)
+    stabilization: float = 20.0
 
     @property
     def state_names(self) -> list[str]:
@@ -146,6 +168,11 @@ class EquationSystem:
             integral = storage.integral.xreplace(substitution)
             lines.append(f"# {storage.element} (derivative causality, eliminated): "
                          f"{storage.unknown} = d({to_text(integral)})/dt")
+        for constraint in self.constraints:
+            flow = constraint.flow.xreplace(substitution)
+            lines.append(f"# {constraint.element} (ideal constraint): multiplier "
+                         f"{constraint.unknown} holds {to_text(flow)} = "
+                         f"{to_text(constraint.target)}")
         for loop in self.loops:
             lines.append(f"# algebraic loop solved symbolically: {', '.join(loop.elements)}")
         return "\n".join(lines)
@@ -240,6 +267,7 @@ class _Deriver:
         self.rates: list[sp.Expr] = []
         self.aliases: dict[str, sp.Expr] = {}
         self.dependent: list[DependentStorage] = []
+        self.constraints: list[Constraint] = []
 
     # symbols of bond variables
     @staticmethod
@@ -270,7 +298,8 @@ class _Deriver:
                   if e.kind.is_source}
         return EquationSystem(self.graph.name, self.states, dict(self.graph.parameters),
                               ordered, self.rates, outputs, inputs, loops,
-                              list(self.causal.derivative_storage), self.dependent)
+                              list(self.causal.derivative_storage), self.dependent,
+                              self.constraints)
 
     # ------------------------------------------------------------ element laws
     def orientation(self, element: Element, index: int) -> int:
@@ -303,6 +332,8 @@ class _Deriver:
         kind = element.kind
         if kind.is_storage and self.causal.storage_causality(name) == "derivative":
             self.dependent_storage(element, key, law, e, f, sign)
+        elif element.constraint:  # the effort is a multiplier that holds the flow at the law
+            self.constraints.append(Constraint(name, e, element_flow, law))
         elif kind.is_effort_source:
             self.define(e, law, name)
         elif kind.is_source:

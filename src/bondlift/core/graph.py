@@ -111,7 +111,7 @@ class BondGraph:
         self.parameters[name] = to_si(value, f"parameter {name!r}")
 
     def add(self, name: str, kind: str | ElementType, description: str = "",
-            **laws: str | float) -> None:
+            constraint: bool = False, **laws: str | float) -> None:
         """Add element ``name`` of type ``kind`` with its constitutive attributes.
 
         Parameters
@@ -122,6 +122,9 @@ class BondGraph:
             ``Se Sf MSe MSf C I R TF MTF GY MGY 0 1``.
         description
             Free text.
+        constraint
+            Sf/MSf only: hold the flow by an unknown effort (a Lagrange multiplier)
+            instead of imposing it causally; see :class:`~bondlift.core.elements.Element`.
         **laws
             ``effort``/``flow`` (sources), ``stiffness``/``compliance``/``effort`` (C),
             ``inertia``/``flow`` (I), ``resistance``/``conductance``/``effort``/``flow``
@@ -141,7 +144,9 @@ class BondGraph:
                              f"(given: {given})", where)
         parsed = {key: self._localised(name, element_type, key, value, where)
                   for key, value in laws.items()}
-        self.elements[name] = Element(name, element_type, parsed, description)
+        if constraint and element_type not in (ElementType.SF, ElementType.MSF):
+            raise ModelError("only Sf and MSf can be ideal constraints", where)
+        self.elements[name] = Element(name, element_type, parsed, description, bool(constraint))
 
     @staticmethod
     def _localised(name: str, kind: ElementType, key: str, value: str | float,
@@ -338,7 +343,8 @@ def _merge_instance(flat: BondGraph, instance: Instance, port_map: dict[str, str
     for element in inner.elements.values():
         laws = {key: moved(law) for key, law in element.laws.items()}
         flat.elements[prefix + element.name] = Element(prefix + element.name, element.kind,
-                                                       laws, element.description)
+                                                       laws, element.description,
+                                                       element.constraint)
     for bond in inner.bonds:
         flat.bonds.append(Bond(prefix + bond.tail, prefix + bond.head, bond.stroke))
     for name, expression in inner.signals.items():

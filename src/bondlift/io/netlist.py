@@ -292,6 +292,8 @@ def netlist_dict(graph: BondGraph, outputs: list[str] | None = None,
             entry[key] = _law_text(element.name, element.kind, key, law)
         if element.description:
             entry["description"] = element.description
+        if element.constraint:
+            entry["constraint"] = True
         elements[element.name] = entry
     data["elements"] = elements
     data["bonds"] = [[b.tail, b.head] if b.stroke is None else

@@ -31,7 +31,8 @@ def rigid_link(mass: float | str, length: float | str | None = None,
                ports: Mapping[str, tuple[float, float]] | None = None,
                gravity: float | str = STANDARD_GRAVITY, theta0: float | str = 0.0,
                x0: float | str = 0.0, y0: float | str = 0.0,
-               positions: bool = True, name: str = "RigidLink") -> BondGraph:
+               positions: bool = True, driven_pose: bool = False,
+               name: str = "RigidLink") -> BondGraph:
     """A planar rigid body (Karnopp): centre G, angle theta, ports at body points.
 
     Parameters
@@ -53,6 +54,11 @@ def rigid_link(mass: float | str, length: float | str | None = None,
         Initial position of the centre G (m), for the position states.
     positions
         Integrate the centre position ``x``, ``y`` as states too (m).
+    driven_pose
+        Take ``theta`` (and ``x``, ``y``) from the inputs ``theta_in`` (``x_in``,
+        ``y_in``) instead of integrating them: for a mechanism whose position is known
+        from its own coordinate (exact closed loops), so no redundant position states
+        drift apart.
     name
         Component name.
 
@@ -110,18 +116,28 @@ def rigid_link(mass: float | str, length: float | str | None = None,
     link.connect("vy", "py")
     link.connect("w", "pw")
     link.connect("weight", "vy")
-    link.integrator("theta", "w.f", "theta0")
+    pose_variable(link, "theta", "w.f", "theta0", driven_pose)
     link.parameter("x0", to_si(x0, f"{where}: x0", "m"))
     link.parameter("y0", to_si(y0, f"{where}: y0", "m"))
     if positions:
-        link.integrator("x", "vx.f", "x0")
-        link.integrator("y", "vy.f", "y0")
+        pose_variable(link, "x", "vx.f", "x0", driven_pose)
+        pose_variable(link, "y", "vy.f", "y0", driven_pose)
     for port, (a, b) in ports.items():
         _add_port(link, port, a, b, where)
     link.expose("G_x", "vx")
     link.expose("G_y", "vy")
     link.expose("w", "w")
     return link
+
+
+def pose_variable(component: BondGraph, name: str, rate: str, initial: str,
+                  driven: bool) -> None:
+    """A position variable: integrated from its rate, or taken from input ``<name>_in``."""
+    if driven:
+        component.declare_input(f"{name}_in")
+        component.signal(name, f"{name}_in")
+    else:
+        component.integrator(name, rate, initial)
 
 
 def _add_port(link: BondGraph, port: str, a: float, b: float, where: str) -> None:
@@ -141,14 +157,16 @@ def _add_port(link: BondGraph, port: str, a: float, b: float, where: str) -> Non
         link.expose(velocity, velocity)
 
 
-def revolute_joint(stiffness: float | str, damping: float | str = 0.0, axes: str = "xy",
-                   name: str = "RevoluteJoint") -> BondGraph:
+def revolute_joint(stiffness: float | str | None, damping: float | str = 0.0,
+                   axes: str = "xy", name: str = "RevoluteJoint") -> BondGraph:
     """A pin between two velocity ports, closed by parasitic stiffness and damping.
 
     Parameters
     ----------
     stiffness
-        Pin stiffness k per axis (N/m), positive.
+        Pin stiffness k per axis (N/m), positive; ``None`` for an **ideal** pin (the two
+        points move together exactly; the storage elements this makes dependent are
+        eliminated by the compiler).
     damping
         Pin damping c per axis (N s/m), non-negative.
     axes
@@ -174,10 +192,12 @@ def revolute_joint(stiffness: float | str, damping: float | str = 0.0, axes: str
     The pin force F = k gap + c d(gap)/dt (signal ``force_x``/``force_y``, N) pulls the
     first point towards the second (-F on the first body, +F on the second).
     """
-    k = _positive(stiffness, f"{name}: stiffness", "N/m")
-    c = _positive(damping, f"{name}: damping", "N*s/m", allow_zero=True)
     if axes not in ("xy", "x", "y"):
         raise ModelError(f"axes must be 'xy', 'x' or 'y', got {axes!r}", f"{name}: axes")
+    if stiffness is None:
+        return _ideal_joint(axes, name)
+    k = _positive(stiffness, f"{name}: stiffness", "N/m")
+    c = _positive(damping, f"{name}: damping", "N*s/m", allow_zero=True)
     joint = BondGraph(name)
     joint.parameter("stiffness", k)
     joint.parameter("damping", c)
@@ -201,6 +221,24 @@ def revolute_joint(stiffness: float | str, damping: float | str = 0.0, axes: str
     return joint
 
 
+def _ideal_joint(axes: str, name: str) -> BondGraph:
+    joint = BondGraph(name)
+    for axis in axes:
+        first, second, pin = f"first_{axis}", f"second_{axis}", f"pin_{axis}"
+        joint.add(first, "1")
+        joint.add(second, "1")
+        joint.add(pin, "0", description=f"ideal pin, {axis}: pin force")
+        joint.add(f"hold_{axis}", "Sf", constraint=True, flow=0,
+                  description="zero relative velocity, held by a Lagrange multiplier")
+        joint.connect(first, pin)
+        joint.connect(pin, second)
+        joint.connect(pin, f"hold_{axis}")
+        joint.signal(f"force_{axis}", f"{pin}.e")
+        joint.expose(first, first)
+        joint.expose(second, second)
+    return joint
+
+
 def ground(name: str = "Ground") -> BondGraph:
     """A fixed point: velocity ports ``x`` and ``y`` held at zero velocity."""
     fixed = BondGraph(name)
@@ -213,7 +251,7 @@ def ground(name: str = "Ground") -> BondGraph:
 
 
 def slider(mass: float | str, friction: float | str = 0.0, position0: float | str = 0.0,
-           axis: str = "x", name: str = "Slider") -> BondGraph:
+           axis: str = "x", driven_pose: bool = False, name: str = "Slider") -> BondGraph:
     """A point mass that moves along one axis of a frictional prismatic guide.
 
     Parameters
@@ -226,6 +264,8 @@ def slider(mass: float | str, friction: float | str = 0.0, position0: float | st
         Initial position along the axis (m).
     axis
         ``"x"`` or ``"y"``: the free direction; the other one is held by the guide.
+    driven_pose
+        Take ``position`` from input ``position_in`` instead of integrating it.
     name
         Component name.
 
@@ -255,7 +295,7 @@ def slider(mass: float | str, friction: float | str = 0.0, position0: float | st
     body.add(other, "1", description="held by the guide")
     body.add("guide", "Sf", flow=0)
     body.connect("guide", other)
-    body.integrator("position", f"{axis}.f", "position0")
+    pose_variable(body, "position", f"{axis}.f", "position0", driven_pose)
     body.signal("velocity", f"{axis}.f")
     body.signal("guide_force", "guide.e")
     body.expose(axis, axis)
@@ -304,7 +344,7 @@ def applied_effort(name: str = "AppliedForce") -> BondGraph:
 
 
 def point_mass(mass: float | str, gravity: float | str = STANDARD_GRAVITY,
-               x0: float | str = 0.0, y0: float | str = 0.0,
+               x0: float | str = 0.0, y0: float | str = 0.0, driven_pose: bool = False,
                name: str = "PointMass") -> BondGraph:
     """A body that translates in the plane without rotating (e.g. a level platform).
 
@@ -316,6 +356,8 @@ def point_mass(mass: float | str, gravity: float | str = STANDARD_GRAVITY,
         g (m/s^2), in -y.
     x0, y0
         Initial position (m).
+    driven_pose
+        Take ``x_position``/``y_position`` from inputs ``x_position_in``/``y_position_in``.
 
     States
     ------
@@ -335,7 +377,7 @@ def point_mass(mass: float | str, gravity: float | str = STANDARD_GRAVITY,
         body.add(axis, "1")
         body.add(f"inertia_{axis}", "I", inertia="mass")
         body.connect(axis, f"inertia_{axis}")
-        body.integrator(axis + "_position", f"{axis}.f", f"{axis}0")
+        pose_variable(body, f"{axis}_position", f"{axis}.f", f"{axis}0", driven_pose)
         body.expose(axis, axis)
     body.add("weight", "Se", effort="-mass*gravity")
     body.connect("weight", "y")

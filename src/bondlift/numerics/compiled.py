@@ -42,6 +42,9 @@ class StopEvent:
     direction: int = 0
 
 
+SYMBOLIC_SOLVE_LIMIT = 8  # unknowns solved symbolically; more go to a sparse numeric QR
+
+
 class CompiledModel:
     """A model compiled to CasADi functions, reusable across parameter sets.
 
@@ -70,61 +73,94 @@ class CompiledModel:
         environment = {TIME: self.t}
         environment.update({symbol(n): self.x[i] for i, n in enumerate(self.state_names)})
         environment.update({symbol(n): self.p[i] for i, n in enumerate(self.parameter_names)})
-        unknowns = ca.SX.sym("z", len(system.dependent))
-        environment.update({storage.unknown: unknowns[i]
-                            for i, storage in enumerate(system.dependent)})
+        implicit = [*system.dependent, *system.constraints]
+        unknowns = ca.SX.sym("z", len(implicit))
+        environment.update({item.unknown: unknowns[i] for i, item in enumerate(implicit)})
         self.translator = CasadiTranslator(environment)
         for variable, expression in system.definitions:
             self.translator.define(variable, expression)
         rates = ca.vertcat(*[self.translator(r) for r in system.rates]) \
             if system.rates else ca.SX(0, 1)
-        self.dependent_values = self._eliminate(system, unknowns, rates)
         self._unknowns = unknowns
-        self.rhs_expression = ca.substitute(rates, unknowns, self.dependent_values)
+        self._sx = (self.t, self.x, self.p)
+        initial = [self._parameter_expression(s.initial, f"initial value of {s.name}")
+                   for s in system.states]
+        self.output_names = list(system.outputs)
+        outputs = ca.vertcat(*[self.translator(expr) for expr in system.outputs.values()])
+        matrix, right = self._implicit_system(system, unknowns, rates)
+        if unknowns.numel() <= SYMBOLIC_SOLVE_LIMIT:
+            self.dependent_values = ca.solve(matrix, right) if unknowns.numel() else ca.SX(0, 1)
+            self.rhs_expression = ca.substitute(rates, unknowns, self.dependent_values)
+            outputs = ca.substitute(outputs, unknowns, self.dependent_values)
+        else:  # a numeric sparse solve inside the right-hand side: no expression swell
+            sx_inputs = [self.t, self.x, self.p, unknowns]
+            implicit_parts = ca.Function("implicit", sx_inputs[:3], [matrix, right])
+            with_unknowns = ca.Function("with_unknowns", sx_inputs, [rates, outputs])
+            self.t, self.x = ca.MX.sym("t"), ca.MX.sym("x", len(self.state_names))
+            self.p = ca.MX.sym("p", len(self.parameter_names))
+            matrix_mx, right_mx = implicit_parts(self.t, self.x, self.p)
+            self.dependent_values = ca.solve(matrix_mx, right_mx, "qr")
+            self.rhs_expression, outputs = with_unknowns(self.t, self.x, self.p,
+                                                         self.dependent_values)
         self.rhs = ca.Function("rhs", [self.t, self.x, self.p], [self.rhs_expression])
         self.jacobian = ca.Function("rhs_jacobian", [self.t, self.x, self.p],
                                     [ca.jacobian(self.rhs_expression, self.x)])
-        initial = [self._parameter_expression(s.initial, f"initial value of {s.name}")
-                   for s in system.states]
-        self.initial_state_function = ca.Function("x0", [self.p], [ca.vertcat(*initial)]) \
+        self.initial_state_function = ca.Function("x0", [self._sx[2]], [ca.vertcat(*initial)]) \
             if initial else None
-        self.output_names = list(system.outputs)
-        outputs = ca.vertcat(*[self.translator(expr) for expr in system.outputs.values()])
-        outputs = ca.substitute(outputs, unknowns, self.dependent_values)
         self.output_function = ca.Function("outputs", [self.t, self.x, self.p], [outputs])
         self._integrators: dict[tuple, ca.Function] = {}
         self.compile_time = time.perf_counter() - started
 
-    def _eliminate(self, system: EquationSystem, unknowns: ca.SX, rates: ca.SX) -> ca.SX:
-        """Solve for the outputs of storage in derivative causality.
+    def _implicit_system(self, system: EquationSystem, unknowns: ca.SX,
+                         rates: ca.SX) -> tuple[ca.SX, ca.SX]:
+        """Solve for the unknown efforts/flows of dependent storage and ideal constraints.
 
-        Each unknown is ``z_k = dP_k/dt = (dP_k/dx) x' + dP_k/dt`` with the energy
-        variable ``P_k(x, t)``, and ``x' = F(x, z)`` is affine in ``z``:
-        ``(I - J_P F_z) z = J_P F(x, 0) + P_t``, solved symbolically (the constraint's
-        implicit inertia). Returns ``z(x, t)``.
+        ``x' = F(x, z)`` is affine in the unknowns ``z``. A storage element in derivative
+        causality gives ``z_k = dP_k/dt = J_P x' + P_t`` (its energy variable
+        ``P_k(x, t)``); an ideal constraint with flow ``c(x, t)`` and target ``r(t)``
+        gives ``J_c x' + c_t - r_t = -a (c - r)`` (Baumgarte rate ``a``). Substituting
+        ``x' = F(x, 0) + F_z z`` makes one linear system in ``z`` (the implicit inertia
+        of the rigid couplings). Returns its matrix and right-hand side; small systems
+        are solved symbolically, larger ones by a sparse QR inside the right-hand side.
         """
-        if not system.dependent:
-            return ca.SX(0, 1)
+        if unknowns.numel() == 0:
+            return ca.SX(0, 0), ca.SX(0, 1)
         where = f"model {system.name!r}"
-        integrals = ca.vertcat(*[self.translator(s.integral) for s in system.dependent])
-        names = ", ".join(s.element for s in system.dependent)
-        if ca.depends_on(integrals, unknowns):
-            raise ModelError(f"the energy variables of {names} (derivative causality) depend "
-                             "on each other's rates; this coupling cannot be eliminated", where)
+        names = ", ".join(item.element for item in [*system.dependent, *system.constraints])
         coupling = ca.jacobian(rates, unknowns)
         if ca.depends_on(coupling, unknowns):
-            raise ModelError(f"the state rates are nonlinear in the efforts/flows of {names} "
-                             "(derivative causality); only linear coupling is eliminated", where)
+            raise ModelError(f"the state rates are nonlinear in the unknown efforts/flows of "
+                             f"{names}; only linear coupling is eliminated", where)
         free_rates = ca.substitute(rates, unknowns, ca.SX.zeros(unknowns.shape))
-        sensitivity = ca.jacobian(integrals, self.x)
-        explicit_time = ca.jacobian(integrals, self.t)
-        matrix = ca.SX.eye(unknowns.numel()) - ca.mtimes(sensitivity, coupling)
-        return ca.solve(matrix, ca.mtimes(sensitivity, free_rates) + explicit_time)
+        rows, right = [], []
+        count = len(system.dependent)
+        for k, storage in enumerate(system.dependent):
+            integral = self.translator(storage.integral)
+            sensitivity = ca.jacobian(integral, self.x)
+            explicit_time = ca.jacobian(integral, self.t)
+            unit = ca.SX.zeros(1, unknowns.numel())
+            unit[k] = 1
+            rows.append(unit - ca.mtimes(sensitivity, coupling))
+            right.append(ca.mtimes(sensitivity, free_rates) + explicit_time)
+        rate = system.stabilization
+        for constraint in system.constraints:
+            error = self.translator(constraint.flow) - self.translator(constraint.target)
+            sensitivity, explicit_time = ca.jacobian(error, self.x), ca.jacobian(error, self.t)
+            rows.append(ca.mtimes(sensitivity, coupling))
+            right.append(-(ca.mtimes(sensitivity, free_rates) + explicit_time + rate * error))
+        dependencies = ca.vertcat(*[self.translator(s.integral) for s in system.dependent]) \
+            if count else ca.SX(0, 1)
+        if ca.depends_on(dependencies, unknowns) or ca.depends_on(ca.vertcat(*right), unknowns):
+            raise ModelError(f"the energy variables or constraint flows of {names} depend on "
+                             "the unknown efforts/flows themselves; this cannot be eliminated",
+                             where)
+        return ca.vertcat(*rows), ca.vertcat(*right)
 
     # ------------------------------------------------------------------ helpers
     def _parameter_expression(self, expression: sp.Expr, where: str) -> ca.SX:
         value = self.translator(expression)
-        if ca.depends_on(value, self.x) or ca.depends_on(value, self.t):
+        if ca.depends_on(value, self.x) or ca.depends_on(value, self.t) or (
+                self._unknowns.numel() and ca.depends_on(value, self._unknowns)):
             raise ModelError("must depend on parameters only", where)
         return value
 
@@ -177,7 +213,13 @@ class CompiledModel:
                     raise ModelError(f"unknown name {sym.name!r} in {event.expression!r}",
                                      f"stop event {event.name!r}")
             values.append(self.translator(expression))
-        values = ca.substitute(ca.vertcat(*values), self._unknowns, self.dependent_values)
+        values = ca.vertcat(*values)
+        if isinstance(self.x, ca.MX):
+            sx_t, sx_x, sx_p = self._sx
+            events = ca.Function("events_sx", [sx_t, sx_x, sx_p, self._unknowns], [values])
+            values = events(self.t, self.x, self.p, self.dependent_values)
+        else:
+            values = ca.substitute(values, self._unknowns, self.dependent_values)
         return ca.Function("events", [self.t, self.x, self.p], [values])
 
     def integrator(self, method: str, grid: np.ndarray, rtol: float, atol: float,

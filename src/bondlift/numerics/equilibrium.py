@@ -50,7 +50,7 @@ def equilibrium(model: CompiledModel, x0: np.ndarray, free: Sequence[str],
     rates = model.rhs_expression[balanced_index]
     residual = ca.Function("residual", [model.t, model.x, model.p], [rates])
     jacobian = ca.Function("residual_jacobian", [model.t, model.x, model.p],
-                           [ca.jacobian(rates, model.x[free_index])])
+                           [ca.jacobian(rates, model.x)])
     x = np.array(x0, float).copy()
     scale = 1.0
     for _ in range(iterations):
@@ -58,7 +58,7 @@ def equilibrium(model: CompiledModel, x0: np.ndarray, free: Sequence[str],
         scale = max(scale, float(np.abs(r).max()))
         if np.abs(r).max() <= tolerance * scale:
             return x
-        step, *_ = np.linalg.lstsq(np.array(jacobian(t, x, p)), -r, rcond=None)
+        step, *_ = np.linalg.lstsq(np.array(jacobian(t, x, p))[:, free_index], -r, rcond=None)
         x[free_index] += step
     raise ModelError(f"no static equilibrium found (largest residual rate "
                      f"{np.abs(r).max():.3g})", "equilibrium")

@@ -80,7 +80,7 @@ class LiftDesign:
 
 
 def build_lift(design: LiftDesign, initial_height: float,
-               slider_force: str | float = 0.0) -> BondGraph:
+               slider_force: str | float = 0.0, formulation: str = "parasitic") -> BondGraph:
     """The lift's bond graph at ``initial_height`` (m) with a prescribed slider force.
 
     Parameters
@@ -98,7 +98,7 @@ def build_lift(design: LiftDesign, initial_height: float,
     BondGraph
         See :func:`build_mechanism`.
     """
-    lift = build_mechanism(design, initial_height)
+    lift = build_mechanism(design, initial_height, formulation)
     lift.instantiate("drive", applied_effort(), inputs={"value": slider_force})
     lift.connect("drive.port", "slider.x")
     return lift
@@ -107,18 +107,29 @@ def build_lift(design: LiftDesign, initial_height: float,
 JOINT_AXES = {"roller": "y"}
 
 
-def joint_names(stages: int) -> list[str]:
-    """Names of the lift's joints, base to platform."""
+FORMULATIONS = ("parasitic", "exact")
+
+
+def joint_names(stages: int, formulation: str = "parasitic") -> list[str]:
+    """Names of the lift's joints, base to platform.
+
+    The exact formulation has no roller: with ideal pins the level platform is fully
+    located by the top pin, and a roller would be a redundant constraint.
+    """
     names = ["fixed", "slide"]
     for i in range(1, stages + 1):
         names.append(f"cross{i}")
         if i < stages:
             names += [f"knee_right{i}", f"knee_left{i}"]
-    return [*names, "top_pin", "roller"]
+    return [*names, "top_pin"] + (["roller"] if formulation == "parasitic" else [])
 
 
-def build_mechanism(design: LiftDesign, initial_height: float) -> BondGraph:
+def build_mechanism(design: LiftDesign, initial_height: float,
+                    formulation: str = "parasitic") -> BondGraph:
     """The lift mechanism (links, slider, platform, joints) at ``initial_height`` (m).
+
+    ``formulation`` is ``"parasitic"`` (the paper's: every pin a stiff spring-damper)
+    or ``"exact"`` (ideal pins held by Lagrange multipliers the compiler solves for).
 
     The slider's velocity port ``slider.x`` is left free for a drive.
 
@@ -150,13 +161,19 @@ def build_mechanism(design: LiftDesign, initial_height: float) -> BondGraph:
             joints.append((f"knee_right{i}", f"A{i}.B", f"B{i + 1}.A"))
             joints.append((f"knee_left{i}", f"B{i}.B", f"A{i + 1}.A"))
     joints.append(("top_pin", f"B{n}.B", "platform"))
+    if formulation not in FORMULATIONS:
+        raise ModelError(f"formulation must be one of {', '.join(FORMULATIONS)}, got "
+                         f"{formulation!r}", "formulation")
+    exact = formulation == "exact"
     for name, first, second in joints:
-        lift.instantiate(name, revolute_joint(design.joint_stiffness, design.joint_damping))
+        lift.instantiate(name, revolute_joint(None if exact else design.joint_stiffness,
+                                              design.joint_damping))
         _pin_to(lift, name, first, second)
-    lift.instantiate("roller", revolute_joint(design.joint_stiffness, design.joint_damping,
-                                              axes="y"))
-    lift.connect(f"A{n}.B_y", "roller.first_y")
-    lift.connect("roller.second_y", "platform.y")
+    if not exact:
+        lift.instantiate("roller", revolute_joint(design.joint_stiffness, design.joint_damping,
+                                                  axes="y"))
+        lift.connect(f"A{n}.B_y", "roller.first_y")
+        lift.connect("roller.second_y", "platform.y")
     lift.signal("platform_height", "platform.y_position")
     lift.signal("platform_velocity", "platform.y.f")
     lift.signal("platform_acceleration", "platform.inertia_y.e/platform.mass")
@@ -164,7 +181,7 @@ def build_mechanism(design: LiftDesign, initial_height: float) -> BondGraph:
     lift.signal("slider_position", "slider.position")
     lift.signal("slider_velocity", "slider.x.f")
     lift.signal("slider_acceleration", "slider.inertia.e/slider.mass")
-    for joint in joint_names(n):
+    for joint in joint_names(n, formulation):
         for axis in JOINT_AXES.get(joint, "xy"):
             lift.signal(f"pin_force_{joint}_{axis}", f"{joint}.force_{axis}")
     return lift

@@ -77,7 +77,7 @@ def build_lift_graph(spec) -> BondGraph:
     """The complete bond graph of a lift description: mechanism, drive, controller."""
     design = design_of(spec)
     scenario = spec.scenario
-    lift = build_mechanism(design, scenario.initial_height)
+    lift = build_mechanism(design, scenario.initial_height, scenario.formulation)
     hold = holding_force(design, scenario.initial_height)
     lift.parameter("holding_force", hold)
     if spec.drive.type == "force":
@@ -139,8 +139,9 @@ class LiftRun:
         return list(self.series)
 
 
-def pin_force_columns(stages: int) -> list[str]:
-    return [f"pin_force_{joint}_{axis}" for joint in joint_names(stages)
+def pin_force_columns(stages: int, formulation: str = "parasitic") -> list[str]:
+    """Names of the pin-force columns (N) of a lift."""
+    return [f"pin_force_{joint}_{axis}" for joint in joint_names(stages, formulation)
             for axis in JOINT_AXES.get(joint, "xy")]
 
 
@@ -171,7 +172,7 @@ def _lift_run(prepared: PreparedLift, result: Result | None) -> LiftRun | None:
             series[column] = np.full(len(result.time), np.nan)
         else:
             series[column] = np.asarray(result[column], float)
-    for column in pin_force_columns(spec.stages):
+    for column in pin_force_columns(spec.stages, spec.scenario.formulation):
         series[column] = np.asarray(result[column], float)
     if prepared.motor_driven:
         series["controller_unlimited"] = np.asarray(result["controller_unlimited"], float)

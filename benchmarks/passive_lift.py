@@ -1,0 +1,186 @@
+"""Workload: the passive 2-stage lift sinking under 90 % of its holding force.
+
+The 2-stage lift of the paper's size (L = 4 m, links 45 kg, platform 550 kg,
+slider 15 kg) starts at rest at H = 5 m; the slider force is held at 90 % of
+the static holding force, and 0.5 s are simulated with output every 0.01 s
+(:mod:`benchmarks.peers.lift_reference`).  The error of every tool is
+``max |H(t) - H_ref(t)|`` (m) against the exact rigid-lift trajectory, an
+energy quadrature in 30-digit arithmetic (not an ODE solution).
+
+Tools, bondlift first (the ratio base):
+
+* bondlift's parasitic model (compliant pins, k = 1e8 N/m) from
+  :func:`bondlift.scissor.model.build_lift`, started from the static
+  equilibrium of its pin gaps, CVODES at two tolerances.  Its error is
+  dominated by the pin compliance (about F/k), not by the solver.
+* (slot for "bondlift exact", added later)
+* the hand-written reduced 1-DOF equation with scipy RK45, at the usual
+  tolerance and at the loosest tolerance that is as accurate as bondlift;
+* MuJoCo (tree + ``connect`` loop closures), the default-ish setting and an
+  accurate one;
+* Kane's method in ``sympy.physics.mechanics`` with ``lambdify`` and RK45.
+
+``compile_s`` is the set-up time before the first run: bond-graph build,
+derivation, compilation and equilibrium for bondlift; MJCF build and model
+compilation for MuJoCo; derivation and code generation for Kane; closure
+creation for scipy.  Each tool's first run is checked against the reference
+(raising if it is off) before it is timed.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from benchmarks.peers import lift_mujoco, lift_pydy, lift_scipy
+from benchmarks.peers import lift_reference as lift
+from benchmarks.timing import Measurement, median_time
+from bondlift import compile_system, derive_equations, simulate
+from bondlift.numerics.equilibrium import equilibrium
+from bondlift.scissor.geometry import angle_at_height, static_slider_force
+from bondlift.scissor.model import LiftDesign, build_lift
+
+WORKLOAD = "passive_lift"
+REFERENCE = "energy quadrature, mpmath 30 digits (benchmarks.peers.lift_reference)"
+TIGHT_RTOL, TIGHT_ATOL = 1e-9, 1e-11
+MUJOCO_TIMESTEPS = (2e-3, 1e-3, 5e-4)
+
+Run = Callable[[], tuple[np.ndarray, np.ndarray]]
+
+
+def _checked(label: str, height: np.ndarray, bound: float) -> float:
+    """Error of ``height`` against the reference; raise if above ``bound`` (m)."""
+    error = lift.max_error(height)
+    if not error <= bound:
+        raise RuntimeError(f"{label}: max |H - H_ref| = {error:.2e} m exceeds {bound:.0e} m")
+    return error
+
+
+def _bondlift_model():
+    """Build, derive and compile the parasitic lift; equilibrium start state."""
+    design = LiftDesign(
+        lift.STAGES, lift.L, lift.LINK_MASS, lift.PLATFORM_MASS, lift.SLIDER_MASS, gravity=lift.G
+    )
+    theta = angle_at_height(lift.H0, design.stages, design.length)
+    holding = static_slider_force(theta, design.stages, design.platform_weight, design.links_weight)
+    graph = build_lift(
+        design, lift.H0, slider_force=f"F_hold*(1 - {1 - lift.FORCE_FRACTION!r}*step(0))"
+    )
+    graph.parameter("F_hold", holding)
+    model = compile_system(derive_equations(graph))
+    gaps = [s for s in model.state_names if s.endswith(".q")]
+    momenta = [s for s in model.state_names if s.endswith(".p")]
+    initial = equilibrium(model, model.initial_state(), gaps, momenta, t=-1.0)
+    return model, initial
+
+
+def bondlift_tools(repeats: int) -> list[Measurement]:
+    """bondlift's parasitic lift at the default and at a tight tolerance."""
+    started = time.perf_counter()
+    model, initial = _bondlift_model()
+    compile_s = time.perf_counter() - started
+    grid = lift.output_grid()
+    measurements = []
+    for rtol, atol in ((lift.RTOL, lift.ATOL), (TIGHT_RTOL, TIGHT_ATOL)):
+
+        def run(rtol=rtol, atol=atol):
+            return simulate(model, lift.T_END, t_eval=grid, initial=initial, rtol=rtol, atol=atol)
+
+        label = f"bondlift parasitic (CVODES {rtol:.0e})"
+        _checked(label, run()["platform_height"], 5e-5)
+        wall, result = median_time(run, repeats)
+        error = _checked(label, result["platform_height"], 5e-5)
+        measurements.append(
+            Measurement(
+                WORKLOAD,
+                label,
+                wall,
+                compile_s,
+                error,
+                {
+                    "rtol": rtol,
+                    "atol": atol,
+                    "states": len(model.state_names),
+                    "reference": REFERENCE,
+                },
+            )
+        )
+    return measurements
+
+
+def peer_tool(
+    label: str, build: Callable[[], Run], repeats: int, bound: float, **extra
+) -> Measurement:
+    """Build a peer (compile time), check its first run, then time it."""
+    started = time.perf_counter()
+    run = build()
+    compile_s = time.perf_counter() - started
+    _checked(label, run()[1], bound)
+    wall, (_, height) = median_time(run, repeats)
+    error = _checked(label, height, bound)
+    return Measurement(WORKLOAD, label, wall, compile_s, error, {**extra, "reference": REFERENCE})
+
+
+def mujoco_tool(
+    label: str, integrator: str, constraints: str, timestep: float, repeats: int, bound: float
+) -> Measurement:
+    """A MuJoCo setting, timed at ``timestep``; errors at all ``MUJOCO_TIMESTEPS``."""
+    sweep = {
+        f"error_dt_{dt:g}": lift.max_error(
+            lift_mujoco.build_mujoco(dt, integrator, constraints)()[1]
+        )
+        for dt in MUJOCO_TIMESTEPS
+    }
+    return peer_tool(
+        label,
+        lambda: lift_mujoco.build_mujoco(timestep, integrator, constraints),
+        repeats,
+        bound,
+        integrator=integrator,
+        constraints=constraints,
+        timestep=timestep,
+        **sweep,
+    )
+
+
+def measure(repeats: int = 5) -> list[Measurement]:
+    """Run every tool on the workload; bondlift first (the ratio base)."""
+    lift.reference()  # 30-digit quadrature, cached; keep it out of every timing
+    matched = lift_scipy.MATCHED_RTOL, lift_scipy.MATCHED_ATOL
+    return [
+        *bondlift_tools(repeats),
+        peer_tool(
+            f"scipy RK45 reduced 1-DOF (rtol {lift.RTOL:.0e})",
+            lambda: lift_scipy.build_scipy(lift.RTOL, lift.ATOL, "RK45"),
+            repeats,
+            1e-6,
+            method="RK45",
+            rtol=lift.RTOL,
+            atol=lift.ATOL,
+        ),
+        peer_tool(
+            f"scipy RK45 reduced 1-DOF (rtol {matched[0]:.0e})",
+            lambda: lift_scipy.build_scipy(*matched, "RK45"),
+            repeats,
+            2e-5,
+            method="RK45",
+            rtol=matched[0],
+            atol=matched[1],
+            note="loosest rtol as accurate as bondlift parasitic",
+        ),
+        mujoco_tool(
+            "MuJoCo implicitfast 1 ms, default eq", "implicitfast", "default", 1e-3, repeats, 2e-3
+        ),
+        mujoco_tool("MuJoCo RK4 2 ms, stiff eq", "RK4", "stiff", 2e-3, repeats, 1e-6),
+        peer_tool(
+            f"sympy Kane + lambdify, RK45 ({lift.RTOL:.0e})",
+            lambda: lift_pydy.build_pydy(lift.RTOL, lift.ATOL, "RK45"),
+            repeats,
+            1e-6,
+            method="RK45",
+            rtol=lift.RTOL,
+            atol=lift.ATOL,
+        ),
+    ]
