@@ -108,6 +108,8 @@ class CompiledModel:
         self.initial_state_function = ca.Function("x0", [self._sx[2]], [ca.vertcat(*initial)]) \
             if initial else None
         self.output_function = ca.Function("outputs", [self.t, self.x, self.p], [outputs])
+        self._outputs_expression = outputs
+        self._subsets: dict[tuple[str, ...], ca.Function] = {}
         self._integrators: dict[tuple, ca.Function] = {}
         self.compile_time = time.perf_counter() - started
 
@@ -163,6 +165,14 @@ class CompiledModel:
                 self._unknowns.numel() and ca.depends_on(value, self._unknowns)):
             raise ModelError("must depend on parameters only", where)
         return value
+
+    def output_subset(self, names: tuple[str, ...]) -> ca.Function:
+        """A cached function of (t, x, p) returning only the outputs ``names``."""
+        if names not in self._subsets:
+            index = [self.output_names.index(name) for name in names]
+            self._subsets[names] = ca.Function("output_subset", [self.t, self.x, self.p],
+                                               [self._outputs_expression[index]])
+        return self._subsets[names]
 
     @cached_property
     def jacobian_sparsity(self) -> float:
@@ -223,32 +233,35 @@ class CompiledModel:
         return ca.Function("events", [self.t, self.x, self.p], [values])
 
     def integrator(self, method: str, grid: np.ndarray, rtol: float, atol: float,
-                   max_steps: int, shifted: bool = False) -> ca.Function:
+                   max_steps: int, shifted: bool = False,
+                   max_order: int | None = None) -> ca.Function:
         """A cached CasADi integrator over ``grid`` (relative to a start time if ``shifted``)."""
-        key = (method, shifted, grid[0], grid[-1], len(grid), rtol, atol, max_steps)
+        key = (method, shifted, grid[0], grid[-1], len(grid), rtol, atol, max_steps, max_order)
         if key not in self._integrators:
             self._integrators[key] = self._make_integrator(method, grid, rtol, atol,
-                                                           max_steps, shifted)
+                                                           max_steps, shifted, max_order)
         return self._integrators[key]
 
     def step_integrator(self, method: str, rtol: float, atol: float,
-                        max_steps: int) -> ca.Function:
+                        max_steps: int, max_order: int | None = None) -> ca.Function:
         """A cached integrator from ``t0`` over a duration ``h``, both run-time parameters.
 
         Time is scaled, ``t = t0 + h tau`` with ``tau`` in [0, 1], so one integrator
         serves every step length (used to locate events). Its parameters are
         ``[p, t0, h]``.
         """
-        key = ("step", method, rtol, atol, max_steps)
+        key = ("step", method, rtol, atol, max_steps, max_order)
         if key not in self._integrators:
             t0, h, tau = ca.SX.sym("t0"), ca.SX.sym("h"), ca.SX.sym("tau")
             ode = h * ca.substitute(self.rhs_expression, self.t, t0 + h * tau)
             dae = {"x": self.x, "p": ca.vertcat(self.p, t0, h), "t": tau, "ode": ode}
             self._integrators[key] = ca.integrator("bondlift_step", "cvodes", dae, 0.0, [1.0],
-                                                   self._options(method, rtol, atol, max_steps))
+                                                   self._options(method, rtol, atol, max_steps,
+                                                                 max_order))
         return self._integrators[key]
 
-    def _options(self, method: str, rtol: float, atol: float, max_steps: int) -> dict:
+    def _options(self, method: str, rtol: float, atol: float, max_steps: int,
+                 max_order: int | None = None) -> dict:
         options = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps,
                    "print_stats": False, "disable_internal_warnings": True,
                    "show_eval_warnings": False}
@@ -257,11 +270,14 @@ class CompiledModel:
                            nonlinear_solver_iteration="functional")
         if len(self.state_names) > 60 and self.jacobian_sparsity < 0.2:
             options["linear_solver"] = "csparse"
+        if max_order is not None:
+            options["max_order"] = float(max_order)
         return options
 
     def _make_integrator(self, method: str, grid: np.ndarray, rtol: float, atol: float,
-                         max_steps: int, shifted: bool) -> ca.Function:
-        options = self._options(method, rtol, atol, max_steps)
+                         max_steps: int, shifted: bool,
+                         max_order: int | None = None) -> ca.Function:
+        options = self._options(method, rtol, atol, max_steps, max_order)
         # never step over more than one output interval: a quiet start (zero rates)
         # must not let the solver jump past a later input such as step(t0)
         options["max_step_size"] = float(np.max(np.diff(grid)))

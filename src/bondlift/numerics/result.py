@@ -76,6 +76,22 @@ class Result:
                 self._outputs = np.array(values).T.reshape(n, -1)
         return self._outputs
 
+    def select(self, names: Sequence[str]) -> dict[str, np.ndarray]:
+        """Several variables at once, evaluating only those outputs (fast for big models)."""
+        wanted = tuple(n for n in dict.fromkeys(names)
+                       if n != "time" and n not in self.model.state_names)
+        values: dict[str, np.ndarray] = {}
+        if wanted and self._outputs is None and len(self.time):
+            for name in wanted:
+                if name not in self.model.output_names:
+                    self[name]  # raises the helpful error
+            mapped = self.model.output_subset(wanted).map(len(self.time))
+            block = np.array(mapped(self.time.reshape(1, -1), self.states.T,
+                                    np.tile(self.parameters.reshape(-1, 1),
+                                            (1, len(self.time))))).T.reshape(len(self.time), -1)
+            values = {name: block[:, i] for i, name in enumerate(wanted)}
+        return {name: values[name] if name in values else self[name] for name in names}
+
     def __getitem__(self, name: str) -> np.ndarray:
         if name == "time":
             return self.time

@@ -47,6 +47,7 @@ def simulate(model: CompiledModel, t_end: float, dt_out: float | None = None, *,
              initial: Mapping[str, float] | np.ndarray | None = None,
              method: str = "cvodes", rtol: float = 1e-6, atol: float = 1e-8,
              events: Sequence[StopEvent] = (), max_steps: int = 100_000,
+             max_order: int | None = None,
              progress: Callable[[float], None] | None = None) -> Result:
     """Simulate ``model`` from t = 0 (or ``t_eval[0]``) to ``t_end``.
 
@@ -72,6 +73,10 @@ def simulate(model: CompiledModel, t_end: float, dt_out: float | None = None, *,
         Stop events: the run ends where the first one fires.
     max_steps
         Maximum internal steps per integrator call.
+    max_order
+        Highest BDF/Adams order for CVODES (default 5). BDF beyond order 2 is not
+        A-stable: lightly damped oscillatory systems (rigid mechanisms under feedback)
+        run faster with 3.
     progress
         Called with the simulated time reached (s) as the run advances.
 
@@ -101,7 +106,8 @@ def simulate(model: CompiledModel, t_end: float, dt_out: float | None = None, *,
         x0 = model.initial_state(parameters, initial)
     started = clock.perf_counter()
     if method in CASADI_METHODS:
-        run = _CasadiRun(model, grid, p, x0, method, rtol, atol, events, max_steps, progress)
+        run = _CasadiRun(model, grid, p, x0, method, rtol, atol, events, max_steps, progress,
+                         max_order)
     else:
         run = _ScipyRun(model, grid, p, x0, method, rtol, atol, events, progress)
     result = run.execute()
@@ -115,8 +121,10 @@ def simulate(model: CompiledModel, t_end: float, dt_out: float | None = None, *,
 
 
 class _CasadiRun:
-    def __init__(self, model, grid, p, x0, method, rtol, atol, events, max_steps, progress):
+    def __init__(self, model, grid, p, x0, method, rtol, atol, events, max_steps, progress,
+                 max_order=None):
         self.model, self.grid, self.p, self.x0 = model, grid, p, x0
+        self.max_order = max_order
         self.method, self.rtol, self.atol, self.max_steps = method, rtol, atol, max_steps
         self.events = list(events)
         self.progress = progress
@@ -127,7 +135,7 @@ class _CasadiRun:
         if not self.events and self.progress is None:
             try:
                 integrator = self.model.integrator(self.method, self.grid, self.rtol, self.atol,
-                                                   self.max_steps)
+                                                   self.max_steps, max_order=self.max_order)
                 states = np.array(integrator(x0=self.x0, p=self.p)["xf"]).T
                 self.steps = int(integrator.stats().get("nsteps", 0))
                 return self.result(self.grid, states)
@@ -146,7 +154,8 @@ class _CasadiRun:
             stop = min(start + CHUNK, len(self.grid) - 1)
             relative = self.grid[start:stop + 1] - self.grid[start]
             integrator = self.model.integrator(self.method, np.round(relative, 12), self.rtol,
-                                               self.atol, self.max_steps, shifted=True)
+                                               self.atol, self.max_steps, shifted=True,
+                                               max_order=self.max_order)
             try:
                 out = integrator(x0=x, p=np.append(self.p, self.grid[start]))
             except RuntimeError as exc:
@@ -176,7 +185,8 @@ class _CasadiRun:
         for k in range(start, stop):
             relative = np.round(self.grid[k:k + 2] - self.grid[k], 12)
             integrator = self.model.integrator(self.method, relative, self.rtol, self.atol,
-                                               self.max_steps, shifted=True)
+                                               self.max_steps, shifted=True,
+                                               max_order=self.max_order)
             try:
                 out = integrator(x0=states[-1], p=np.append(self.p, self.grid[k]))
             except RuntimeError:
@@ -206,7 +216,8 @@ class _CasadiRun:
 
     def locate(self, i, t_left, x_left, t_right):
         """Find the crossing of event ``i`` in (t_left, t_right] by regula falsi (Illinois)."""
-        step = self.model.step_integrator(self.method, self.rtol, self.atol, self.max_steps)
+        step = self.model.step_integrator(self.method, self.rtol, self.atol, self.max_steps,
+                                          self.max_order)
 
         def state_at(t):
             out = step(x0=x_left, p=np.concatenate([self.p, [t_left, t - t_left]]))

@@ -144,16 +144,35 @@ def build_mechanism(design: LiftDesign, initial_height: float,
     n, L = design.stages, design.length
     theta = angle_at_height(initial_height, n, L)
     s, h = L * np.cos(theta), L * np.sin(theta)
+    if formulation not in FORMULATIONS:
+        raise ModelError(f"formulation must be one of {', '.join(FORMULATIONS)}, got "
+                         f"{formulation!r}", "formulation")
+    exact = formulation == "exact"
     lift = BondGraph(f"scissor{n}")
     lift.instantiate("base", ground())
+    if exact:
+        # ideal pins keep every link at the one lift angle: the poses follow from it, so
+        # the loops cannot drift apart (velocities are held by the constraints)
+        lift.parameter("length", L)
+        lift.integrator("lift_angle", "A1.w.f", theta)
     for i in range(1, n + 1):
         centre = {"x0": s / 2, "y0": (i - 0.5) * h}
         ports = {"A": (-L / 2, 0.0), "B": (L / 2, 0.0), "C": (0.0, 0.0)}
-        for name, angle in ((f"A{i}", theta), (f"B{i}", np.pi - theta)):
+        pose = {"x_in": "length*cos(lift_angle)/2",
+                "y_in": f"{i - 0.5}*length*sin(lift_angle)"}
+        for name, angle, angle_in in ((f"A{i}", theta, "lift_angle"),
+                                      (f"B{i}", np.pi - theta, "pi - lift_angle")):
             lift.instantiate(name, rigid_link(design.link_mass, L, design.link_inertia, ports,
-                                              design.gravity, angle, name=name, **centre))
-    lift.instantiate("slider", slider(design.slider_mass, design.slider_friction, s))
-    lift.instantiate("platform", point_mass(design.platform_mass, design.gravity, 0.0, n * h))
+                                              design.gravity, angle, name=name,
+                                              driven_pose=exact, **centre),
+                             inputs={**pose, "theta_in": angle_in} if exact else None)
+    lift.instantiate("slider", slider(design.slider_mass, design.slider_friction, s,
+                                      driven_pose=exact),
+                     inputs={"position_in": "length*cos(lift_angle)"} if exact else None)
+    lift.instantiate("platform", point_mass(design.platform_mass, design.gravity, 0.0, n * h,
+                                            driven_pose=exact),
+                     inputs={"x_position_in": 0.0,
+                             "y_position_in": f"{n}*length*sin(lift_angle)"} if exact else None)
     joints = [("fixed", "base", "A1.A"), ("slide", "B1.A", "slider")]
     for i in range(1, n + 1):
         joints.append((f"cross{i}", f"A{i}.C", f"B{i}.C"))
@@ -161,10 +180,6 @@ def build_mechanism(design: LiftDesign, initial_height: float,
             joints.append((f"knee_right{i}", f"A{i}.B", f"B{i + 1}.A"))
             joints.append((f"knee_left{i}", f"B{i}.B", f"A{i + 1}.A"))
     joints.append(("top_pin", f"B{n}.B", "platform"))
-    if formulation not in FORMULATIONS:
-        raise ModelError(f"formulation must be one of {', '.join(FORMULATIONS)}, got "
-                         f"{formulation!r}", "formulation")
-    exact = formulation == "exact"
     for name, first, second in joints:
         lift.instantiate(name, revolute_joint(None if exact else design.joint_stiffness,
                                               design.joint_damping))

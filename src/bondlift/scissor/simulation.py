@@ -153,9 +153,12 @@ def run(prepared: PreparedLift, parameters: Mapping[str, float] | None = None,
     initial = prepared.initial_state if not parameters else \
         starting_state(prepared.model, {**prepared.hold_parameters, **parameters})
     try:
+        # rigid loops under feedback are lightly damped oscillators: BDF above order 3
+        # becomes stability-limited there (CVODES cannot detect it through CasADi)
+        order = 3 if scenario.formulation == "exact" else None
         result = simulate(prepared.model, scenario.duration, scenario.output_step,
                           parameters=parameters, initial=initial, rtol=rtol, atol=atol,
-                          progress=progress)
+                          progress=progress, max_order=order)
     except SimulationError as error:
         error.partial_run = _lift_run(prepared, error.partial)
         raise
@@ -166,16 +169,14 @@ def _lift_run(prepared: PreparedLift, result: Result | None) -> LiftRun | None:
     if result is None:
         return None
     spec = prepared.spec
-    series: dict[str, np.ndarray] = {}
-    for column in SERIES_COLUMNS:
-        if column in MOTOR_COLUMNS and not prepared.motor_driven:
-            series[column] = np.full(len(result.time), np.nan)
-        else:
-            series[column] = np.asarray(result[column], float)
-    for column in pin_force_columns(spec.stages, spec.scenario.formulation):
-        series[column] = np.asarray(result[column], float)
-    if prepared.motor_driven:
-        series["controller_unlimited"] = np.asarray(result["controller_unlimited"], float)
+    motor = prepared.motor_driven
+    pins = pin_force_columns(spec.stages, spec.scenario.formulation)
+    extra = ["controller_unlimited"] if motor else []
+    wanted = [c for c in SERIES_COLUMNS if motor or c not in MOTOR_COLUMNS] + pins + extra
+    values = result.select(wanted)
+    blank = np.full(len(result.time), np.nan)
+    series = {c: np.asarray(values.get(c, blank), float) for c in [*SERIES_COLUMNS, *pins,
+                                                                     *extra]}
     limit = spec.controller.voltage_limit if spec.controller is not None else None
     summary = lift_summary(series, spec.scenario.initial_height, spec.scenario.target_height,
                            limit if prepared.motor_driven else None)
