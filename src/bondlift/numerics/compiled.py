@@ -252,7 +252,8 @@ class CompiledModel:
         """
         key = ("step", method, rtol, atol, max_steps, max_order)
         if key not in self._integrators:
-            t0, h, tau = ca.SX.sym("t0"), ca.SX.sym("h"), ca.SX.sym("tau")
+            symbolic = type(self.x).sym
+            t0, h, tau = symbolic("t0"), symbolic("h"), symbolic("tau")
             ode = h * ca.substitute(self.rhs_expression, self.t, t0 + h * tau)
             dae = {"x": self.x, "p": ca.vertcat(self.p, t0, h), "t": tau, "ode": ode}
             self._integrators[key] = ca.integrator("bondlift_step", "cvodes", dae, 0.0, [1.0],
@@ -282,7 +283,7 @@ class CompiledModel:
         # must not let the solver jump past a later input such as step(t0)
         options["max_step_size"] = float(np.max(np.diff(grid)))
         if shifted:  # time relative to a start time t0 carried as an extra parameter
-            t0 = ca.SX.sym("t0")
+            t0 = type(self.x).sym("t0")
             ode = ca.substitute(self.rhs_expression, self.t, self.t + t0)
             dae = {"x": self.x, "p": ca.vertcat(self.p, t0), "t": self.t, "ode": ode}
         else:

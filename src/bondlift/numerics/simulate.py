@@ -25,7 +25,7 @@ from bondlift.numerics.result import Result
 CASADI_METHODS = ("cvodes", "adams")
 SCIPY_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 METHODS = CASADI_METHODS + SCIPY_METHODS
-CHUNK = 200  # output intervals per integrator call when the run is watched (events, progress)
+CHUNK = 1000  # output intervals per integrator call when the run is watched (events, progress)
 
 
 def output_grid(t_end: float, dt_out: float, t_start: float = 0.0) -> np.ndarray:
@@ -202,16 +202,19 @@ class _CasadiRun:
         return np.array(self.event_function(t, x, self.p)).ravel()
 
     def first_event(self, t_prev, x_prev, chunk_times, chunk):
-        previous = self.event_values(t_prev, x_prev)
-        for k, (t_k, x_k) in enumerate(zip(chunk_times, chunk, strict=True)):
-            current = self.event_values(t_k, x_k)
+        times = np.concatenate([[t_prev], chunk_times])
+        states = np.vstack([x_prev, chunk])
+        mapped = self.event_function.map(len(times))
+        values = np.array(mapped(times.reshape(1, -1), states.T,
+                                 np.tile(self.p.reshape(-1, 1), (1, len(times))))).T
+        for k, (t_k, previous, current) in enumerate(zip(chunk_times, values[:-1], values[1:],
+                                                         strict=True)):
             for i, event in enumerate(self.events):
                 if _crossed(previous[i], current[i], event.direction):
                     t_left = chunk_times[k - 1] if k else t_prev
                     x_left = chunk[k - 1] if k else x_prev
                     t_event, x_event = self.locate(i, t_left, x_left, t_k)
                     return k, event.name, t_event, x_event
-            previous = current
         return None
 
     def locate(self, i, t_left, x_left, t_right):

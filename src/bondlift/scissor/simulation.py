@@ -21,7 +21,7 @@ from bondlift.core.graph import BondGraph
 from bondlift.errors import SimulationError
 from bondlift.io.files import atomic_write
 from bondlift.library.control import setpoint_ramp, setpoint_scurve, setpoint_step
-from bondlift.numerics.compiled import CompiledModel, compile_system
+from bondlift.numerics.compiled import CompiledModel, StopEvent, compile_system
 from bondlift.numerics.equilibrium import equilibrium
 from bondlift.numerics.result import Result
 from bondlift.numerics.simulate import simulate
@@ -34,6 +34,11 @@ SERIES_COLUMNS = ("time", "platform_height", "platform_velocity", "platform_acce
                   "link_angle", "slider_position", "slider_velocity", "slider_acceleration",
                   "motor_speed", "motor_current", "motor_voltage", "motor_torque",
                   "reference_height")
+SINGULAR_MARGIN = 2.0  # deg from flat or vertical where a run is stopped
+SINGULAR_STOPS = (
+    StopEvent("flat", f"link_angle - {float(np.radians(SINGULAR_MARGIN))!r}", -1),
+    StopEvent("vertical", f"{float(np.radians(90 - SINGULAR_MARGIN))!r} - link_angle", -1),
+)
 MOTOR_COLUMNS = ("motor_speed", "motor_current", "motor_voltage", "motor_torque",
                  "reference_height")
 
@@ -158,10 +163,20 @@ def run(prepared: PreparedLift, parameters: Mapping[str, float] | None = None,
         order = 3 if scenario.formulation == "exact" else None
         result = simulate(prepared.model, scenario.duration, scenario.output_step,
                           parameters=parameters, initial=initial, rtol=rtol, atol=atol,
-                          progress=progress, max_order=order)
+                          progress=progress, max_order=order, events=SINGULAR_STOPS)
     except SimulationError as error:
         error.partial_run = _lift_run(prepared, error.partial)
         raise
+    if result.status == "event":
+        which = "flat (theta -> 0)" if result.event == "flat" else "vertical (theta -> 90 deg)"
+        error = SimulationError(
+            f"the mechanism approaches its singular {which} configuration at t = "
+            f"{result.time[-1]:.4g} s (link angle {np.degrees(result['link_angle'][-1]):.2f} "
+            "deg): the actuator force or the control authority would grow without bound; "
+            "stopped there", f"lift {prepared.spec.name!r}")
+        error.partial = result
+        error.partial_run = _lift_run(prepared, result)
+        raise error
     return _lift_run(prepared, result)
 
 

@@ -1,0 +1,221 @@
+"""Exact closed kinematic loops (ideal joints, no parasitic springs), issue 5.
+
+References: an independent reduced 1-DOF model of the closed-loop lift written here
+(Lagrange's equation in theta with the motor, screw and 20-sim PID), closed-form
+slider-crank and four-bar kinematics, and energy conservation.
+"""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from bondlift import BondGraph, compile_system, derive_equations, simulate
+from bondlift.io.liftfile import load_preset
+from bondlift.library.mechanisms import pin
+from bondlift.library.planar import applied_effort, ground, revolute_joint, rigid_link, slider
+from bondlift.scissor.geometry import angle_at_height, static_slider_force
+from bondlift.scissor.model import LiftDesign, build_lift
+from bondlift.scissor.reduced import ReducedLift
+from bondlift.scissor.simulation import prepare, run
+
+
+def reduced_closed_loop(spec, times):
+    """theta(t) of the motor-driven lift from Lagrange's equation in theta (rtol 1e-11)."""
+    n, L, g = spec.stages, spec.link.length, spec.gravity
+    motor, drive, pid = spec.drive.motor, spec.drive, spec.controller
+    body = ReducedLift(n, L, spec.link.mass, spec.platform.mass, spec.slider.mass, g,
+                       motor.rotor_inertia, drive.gear_ratio, drive.screw_lead)
+    target = spec.scenario.target_height
+    tracking = np.sqrt(pid.ti * pid.td)
+    filter_time = pid.tameness * pid.td
+
+    def ratio(theta):  # d(motor angle)/d(theta)
+        return 2 * np.pi * drive.gear_ratio * L * np.sin(theta) / drive.screw_lead
+
+    def rhs(t, y):
+        theta, rate, current, integral, filtered = y
+        error = target - n * L * np.sin(theta)
+        unlimited = pid.kp * error + integral + pid.kp * (error - filtered) / pid.tameness
+        voltage = np.clip(unlimited, -pid.voltage_limit, pid.voltage_limit)
+        speed = ratio(theta) * rate
+        generalised = (motor.torque_constant * current - motor.viscous_friction * speed) \
+            * ratio(theta)
+        acceleration = (generalised - 0.5 * body.mass_derivative(theta) * rate**2
+                        - body.potential_derivative(theta)) / body.mass(theta)
+        return [rate, acceleration,
+                (voltage - motor.resistance * current - motor.torque_constant * speed)
+                / motor.inductance,
+                pid.kp / pid.ti * error + (voltage - unlimited) / tracking,
+                (error - filtered) / filter_time]
+
+    theta0 = angle_at_height(spec.scenario.initial_height, n, L)
+    holding = body.potential_derivative(theta0) / (motor.torque_constant * ratio(theta0))
+    y0 = [theta0, 0.0, holding, motor.resistance * holding, 0.0]
+    solution = solve_ivp(rhs, (0.0, times[-1]), y0, t_eval=times, method="Radau",
+                         rtol=1e-11, atol=1e-12, max_step=0.01)
+    return n * L * np.sin(solution.y[0])
+
+
+def scenario(stages, up, duration):
+    spec = load_preset("paper-2stage")
+    L = spec.link.length
+    start, end = 0.625 * stages * L, (0.75 if up else 0.5) * stages * L
+    return replace(spec, stages=stages, scenario=replace(
+        spec.scenario, initial_height=start, target_height=end, duration=duration,
+        formulation="exact"))
+
+
+@pytest.mark.parametrize("stages, up, duration", [
+    (2, True, 30.0), (2, False, 30.0), (1, True, 10.0), (3, True, 10.0), (5, True, 10.0)])
+def test_exact_lift_matches_the_reduced_model(stages, up, duration):
+    # the paper's closed-loop moves (5 -> 6 m and 5 -> 4 m for two stages); both models at
+    # tight tolerance, so the difference is the formulation's: within 1e-7 m
+    spec = scenario(stages, up, duration)
+    lift_run = run(prepare(spec), rtol=1e-10, atol=1e-12)
+    expected = reduced_closed_loop(spec, lift_run.series["time"])
+    moved = abs(expected[-1] - expected[0])
+    assert moved > 0.1 * abs(spec.scenario.target_height - spec.scenario.initial_height)
+    assert np.abs(lift_run.series["platform_height"] - expected).max() < 1e-7
+
+
+def test_exact_lift_has_no_parasitic_states_and_reports_pin_forces():
+    prepared = prepare(scenario(2, True, 1.0))
+    states = prepared.model.state_names
+    assert not [s for s in states if s.endswith(".q")]  # no pin springs
+    assert "lift_angle" in states
+    assert len(prepared.model.system.constraints) == 14  # 7 ideal pins, x and y
+    lift_run = run(prepared)
+    # statics at t = 0: the fixed pin and the slider pin carry links and platform. A pin
+    # force acts +F on its second body (A1 at the fixed pin) and -F on its first (B1 at
+    # the slider pin)
+    spec = prepared.spec
+    weight = (spec.platform.mass + 4 * spec.link.mass) * spec.gravity
+    series = lift_run.series
+    support = series["pin_force_fixed_y"][0] - series["pin_force_slide_y"][0]
+    assert support == pytest.approx(weight, rel=1e-6)
+    assert series["pin_force_top_pin_y"][0] == pytest.approx(spec.platform.mass * spec.gravity,
+                                                             rel=1e-6)
+
+
+def passive_lift(formulation, stiffness=1e8):
+    design = LiftDesign(2, 4.0, 45.0, 550.0, 15.0, joint_stiffness=stiffness,
+                        joint_damping=5e4 * np.sqrt(stiffness / 1e8))
+    theta = angle_at_height(5.0, 2, 4.0)
+    holding = static_slider_force(theta, 2, design.platform_weight, design.links_weight)
+    graph = build_lift(design, 5.0, "F_hold*(1 - 0.1*step(0))", formulation)
+    graph.parameter("F_hold", holding)  # held until t = 0, then 90 %
+    return compile_system(derive_equations(graph))
+
+
+def test_parasitic_results_converge_to_exact_as_one_over_k():
+    from bondlift.numerics.equilibrium import equilibrium
+
+    exact = simulate(passive_lift("exact"), 0.5, 0.01, rtol=1e-10, atol=1e-12)
+    errors = []
+    for stiffness in (1e7, 1e8, 1e9):
+        model = passive_lift("parasitic", stiffness)
+        gaps = [s for s in model.state_names if s.endswith(".q")]
+        momenta = [s for s in model.state_names if s.endswith(".p")]
+        # pins preloaded by the weight: released at t = 0 from the same rest state
+        held = equilibrium(model, model.initial_state(), gaps, momenta, t=-1.0)
+        start = simulate(model, 0.5, 0.01, initial=held, rtol=1e-10, atol=1e-12)
+        errors.append(np.abs(start["platform_height"] - exact["platform_height"]).max())
+    ratios = np.array(errors[:-1]) / np.array(errors[1:])
+    assert np.all((ratios > 5) & (ratios < 20)), errors
+
+
+def test_energy_is_conserved_without_dissipation_or_drive():
+    design = LiftDesign(2, 4.0, 45.0, 550.0, 15.0)
+    graph = build_lift(design, 5.0, 0.0, "exact")
+    model = compile_system(derive_equations(graph))
+    result = simulate(model, 0.4, 0.005, rtol=1e-12, atol=1e-14)
+    flat = graph.flatten()
+    inertias = [n for n, e in flat.elements.items() if e.kind.value == "I"]
+    kinetic = sum(0.5 * result[f"{n}.p"] * result[f"{n}.f"] for n in inertias)
+    potential = design.gravity * (
+        design.link_mass * sum(result[f"{link}{i}.y"] for link in "AB" for i in (1, 2))
+        + design.platform_mass * result["platform.y_position"])
+    total = kinetic + potential
+    assert kinetic[-1] > 100.0  # it really falls
+    assert np.abs(total - total[0]).max() < 1e-8 * kinetic.max()
+
+
+def exact_slider_crank(crank=0.1, rod=0.3, theta0=0.3):
+    graph = BondGraph("slider_crank")
+    graph.instantiate("base", ground())
+    bx, by = crank * np.cos(theta0), crank * np.sin(theta0)
+    phi = -np.arcsin(by / rod)
+    graph.instantiate("crank", rigid_link(1.0, crank, theta0=theta0, x0=bx / 2, y0=by / 2))
+    graph.instantiate("rod", rigid_link(2.0, rod, theta0=phi, x0=bx + rod / 2 * np.cos(phi),
+                                        y0=by + rod / 2 * np.sin(phi)))
+    graph.instantiate("block", slider(3.0, 0.0, bx + rod * np.cos(phi)))
+    for joint in ("p0", "p1", "p2"):
+        graph.instantiate(joint, revolute_joint(None))
+    pin(graph, "p0", "base", "crank.A")
+    pin(graph, "p1", "crank.B", "rod.A")
+    for axis in "xy":
+        graph.connect(f"rod.B_{axis}", f"p2.first_{axis}")
+        graph.connect(f"p2.second_{axis}", f"block.{axis}")
+    graph.instantiate("motor", applied_effort(), inputs={"value": "2*(6.3 - crank.w.f)"})
+    graph.connect("motor.port", "crank.w")
+    return graph
+
+
+def test_exact_slider_crank_follows_closed_form_kinematics():
+    crank, rod = 0.1, 0.3
+    result = simulate(compile_system(derive_equations(exact_slider_crank(crank, rod))), 3.0,
+                      0.005, rtol=1e-10, atol=1e-12)
+    theta, omega = result["crank.theta"], result["crank.w.f"]
+    assert theta[-1] - theta[0] > 2 * np.pi  # more than a full revolution
+    root = np.sqrt(rod**2 - (crank * np.sin(theta)) ** 2)
+    position = crank * np.cos(theta) + root
+    velocity = -crank * np.sin(theta) * omega * (1 + crank * np.cos(theta) / root)
+    assert np.abs(result["block.position"] - position).max() < 1e-7
+    assert np.abs(result["block.velocity"] - velocity).max() < 1e-6
+
+
+def four_bar_rocker(theta2, d, r2, r3, r4):
+    """Rocker angle (open branch) from circle intersection at crank angle theta2."""
+    bx, by = r2 * np.cos(theta2), r2 * np.sin(theta2)
+    dx, dy = d - bx, -by
+    distance = np.hypot(dx, dy)
+    along = (r3**2 - r4**2 + distance**2) / (2 * distance)
+    height = np.sqrt(r3**2 - along**2)
+    cx = bx + along * dx / distance - height * dy / distance
+    cy = by + along * dy / distance + height * dx / distance
+    return np.arctan2(cy, cx - d), cx, cy
+
+
+def test_exact_four_bar_follows_closed_form_kinematics():
+    d, r2, r3, r4 = 0.4, 0.1, 0.35, 0.3
+    theta2 = 0.5
+    theta4, cx, cy = four_bar_rocker(theta2, d, r2, r3, r4)
+    bx, by = r2 * np.cos(theta2), r2 * np.sin(theta2)
+    theta3 = np.arctan2(cy - by, cx - bx)
+    graph = BondGraph("four_bar")
+    graph.instantiate("base", ground())
+    graph.instantiate("rocker_base", ground())
+    graph.instantiate("crank", rigid_link(1.0, r2, theta0=theta2, x0=bx / 2, y0=by / 2))
+    graph.instantiate("coupler", rigid_link(2.0, r3, theta0=theta3, x0=(bx + cx) / 2,
+                                            y0=(by + cy) / 2))
+    graph.instantiate("rocker", rigid_link(1.5, r4, theta0=theta4 + np.pi,
+                                           x0=(cx + d) / 2, y0=cy / 2))
+    for joint in ("o2", "b", "c", "o4"):
+        graph.instantiate(joint, revolute_joint(None))
+    pin(graph, "o2", "base", "crank.A")
+    pin(graph, "b", "crank.B", "coupler.A")
+    pin(graph, "c", "coupler.B", "rocker.A")
+    for axis in "xy":  # rocker end B at O4 = (d, 0): the ground ports sit at the origin
+        graph.connect(f"rocker.B_{axis}", f"o4.first_{axis}")
+        graph.connect(f"o4.second_{axis}", f"rocker_base.{axis}")
+    graph.instantiate("motor", applied_effort(), inputs={"value": "2*(6.3 - crank.w.f)"})
+    graph.connect("motor.port", "crank.w")
+    result = simulate(compile_system(derive_equations(graph)), 2.0, 0.005, rtol=1e-10,
+                      atol=1e-12)
+    crank_angle = result["crank.theta"]
+    assert crank_angle[-1] - crank_angle[0] > 2 * np.pi
+    expected, _, _ = four_bar_rocker(crank_angle, d, r2, r3, r4)
+    rocker = np.unwrap(result["rocker.theta"] - np.pi)
+    assert np.abs(np.angle(np.exp(1j * (rocker - expected)))).max() < 1e-6
