@@ -13,6 +13,9 @@ import pint
 
 from bondlift.errors import UnitError
 
+STANDARD_GRAVITY = 9.80665
+"""Standard gravity g_n (m/s^2)."""
+
 _REGISTRY = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
 _REGISTRY.define("rpm = revolution / minute")
 

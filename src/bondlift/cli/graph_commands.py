@@ -39,12 +39,15 @@ def register(commands: argparse._SubParsersAction) -> None:
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(run=simulate_command)
 
-    causality = commands.add_parser("causality", help="print the causality assignment")
-    causality.add_argument("file", type=Path, help="netlist file (.yaml)")
+    causality = commands.add_parser("causality", help="print the causality assignment, the "
+                                    "storage eliminated and the states that remain")
+    causality.add_argument("file", type=Path, nargs="?", help="netlist or lift file (.yaml)")
+    causality.add_argument("--preset", help="a lift preset instead of a file")
     causality.set_defaults(run=causality_command)
 
     equations = commands.add_parser("equations", help="print the state equations")
-    equations.add_argument("file", type=Path, help="netlist file (.yaml)")
+    equations.add_argument("file", type=Path, nargs="?", help="netlist or lift file (.yaml)")
+    equations.add_argument("--preset", help="a lift preset instead of a file")
     equations.add_argument("--latex", action="store_true", help="print LaTeX")
     equations.set_defaults(run=equations_command)
 
@@ -68,7 +71,7 @@ def read(path: Path) -> Netlist:
     return load_netlist(path, component_library())
 
 
-def located(path: Path, action):
+def located(path: Path | str, action):
     """Run ``action()``; prefix any bondlift error with the file name."""
     try:
         return action()
@@ -76,16 +79,36 @@ def located(path: Path, action):
         raise exc.located(str(path)) from None
 
 
+def graph_of(arguments: argparse.Namespace):
+    """The bond graph named on the command line (netlist, lift file or preset), a label."""
+    from bondlift.cli import lift_commands
+    from bondlift.scissor.simulation import build_lift_graph
+
+    if arguments.preset or (arguments.file is not None and lift_commands.is_lift_file(
+            arguments.file)):
+        spec, label = lift_commands.lift_source(arguments)
+        return lift_commands.located(label, lambda: build_lift_graph(spec)), label
+    if arguments.file is None:
+        raise ModelError("give a netlist, a lift file or --preset NAME", "command line")
+    return read(arguments.file).graph, str(arguments.file)
+
+
 def causality_command(arguments: argparse.Namespace) -> int:
-    netlist = read(arguments.file)
-    causal = located(arguments.file, lambda: assign_causality(netlist.graph))
+    graph, label = graph_of(arguments)
+    causal = located(label, lambda: assign_causality(graph))
     print(causal.describe())
+    system = located(label, lambda: derive_equations(causal))
+    print(f"eliminated (derivative causality, solved from the motion): "
+          f"{', '.join(d.element for d in system.dependent) or 'none'}")
+    print(f"ideal constraints (Lagrange multipliers): "
+          f"{', '.join(c.element for c in system.constraints) or 'none'}")
+    print(f"states ({len(system.states)}): {', '.join(system.state_names)}")
     return 0
 
 
 def equations_command(arguments: argparse.Namespace) -> int:
-    netlist = read(arguments.file)
-    system = located(arguments.file, lambda: derive_equations(netlist.graph))
+    graph, label = graph_of(arguments)
+    system = located(label, lambda: derive_equations(graph))
     print(system.to_latex() if arguments.latex else system.to_text())
     return 0
 

@@ -54,10 +54,9 @@ import yaml
 from bondlift.core.expressions import names_in, parse_expression
 from bondlift.errors import BondliftError, ModelError
 from bondlift.io.files import atomic_write
-from bondlift.library.planar import STANDARD_GRAVITY
-from bondlift.units import is_quantity_text, to_si
+from bondlift.units import STANDARD_GRAVITY, is_quantity_text, to_si
 
-DEFAULT_FORMULATION = "parasitic"
+DEFAULT_FORMULATION = "exact"
 """Formulation of the pin joints used when a scenario does not name one."""
 
 FORMULATIONS = ("parasitic", "exact")

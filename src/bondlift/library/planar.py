@@ -13,9 +13,8 @@ from collections.abc import Mapping
 
 from bondlift.core.graph import BondGraph
 from bondlift.errors import ModelError
-from bondlift.units import to_si
+from bondlift.units import STANDARD_GRAVITY, to_si
 
-STANDARD_GRAVITY = 9.80665  # m/s^2
 
 
 def _positive(value: float | str, where: str, dimension: str, allow_zero: bool = False) -> float:

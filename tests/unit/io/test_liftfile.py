@@ -152,7 +152,7 @@ def test_defaults():
     assert spec.drive.type == "force" and spec.drive.force == "-2e4*step(1)"
     assert spec.drive.motor is None
     assert spec.scenario.reference == "step"
-    assert spec.scenario.formulation == DEFAULT_FORMULATION == "parasitic"
+    assert spec.scenario.formulation == DEFAULT_FORMULATION == "exact"
     assert spec.scenario.max_speed is None and spec.scenario.max_acceleration is None
     assert spec.scenario.output_step == pytest.approx(0.01)
 
