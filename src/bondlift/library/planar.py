@@ -16,7 +16,6 @@ from bondlift.errors import ModelError
 from bondlift.units import STANDARD_GRAVITY, to_si
 
 
-
 def _positive(value: float | str, where: str, dimension: str, allow_zero: bool = False) -> float:
     number = to_si(value, where, dimension)
     if number < 0 or (number == 0 and not allow_zero):
