@@ -58,6 +58,42 @@ def _checked(label: str, height: np.ndarray, bound: float) -> float:
     return error
 
 
+def _bondlift_exact():
+    """Build, derive and compile the exact lift (ideal pins); it starts at rest."""
+    design = LiftDesign(
+        lift.STAGES, lift.L, lift.LINK_MASS, lift.PLATFORM_MASS, lift.SLIDER_MASS, gravity=lift.G
+    )
+    theta = angle_at_height(lift.H0, design.stages, design.length)
+    holding = static_slider_force(theta, design.stages, design.platform_weight, design.links_weight)
+    graph = build_lift(design, lift.H0, slider_force=lift.FORCE_FRACTION * holding,
+                       formulation="exact")
+    model = compile_system(derive_equations(graph))
+    return model, model.initial_state()
+
+
+def exact_tools(repeats: int) -> list[Measurement]:
+    """bondlift's exact lift (ideal pins, Lagrange multipliers), two solvers."""
+    started = time.perf_counter()
+    model, initial = _bondlift_exact()
+    compile_s = time.perf_counter() - started
+    grid = lift.output_grid()
+    measurements = []
+    for method in ("adams", "cvodes"):
+
+        def run(method=method):
+            return simulate(model, lift.T_END, t_eval=grid, initial=initial, rtol=lift.RTOL,
+                            atol=lift.ATOL, method=method)
+
+        label = f"bondlift exact (CVODES {'Adams' if method == 'adams' else 'BDF'} 1e-6)"
+        _checked(label, run()["platform_height"], 1e-6)
+        wall, result = median_time(run, repeats)
+        error = _checked(label, result["platform_height"], 1e-6)
+        measurements.append(Measurement(WORKLOAD, label, wall, compile_s, error,
+                                        {"states": len(model.state_names),
+                                         "reference": REFERENCE}))
+    return measurements
+
+
 def _bondlift_model():
     """Build, derive and compile the parasitic lift; equilibrium start state."""
     design = LiftDesign(
@@ -150,6 +186,7 @@ def measure(repeats: int = 5) -> list[Measurement]:
     lift.reference()  # 30-digit quadrature, cached; keep it out of every timing
     matched = lift_scipy.MATCHED_RTOL, lift_scipy.MATCHED_ATOL
     return [
+        *exact_tools(repeats),
         *bondlift_tools(repeats),
         peer_tool(
             f"scipy RK45 reduced 1-DOF (rtol {lift.RTOL:.0e})",

@@ -14,10 +14,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from benchmarks import passive_lift, stiff_chain  # noqa: E402
+from benchmarks import paper_scenario, passive_lift, scaling, stiff_chain  # noqa: E402
 
 WORKLOADS = {
     passive_lift.WORKLOAD: passive_lift.measure,
+    paper_scenario.WORKLOAD: paper_scenario.measure,
+    scaling.WORKLOAD: scaling.measure,
     stiff_chain.WORKLOAD: stiff_chain.measure,
 }
 

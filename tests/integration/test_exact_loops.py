@@ -9,7 +9,6 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from bondlift import BondGraph, compile_system, derive_equations, simulate
 from bondlift.io.liftfile import load_preset
@@ -17,45 +16,14 @@ from bondlift.library.mechanisms import pin
 from bondlift.library.planar import applied_effort, ground, revolute_joint, rigid_link, slider
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
 from bondlift.scissor.model import LiftDesign, build_lift
-from bondlift.scissor.reduced import ReducedLift
+from bondlift.scissor.reduced import ReducedClosedLoop
 from bondlift.scissor.simulation import prepare, run
 
 
 def reduced_closed_loop(spec, times):
-    """theta(t) of the motor-driven lift from Lagrange's equation in theta (rtol 1e-11)."""
-    n, L, g = spec.stages, spec.link.length, spec.gravity
-    motor, drive, pid = spec.drive.motor, spec.drive, spec.controller
-    body = ReducedLift(n, L, spec.link.mass, spec.platform.mass, spec.slider.mass, g,
-                       motor.rotor_inertia, drive.gear_ratio, drive.screw_lead)
-    target = spec.scenario.target_height
-    tracking = np.sqrt(pid.ti * pid.td)
-    filter_time = pid.tameness * pid.td
-
-    def ratio(theta):  # d(motor angle)/d(theta)
-        return 2 * np.pi * drive.gear_ratio * L * np.sin(theta) / drive.screw_lead
-
-    def rhs(t, y):
-        theta, rate, current, integral, filtered = y
-        error = target - n * L * np.sin(theta)
-        unlimited = pid.kp * error + integral + pid.kp * (error - filtered) / pid.tameness
-        voltage = np.clip(unlimited, -pid.voltage_limit, pid.voltage_limit)
-        speed = ratio(theta) * rate
-        generalised = (motor.torque_constant * current - motor.viscous_friction * speed) \
-            * ratio(theta)
-        acceleration = (generalised - 0.5 * body.mass_derivative(theta) * rate**2
-                        - body.potential_derivative(theta)) / body.mass(theta)
-        return [rate, acceleration,
-                (voltage - motor.resistance * current - motor.torque_constant * speed)
-                / motor.inductance,
-                pid.kp / pid.ti * error + (voltage - unlimited) / tracking,
-                (error - filtered) / filter_time]
-
-    theta0 = angle_at_height(spec.scenario.initial_height, n, L)
-    holding = body.potential_derivative(theta0) / (motor.torque_constant * ratio(theta0))
-    y0 = [theta0, 0.0, holding, motor.resistance * holding, 0.0]
-    solution = solve_ivp(rhs, (0.0, times[-1]), y0, t_eval=times, method="Radau",
-                         rtol=1e-11, atol=1e-12, max_step=0.01)
-    return n * L * np.sin(solution.y[0])
+    """Platform height of the reduced closed-loop model (Lagrange in theta, rtol 1e-11)."""
+    theta0 = angle_at_height(spec.scenario.initial_height, spec.stages, spec.link.length)
+    return ReducedClosedLoop.of(spec).simulate(theta0, spec.scenario.target_height, times)
 
 
 def scenario(stages, up, duration):

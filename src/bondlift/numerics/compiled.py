@@ -109,7 +109,8 @@ class CompiledModel:
             if initial else None
         self.output_function = ca.Function("outputs", [self.t, self.x, self.p], [outputs])
         self._outputs_expression = outputs
-        self._subsets: dict[tuple[str, ...], ca.Function] = {}
+        self._subsets: dict[tuple, ca.Function] = {}
+        self._events: dict[tuple, ca.Function] = {}
         self._integrators: dict[tuple, ca.Function] = {}
         self.compile_time = time.perf_counter() - started
 
@@ -166,13 +167,15 @@ class CompiledModel:
             raise ModelError("must depend on parameters only", where)
         return value
 
-    def output_subset(self, names: tuple[str, ...]) -> ca.Function:
-        """A cached function of (t, x, p) returning only the outputs ``names``."""
-        if names not in self._subsets:
+    def output_subset(self, names: tuple[str, ...], count: int) -> ca.Function:
+        """A cached function returning the outputs ``names`` at ``count`` points at once."""
+        key = (names, count)
+        if key not in self._subsets:
             index = [self.output_names.index(name) for name in names]
-            self._subsets[names] = ca.Function("output_subset", [self.t, self.x, self.p],
-                                               [self._outputs_expression[index]])
-        return self._subsets[names]
+            subset = ca.Function("output_subset", [self.t, self.x, self.p],
+                                 [self._outputs_expression[index]])
+            self._subsets[key] = subset.map(count)
+        return self._subsets[key]
 
     @cached_property
     def jacobian_sparsity(self) -> float:
@@ -213,8 +216,19 @@ class CompiledModel:
             x0[self.state_names.index(name)] = float(value)
         return x0
 
-    def event_function(self, events: Sequence[StopEvent]) -> ca.Function:
-        """Compile stop-event expressions into one CasADi function g(t, x, p)."""
+    def event_function(self, events: Sequence[StopEvent], count: int | None = None,
+                       ) -> ca.Function:
+        """Stop-event expressions as one CasADi function g(t, x, p), cached.
+
+        With ``count``, the function mapped over ``count`` points at once.
+        """
+        key = (tuple(events), count)
+        if key not in self._events:
+            function = self._event_function(events)
+            self._events[key] = function if count is None else function.map(count)
+        return self._events[key]
+
+    def _event_function(self, events: Sequence[StopEvent]) -> ca.Function:
         values = []
         for event in events:
             expression = parse_expression(event.expression, f"stop event {event.name!r}")
@@ -224,6 +238,9 @@ class CompiledModel:
                                      f"stop event {event.name!r}")
             values.append(self.translator(expression))
         values = ca.vertcat(*values)
+        if self._unknowns.numel() and not ca.depends_on(values, self._unknowns):
+            # cheap: no multiplier solve needed (e.g. an event on a position)
+            return ca.Function("events", list(self._sx), [values])
         if isinstance(self.x, ca.MX):
             sx_t, sx_x, sx_p = self._sx
             events = ca.Function("events_sx", [sx_t, sx_x, sx_p, self._unknowns], [values])

@@ -85,7 +85,7 @@ class Result:
             for name in wanted:
                 if name not in self.model.output_names:
                     self[name]  # raises the helpful error
-            mapped = self.model.output_subset(wanted).map(len(self.time))
+            mapped = self.model.output_subset(wanted, len(self.time))
             block = np.array(mapped(self.time.reshape(1, -1), self.states.T,
                                     np.tile(self.parameters.reshape(-1, 1),
                                             (1, len(self.time))))).T.reshape(len(self.time), -1)

@@ -204,7 +204,7 @@ class _CasadiRun:
     def first_event(self, t_prev, x_prev, chunk_times, chunk):
         times = np.concatenate([[t_prev], chunk_times])
         states = np.vstack([x_prev, chunk])
-        mapped = self.event_function.map(len(times))
+        mapped = self.model.event_function(self.events, len(times))
         values = np.array(mapped(times.reshape(1, -1), states.T,
                                  np.tile(self.p.reshape(-1, 1), (1, len(times))))).T
         for k, (t_k, previous, current) in enumerate(zip(chunk_times, values[:-1], values[1:],

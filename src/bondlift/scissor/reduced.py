@@ -69,3 +69,88 @@ class ReducedLift:
         solution = solve_ivp(self.rhs(slider_force), (t_eval[0], t_eval[-1]), [theta0, rate0],
                              t_eval=t_eval, rtol=1e-11, atol=1e-13, method="DOP853")
         return solution.y[0]
+
+
+@dataclass(frozen=True)
+class ReducedClosedLoop:
+    """The reduced 1-DOF lift with the paper's drive and controller (validation only).
+
+    States ``(theta, theta', i, I, z)``: link angle (rad), its rate (rad/s), armature
+    current (A), PID integral action (V) and derivative-filter state (m). The motor
+    turns ``d theta_m / d theta = 2 pi N_g L sin(theta) / l_s`` per link radian; the PID is
+    the 20-sim form with a voltage clip and back-calculation anti-windup (tracking time
+    ``sqrt(ti td)``), on the error ``target - n L sin(theta)``.
+
+    Parameters
+    ----------
+    body
+        The mechanism, with the rotor inertia reflected (``rotor_inertia`` etc.).
+    resistance, inductance, torque_constant, viscous_friction
+        R_a (ohm), L_a (H), K (N m/A), b_m (N m s/rad).
+    kp, ti, td, tameness, voltage_limit
+        Controller: V/m, s, s, -, V.
+    """
+
+    body: ReducedLift
+    resistance: float
+    inductance: float
+    torque_constant: float
+    viscous_friction: float
+    kp: float
+    ti: float
+    td: float
+    tameness: float
+    voltage_limit: float
+
+    def motor_ratio(self, theta: float) -> float:
+        b = self.body
+        return 2 * np.pi * b.gear_ratio * b.length * np.sin(theta) / b.screw_lead
+
+    def rhs(self, target: float):
+        """Right-hand side for a step to ``target`` (m) at t = 0."""
+        b = self.body
+        height = b.stages * b.length
+        tracking = np.sqrt(self.ti * self.td)
+        filter_time = self.tameness * self.td
+
+        def f(t, y):
+            theta, rate, current, integral, filtered = y
+            error = target - height * np.sin(theta)
+            unlimited = self.kp * error + integral + self.kp * (error - filtered) / self.tameness
+            voltage = min(max(unlimited, -self.voltage_limit), self.voltage_limit)
+            ratio = self.motor_ratio(theta)
+            speed = ratio * rate
+            generalised = (self.torque_constant * current - self.viscous_friction * speed) * ratio
+            acceleration = (generalised - 0.5 * b.mass_derivative(theta) * rate**2
+                            - b.potential_derivative(theta)) / b.mass(theta)
+            return [rate, acceleration,
+                    (voltage - self.resistance * current - self.torque_constant * speed)
+                    / self.inductance,
+                    self.kp / self.ti * error + (voltage - unlimited) / tracking,
+                    (error - filtered) / filter_time]
+        return f
+
+    def holding_state(self, theta0: float) -> list[float]:
+        """At rest at ``theta0``: holding current, integral preloaded, filter settled."""
+        current = self.body.potential_derivative(theta0) / (
+            self.torque_constant * self.motor_ratio(theta0))
+        return [theta0, 0.0, current, self.resistance * current, 0.0]
+
+    def simulate(self, theta0: float, target: float, t_eval: np.ndarray, rtol: float = 1e-11,
+                 atol: float = 1e-12, method: str = "Radau") -> np.ndarray:
+        """Platform height (m) on ``t_eval`` for the move from ``theta0`` to ``target``."""
+        solution = solve_ivp(self.rhs(target), (t_eval[0], t_eval[-1]),
+                             self.holding_state(theta0), t_eval=t_eval, method=method,
+                             rtol=rtol, atol=atol, max_step=float(np.min(np.diff(t_eval))))
+        return self.body.stages * self.body.length * np.sin(solution.y[0])
+
+    @classmethod
+    def of(cls, spec) -> ReducedClosedLoop:
+        """From a lift description with a motor drive and controller."""
+        motor, drive, pid = spec.drive.motor, spec.drive, spec.controller
+        body = ReducedLift(spec.stages, spec.link.length, spec.link.mass, spec.platform.mass,
+                           spec.slider.mass, spec.gravity, motor.rotor_inertia,
+                           drive.gear_ratio, drive.screw_lead)
+        return cls(body, motor.resistance, motor.inductance, motor.torque_constant,
+                   motor.viscous_friction, pid.kp, pid.ti, pid.td, pid.tameness,
+                   pid.voltage_limit)

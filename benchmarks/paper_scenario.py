@@ -1,0 +1,78 @@
+"""Workload: the paper's closed-loop move, 2-stage lift 5 m -> 6 m, motor + PID, 30 s.
+
+Tools, bondlift exact first (the ratio base): bondlift exact (ideal pins), bondlift
+parasitic (the paper's method, the preset's pins), and the hand-written reduced 1-DOF
+closed-loop model integrated by scipy (what a user would write instead; LSODA, the
+usual choice for a mildly stiff motor model). The error of every tool is
+``max |H(t) - H_ref(t)|`` (m) against the reduced model at rtol 1e-11 (Radau).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from benchmarks.timing import Measurement, median_time
+from bondlift.io.liftfile import load_preset
+from bondlift.scissor.geometry import angle_at_height
+from bondlift.scissor.reduced import ReducedClosedLoop
+from bondlift.scissor.simulation import prepare, run
+
+WORKLOAD = "paper_scenario"
+
+
+def _spec(formulation: str):
+    spec = load_preset("paper-2stage")
+    return replace(spec, scenario=replace(spec.scenario, formulation=formulation))
+
+
+def _reference(spec) -> tuple[np.ndarray, np.ndarray]:
+    scenario = spec.scenario
+    times = np.arange(0.0, scenario.duration + 1e-9, scenario.output_step)
+    theta0 = angle_at_height(scenario.initial_height, spec.stages, spec.link.length)
+    model = ReducedClosedLoop.of(spec)
+    return times, model.simulate(theta0, scenario.target_height, times)
+
+
+def bondlift_tool(formulation: str, repeats: int, reference: np.ndarray) -> Measurement:
+    started = time.perf_counter()
+    prepared = prepare(_spec(formulation))
+    compile_s = time.perf_counter() - started
+    run(prepared)
+    wall, lift_run = median_time(lambda: run(prepared), repeats)
+    error = float(np.abs(lift_run.series["platform_height"] - reference).max())
+    duration = prepared.spec.scenario.duration
+    return Measurement(WORKLOAD, f"bondlift {formulation}", wall, compile_s, error,
+                       {"states": len(prepared.model.state_names),
+                        "real_time_factor": duration / wall})
+
+
+def scipy_tool(method: str, rtol: float, repeats: int, reference: np.ndarray) -> Measurement:
+    spec = _spec("exact")
+    scenario = spec.scenario
+    times = np.arange(0.0, scenario.duration + 1e-9, scenario.output_step)
+    theta0 = angle_at_height(scenario.initial_height, spec.stages, spec.link.length)
+    model = ReducedClosedLoop.of(spec)
+
+    def once():
+        return model.simulate(theta0, scenario.target_height, times, rtol=rtol,
+                              atol=rtol * 1e-2, method=method)
+
+    wall, height = median_time(once, repeats)
+    return Measurement(WORKLOAD, f"scipy {method} reduced 1-DOF (rtol {rtol:.0e})", wall, 0.0,
+                       float(np.abs(height - reference).max()),
+                       {"real_time_factor": scenario.duration / wall})
+
+
+def measure(repeats: int = 5) -> list[Measurement]:
+    """Run every tool on the workload; bondlift exact first (the ratio base)."""
+    _, reference = _reference(_spec("exact"))
+    return [
+        bondlift_tool("exact", repeats, reference),
+        bondlift_tool("parasitic", repeats, reference),
+        scipy_tool("LSODA", 1e-6, max(1, repeats // 2), reference),
+        scipy_tool("Radau", 1e-6, max(1, repeats // 2), reference),
+        scipy_tool("LSODA", 1e-8, max(1, repeats // 2), reference),
+    ]
