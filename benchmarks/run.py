@@ -7,14 +7,17 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import os
 import sys
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from benchmarks import paper_scenario, passive_lift, scaling, stiff_chain  # noqa: E402
+from benchmarks.timing import peak_rss_mb  # noqa: E402
 
 WORKLOADS = {
     passive_lift.WORKLOAD: passive_lift.measure,
@@ -35,6 +38,19 @@ def table(measurements) -> str:
     return "\n".join(lines)
 
 
+def run_isolated(name: str, repeats: int) -> tuple[list, list[dict], float]:
+    """Run one workload in a fresh process: its own peak resident memory (MB)."""
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=1, mp_context=context) as pool:
+        return pool.submit(_child, name, repeats).result()
+
+
+def _child(name: str, repeats: int) -> tuple[list, list[dict], float]:
+    measurements = WORKLOADS[name](repeats)
+    records = [m.record() for m in measurements]
+    return measurements, records, peak_rss_mb()
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--repeats", type=int, default=7)
@@ -43,9 +59,10 @@ def main() -> int:
     arguments = parser.parse_args()
     records = []
     for name in arguments.only or WORKLOADS:
-        measurements = WORKLOADS[name](arguments.repeats)
+        measurements, rows, peak = run_isolated(name, arguments.repeats)
         print(table(measurements), flush=True)
-        records += [m.record() for m in measurements]
+        print(f"peak resident memory of the workload's process: {peak:.0f} MB", flush=True)
+        records += rows
     temporary = arguments.out.with_suffix(".json.part")
     temporary.write_text(json.dumps(records, indent=2) + "\n")
     os.replace(temporary, arguments.out)

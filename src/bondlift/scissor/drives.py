@@ -73,9 +73,47 @@ def add_force_drive(lift: BondGraph, force: str | float) -> None:
     lift.signal("drive_force", "drive.source.e")
 
 
+MOTOR_PARAMETERS = ("motor_resistance", "motor_inductance", "motor_torque_constant",
+                    "motor_rotor_inertia", "motor_viscous_friction", "gear_ratio", "screw_lead")
+
+
+def motor_parameters(drive: MotorDrive) -> dict[str, float]:
+    """The top-level parameters of :func:`add_motor_drive` for ``drive`` (SI).
+
+    ``motor_resistance`` (ohm), ``motor_inductance`` (H), ``motor_torque_constant``
+    (N m/A), ``motor_rotor_inertia`` (kg m^2), ``motor_viscous_friction`` (N m s/rad),
+    ``gear_ratio``, ``screw_lead`` (m), ``kp`` (V/m) and, as the controller uses them,
+    ``ti`` (s), ``td`` (s), ``tameness`` and ``voltage_limit`` (V).
+    """
+    values = (drive.resistance, drive.inductance, drive.torque_constant, drive.rotor_inertia,
+              drive.viscous_friction, drive.gear_ratio, drive.screw_lead)
+    parameters = {name: float(value) for name, value in zip(MOTOR_PARAMETERS, values,
+                                                             strict=True)}
+    parameters["kp"] = float(drive.kp)
+    if drive.ti is not None:
+        parameters["ti"] = float(drive.ti)
+    if drive.td > 0:
+        parameters["td"] = float(drive.td)
+        parameters["tameness"] = float(drive.tameness)
+    if drive.voltage_limit is not None:
+        parameters["voltage_limit"] = float(drive.voltage_limit)
+    return parameters
+
+
+def holding_voltage_expression(slider_force: str) -> str:
+    """Terminal voltage at rest (V) for a slider force expression (N), in the parameters
+    of :func:`motor_parameters`: ``R_a tau_hold / K``, ``tau_hold = F ds/dtheta_m``."""
+    return (f"motor_resistance*({slider_force})*(-screw_lead/(2*pi*gear_ratio))"
+            "/motor_torque_constant")
+
+
 def add_motor_drive(lift: BondGraph, drive: MotorDrive, reference: str,
-                    holding_voltage: float) -> None:
+                    holding_voltage: float | str) -> None:
     """Add supply, PID, motor, gearbox and left-hand lead screw to the slider.
+
+    The drive's numbers become the top-level parameters of :func:`motor_parameters`
+    (the components bind theirs to them), so a compiled lift serves other motors,
+    transmissions and gains by its parameter vector.
 
     Parameters
     ----------
@@ -86,19 +124,33 @@ def add_motor_drive(lift: BondGraph, drive: MotorDrive, reference: str,
     reference
         Reference height expression (m), e.g. ``"5 + 1*step(0)"``.
     holding_voltage
-        The PID integral's preload (V), so that the loop starts at rest.
+        The PID integral's preload (V), so that the loop starts at rest: a number or an
+        expression of the parameters (see :func:`holding_voltage_expression`).
     """
+    for name, value in motor_parameters(drive).items():
+        lift.parameter(name, value)
     lift.signal("reference_height", reference)
-    lift.instantiate("controller", pid(drive.kp, drive.ti, drive.td, drive.tameness,
-                                       drive.anti_windup, drive.voltage_limit,
-                                       integral0=holding_voltage),
+    controller = pid(drive.kp, drive.ti, drive.td, drive.tameness, drive.anti_windup,
+                     drive.voltage_limit)
+    gains = {"kp": "kp", "ti": "ti", "td": "td", "tameness": "tameness",
+             "limit": "voltage_limit", "integral0": holding_voltage,
+             # Astrom and Hagglund's default, as pid() computes it
+             "tracking_time": "sqrt(ti*td)" if drive.td > 0 else "ti"}
+    lift.instantiate("controller", controller,
+                     parameters={k: v for k, v in gains.items() if k in controller.parameters},
                      inputs={"error": "reference_height - platform_height"})
     lift.instantiate("supply", voltage_source(), inputs={"u": "controller.output"})
     lift.instantiate("motor", dc_motor(drive.resistance, drive.inductance,
                                        drive.torque_constant, drive.rotor_inertia,
-                                       drive.viscous_friction))
-    lift.instantiate("gearbox", gearbox(drive.gear_ratio))
-    lift.instantiate("screw", lead_screw(drive.screw_lead, hand="left"))
+                                       drive.viscous_friction),
+                     parameters={"resistance": "motor_resistance",
+                                 "inductance": "motor_inductance",
+                                 "torque_constant": "motor_torque_constant",
+                                 "rotor_inertia": "motor_rotor_inertia",
+                                 "viscous_friction": "motor_viscous_friction"})
+    lift.instantiate("gearbox", gearbox(drive.gear_ratio), parameters={"ratio": "gear_ratio"})
+    lift.instantiate("screw", lead_screw(drive.screw_lead, hand="left"),
+                     parameters={"lead": "screw_lead"})
     lift.connect("supply.electrical", "motor.electrical")
     lift.connect("motor.shaft", "gearbox.input")
     lift.connect("gearbox.output", "screw.shaft")
