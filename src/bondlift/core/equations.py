@@ -135,6 +135,7 @@ class EquationSystem:
     dependent: list[DependentStorage] = field(default_factory=list)
     constraints: list[Constraint] = field(default_factory=list)
     stabilization: float = 20.0
+    parameter_bounds: dict[str, tuple[float, bool]] = field(default_factory=dict)
 
     @property
     def state_names(self) -> list[str]:
@@ -299,7 +300,8 @@ class _Deriver:
         return EquationSystem(self.graph.name, self.states, dict(self.graph.parameters),
                               ordered, self.rates, outputs, inputs, loops,
                               list(self.causal.derivative_storage), self.dependent,
-                              self.constraints)
+                              self.constraints,
+                              parameter_bounds=dict(self.graph.bounds))
 
     # ------------------------------------------------------------ element laws
     def orientation(self, element: Element, index: int) -> int:

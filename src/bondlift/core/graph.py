@@ -94,6 +94,7 @@ class BondGraph:
     ports: dict[str, str] = field(default_factory=dict)
     inputs: dict[str, sp.Expr | None] = field(default_factory=dict)
     instances: dict[str, Instance] = field(default_factory=dict)
+    bounds: dict[str, tuple[float, bool]] = field(default_factory=dict)
 
     # ------------------------------------------------------------------ building
     def _check_new(self, name: str, what: str) -> None:
@@ -105,10 +106,24 @@ class BondGraph:
                              "names of parameters, elements, signals, integrators, inputs "
                              "and instances must be distinct", what)
 
-    def parameter(self, name: str, value: float | str) -> None:
-        """Declare parameter ``name`` with a value in SI, or a string with units."""
-        self._check_new(name, f"parameter {name!r}")
-        self.parameters[name] = to_si(value, f"parameter {name!r}")
+    def parameter(self, name: str, value: float | str, minimum: float | None = None,
+                  strict: bool = True) -> None:
+        """Declare parameter ``name`` with a value in SI, or a string with units.
+
+        Parameters
+        ----------
+        name, value
+            Name and value (SI number, or a string with units).
+        minimum
+            Lower bound checked now and whenever the parameter is overridden at run time
+            (``simulate(..., parameters=...)``); ``strict`` excludes the bound itself.
+        """
+        where = f"parameter {name!r}"
+        self._check_new(name, where)
+        self.parameters[name] = to_si(value, where)
+        if minimum is not None:
+            self.bounds[name] = (float(minimum), strict)
+            check_bound(self.parameters[name], float(minimum), strict, where)
 
     def add(self, name: str, kind: str | ElementType, description: str = "",
             constraint: bool = False, **laws: str | float) -> None:
@@ -228,6 +243,9 @@ class BondGraph:
                                  f"{', '.join(sorted(component.parameters)) or 'none'})", where)
             overrides[key] = parse_expression(_number_or_text(value, f"{where}, {key}"),
                                               f"{where}, {key}")
+            if key in component.bounds and not overrides[key].free_symbols:
+                check_bound(float(overrides[key]), *component.bounds[key],
+                            f"instance {name!r}, parameter {key!r}")
         bound: dict[str, sp.Expr] = {}
         for key, value in (inputs or {}).items():
             if key not in component.inputs:
@@ -245,7 +263,7 @@ class BondGraph:
         """Return an equivalent graph with every component instance expanded in place."""
         flat = BondGraph(self.name, dict(self.parameters), dict(self.elements),
                          [], dict(self.signals), dict(self.integrators), dict(self.initial),
-                         dict(self.ports), dict(self.inputs))
+                         dict(self.ports), dict(self.inputs), bounds=dict(self.bounds))
         port_map: dict[str, str] = {}
         for instance in self.instances.values():
             _merge_instance(flat, instance, port_map)
@@ -283,6 +301,13 @@ class BondGraph:
             for variable in exposed_variables(element.kind):
                 names[f"{element.name}.{variable}"] = f"{element.kind.value} variable"
         return names
+
+
+def check_bound(value: float, minimum: float, strict: bool, where: str) -> None:
+    """Raise ModelError if ``value`` is below ``minimum`` (or equal to it when ``strict``)."""
+    if value < minimum or (strict and value == minimum):
+        relation = ">" if strict else ">="
+        raise ModelError(f"must be {relation} {minimum:g}, got {value:g}", where)
 
 
 def element_type_of(kind: str | ElementType | int, where: str) -> ElementType:
@@ -338,8 +363,14 @@ def _merge_instance(flat: BondGraph, instance: Instance, port_map: dict[str, str
         override = instance.parameters.get(key)
         if override is None:
             flat.parameters[prefix + key] = value
+            if key in inner.bounds:
+                flat.bounds[prefix + key] = inner.bounds[key]
         elif not override.free_symbols:
             flat.parameters[prefix + key] = float(override)
+            if key in inner.bounds:
+                check_bound(float(override), *inner.bounds[key],
+                            f"instance {instance.name!r}, parameter {key!r}")
+                flat.bounds[prefix + key] = inner.bounds[key]
     for element in inner.elements.values():
         laws = {key: moved(law) for key, law in element.laws.items()}
         flat.elements[prefix + element.name] = Element(prefix + element.name, element.kind,

@@ -154,8 +154,8 @@ def pid(kp: float | str, ti: float | str | None = None, td: float | str = 0.0,
 
     if derivative_time > 0:
         beta = quantity(tameness, f"{where}: tameness", "", positive=True)
-        block.parameter("td", derivative_time)
-        block.parameter("tameness", beta)
+        block.parameter("td", derivative_time, minimum=0)
+        block.parameter("tameness", beta, minimum=0)
         block.integrator("filtered_error", "(error - filtered_error)/(tameness*td)", "filter0")
         block.signal("derivative", "kp*(error - filtered_error)/tameness")
     else:
@@ -165,14 +165,14 @@ def pid(kp: float | str, ti: float | str | None = None, td: float | str = 0.0,
         block.signal("unlimited", "proportional + integral + derivative")
         block.signal("output", "unlimited")
     else:
-        block.parameter("limit", bound)
+        block.parameter("limit", bound, minimum=0)
         block.signal("unlimited", "proportional + integral + derivative")
         block.signal("output", "clip(unlimited, -limit, limit)")
 
     if integral_time is None:
         block.signal("integral", "integral0")
         return block
-    block.parameter("ti", integral_time)
+    block.parameter("ti", integral_time, minimum=0)
     block.signal("integral_rate", "kp/ti*error")
     if anti_windup is None:
         rate = "integral_rate"
@@ -187,7 +187,7 @@ def pid(kp: float | str, ti: float | str | None = None, td: float | str = 0.0,
             tracking = default
         else:
             tracking = quantity(tracking_time, f"{where}: tracking_time", "s", positive=True)
-        block.parameter("tracking_time", tracking)
+        block.parameter("tracking_time", tracking, minimum=0)
         rate = "integral_rate + (output - unlimited)/tracking_time"
     block.integrator("integral", rate, "integral0")
     return block

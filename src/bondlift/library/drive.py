@@ -150,16 +150,16 @@ def dc_motor(resistance: float | str, inductance: float | str, torque_constant: 
     where = f"{name}"
     motor = BondGraph(name)
     motor.parameter("resistance", quantity(resistance, f"{where}: resistance", "ohm",
-                                           positive=True))
+                                           positive=True), minimum=0)
     motor.parameter("inductance", quantity(inductance, f"{where}: inductance", "H",
-                                           positive=True))
+                                           positive=True), minimum=0)
     motor.parameter("torque_constant", quantity(torque_constant, f"{where}: torque_constant",
-                                                "N*m/A", positive=True))
+                                                "N*m/A", positive=True), minimum=0)
     motor.parameter("rotor_inertia", quantity(rotor_inertia, f"{where}: rotor_inertia",
-                                              "kg*m^2", positive=True))
+                                              "kg*m^2", positive=True), minimum=0)
     motor.parameter("viscous_friction", quantity(viscous_friction,
                                                  f"{where}: viscous_friction", "N*m*s",
-                                                 non_negative=True))
+                                                 non_negative=True), minimum=0, strict=False)
     motor.parameter("current0", quantity(current0, f"{where}: current0", "A"))
     motor.parameter("speed0", quantity(speed0, f"{where}: speed0", "rad/s"))
     motor.add("electrical", "1", "armature current")
@@ -273,7 +273,7 @@ def gearbox(ratio: float | str, name: str = "Gearbox") -> BondGraph:
     """
     n = quantity(ratio, f"{name}: ratio", "", positive=True)
     box = _transmission(name, "input", "output", "1/ratio", "gear ratio")
-    box.parameter("ratio", n)
+    box.parameter("ratio", n, minimum=0)
     box.signal("input_speed", "input.f")
     box.signal("output_speed", "output.f")
     box.signal("input_torque", "transmission.e1")
@@ -322,7 +322,7 @@ def lead_screw(lead: float | str, hand: str = "right", name: str = "LeadScrew") 
     sign = "" if hand == "right" else "-"
     screw = _transmission(name, "shaft", "nut", f"{sign}lead/(2*pi)",
                           f"{hand}-hand lead screw")
-    screw.parameter("lead", pitch)
+    screw.parameter("lead", pitch, minimum=0)
     screw.signal("speed", "shaft.f")
     screw.signal("velocity", "nut.f")
     screw.signal("torque", "transmission.e1")
@@ -358,7 +358,7 @@ def rack_and_pinion(radius: float | str, name: str = "RackAndPinion") -> BondGra
     """
     r = quantity(radius, f"{name}: radius", "m", positive=True)
     rack = _transmission(name, "shaft", "rack", "radius", "pinion radius")
-    rack.parameter("radius", r)
+    rack.parameter("radius", r, minimum=0)
     rack.signal("speed", "shaft.f")
     rack.signal("velocity", "rack.f")
     rack.signal("torque", "transmission.e1")

@@ -100,8 +100,8 @@ def rigid_link(mass: float | str, length: float | str | None = None,
         raise ModelError("a link needs at least one port", f"{where}: ports")
     g = to_si(gravity, f"{where}: gravity", "m/s^2")
     link = BondGraph(name)
-    link.parameter("mass", m)
-    link.parameter("inertia", J)
+    link.parameter("mass", m, minimum=0)
+    link.parameter("inertia", J, minimum=0)
     link.parameter("gravity", g)
     link.parameter("theta0", to_si(theta0, f"{where}: theta0", "rad"))
     for junction in ("vx", "vy", "w"):
@@ -197,8 +197,8 @@ def revolute_joint(stiffness: float | str | None, damping: float | str = 0.0,
     k = _positive(stiffness, f"{name}: stiffness", "N/m")
     c = _positive(damping, f"{name}: damping", "N*s/m", allow_zero=True)
     joint = BondGraph(name)
-    joint.parameter("stiffness", k)
-    joint.parameter("damping", c)
+    joint.parameter("stiffness", k, minimum=0)
+    joint.parameter("damping", c, minimum=0, strict=False)
     for axis in axes:
         first, second, pin, relative = (f"first_{axis}", f"second_{axis}", f"pin_{axis}",
                                         f"relative_{axis}")
@@ -282,8 +282,8 @@ def slider(mass: float | str, friction: float | str = 0.0, position0: float | st
     b = _positive(friction, f"{name}: friction", "N*s/m", allow_zero=True)
     other = "y" if axis == "x" else "x"
     body = BondGraph(name)
-    body.parameter("mass", m)
-    body.parameter("friction", b)
+    body.parameter("mass", m, minimum=0)
+    body.parameter("friction", b, minimum=0, strict=False)
     body.parameter("position0", to_si(position0, f"{name}: position0", "m"))
     body.add(axis, "1", description="free direction")
     body.add("inertia", "I", inertia="mass")
@@ -367,7 +367,7 @@ def point_mass(mass: float | str, gravity: float | str = STANDARD_GRAVITY,
     """
     m = _positive(mass, f"{name}: mass", "kg")
     body = BondGraph(name)
-    body.parameter("mass", m)
+    body.parameter("mass", m, minimum=0)
     body.parameter("gravity", to_si(gravity, f"{name}: gravity", "m/s^2"))
     body.parameter("x0", to_si(x0, f"{name}: x0", "m"))
     body.parameter("y0", to_si(y0, f"{name}: y0", "m"))

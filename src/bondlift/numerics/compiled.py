@@ -19,6 +19,7 @@ import sympy as sp
 
 from bondlift.core.equations import EquationSystem
 from bondlift.core.expressions import TIME, parse_expression, symbol
+from bondlift.core.graph import check_bound
 from bondlift.errors import ModelError
 from bondlift.numerics.codegen import CasadiTranslator
 
@@ -201,6 +202,9 @@ class CompiledModel:
                 close = difflib.get_close_matches(name, self.parameter_names, n=1)
                 hint = f" (did you mean {close[0]!r}?)" if close else ""
                 raise ModelError(f"unknown parameter{hint}", f"parameter {name!r}") from None
+            if name in self.system.parameter_bounds:
+                check_bound(float(value), *self.system.parameter_bounds[name],
+                            f"parameter {name!r}")
         return vector
 
     def initial_state(self, parameters: Mapping[str, float] | None = None,

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -18,17 +18,30 @@ import numpy as np
 
 from bondlift.core.equations import derive_equations
 from bondlift.core.graph import BondGraph
-from bondlift.errors import SimulationError
+from bondlift.errors import ModelError, SimulationError
 from bondlift.io.files import atomic_write
 from bondlift.library.control import setpoint_ramp, setpoint_scurve, setpoint_step
 from bondlift.numerics.compiled import CompiledModel, StopEvent, compile_system
 from bondlift.numerics.equilibrium import equilibrium
 from bondlift.numerics.result import Result
 from bondlift.numerics.simulate import simulate
-from bondlift.scissor.drives import MotorDrive, add_force_drive, add_motor_drive
+from bondlift.scissor.drives import (
+    MotorDrive,
+    add_force_drive,
+    add_motor_drive,
+    holding_voltage_expression,
+    motor_parameters,
+)
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
 from bondlift.scissor.metrics import lift_summary
-from bondlift.scissor.model import JOINT_AXES, LiftDesign, build_mechanism, joint_names
+from bondlift.scissor.model import (
+    JOINT_AXES,
+    LiftDesign,
+    build_mechanism,
+    holding_force_expression,
+    joint_names,
+    mechanism_parameters,
+)
 
 SERIES_COLUMNS = ("time", "platform_height", "platform_velocity", "platform_acceleration",
                   "link_angle", "slider_position", "slider_velocity", "slider_acceleration",
@@ -67,24 +80,85 @@ def holding_force(design: LiftDesign, height: float) -> float:
                                      design.links_weight))
 
 
+def reference_parameters(scenario) -> dict[str, float]:
+    """The reference's top-level parameters: ``target_height`` (m) and, as the profile
+    uses them, ``max_speed`` (m/s) and ``max_acceleration`` (m/s^2)."""
+    parameters = {"target_height": float(scenario.target_height)}
+    if scenario.reference in ("ramp", "scurve"):
+        parameters["max_speed"] = float(scenario.max_speed)
+    if scenario.reference == "scurve":
+        parameters["max_acceleration"] = float(scenario.max_acceleration)
+    return parameters
+
+
+def design_parameters(spec) -> dict[str, float]:
+    """The compiled lift's parameter values for the lift description ``spec`` (SI).
+
+    Any ``spec`` with the same :func:`lift_structure` maps onto the same compiled model:
+    ``prepare(base).for_design(spec)`` runs ``spec`` without deriving or compiling again,
+    with the numbers ``prepare(spec)`` would have compiled in.
+
+    Returns
+    -------
+    dict
+        Top-level parameter name to value: the mechanism's
+        (:func:`~bondlift.scissor.model.mechanism_parameters`), the motor's and
+        controller's (:func:`~bondlift.scissor.drives.motor_parameters`) and the
+        reference's (:func:`reference_parameters`).
+    """
+    scenario = spec.scenario
+    parameters = mechanism_parameters(design_of(spec), scenario.initial_height,
+                                      scenario.formulation)
+    if spec.drive.type == "motor":
+        parameters.update(motor_parameters(motor_drive_of(spec)))
+        parameters.update(reference_parameters(scenario))
+    return parameters
+
+
+def lift_structure(spec) -> tuple:
+    """What the compiled model of ``spec`` is made of, beyond its parameter values.
+
+    Two descriptions with the same structure share one compiled model: the stage count,
+    the formulation, the drive type (and a force drive's expression), the reference
+    profile, and which controller actions are present (integral, derivative, limiter,
+    anti-windup).
+    """
+    scenario = spec.scenario
+    structure: tuple = (spec.stages, scenario.formulation, spec.drive.type)
+    if spec.drive.type == "force":
+        return (*structure, spec.drive.force)
+    controller = spec.controller
+    ti = controller.ti if controller.ti is not None and math.isfinite(controller.ti) else None
+    return (*structure, scenario.reference, ti is None, controller.td > 0,
+            controller.voltage_limit is None, controller.anti_windup)
+
+
 def _reference(lift: BondGraph, scenario) -> None:
     start, end = scenario.initial_height, scenario.target_height
+    bound = {"initial": "initial_height", "final": "target_height"}
     if scenario.reference == "step":
         block = setpoint_step(start, end, 0.0)
     elif scenario.reference == "ramp":
         block = setpoint_ramp(start, end, scenario.max_speed, 0.0)
+        bound["rate"] = "max_speed"
     else:
         block = setpoint_scurve(start, end, scenario.max_speed, scenario.max_acceleration, 0.0)
-    lift.instantiate("reference", block)
+        bound.update(max_speed="max_speed", max_acceleration="max_acceleration")
+    lift.instantiate("reference", block, parameters=bound)
 
 
 def build_lift_graph(spec) -> BondGraph:
-    """The complete bond graph of a lift description: mechanism, drive, controller."""
+    """The complete bond graph of a lift description: mechanism, drive, controller.
+
+    Its top-level parameters are :func:`design_parameters` of ``spec`` (and, for a force
+    drive, ``drive_hold``); the holding force and the PID preload are expressions of
+    them, so the start is an equilibrium for any parameter values.
+    """
     design = design_of(spec)
     scenario = spec.scenario
     lift = build_mechanism(design, scenario.initial_height, scenario.formulation)
-    hold = holding_force(design, scenario.initial_height)
-    lift.parameter("holding_force", hold)
+    hold = holding_force_expression(spec.stages)
+    lift.signal("holding_force", hold)
     if spec.drive.type == "force":
         # before t = 0 the lift is held (drive_hold = 1 for the equilibrium); then the
         # prescribed force acts
@@ -92,25 +166,60 @@ def build_lift_graph(spec) -> BondGraph:
         add_force_drive(lift, f"drive_hold*holding_force + (1 - drive_hold)*({spec.drive.force})")
         return lift
     drive = motor_drive_of(spec)
+    for name, value in reference_parameters(scenario).items():
+        lift.parameter(name, value)
     _reference(lift, scenario)
-    add_motor_drive(lift, drive, "reference.value", drive.holding_voltage(hold))
+    add_motor_drive(lift, drive, "reference.value", holding_voltage_expression(hold))
     lift.signal("controller_unlimited", "controller.unlimited")
     return lift
 
 
 @dataclass
 class PreparedLift:
-    """A lift compiled once, with the equilibrium state it starts from."""
+    """A lift compiled once, with the equilibrium state it starts from.
+
+    Attributes
+    ----------
+    spec
+        The lift description this run is for.
+    graph, model
+        The bond graph and its compiled model (shared by every design of a study).
+    initial_state
+        The static equilibrium at the initial height for ``parameters``.
+    hold_parameters
+        Parameter values that hold the lift for the equilibrium (force drive).
+    parameters
+        Parameter values overriding the compiled defaults: :func:`design_parameters` of
+        ``spec`` when the model was compiled for another design, else empty.
+    """
 
     spec: object
     graph: BondGraph
     model: CompiledModel
     initial_state: np.ndarray
     hold_parameters: dict[str, float] = field(default_factory=dict)
+    parameters: dict[str, float] = field(default_factory=dict)
 
     @property
     def motor_driven(self) -> bool:
         return self.spec.drive.type == "motor"
+
+    def for_design(self, spec) -> PreparedLift:
+        """The same compiled model set up for ``spec``: new parameters and start state.
+
+        Raises
+        ------
+        ModelError
+            ``spec`` has another :func:`lift_structure` (it needs its own compile).
+        """
+        if lift_structure(spec) != lift_structure(self.spec):
+            raise ModelError("this design changes the structure of the model (stages, "
+                             "formulation, drive, reference or controller actions); prepare "
+                             "it separately", f"lift {spec.name!r}")
+        parameters = design_parameters(spec)
+        initial = starting_state(self.model, {**self.hold_parameters, **parameters})
+        return PreparedLift(spec, self.graph, self.model, initial, dict(self.hold_parameters),
+                            parameters)
 
 
 def prepare(spec, graph: BondGraph | None = None) -> PreparedLift:
@@ -152,20 +261,37 @@ def pin_force_columns(stages: int, formulation: str = "parasitic") -> list[str]:
 
 def run(prepared: PreparedLift, parameters: Mapping[str, float] | None = None,
         progress: Callable[[float], None] | None = None, rtol: float = 1e-6,
-        atol: float = 1e-8) -> LiftRun:
-    """Simulate the scenario; on solver failure the partial run is attached to the error."""
+        atol: float = 1e-8, columns: Sequence[str] | None = None) -> LiftRun:
+    """Simulate the scenario; on solver failure the partial run is attached to the error.
+
+    Parameters
+    ----------
+    prepared
+        The compiled lift (:func:`prepare`, or :meth:`PreparedLift.for_design`).
+    parameters
+        Further parameter overrides (SI); the start state is found again for them.
+    progress
+        Called with the simulated time reached (s).
+    rtol, atol
+        Solver tolerances.
+    columns
+        Only these time series (besides those the summary needs): a study that keeps the
+        summary only skips evaluating the pin forces. Default: all.
+    """
     scenario = prepared.spec.scenario
-    initial = prepared.initial_state if not parameters else \
-        starting_state(prepared.model, {**prepared.hold_parameters, **parameters})
+    extra = dict(parameters or {})
+    values = {**prepared.parameters, **extra}
+    initial = prepared.initial_state if not extra else \
+        starting_state(prepared.model, {**prepared.hold_parameters, **values})
     try:
         # rigid loops under feedback are lightly damped oscillators: BDF above order 3
         # becomes stability-limited there (CVODES cannot detect it through CasADi)
         order = 3 if scenario.formulation == "exact" else None
         result = simulate(prepared.model, scenario.duration, scenario.output_step,
-                          parameters=parameters, initial=initial, rtol=rtol, atol=atol,
+                          parameters=values or None, initial=initial, rtol=rtol, atol=atol,
                           progress=progress, max_order=order, events=SINGULAR_STOPS)
     except SimulationError as error:
-        error.partial_run = _lift_run(prepared, error.partial)
+        error.partial_run = _lift_run(prepared, error.partial, columns)
         raise
     if result.status == "event":
         which = "flat (theta -> 0)" if result.event == "flat" else "vertical (theta -> 90 deg)"
@@ -175,23 +301,31 @@ def run(prepared: PreparedLift, parameters: Mapping[str, float] | None = None,
             "deg): the actuator force or the control authority would grow without bound; "
             "stopped there", f"lift {prepared.spec.name!r}")
         error.partial = result
-        error.partial_run = _lift_run(prepared, result)
+        error.partial_run = _lift_run(prepared, result, columns)
         raise error
-    return _lift_run(prepared, result)
+    return _lift_run(prepared, result, columns)
 
 
-def _lift_run(prepared: PreparedLift, result: Result | None) -> LiftRun | None:
+SUMMARY_COLUMNS = ("time", "platform_height", "platform_velocity", "link_angle",
+                   "motor_current", "motor_voltage", "motor_torque")
+
+
+def _lift_run(prepared: PreparedLift, result: Result | None,
+              columns: Sequence[str] | None = None) -> LiftRun | None:
     if result is None:
         return None
     spec = prepared.spec
     motor = prepared.motor_driven
     pins = pin_force_columns(spec.stages, spec.scenario.formulation)
     extra = ["controller_unlimited"] if motor else []
-    wanted = [c for c in SERIES_COLUMNS if motor or c not in MOTOR_COLUMNS] + pins + extra
+    every = [*SERIES_COLUMNS, *pins]
+    if columns is not None:
+        keep = set(columns) | set(SUMMARY_COLUMNS)
+        every = [c for c in every if c in keep]
+    wanted = [c for c in every if motor or c not in MOTOR_COLUMNS] + extra
     values = result.select(wanted)
     blank = np.full(len(result.time), np.nan)
-    series = {c: np.asarray(values.get(c, blank), float) for c in [*SERIES_COLUMNS, *pins,
-                                                                     *extra]}
+    series = {c: np.asarray(values.get(c, blank), float) for c in [*every, *extra]}
     limit = spec.controller.voltage_limit if spec.controller is not None else None
     summary = lift_summary(series, spec.scenario.initial_height, spec.scenario.target_height,
                            limit if prepared.motor_driven else None)

@@ -144,3 +144,22 @@ def test_initial_values_only_for_storage():
 def test_bad_expression_in_signal_is_located():
     with pytest.raises(ExpressionError, match="signal 's'"):
         BondGraph("g").signal("s", "1 +* 2")
+
+
+def test_parameter_bounds_are_checked_at_build_and_at_run_time():
+    from bondlift import compile_system, derive_equations, simulate
+    from bondlift.library.planar import revolute_joint
+
+    with pytest.raises(ModelError, match="parameter 'k': must be > 0"):
+        BondGraph("b").parameter("k", -1.0, minimum=0)
+    bg = msd()
+    bg.instantiate("pin", revolute_joint(1e3, 1.0))
+    bg.connect("j", "pin.first_x")
+    bg.connect("j", "pin.first_y")
+    with pytest.raises(ModelError, match="instance 'p2', parameter 'stiffness': must be > 0"):
+        bg.instantiate("p2", revolute_joint(1e3), parameters={"stiffness": -5})
+    model = compile_system(derive_equations(bg))
+    with pytest.raises(ModelError, match="parameter 'pin.stiffness': must be > 0, got -5"):
+        simulate(model, 1.0, 0.1, parameters={"pin.stiffness": -5.0})
+    with pytest.raises(ModelError, match="parameter 'pin.damping': must be >= 0"):
+        simulate(model, 1.0, 0.1, parameters={"pin.damping": -1.0})
