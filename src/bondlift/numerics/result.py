@@ -97,6 +97,8 @@ class Result:
             return self.time
         if name in self.model.state_names:
             return self.states[:, self.model.state_names.index(name)]
+        if name in self.model.output_names and self._outputs is None and len(self.time):
+            return self.select([name])[name]
         try:
             column = self.model.output_names.index(name)
         except ValueError:

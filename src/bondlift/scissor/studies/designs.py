@@ -1,0 +1,166 @@
+"""The designs of a study: grids and Latin hypercube samples of lift-file keys.
+
+A *design* is a mapping ``{key: value}`` of lift-file overrides (keys as
+:func:`~bondlift.io.liftfile.with_overrides` takes them, named as the user gave
+them: ``link_length``, ``platform.mass``, ``controller.kp``); the study's base lift
+with these overrides is the design's lift. Its *key* (a hash of the base lift, the
+overrides and what is asked of the run) names it in the result store, so a design is
+computed once however often the study is started.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from bondlift.errors import ModelError
+from bondlift.io.liftfile import LiftSpec, lift_to_dict, with_overrides
+from bondlift.units import to_si
+
+Design = dict[str, float]
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One varied key: grid values, or a range to sample.
+
+    Attributes
+    ----------
+    key
+        The lift-file key as given (``link_length``, ``platform.mass``).
+    values
+        Grid values (SI), or ``None`` for a range.
+    low, high
+        The sampled range (SI), or ``None`` for a grid.
+    """
+
+    key: str
+    values: tuple[float, ...] | None = None
+    low: float | None = None
+    high: float | None = None
+
+
+def _split(text: str, option: str) -> tuple[str, str]:
+    key, sep, value = str(text).partition("=")
+    if not sep or not key.strip() or not value.strip():
+        raise ModelError(f"{text!r} is not KEY=VALUES (e.g. link_length=3:5:9)", option)
+    return key.strip(), value.strip()
+
+
+def _number(text: str, where: str) -> float:
+    value = to_si(text.strip(), where)
+    if not math.isfinite(value):
+        raise ModelError(f"must be a finite number, got {text!r}", where)
+    return value
+
+
+def parse_grid(text: str, option: str = "--grid") -> Axis:
+    """``KEY=FROM:TO:N`` (N values, ends included), ``KEY=a,b,c`` or ``KEY=v``."""
+    key, value = _split(text, option)
+    where = f"{option} {key}"
+    if ":" in value:
+        parts = value.split(":")
+        if len(parts) != 3:
+            raise ModelError(f"{value!r} is not FROM:TO:N (e.g. 3:5:9)", where)
+        try:
+            count = int(parts[2])
+        except ValueError:
+            raise ModelError(f"N must be a whole number, got {parts[2]!r}", where) from None
+        if count < 1:
+            raise ModelError(f"N must be at least 1, got {count}", where)
+        start, stop = _number(parts[0], where), _number(parts[1], where)
+        values = np.linspace(start, stop, count) if count > 1 else np.array([start])
+        return Axis(key, tuple(float(v) for v in values))
+    return Axis(key, tuple(_number(v, where) for v in value.split(",")))
+
+
+def parse_range(text: str, option: str = "--vary") -> Axis:
+    """``KEY=FROM:TO``: a range to sample."""
+    key, value = _split(text, option)
+    where = f"{option} {key}"
+    parts = value.split(":")
+    if len(parts) != 2:
+        raise ModelError(f"{value!r} is not FROM:TO (e.g. 3:5); with --samples each --vary "
+                         "is a range", where)
+    low, high = _number(parts[0], where), _number(parts[1], where)
+    if not high > low:
+        raise ModelError(f"TO must exceed FROM, got {value!r}", where)
+    return Axis(key, low=low, high=high)
+
+
+def grid_designs(axes: Sequence[Axis]) -> list[Design]:
+    """Every combination of the axes' values (the first axis varies slowest)."""
+    _distinct(axes)
+    return [dict(zip((a.key for a in axes), combination, strict=True))
+            for combination in itertools.product(*(a.values for a in axes))]
+
+
+def sample_designs(axes: Sequence[Axis], samples: int, seed: int = 0) -> list[Design]:
+    """``samples`` designs by Latin hypercube sampling of the axes' ranges.
+
+    Reproducible: the same axes, count and ``seed`` give the same designs (so a rerun of
+    an interrupted study finds its finished designs). ``stages`` is rounded to whole
+    numbers.
+    """
+    from scipy.stats import qmc
+
+    _distinct(axes)
+    if samples < 1:
+        raise ModelError(f"must be at least 1, got {samples}", "--samples")
+    unit = qmc.LatinHypercube(d=len(axes), seed=seed).random(samples)
+    scaled = qmc.scale(unit, [a.low for a in axes], [a.high for a in axes])
+    designs = []
+    for row in scaled:
+        design = {}
+        for axis, value in zip(axes, row, strict=True):
+            design[axis.key] = float(round(value)) if axis.key == "stages" else float(value)
+        designs.append(design)
+    return designs
+
+
+def _distinct(axes: Sequence[Axis]) -> None:
+    if not axes:
+        raise ModelError("give at least one key to vary", "command line")
+    keys = [a.key for a in axes]
+    for key in keys:
+        if keys.count(key) > 1:
+            raise ModelError("is varied twice; give each key once", key)
+
+
+def check_keys(base: LiftSpec, keys: Sequence[str]) -> None:
+    """Raise ModelError for a key the lift file does not have (with the closest one)."""
+    data = lift_to_dict(base)
+    for key in keys:
+        try:
+            with_overrides(base, {key: _current(data, key)})
+        except ModelError as exc:
+            if exc.where == key and "unknown parameter" in exc.message:
+                raise
+        # any other complaint is about the value (shown per design)
+
+
+def _current(data: Mapping, key: str) -> object:
+    """The base lift's value of ``key`` if it is there, else a placeholder number."""
+    from bondlift.io.liftfile import ALIASES
+
+    path = ALIASES.get(key, key)
+    for root in (data.get("scissor_lift", {}), data):
+        node = root
+        for part in path.split("."):
+            node = node.get(part) if isinstance(node, Mapping) else None
+        if node is not None and not isinstance(node, Mapping):
+            return node
+    return 1.0
+
+
+def design_key(base: LiftSpec, design: Mapping[str, float], task: Mapping) -> str:
+    """A short hash that names a design: the base lift, its overrides and the task."""
+    text = json.dumps({"lift": lift_to_dict(base), "design": dict(sorted(design.items())),
+                       "task": dict(sorted(task.items()))}, sort_keys=True, default=repr)
+    return hashlib.sha256(text.encode()).hexdigest()[:20]
