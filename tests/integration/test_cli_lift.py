@@ -173,3 +173,29 @@ def test_demo_runs_both_paper_experiments(tmp_path):
     summary = json.loads((out / "up_summary.json").read_text())
     assert summary["overshoot"] < 2.0  # the preset's gains settle without windup overshoot
     assert (out / "report.html").stat().st_size > 10000
+
+
+def test_collapse_to_flat_stops_with_a_clear_message_and_a_partial_file(tmp_path):
+    # no holding force after t = 0: the lift falls flat under gravity; the run must stop
+    # near theta = 0 with a message, keep what it computed, and exit non-zero
+    text = LIFT.replace("""  drive:
+    type: motor
+    motor: {resistance: 0.1 ohm, inductance: 0.5 mH, torque_constant: 0.2 N*m/A,
+            rotor_inertia: 5e-5 kg*m^2, viscous_friction: 1e-4 N*m*s/rad}
+    gear_ratio: 10
+    screw_lead: 10 mm
+""", """  drive: {type: force, force: "0"}
+""").replace("target_height: 5.3 m", "target_height: 1 m").replace(
+        "formulation: parasitic", "formulation: exact")
+    lift = tmp_path / "falling.yaml"
+    lift.write_text(text)
+    out = tmp_path / "out"
+    completed = run("simulate", str(lift), "--out", str(out), "--quiet", "--no-animation")
+    assert completed.returncode == 1, completed.stderr
+    lines = completed.stderr.strip().splitlines()
+    assert len(lines) == 1 and "singular flat" in lines[0], completed.stderr
+    assert not (out / "timeseries.csv").exists()
+    header, rows = read_csv(out / "timeseries.partial.csv")
+    angle = [float(r[header.index("link_angle")]) for r in rows]
+    assert angle[-1] == pytest.approx(np.radians(2.0), abs=1e-6)
+    assert json.loads((out / "summary.json").read_text())["partial"] is True

@@ -13,7 +13,7 @@ from bondlift.numerics.compiled import CompiledModel
 
 def equilibrium(model: CompiledModel, x0: np.ndarray, free: Sequence[str],
                 balanced: Sequence[str], parameters: Mapping[str, float] | None = None,
-                t: float = 0.0, iterations: int = 20, tolerance: float = 1e-10) -> np.ndarray:
+                t: float = 0.0, iterations: int = 20, tolerance: float = 1e-9) -> np.ndarray:
     """Adjust the ``free`` states so that the rates of the ``balanced`` states vanish.
 
     Gauss-Newton with the exact Jacobian; where the free states outnumber the
@@ -52,6 +52,8 @@ def equilibrium(model: CompiledModel, x0: np.ndarray, free: Sequence[str],
     jacobian = ca.Function("residual_jacobian", [model.t, model.x, model.p],
                            [ca.jacobian(rates, model.x)])
     x = np.array(x0, float).copy()
+    if not free_index:
+        return x  # nothing to adjust: the state is taken as given
     scale = 1.0
     for _ in range(iterations):
         r = np.array(residual(t, x, p)).ravel()
