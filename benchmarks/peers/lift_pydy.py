@@ -34,7 +34,6 @@ import numpy as np
 import sympy as sm
 import sympy.physics.mechanics as me
 from numpy.typing import NDArray
-from scipy.integrate import solve_ivp
 
 from benchmarks.peers import lift_reference as lift
 
@@ -203,16 +202,8 @@ def build_pydy(
     numeric_height = sm.lambdify(
         (qs, *model.constants[:1]), model.height.subs(model.q, qs), modules="numpy"
     )
-    t = lift.output_grid()
-    y0 = [lift.THETA0, 0.0]
-
-    def run() -> Result:
-        sol = solve_ivp(f, (0.0, lift.T_END), y0, method=method, t_eval=t, rtol=rtol, atol=atol)
-        if not sol.success:
-            raise RuntimeError(f"solve_ivp {method} failed: {sol.message}")
-        return sol.t, np.asarray(numeric_height(sol.y[0], lift.L), dtype=float)
-
-    return run
+    return lift.ivp_runner(f, method, rtol, atol,
+                           lambda theta: numeric_height(theta, lift.L))
 
 
 def pydy_lift(rtol: float = lift.RTOL, atol: float = lift.ATOL, method: str = "RK45") -> Result:

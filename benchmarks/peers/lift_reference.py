@@ -51,6 +51,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable
 
 import mpmath as mp
 import numpy as np
@@ -262,3 +263,23 @@ def max_error(height_m: FloatArray) -> float:
     if height_m.shape != (N_OUT,):
         raise ValueError(f"expected {N_OUT} heights on the output grid, got {height_m.shape}")
     return float(np.abs(height_m - _reference_height()).max())
+
+
+def ivp_runner(rhs, method: str, rtol: float, atol: float,
+               height=None) -> Callable[[], tuple[FloatArray, FloatArray]]:
+    """A zero-argument run of ``solve_ivp`` on a 1-DOF ``(theta, theta')`` right-hand side.
+
+    Returns ``(t, H)`` on :func:`output_grid`; ``height`` maps theta to H (m), default
+    :func:`height`. Raises ``RuntimeError`` if the solver fails.
+    """
+    times, start = output_grid(), [THETA0, 0.0]
+    to_height = height or globals()["height"]
+
+    def run() -> tuple[FloatArray, FloatArray]:
+        solution = solve_ivp(rhs, (0.0, T_END), start, method=method, t_eval=times,
+                             rtol=rtol, atol=atol)
+        if not solution.success:
+            raise RuntimeError(f"solve_ivp {method} failed: {solution.message}")
+        return solution.t, np.asarray(to_height(solution.y[0]), dtype=float)
+
+    return run

@@ -42,7 +42,6 @@ from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.integrate import solve_ivp
 
 from benchmarks.peers import lift_reference as lift
 
@@ -137,17 +136,7 @@ def build_scipy(
         ``(t, H)``: output times (s) and platform height (m), both of shape
         ``(N_OUT,)``.
     """
-    f = rhs()
-    t = lift.output_grid()
-    y0 = [lift.THETA0, 0.0]
-
-    def run() -> Result:
-        sol = solve_ivp(f, (0.0, lift.T_END), y0, method=method, t_eval=t, rtol=rtol, atol=atol)
-        if not sol.success:
-            raise RuntimeError(f"solve_ivp {method} failed: {sol.message}")
-        return sol.t, lift.height(sol.y[0])
-
-    return run
+    return lift.ivp_runner(rhs(), method, rtol, atol)
 
 
 def scipy_lift(rtol: float = lift.RTOL, atol: float = lift.ATOL, method: str = "RK45") -> Result:
