@@ -12,6 +12,7 @@ the same folder at once (the operating system releases it when the process dies)
 
 from __future__ import annotations
 
+import contextlib
 import fcntl
 import json
 import math
@@ -119,10 +120,8 @@ class ResultStore:
     def close(self) -> None:
         """Release the file and the lock."""
         for descriptor in (self._file, self._lock):
-            try:
+            with contextlib.suppress(OSError):
                 os.close(descriptor)
-            except OSError:
-                pass
 
     def __enter__(self) -> ResultStore:
         return self

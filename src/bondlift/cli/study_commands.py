@@ -1,0 +1,385 @@
+"""Design-study commands: ``size`` (motor sizing), ``sweep`` (grids and samples), ``tune``
+(PID gains by optimisation).
+
+Each runs many designs of one lift on a model compiled once per worker, on a local
+process pool (every core by default) or on a Dask cluster (``--scheduler
+tcp://HOST:PORT``). Finished designs go to ``DIR/results.jsonl`` as they finish; the
+same command run again after an interruption computes only what is missing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+from pathlib import Path
+from typing import Any
+
+from rich.console import Console
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    ProgressColumn,
+    TextColumn,
+    TimeRemainingColumn,
+)
+from rich.text import Text
+
+from bondlift.cli.lift_commands import lift_source, located
+from bondlift.errors import ModelError
+from bondlift.io.files import atomic_write
+from bondlift.io.liftfile import LiftSpec, lift_to_dict, save_lift, with_overrides
+from bondlift.scissor.studies.designs import (
+    check_keys,
+    grid_designs,
+    parse_grid,
+    parse_range,
+    sample_designs,
+)
+from bondlift.scissor.studies.evaluate import ALL_METRICS
+from bondlift.scissor.studies.executors import open_executor
+from bondlift.scissor.studies.study import (
+    SWEEP_METRICS,
+    Study,
+    StudyOutcome,
+    run_study,
+    size_study,
+)
+
+UNITS = {"peak_motor_torque": "N*m", "rms_motor_torque": "N*m", "peak_motor_current": "A",
+         "peak_power": "W", "time_to_target": "s", "peak_platform_speed": "m/s"}
+
+
+def register(commands: argparse._SubParsersAction) -> None:
+    """Add ``size``, ``sweep`` and ``tune`` to the ``bondlift`` parser."""
+    size = commands.add_parser(
+        "size", help="motor sizing: peak/RMS torque, current, power and time to target "
+        "over a grid of designs", description="Run the move for every design of a grid "
+        "(e.g. --vary link_length=3:5:9 --vary platform.mass=300:800:6) and report peak "
+        "and RMS motor torque, peak current and power, time to target, peak speed and "
+        "whether the lift file's motor is adequate. Writes DIR/designs.csv and "
+        ".parquet and the torque against link length plot.")
+    _add_common(size)
+    size.add_argument("--vary", action="append", required=True, metavar="KEY=FROM:TO:N",
+                      help="a lift-file key and its values (FROM:TO:N or a,b,c); repeat "
+                      "for more keys")
+    size.add_argument("--move", metavar="FROM:TO", help="initial and target height (m)")
+    size.add_argument("--profile", choices=("step", "ramp", "scurve"),
+                      help="reference profile the controller follows")
+    size.add_argument("--max-speed", help="profile speed limit (m/s)")
+    size.add_argument("--max-acceleration", help="s-curve acceleration limit (m/s^2; "
+                      "default: the lift file's, else reaching --max-speed in 1 s)")
+    size.add_argument("--rated-torque", type=float, metavar="N*m",
+                      help="the motor's continuous torque: the RMS torque must not exceed it")
+    size.add_argument("--max-torque", type=float, metavar="N*m", help="peak torque limit")
+    size.add_argument("--max-current", type=float, metavar="A", help="peak current limit")
+    size.add_argument("--max-power", type=float, metavar="W",
+                      help="peak electrical power limit")
+    size.set_defaults(run=size_command)
+
+    sweep = commands.add_parser(
+        "sweep", help="any lift-file keys over a grid or a Latin hypercube sample; every "
+        "summary metric out", description="A full grid (--grid KEY=FROM:TO:N ...) or a "
+        "Latin hypercube sample (--samples N --vary KEY=FROM:TO ...) of designs; writes "
+        "DIR/designs.csv and .parquet with the summary metrics of each.")
+    _add_common(sweep)
+    sweep.add_argument("--grid", action="append", metavar="KEY=FROM:TO:N",
+                       help="grid values of a key (FROM:TO:N or a,b,c); repeat for more")
+    sweep.add_argument("--samples", type=int, help="Latin hypercube sample size")
+    sweep.add_argument("--vary", action="append", metavar="KEY=FROM:TO",
+                       help="with --samples: the range of a key; repeat for more")
+    sweep.add_argument("--seed", type=int, default=0, help="sample seed (default 0)")
+    sweep.add_argument("--metrics", help="comma-separated metric columns (default: all: "
+                       f"{', '.join(SWEEP_METRICS)})")
+    sweep.set_defaults(run=sweep_command)
+
+    tune = commands.add_parser(
+        "tune", help="PID gains by optimisation (ITAE under overshoot, voltage and torque "
+        "limits), compared with the lift file's gains", description="Sample the gains "
+        "around the lift file's, then refine the best with Nelder-Mead; writes step "
+        "response plots of both gain sets, report.html, tuned.yaml and tuning.json.")
+    _add_common(tune)
+    tune.add_argument("--max-overshoot", type=float, default=2.0, metavar="PERCENT",
+                      help="overshoot limit, %% of the move (default 2)")
+    tune.add_argument("--max-torque", type=float, metavar="N*m", help="peak torque limit")
+    tune.add_argument("--max-current", type=float, metavar="A", help="peak current limit")
+    tune.add_argument("--max-voltage", type=float, metavar="V", help="peak voltage limit "
+                      "(the controller's limiter already caps it at voltage_limit)")
+    tune.add_argument("--samples", type=int, default=8,
+                      help="Latin hypercube samples of the gains (default 8)")
+    tune.add_argument("--iterations", type=int, default=60,
+                      help="Nelder-Mead run budget (default 60)")
+    tune.add_argument("--span", type=float, default=4.0,
+                      help="samples within gains/span .. gains*span (default 4)")
+    tune.add_argument("--seed", type=int, default=0, help="sample seed (default 0)")
+    tune.set_defaults(run=tune_command)
+
+
+def _add_common(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("lift", type=Path, nargs="?", help="lift file (.yaml)")
+    parser.add_argument("--preset", help="a preset instead of a file (see 'bondlift presets')")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="fix a lift-file key for every design (e.g. "
+                        "scenario.duration=20)")
+    parser.add_argument("--out", type=Path, help="output folder (default: "
+                        "bondlift-out/NAME-COMMAND); rerun with the same folder to resume")
+    parser.add_argument("--workers", type=int, help="local worker processes (default: "
+                        "every core)")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                        help="run on this Dask distributed scheduler instead")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar, no table")
+
+
+# ------------------------------------------------------------------ shared steps
+def study_base(spec: LiftSpec, arguments: argparse.Namespace) -> LiftSpec:
+    """The lift every design starts from: ``--set``, then ``--move``/``--profile``."""
+    overrides: dict[str, Any] = {}
+    for text in arguments.set:
+        key, sep, value = text.partition("=")
+        if not sep or not key.strip():
+            raise ModelError(f"{text!r} is not KEY=VALUE", "--set")
+        overrides[key.strip()] = value.strip()
+    move = getattr(arguments, "move", None)
+    if move:
+        parts = move.split(":")
+        if len(parts) != 2:
+            raise ModelError(f"{move!r} is not FROM:TO (heights in m, e.g. 5:6)", "--move")
+        overrides["scenario.initial_height"], overrides["scenario.target_height"] = parts
+    if getattr(arguments, "profile", None):
+        overrides["scenario.reference"] = arguments.profile
+    if getattr(arguments, "max_speed", None):
+        overrides["scenario.max_speed"] = arguments.max_speed
+    if getattr(arguments, "max_acceleration", None):
+        overrides["scenario.max_acceleration"] = arguments.max_acceleration
+    if overrides.get("scenario.reference") == "scurve" and \
+            "scenario.max_acceleration" not in overrides and \
+            spec.scenario.max_acceleration is None:
+        speed = with_overrides(spec, {k: v for k, v in overrides.items()
+                                      if k == "scenario.max_speed"}).scenario.max_speed
+        if speed is not None:
+            overrides["scenario.max_acceleration"] = speed  # full speed in 1 s
+    return with_overrides(spec, overrides) if overrides else spec
+
+
+class _Rate(ProgressColumn):
+    def render(self, task) -> Text:
+        speed = task.finished_speed or task.speed
+        return Text("" if speed is None else f"{speed:.3g} designs/s")
+
+
+class StudyProgress:
+    """A progress bar of designs finished, with their rate and the time remaining."""
+
+    def __init__(self, label: str, quiet: bool = False) -> None:
+        self.label, self.quiet = label, quiet
+        self.progress: Progress | None = None
+        self.task = None
+        self.start = 0
+
+    def __enter__(self) -> StudyProgress:
+        return self
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.quiet:
+            return
+        if self.progress is None:
+            self.start = done
+            self.progress = Progress(TextColumn("{task.description}"), BarColumn(),
+                                     MofNCompleteColumn(), _Rate(), TimeRemainingColumn(),
+                                     console=Console(file=sys.stderr), transient=True)
+            self.progress.start()
+            self.task = self.progress.add_task(self.label, total=total, completed=done)
+            return
+        self.progress.update(self.task, completed=done, total=total)
+
+    def __exit__(self, *exc_info: object) -> None:
+        if self.progress is not None:
+            self.progress.stop()
+
+
+def execute(study: Study, out: Path, arguments: argparse.Namespace, label: str,
+            command: str) -> StudyOutcome:
+    """Run ``study`` into ``out`` on the executor the command line chose."""
+    manifest = {"command": command, "argv": sys.argv[1:], "lift": lift_to_dict(study.base)}
+    with open_executor(arguments.workers, arguments.scheduler) as executor, \
+            StudyProgress(f"{command} {study.base.name}", arguments.quiet) as progress:
+        try:
+            return located(label, lambda: run_study(study, out, executor, progress, manifest))
+        except KeyboardInterrupt:
+            sys.stderr.write(f"bondlift: {command} interrupted; finished designs are kept in "
+                             f"{out / 'results.jsonl'}: run the same command to resume\n")
+            raise
+
+
+def _report_outcome(outcome: StudyOutcome, out: Path, command: str, quiet: bool) -> None:
+    print(f"{command}: {len(outcome.rows)} designs ({outcome.computed} computed, "
+          f"{outcome.reused} from an earlier run, {outcome.failed} failed) in "
+          f"{outcome.seconds:.3g} s; wrote {out / 'designs.csv'}")
+    if quiet or len(outcome.rows) > 40:
+        return
+    from bondlift.scissor.studies.study import table
+
+    header, rows = table(outcome)
+    print("  ".join(header))
+    for row in rows:
+        print("  ".join("" if v is None else f"{v:.4g}" if isinstance(v, float) else str(v)
+                        for v in row))
+
+
+def _stem(key: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_]+", "_", key)
+
+
+# ------------------------------------------------------------------ size
+def size_command(arguments: argparse.Namespace) -> int:
+    spec, label = lift_source(arguments)
+    base = located(label, lambda: study_base(spec, arguments))
+    if base.drive.type != "motor":
+        raise ModelError("motor sizing needs a motor drive ('drive: {type: motor, ...}')",
+                         f"{label}: scissor_lift.drive.type")
+    axes = located(label, lambda: [parse_grid(text, "--vary") for text in arguments.vary])
+    located(label, lambda: check_keys(base, [a.key for a in axes]))
+    study = size_study(base, grid_designs(axes), rated_torque=arguments.rated_torque,
+                       max_torque=arguments.max_torque, max_current=arguments.max_current,
+                       max_power=arguments.max_power)
+    out = arguments.out or Path("bondlift-out") / f"{base.name}-size"
+    outcome = execute(study, out, arguments, label, "size")
+    write_size_plots(outcome, out)
+    _report_outcome(outcome, out, "size", arguments.quiet)
+    return 0
+
+
+def write_size_plots(outcome: StudyOutcome, out: Path) -> list[Path]:
+    """Motor torque against link length (or the first varied key), one curve per other."""
+    from bondlift.reporting.plots import save_figure
+    from bondlift.scissor.studies.figures import torque_against_key
+
+    varied = outcome.study.varied
+    x_key = next((k for k in ("link_length", "link.length", "scissor_lift.link.length")
+                  if k in varied), varied[0])
+    figure = torque_against_key(outcome.study.designs, outcome.rows, x_key)
+    return save_figure(figure, out / f"torque_vs_{_stem(x_key)}")
+
+
+# ------------------------------------------------------------------ sweep
+def sweep_command(arguments: argparse.Namespace) -> int:
+    spec, label = lift_source(arguments)
+    base = located(label, lambda: study_base(spec, arguments))
+    if arguments.samples is not None:
+        if arguments.grid:
+            raise ModelError("give --grid, or --samples with --vary, not both", "command line")
+        if not arguments.vary:
+            raise ModelError("--samples needs the ranges: --vary KEY=FROM:TO ...", "--samples")
+        axes = located(label, lambda: [parse_range(t, "--vary") for t in arguments.vary])
+        designs = located(label, lambda: sample_designs(axes, arguments.samples,
+                                                        arguments.seed))
+    else:
+        if not arguments.grid:
+            raise ModelError("give --grid KEY=FROM:TO:N ..., or --samples N --vary "
+                             "KEY=FROM:TO ...", "command line")
+        if arguments.vary:
+            raise ModelError("--vary goes with --samples; a grid is --grid KEY=FROM:TO:N",
+                             "--vary")
+        axes = located(label, lambda: [parse_grid(t, "--grid") for t in arguments.grid])
+        designs = grid_designs(axes)
+    located(label, lambda: check_keys(base, [a.key for a in axes]))
+    columns = SWEEP_METRICS
+    if arguments.metrics:
+        columns = tuple(m.strip() for m in arguments.metrics.split(",") if m.strip())
+        for metric in columns:
+            if metric not in ALL_METRICS:
+                raise ModelError(f"unknown metric {metric!r} (metrics: "
+                                 f"{', '.join(ALL_METRICS)})", "--metrics")
+    study = Study(base, designs, {"kind": "sweep"}, columns)
+    out = arguments.out or Path("bondlift-out") / f"{base.name}-sweep"
+    outcome = execute(study, out, arguments, label, "sweep")
+    _report_outcome(outcome, out, "sweep", arguments.quiet)
+    return 0
+
+
+# ------------------------------------------------------------------ tune
+def tune_command(arguments: argparse.Namespace) -> int:
+    from bondlift.scissor.studies.tuning import tune
+
+    spec, label = lift_source(arguments)
+    base = located(label, lambda: study_base(spec, arguments))
+    limits = {"max_overshoot": arguments.max_overshoot, "max_torque": arguments.max_torque,
+              "max_current": arguments.max_current, "max_voltage": arguments.max_voltage}
+    out = arguments.out or Path("bondlift-out") / f"{base.name}-tune"
+    out.mkdir(parents=True, exist_ok=True)
+    with open_executor(arguments.workers, arguments.scheduler) as executor, \
+            StudyProgress(f"tune {base.name}", arguments.quiet) as progress:
+        try:
+            outcome = located(label, lambda: tune(
+                base, executor, limits, arguments.samples, arguments.iterations,
+                arguments.span, arguments.seed, out, progress))
+        except KeyboardInterrupt:
+            sys.stderr.write(f"bondlift: tune interrupted; the runs so far are kept in "
+                             f"{out / 'results.jsonl'}: run the same command to resume\n")
+            raise
+    tuned = with_overrides(base, outcome.tuned_gains)
+    write_tuning_report(base, tuned, outcome, out)
+    _print_tuning(outcome, out)
+    return 0
+
+
+def write_tuning_report(base: LiftSpec, tuned: LiftSpec, outcome, out: Path) -> None:
+    """Step responses of both gain sets, report.html, tuned.yaml and tuning.json."""
+    from bondlift.reporting.plots import save_figure
+    from bondlift.reporting.report import write_report
+    from bondlift.scissor.simulation import prepare, run
+    from bondlift.scissor.studies.evaluate import design_metrics
+    from bondlift.scissor.studies.figures import step_responses
+
+    prepared = prepare(base)
+    runs = {"preset gains": (base, run(prepared), outcome.preset_gains,
+                             outcome.preset_objective),
+            "tuned gains": (tuned, run(prepared.for_design(tuned)), outcome.tuned_gains,
+                            outcome.tuned_objective)}
+    figure = step_responses({f"{name} ({_gains_text(gains)})": lift_run.series
+                             for name, (_, lift_run, gains, _) in runs.items()})
+    figures = save_figure(figure, out / "step_response")
+    pages = {}
+    for name, (spec, lift_run, gains, value) in runs.items():
+        metrics = design_metrics(spec, lift_run)
+        summary = {**lift_run.summary, "itae": metrics["itae"],
+                   "objective": value if math.isfinite(value) else None,
+                   **{key: gain for key, gain in gains.items()}}
+        pages[name] = {"summary": summary, "figures": [figures[0]], "animation": None}
+    limits = {k: v for k, v in outcome.limits.items() if v is not None}
+    write_report(out / "report.html", f"bondlift tune: {base.name}", pages,
+                 {"limits": limits, **lift_to_dict(tuned)})
+    save_lift(tuned, out / "tuned.yaml")
+    record = {"limits": limits, "evaluations": len(outcome.history),
+              "improvement": outcome.improvement,
+              "preset": {"gains": outcome.preset_gains,
+                         "objective": _finite(outcome.preset_objective),
+                         "metrics": outcome.preset_row.get("metrics")},
+              "tuned": {"gains": outcome.tuned_gains,
+                        "objective": _finite(outcome.tuned_objective),
+                        "metrics": outcome.tuned_row.get("metrics")}}
+    with atomic_write(out / "tuning.json") as handle:
+        json.dump(record, handle, indent=2)
+        handle.write("\n")
+
+
+def _finite(value: float) -> float | None:
+    return value if math.isfinite(value) else None
+
+
+def _gains_text(gains: dict[str, float]) -> str:
+    units = {"controller.kp": "V/m", "controller.ti": "s", "controller.td": "s"}
+    return ", ".join(f"{k.split('.')[-1]} {v:.4g} {units.get(k, '')}".strip()
+                     for k, v in gains.items())
+
+
+def _print_tuning(outcome, out: Path) -> None:
+    before, after = outcome.preset_objective, outcome.tuned_objective
+    print(f"tune: objective (ITAE with limit penalties) {before:.4g} -> {after:.4g} "
+          f"({-100 * outcome.improvement:+.1f} %) after {len(outcome.history)} runs")
+    print(f"  preset gains: {_gains_text(outcome.preset_gains)}")
+    print(f"  tuned gains:  {_gains_text(outcome.tuned_gains)}")
+    print(f"  wrote {out / 'report.html'}, {out / 'tuned.yaml'}")

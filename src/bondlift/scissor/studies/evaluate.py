@@ -1,0 +1,181 @@
+"""What a worker does with one design: the lift's run on a model compiled once.
+
+Each worker (a process of the local pool, a Dask worker process or thread) keeps the
+compiled lifts it has made, one per :func:`~bondlift.scissor.simulation.lift_structure`;
+a design only sets the parameters (:meth:`PreparedLift.for_design`) and runs with the
+same code as ``bondlift simulate``, so its numbers are those of a single run.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+import traceback
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from scipy.integrate import trapezoid
+
+from bondlift.errors import BondliftError
+from bondlift.io.liftfile import LiftSpec, with_overrides
+from bondlift.scissor.geometry import angle_at_height, static_slider_force
+from bondlift.scissor.simulation import (
+    LiftRun,
+    PreparedLift,
+    design_of,
+    lift_structure,
+    motor_drive_of,
+    prepare,
+    run,
+)
+
+SIZE_METRICS = ("peak_motor_torque", "rms_motor_torque", "peak_motor_current", "peak_power",
+                "time_to_target", "peak_platform_speed")
+"""The columns of ``bondlift size`` (SI): N m, N m, A, W, s, m/s."""
+
+SUMMARY_METRICS = ("peak_motor_torque", "rms_motor_torque", "peak_motor_current",
+                   "peak_electrical_power", "peak_platform_speed", "overshoot",
+                   "settling_time_2pct", "final_error", "energy_drawn")
+EXTRA_METRICS = ("peak_power", "time_to_target", "peak_motor_voltage", "itae",
+                 "static_holding_torque")
+ALL_METRICS = SUMMARY_METRICS + EXTRA_METRICS
+"""Every metric a design's row holds (see :func:`design_metrics`)."""
+
+_WORKER = threading.local()  # per thread: a Dask worker may run several threads
+
+
+def prepared_for(spec: LiftSpec) -> PreparedLift:
+    """This worker's compiled lift for ``spec``'s structure, set up for ``spec``."""
+    cache = getattr(_WORKER, "prepared", None)
+    if cache is None:
+        cache = _WORKER.prepared = {}
+    structure = lift_structure(spec)
+    if structure not in cache:
+        cache[structure] = prepare(spec)  # derived and compiled once per worker
+        return cache[structure]
+    return cache[structure].for_design(spec)
+
+
+def compiled_structures() -> int:
+    """How many lifts this worker has compiled (for tests and throughput checks)."""
+    return len(getattr(_WORKER, "prepared", {}))
+
+
+def warm(base: LiftSpec) -> int:
+    """Compile ``base``'s lift in this worker ahead of the designs; returns the count."""
+    prepared_for(base)
+    return compiled_structures()
+
+
+def itae(series: Mapping[str, np.ndarray]) -> float | None:
+    """Integral of time times absolute error, ``int t |H_ref - H| dt`` (m s^2)."""
+    time_ = np.asarray(series["time"], float)
+    error = np.asarray(series.get("reference_height", np.nan * time_), float) - \
+        np.asarray(series["platform_height"], float)
+    if not np.isfinite(error).all():
+        return None
+    return float(trapezoid(time_ * np.abs(error), time_))
+
+
+def static_holding_torque(spec: LiftSpec) -> float | None:
+    """The larger motor torque (N m) that holds the lift still at the move's two ends.
+
+    The closed form: :func:`~bondlift.scissor.geometry.static_slider_force` turned into
+    motor torque by :meth:`~bondlift.scissor.drives.MotorDrive.holding_torque`; a lower
+    bound of the peak torque of any move that starts and ends at rest there.
+    """
+    if spec.drive.type != "motor":
+        return None
+    design, drive = design_of(spec), motor_drive_of(spec)
+    torques = []
+    for height in (spec.scenario.initial_height, spec.scenario.target_height):
+        theta = angle_at_height(height, design.stages, design.length)
+        force = static_slider_force(theta, design.stages, design.platform_weight,
+                                    design.links_weight)
+        torques.append(abs(drive.holding_torque(float(force))))
+    return max(torques)
+
+
+def design_metrics(spec: LiftSpec, lift_run: LiftRun) -> dict[str, Any]:
+    """The metrics of one run (SI): the run's summary and :data:`EXTRA_METRICS`.
+
+    ``peak_power`` is the peak electrical power (W); ``time_to_target`` the time (s)
+    after which the platform stays within 2 % of the move from the target (``None`` if
+    it does not get there); ``itae`` the integral of time times absolute height error
+    (m s^2).
+    """
+    summary = lift_run.summary
+    metrics = {name: summary.get(name) for name in SUMMARY_METRICS}
+    voltage = lift_run.series.get("motor_voltage")
+    metrics.update(
+        peak_power=summary.get("peak_electrical_power"),
+        time_to_target=summary.get("settling_time_2pct"),
+        peak_motor_voltage=(float(np.nanmax(np.abs(voltage)))
+                            if voltage is not None and np.isfinite(voltage).any() else None),
+        itae=itae(lift_run.series) if spec.drive.type == "motor" else None,
+        static_holding_torque=static_holding_torque(spec))
+    return metrics
+
+
+def judge(spec: LiftSpec, metrics: Mapping[str, Any], task: Mapping[str, Any]) -> str:
+    """``"ok"``, or ``"inadequate: ..."`` naming each limit the design's motor misses.
+
+    Limits from ``task``: ``rated_torque`` (N m, against the RMS torque), ``max_torque``
+    (N m, peak), ``max_current`` (A, peak), ``max_power`` (W, peak), ``max_overshoot``
+    (%); for sizing the platform must also reach the target within the scenario.
+    """
+    reasons = []
+    if task.get("kind") == "size" and metrics.get("time_to_target") is None:
+        reasons.append(f"the platform does not settle at {spec.scenario.target_height:g} m "
+                       f"within {spec.scenario.duration:g} s")
+    checks = (("rated_torque", "rms_motor_torque", "RMS torque", "N*m"),
+              ("max_torque", "peak_motor_torque", "peak torque", "N*m"),
+              ("max_current", "peak_motor_current", "peak current", "A"),
+              ("max_power", "peak_power", "peak power", "W"),
+              ("max_overshoot", "overshoot", "overshoot", "%"))
+    for limit, metric, label, unit in checks:
+        bound, value = task.get(limit), metrics.get(metric)
+        if bound is not None and value is not None and value > bound:
+            reasons.append(f"{label} {value:.4g} {unit} above {bound:g} {unit}")
+    return "inadequate: " + "; ".join(reasons) if reasons else "ok"
+
+
+def evaluate(base: LiftSpec, design: Mapping[str, float], task: Mapping[str, Any]) -> dict:
+    """Run one design of a study; never raises for the design's own failures.
+
+    Parameters
+    ----------
+    base
+        The study's lift.
+    design
+        Overrides of :func:`~bondlift.io.liftfile.with_overrides`.
+    task
+        What is asked: ``kind`` (``"size"``, ``"sweep"`` or ``"tune"``) and the limits of
+        :func:`judge`.
+
+    Returns
+    -------
+    dict
+        ``design``, ``metrics`` (:data:`ALL_METRICS`, ``None`` where not applicable),
+        ``status`` (``"ok"``, ``"inadequate: ..."`` or ``"failed: REASON"``: an invalid
+        design such as an unreachable target, a solver failure, a singular
+        configuration, no static equilibrium), ``warnings`` and ``seconds`` (wall time).
+    """
+    started = time.perf_counter()
+    row: dict[str, Any] = {"design": dict(design), "metrics": dict.fromkeys(ALL_METRICS),
+                           "warnings": []}
+    try:
+        spec = with_overrides(base, design)
+        prepared = prepared_for(spec)
+        lift_run = run(prepared, columns=("reference_height",))
+        row["metrics"] = design_metrics(spec, lift_run)
+        row["warnings"] = list(lift_run.summary.get("warnings", []))
+        row["status"] = judge(spec, row["metrics"], task)
+    except BondliftError as exc:
+        row["status"] = f"failed: {exc}"
+    except Exception as exc:  # a bug must not end the study; keep what it says
+        last = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        row["status"] = f"failed: internal error: {last}"
+    row["seconds"] = time.perf_counter() - started
+    return row

@@ -1,0 +1,227 @@
+"""Where the designs run: a local process pool (default) or a Dask distributed cluster.
+
+Both take the same tasks (``key -> (base, design, task)``) and yield ``(key, row)`` as
+designs finish, in any order; the study code above them does not know which one runs.
+Each worker process compiles the lift once (on its first design) and then only
+changes parameters.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+import time
+import uuid
+from collections.abc import Iterator, Mapping
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any
+
+from bondlift.errors import BondliftError
+from bondlift.scissor.studies.evaluate import evaluate, warm
+
+WORKER_DEATHS = 3  # a design in flight when its worker died this often is recorded failed
+
+
+class ExecutorError(BondliftError):
+    """The workers cannot be reached or started."""
+
+
+def _died(count: int) -> dict:
+    return {"metrics": {}, "warnings": [], "seconds": 0.0,
+            "status": f"failed: the worker process died {count} times while running this "
+                      "design (out of memory, killed, or a crash in the solver)"}
+
+
+class LocalPool:
+    """A pool of ``workers`` local processes (default: every core).
+
+    Processes are started with ``spawn`` (no state inherited from the caller); each
+    compiles a lift on its first design of that structure. A worker that dies (killed,
+    out of memory) is replaced and its designs are run again; a design whose worker
+    dies :data:`WORKER_DEATHS` times is recorded as failed.
+    """
+
+    def __init__(self, workers: int | None = None) -> None:
+        self.workers = max(1, int(workers or os.cpu_count() or 1))
+        self._pool: ProcessPoolExecutor | None = None
+
+    def __enter__(self) -> LocalPool:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+    def _start(self) -> ProcessPoolExecutor:
+        if self._pool is None:
+            self._pool = ProcessPoolExecutor(self.workers,
+                                             mp_context=multiprocessing.get_context("spawn"),
+                                             initializer=_ignore_interrupts)
+        return self._pool
+
+    def warm(self, base) -> None:
+        """Start every worker and compile ``base``'s lift in each (before timing)."""
+        pool = self._start()
+        futures = [pool.submit(_warm_slowly, base) for _ in range(self.workers)]
+        for future in futures:
+            future.result()
+
+    def run(self, tasks: Mapping[str, tuple]) -> Iterator[tuple[str, dict]]:
+        """Yield ``(key, row)`` for every task as it finishes."""
+        queue = list(tasks)
+        deaths: dict[str, int] = {}
+        running: dict[Future, str] = {}
+        while queue or running:
+            pool = self._start()
+            # keep only as many designs in flight as there are workers: when one dies,
+            # the designs it may have been running are known
+            while queue and len(running) < self.workers:
+                key = queue.pop(0)
+                try:
+                    running[pool.submit(evaluate, *tasks[key])] = key
+                except BrokenProcessPool:  # a worker died since the last wait
+                    queue.insert(0, key)
+                    break
+            if not running:
+                self._discard()
+                continue
+            done, _ = wait(running, return_when=FIRST_COMPLETED)
+            broken = False
+            for future in done:
+                key = running.pop(future)
+                try:
+                    yield key, future.result()
+                except BrokenProcessPool:
+                    broken = True
+                    deaths[key] = deaths.get(key, 0) + 1
+                    if deaths[key] >= WORKER_DEATHS:
+                        yield key, _died(deaths[key])
+                    else:
+                        queue.insert(0, key)
+            if broken:
+                for future, key in list(running.items()):
+                    running.pop(future)
+                    deaths[key] = deaths.get(key, 0) + 1
+                    if deaths[key] >= WORKER_DEATHS:
+                        yield key, _died(deaths[key])
+                    else:
+                        queue.insert(0, key)
+                self._discard()
+
+    def _discard(self) -> None:
+        pool, self._pool = self._pool, None
+        if pool is not None:
+            _terminate(pool)
+
+    def close(self) -> None:
+        """Stop the workers now (designs in flight are dropped, not recorded)."""
+        self._discard()
+
+
+def _ignore_interrupts() -> None:
+    # Ctrl-C reaches the whole process group: the study (parent) handles it and stops
+    # the workers, which must not die mid-design printing tracebacks of their own
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _warm_slowly(base) -> int:
+    # long enough that each warm-up lands on its own process
+    count = warm(base)
+    time.sleep(0.2)
+    return count
+
+
+def _terminate(pool: ProcessPoolExecutor) -> None:
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
+    for process in processes:
+        process.join(timeout=5)
+
+
+class DaskCluster:
+    """An existing Dask distributed cluster, by scheduler address or ``Client``.
+
+    Parameters
+    ----------
+    scheduler
+        ``tcp://HOST:PORT`` of a running scheduler, or a ``distributed.Client``.
+    """
+
+    def __init__(self, scheduler: Any) -> None:
+        try:
+            from distributed import Client
+        except ImportError:  # pragma: no cover - a dependency of bondlift
+            raise ExecutorError("--scheduler needs the 'distributed' package "
+                                "(pip install 'dask[distributed]')", "--scheduler") from None
+        self._own = not isinstance(scheduler, Client)
+        if self._own:
+            try:
+                self.client = Client(str(scheduler), timeout="10s", set_as_default=False)
+            except (OSError, TimeoutError) as exc:
+                raise ExecutorError(f"cannot reach the Dask scheduler ({exc}); start one "
+                                    "with 'dask scheduler' and workers with 'dask worker "
+                                    "ADDRESS'", str(scheduler)) from None
+        else:
+            self.client = scheduler
+        self._base = None
+
+    def __enter__(self) -> DaskCluster:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+    @property
+    def workers(self) -> int:
+        return max(1, sum(self.client.nthreads().values()))
+
+    def warm(self, base) -> None:
+        """Compile ``base``'s lift on the workers' threads (one warm-up task per thread)."""
+        futures = [self.client.submit(_warm_slowly, base, pure=False)
+                   for _ in range(self.workers)]
+        self.client.gather(futures)
+
+    def run(self, tasks: Mapping[str, tuple]) -> Iterator[tuple[str, dict]]:
+        """Yield ``(key, row)`` for every task as it finishes."""
+        from distributed import as_completed
+
+        if not tasks:
+            return
+        shared: dict[int, Any] = {}
+        futures = {}
+        for key, (base, design, task) in tasks.items():
+            if id(base) not in shared:  # send the lift once, not with every design
+                shared[id(base)] = self.client.scatter(base, broadcast=True, hash=False)
+            future = self.client.submit(evaluate, shared[id(base)], design, task,
+                                        key=f"bondlift-design-{key}-{uuid.uuid4().hex[:8]}",
+                                        pure=False)
+            futures[future] = key
+        completed = as_completed(list(futures))
+        try:
+            for future in completed:
+                key = futures[future]
+                try:
+                    row = future.result()
+                except Exception as exc:  # KilledWorker and the like: the study goes on
+                    row = {"metrics": {}, "warnings": [], "seconds": 0.0,
+                           "status": f"failed: {type(exc).__name__}: {exc}"}
+                yield key, row
+        finally:
+            for future in futures:
+                if not future.done():
+                    future.cancel()
+
+    def close(self) -> None:
+        if self._own:
+            self.client.close()
+
+
+def open_executor(workers: int | None = None, scheduler: Any = None):
+    """A :class:`DaskCluster` if ``scheduler`` is given, else a :class:`LocalPool`."""
+    if scheduler is not None:
+        return DaskCluster(scheduler)
+    return LocalPool(workers)

@@ -1,0 +1,109 @@
+"""Figures of a study, drawn from its table rows; saving them is the caller's job.
+
+Each function returns a matplotlib figure (python-control's split between results and
+plotting): :func:`torque_against_key` is the paper's claim, motor torque against link
+length, one curve per combination of the other varied keys; :func:`step_responses`
+overlays step responses (tuning: preset against tuned gains).
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Mapping, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only; no display is assumed
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+LABELS = {"peak_motor_torque": "peak motor torque (N·m)",
+          "rms_motor_torque": "RMS motor torque (N·m)",
+          "link_length": "link length L (m)", "link.length": "link length L (m)"}
+
+
+def _label(key: str) -> str:
+    return LABELS.get(key, key)
+
+
+def torque_against_key(designs: Sequence[Mapping[str, float]], rows: Sequence[Mapping],
+                       x_key: str,
+                       metrics: Sequence[str] = ("peak_motor_torque", "rms_motor_torque"),
+                       ) -> Figure:
+    """Metrics against ``x_key``, one curve per combination of the other varied keys.
+
+    Dashed lines on the peak-torque panel: the static holding torque at the worse end of
+    the move (closed form), the bound the peak cannot fall below.
+
+    Parameters
+    ----------
+    designs
+        The designs' overrides.
+    rows
+        Their store rows (``metrics``, ``status``), same order; failed designs are gaps.
+    x_key
+        The key on the horizontal axis (e.g. ``link_length``).
+    metrics
+        One panel per metric.
+    """
+    others = [k for k in dict.fromkeys(itertools.chain.from_iterable(designs)) if k != x_key]
+    curves: dict[tuple, list[tuple[float, list[float]]]] = {}
+    for design, row in zip(designs, rows, strict=True):
+        values = row.get("metrics") or {}
+        group = tuple(design.get(k) for k in others)
+        static = values.get("static_holding_torque")
+        curves.setdefault(group, []).append(
+            (design[x_key], [np.nan if values.get(m) is None else values[m] for m in metrics],
+             np.nan if static is None else static))
+    figure, axes = plt.subplots(len(metrics), 1, sharex=True, squeeze=False,
+                                figsize=(7, 2.6 * len(metrics) + 0.8))
+    for group, points in sorted(curves.items(), key=lambda item: str(item[0])):
+        points.sort(key=lambda point: point[0])
+        x = [p[0] for p in points]
+        label = ", ".join(f"{k} = {v:.4g}" for k, v in zip(others, group, strict=True)) or None
+        for index, (axis, metric) in enumerate(zip(axes[:, 0], metrics, strict=True)):
+            line, = axis.plot(x, [p[1][index] for p in points], marker="o", ms=3.5, lw=1.4,
+                              label=label)
+            if metric == "peak_motor_torque":  # the closed-form lower bound
+                axis.plot(x, [p[2] for p in points], ls="--", lw=1.0, color=line.get_color())
+    for axis, metric in zip(axes[:, 0], metrics, strict=True):
+        axis.set_ylabel(_label(metric))
+        axis.grid(True, alpha=0.3)
+    axes[-1, 0].set_xlabel(_label(x_key))
+    if "peak_motor_torque" in metrics:
+        axes[0, 0].plot([], [], ls="--", lw=1.0, color="0.4",
+                        label="static holding torque (closed form)")
+    axes[0, 0].legend(fontsize=7.5, loc="best")
+    figure.suptitle(f"motor torque against {_label(x_key)}")
+    figure.tight_layout()
+    return figure
+
+
+def step_responses(series: Mapping[str, Mapping[str, np.ndarray]]) -> Figure:
+    """Platform height (with the reference), motor voltage and torque of several runs.
+
+    Parameters
+    ----------
+    series
+        Run label to its time series (``time``, ``platform_height``,
+        ``reference_height``, ``motor_voltage``, ``motor_torque``).
+    """
+    panels = (("platform_height", "platform height H (m)"),
+              ("motor_voltage", "motor voltage (V)"), ("motor_torque", "motor torque (N·m)"))
+    figure, axes = plt.subplots(len(panels), 1, sharex=True, figsize=(7, 7.2))
+    for label, run in series.items():
+        for axis, (column, _) in zip(axes, panels, strict=True):
+            axis.plot(run["time"], run[column], lw=1.4, label=label)
+    first = next(iter(series.values()), None)
+    if first is not None and "reference_height" in first:
+        axes[0].plot(first["time"], first["reference_height"], lw=1.1, ls="--", color="0.35",
+                     label="reference")
+    for axis, (_, text) in zip(axes, panels, strict=True):
+        axis.set_ylabel(text)
+        axis.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=8)
+    axes[-1].set_xlabel("time (s)")
+    figure.suptitle("step response: preset against tuned gains")
+    figure.tight_layout()
+    return figure
