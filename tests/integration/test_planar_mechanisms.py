@@ -128,7 +128,9 @@ def slider_crank_errors(result):
 @pytest.fixture(scope="module")
 def slider_crank_runs():
     model = compile_system(derive_equations(slider_crank_graph()))
-    return run(model, STIFFNESS, 3), run(model, 10 * STIFFNESS, 3)
+    # tight enough that the solver's error stays well below the pin compliance's at 10 k
+    return (run(model, STIFFNESS, 3, rtol=1e-10, atol=1e-12),
+            run(model, 10 * STIFFNESS, 3, rtol=1e-10, atol=1e-12))
 
 
 def test_slider_crank_follows_closed_form(slider_crank_runs):

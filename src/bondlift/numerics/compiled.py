@@ -111,6 +111,8 @@ class CompiledModel:
         self.output_function = ca.Function("outputs", [self.t, self.x, self.p], [outputs])
         self._outputs_expression = outputs
         self._subsets: dict[tuple, ca.Function] = {}
+        self.switching_function = self._switching(system)
+        self._switching_maps: dict[int, ca.Function] = {}
         self._events: dict[tuple, ca.Function] = {}
         self._integrators: dict[tuple, ca.Function] = {}
         self.compile_time = time.perf_counter() - started
@@ -167,6 +169,69 @@ class CompiledModel:
                 self._unknowns.numel() and ca.depends_on(value, self._unknowns)):
             raise ModelError("must depend on parameters only", where)
         return value
+
+    def _switching(self, system: EquationSystem) -> ca.Function | None:
+        """Switching functions of the inputs: zero where an input of time alone switches.
+
+        From ``step()``, ``min``/``max``/``clip``, ``abs`` and ``sign`` whose arguments do
+        not depend on the states (set-point profiles, timed loads). Returns a function of
+        ``(t, p)`` or ``None``.
+        """
+        candidates = set()
+        for expression in [e for _, e in system.definitions] + list(system.rates):
+            for atom in expression.atoms(sp.Heaviside, sp.Abs, sp.sign):
+                candidates.add(atom.args[0])
+            for atom in expression.atoms(sp.Min, sp.Max):
+                arguments = atom.args
+                candidates |= {a - b for a, b in zip(arguments[:-1], arguments[1:],
+                                                     strict=True)}
+        sx_t, sx_x, sx_p = self._sx
+        functions = []
+        for candidate in candidates:
+            value = self.translator(candidate)
+            independent = not ca.depends_on(value, sx_x) and not (
+                self._unknowns.numel() and ca.depends_on(value, self._unknowns))
+            if independent and ca.depends_on(value, sx_t):
+                functions.append(value)
+        if not functions:
+            return None
+        return ca.Function("switching", [sx_t, sx_p], [ca.vertcat(*functions)])
+
+    def breakpoints(self, parameters: np.ndarray, grid: np.ndarray) -> np.ndarray:
+        """Times (s) in ``grid``'s span where an input of time alone switches.
+
+        Found as sign changes of the switching functions between grid points, refined by
+        bisection; two switches within one output interval are not resolved.
+        """
+        if self.switching_function is None:
+            return np.zeros(0)
+        key = len(grid)
+        if key not in self._switching_maps:
+            self._switching_maps[key] = self.switching_function.map(key)
+        values = np.array(self._switching_maps[key](grid.reshape(1, -1),
+                                                    np.tile(parameters.reshape(-1, 1),
+                                                            (1, key))))
+        times = []
+        for row, series in enumerate(values):
+            sign = np.sign(series)
+            zero = sign == 0
+            # a run of exact zeros (a function at rest, e.g. max(0, t - t0)) switches where
+            # it starts and where it ends
+            times += [float(grid[k]) for k in np.nonzero(zero[1:] & ~zero[:-1])[0] + 1]
+            times += [float(grid[k]) for k in np.nonzero(zero[:-1] & ~zero[1:])[0]]
+            for k in np.nonzero(sign[:-1] * sign[1:] < 0)[0]:
+                low, high = float(grid[k]), float(grid[k + 1])
+                for _ in range(60):
+                    middle = 0.5 * (low + high)
+                    value = float(self.switching_function(middle, parameters)[row])
+                    if np.sign(value) == sign[k]:
+                        low = middle
+                    else:
+                        high = middle
+                    if high - low <= 1e-13 * max(1.0, abs(high)):
+                        break
+                times.append(high)
+        return np.unique(np.array(times))
 
     def output_subset(self, names: tuple[str, ...], count: int) -> ca.Function:
         """A cached function returning the outputs ``names`` at ``count`` points at once."""
@@ -300,9 +365,6 @@ class CompiledModel:
                          max_steps: int, shifted: bool,
                          max_order: int | None = None) -> ca.Function:
         options = self._options(method, rtol, atol, max_steps, max_order)
-        # never step over more than one output interval: a quiet start (zero rates)
-        # must not let the solver jump past a later input such as step(t0)
-        options["max_step_size"] = float(np.max(np.diff(grid)))
         if shifted:  # time relative to a start time t0 carried as an extra parameter
             t0 = type(self.x).sym("t0")
             ode = ca.substitute(self.rhs_expression, self.t, self.t + t0)

@@ -25,7 +25,7 @@ from bondlift.numerics.result import Result
 CASADI_METHODS = ("cvodes", "adams")
 SCIPY_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 METHODS = CASADI_METHODS + SCIPY_METHODS
-CHUNK = 1000  # output intervals per integrator call when the run is watched (events, progress)
+CHUNK = 1000  # output intervals per integrator call (progress and events are checked between)
 
 
 def output_grid(t_end: float, dt_out: float, t_start: float = 0.0) -> np.ndarray:
@@ -132,71 +132,85 @@ class _CasadiRun:
         self.steps = 0
 
     def execute(self) -> Result:
-        if not self.events and self.progress is None:
+        """Integrate segment by segment (the same segments whether watched or not).
+
+        Segments end every :data:`CHUNK` output intervals and at the switching times of
+        ``step()`` inputs, where the solver restarts: it never steps over an input that
+        switches, however quiet the start, and needs no cap on its step size.
+        """
+        times, states = [self.grid[0]], [np.asarray(self.x0, float)]
+        x = states[0]  # the state at the start of the next segment (not always an output)
+        for start, stop, segment in self.segments():
+            relative = np.round(segment - start, 12)
+            integrator = self.model.integrator(self.method, relative, self.rtol, self.atol,
+                                               self.max_steps, shifted=True,
+                                               max_order=self.max_order)
             try:
-                integrator = self.model.integrator(self.method, self.grid, self.rtol, self.atol,
-                                                   self.max_steps, max_order=self.max_order)
-                states = np.array(integrator(x0=self.x0, p=self.p)["xf"]).T
-                self.steps = int(integrator.stats().get("nsteps", 0))
-                return self.result(self.grid, states)
-            except RuntimeError:
-                pass  # rerun in chunks to keep what can be computed and report where it failed
-        return self.chunked()
+                out = integrator(x0=x, p=np.append(self.p, start))
+            except RuntimeError as exc:
+                self.advance_to_failure(times, states, segment, x)
+                return self.result(times, states, "failed", _solver_failure(exc, times[-1]))
+            self.steps += int(integrator.stats().get("nsteps", 0))
+            values = np.array(out["xf"]).T[1:]
+            if self.event_function is not None:
+                hit = self.first_event(start, x, segment[1:], values)
+                if hit is not None:
+                    index, name, t_event, x_event = hit
+                    keep = [k for k in range(index) if self.is_output(segment[k + 1])]
+                    times += [segment[k + 1] for k in keep] + [t_event]
+                    states += [values[k] for k in keep] + [x_event]
+                    return self.result(times, states, "event", f"stop event {name!r} at "
+                                       f"t = {t_event:.6g} s", name)
+            for t_k, x_k in zip(segment[1:], values, strict=True):
+                if self.is_output(t_k):
+                    times.append(t_k)
+                    states.append(x_k)
+            x = values[-1]
+            if self.progress is not None:
+                self.progress(float(stop))
+        return self.result(times, states)
+
+    def is_output(self, t: float) -> bool:
+        return t in self._outputs
+
+    def segments(self) -> list[tuple[float, float, np.ndarray]]:
+        """``(start, stop, times)`` of each integrator call; ``times`` includes both ends."""
+        self._outputs = set(self.grid[1:].tolist())
+        boundaries = {float(self.grid[0]), float(self.grid[-1])}
+        boundaries |= set(self.grid[CHUNK:-1:CHUNK].tolist())
+        switches = self.model.breakpoints(self.p, self.grid)
+        boundaries |= {float(b) for b in switches if self.grid[0] < b < self.grid[-1]}
+        ordered = sorted(boundaries)
+        segments = []
+        for start, stop in zip(ordered[:-1], ordered[1:], strict=True):
+            inside = self.grid[(self.grid > start) & (self.grid < stop)]
+            segments.append((start, stop, np.concatenate([[start], inside, [stop]])))
+        return segments
 
     def result(self, times, states, status="complete", message="", event=None) -> Result:
         return Result(np.asarray(times, float), np.asarray(states, float).reshape(len(times), -1),
                       self.p, self.model, status, message, event, {"steps": self.steps})
 
-    def chunked(self) -> Result:
-        times, states = [self.grid[0]], [self.x0]
-        start, x = 0, self.x0
-        while start < len(self.grid) - 1:
-            stop = min(start + CHUNK, len(self.grid) - 1)
-            relative = self.grid[start:stop + 1] - self.grid[start]
-            integrator = self.model.integrator(self.method, np.round(relative, 12), self.rtol,
-                                               self.atol, self.max_steps, shifted=True,
-                                               max_order=self.max_order)
-            try:
-                out = integrator(x0=x, p=np.append(self.p, self.grid[start]))
-            except RuntimeError as exc:
-                self.advance_to_failure(times, states, start, stop)
-                return self.result(times, states, "failed", _solver_failure(exc, times[-1]))
-            self.steps += int(integrator.stats().get("nsteps", 0))
-            chunk = np.array(out["xf"]).T[1:]
-            chunk_times = self.grid[start + 1:stop + 1]
-            if self.event_function is not None:
-                hit = self.first_event(times[-1], states[-1], chunk_times, chunk)
-                if hit is not None:
-                    index, name, t_event, x_event = hit
-                    times += list(chunk_times[:index]) + [t_event]
-                    states += list(chunk[:index]) + [x_event]
-                    return self.result(times, states, "event", f"stop event {name!r} at "
-                                       f"t = {t_event:.6g} s", name)
-            times += list(chunk_times)
-            states += list(chunk)
-            x = chunk[-1]
-            start = stop
-            if self.progress is not None:
-                self.progress(float(times[-1]))
-        return self.result(times, states)
-
-    def advance_to_failure(self, times: list, states: list, start: int, stop: int) -> None:
-        """Integrate a failed chunk one output interval at a time, keeping what succeeds."""
-        for k in range(start, stop):
-            relative = np.round(self.grid[k:k + 2] - self.grid[k], 12)
+    def advance_to_failure(self, times: list, states: list, segment: np.ndarray,
+                           x: np.ndarray) -> None:
+        """Integrate a failed segment one output interval at a time, keeping what succeeds."""
+        for start, stop in zip(segment[:-1], segment[1:], strict=True):
+            relative = np.round(np.array([0.0, stop - start]), 12)
             integrator = self.model.integrator(self.method, relative, self.rtol, self.atol,
                                                self.max_steps, shifted=True,
                                                max_order=self.max_order)
             try:
-                out = integrator(x0=states[-1], p=np.append(self.p, self.grid[k]))
+                out = integrator(x0=x, p=np.append(self.p, start))
             except RuntimeError:
                 return
             x_next = np.array(out["xf"])[:, -1]
             if self.event_function is not None and self.first_event(
-                    times[-1], states[-1], self.grid[k + 1:k + 2], x_next[None, :]):
+                    start, x, np.array([stop]), x_next[None, :]):
                 return
-            times.append(self.grid[k + 1])
-            states.append(x_next)
+            x = x_next
+            if self.is_output(stop):
+                times.append(stop)
+                states.append(x)
 
     def event_values(self, t, x) -> np.ndarray:
         return np.array(self.event_function(t, x, self.p)).ravel()
