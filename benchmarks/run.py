@@ -16,7 +16,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from benchmarks import paper_scenario, passive_lift, scaling, stiff_chain  # noqa: E402
+from benchmarks import (  # noqa: E402
+    paper_scenario,
+    passive_lift,
+    scaling,
+    stiff_chain,
+    sweep_throughput,
+)
 from benchmarks.timing import peak_rss_mb  # noqa: E402
 
 WORKLOADS = {
@@ -24,6 +30,7 @@ WORKLOADS = {
     paper_scenario.WORKLOAD: paper_scenario.measure,
     scaling.WORKLOAD: scaling.measure,
     stiff_chain.WORKLOAD: stiff_chain.measure,
+    sweep_throughput.WORKLOAD: sweep_throughput.measure,
 }
 
 
