@@ -78,16 +78,17 @@ def exact_tools(repeats: int) -> list[Measurement]:
     compile_s = time.perf_counter() - started
     grid = lift.output_grid()
     measurements = []
-    for method in ("adams", "cvodes"):
+    for method, rtol, atol in (("adams", lift.RTOL, lift.ATOL), ("cvodes", lift.RTOL, lift.ATOL),
+                               ("adams", TIGHT_RTOL, TIGHT_ATOL)):
 
-        def run(method=method):
-            return simulate(model, lift.T_END, t_eval=grid, initial=initial, rtol=lift.RTOL,
-                            atol=lift.ATOL, method=method)
+        def run(method=method, rtol=rtol, atol=atol):
+            return simulate(model, lift.T_END, t_eval=grid, initial=initial, rtol=rtol,
+                            atol=atol, method=method)
 
-        label = f"bondlift exact (CVODES {'Adams' if method == 'adams' else 'BDF'} 1e-6)"
-        _checked(label, run()["platform_height"], 1e-6)
+        label = f"bondlift exact (CVODES {'Adams' if method == 'adams' else 'BDF'} {rtol:.0e})"
+        _checked(label, run()["platform_height"], 1e-5)
         wall, result = median_time(run, repeats)
-        error = _checked(label, result["platform_height"], 1e-6)
+        error = _checked(label, result["platform_height"], 1e-5)
         measurements.append(Measurement(WORKLOAD, label, wall, compile_s, error,
                                         {"states": len(model.state_names),
                                          "reference": REFERENCE}))

@@ -41,7 +41,6 @@ __all__ = [
     "KaneLift",
     "build_pydy",
     "derive",
-    "pydy_lift",
     "rhs",
 ]
 
@@ -205,24 +204,3 @@ def build_pydy(
     return lift.ivp_runner(f, method, rtol, atol,
                            lambda theta: numeric_height(theta, lift.L))
 
-
-def pydy_lift(rtol: float = lift.RTOL, atol: float = lift.ATOL, method: str = "RK45") -> Result:
-    """Build and run the Kane peer; see :func:`build_pydy`.
-
-    Parameters
-    ----------
-    rtol : float, optional
-        Relative tolerance (-).
-    atol : float, optional
-        Absolute tolerance (rad, rad/s).
-    method : str, optional
-        ``solve_ivp`` method.
-
-    Returns
-    -------
-    t : numpy.ndarray
-        Output times (s), shape ``(N_OUT,)``.
-    H : numpy.ndarray
-        Platform height (m), shape ``(N_OUT,)``.
-    """
-    return build_pydy(rtol, atol, method)()
