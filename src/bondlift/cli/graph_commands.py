@@ -5,8 +5,6 @@ from __future__ import annotations
 import argparse
 import difflib
 import json
-import sys
-from importlib import resources
 from pathlib import Path
 
 from bondlift.cli.progress import SimulationProgress
@@ -194,17 +192,3 @@ def demo_command(arguments: argparse.Namespace) -> int:
 
     return demo_lift(arguments.out, arguments.quiet)
 
-
-def netlist_demo_command(arguments: argparse.Namespace) -> int:
-    """The packaged mass-spring-damper netlist (the engine's smallest example)."""
-    example = resources.files("bondlift.examples") / "msd.yaml"
-    with resources.as_file(example) as path:
-        netlist = read(path)
-        namespace = argparse.Namespace(file=path, preset=None, t_end=None, dt_out=None,
-                                       method=None,
-                                       rtol=None, atol=None, out=arguments.out, plot=True,
-                                       quiet=arguments.quiet)
-        code = simulate_command(namespace)
-    print(f"demo: mass-spring-damper '{netlist.graph.name}' simulated; see "
-          f"{arguments.out}/timeseries.png", file=sys.stdout)
-    return code
