@@ -266,3 +266,24 @@ def test_bad_study_input_is_one_line_and_exit_2(arguments, fragment, tmp_path, c
     assert main([*arguments, "--out", str(tmp_path / "out"), "--quiet"]) == 2
     error = capsys.readouterr().err.strip().splitlines()
     assert len(error) == 1 and fragment in error[0]
+
+
+def test_inverse_dynamics_sizing_follows_the_profile(tmp_path):
+    from bondlift.cli import main
+
+    out = tmp_path / "inverse"
+    code = main(["size", "--preset", "paper-2stage", "--vary", "link_length=3.8:4.4:2",
+                 "--profile", "scurve", "--max-speed", "0.1", "--inverse", "--out", str(out),
+                 "--quiet", "--workers", "1"])
+    assert code == 0
+    import csv
+
+    with open(out / "designs.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    assert [r["status"] for r in rows] == ["ok", "ok"]
+    for row in rows:
+        # 1 m at 0.1 m/s, reaching full speed in 1 s: 11 s, peak speed exactly 0.1 m/s
+        assert float(row["time_to_target"]) == pytest.approx(11.0, abs=0.02)
+        assert float(row["peak_platform_speed"]) == pytest.approx(0.1, rel=1e-5)
+    # longer links carry the same load at a worse lever: more torque
+    assert float(rows[1]["peak_motor_torque"]) > float(rows[0]["peak_motor_torque"])

@@ -72,6 +72,9 @@ def register(commands: argparse._SubParsersAction) -> None:
     size.add_argument("--max-speed", help="profile speed limit (m/s)")
     size.add_argument("--max-acceleration", help="s-curve acceleration limit (m/s^2; "
                       "default: the lift file's, else reaching --max-speed in 1 s)")
+    size.add_argument("--inverse", action="store_true",
+                      help="inverse dynamics along the --profile (ramp or scurve) instead "
+                      "of the closed loop: the torque that follows the profile exactly")
     size.add_argument("--rated-torque", type=float, metavar="N*m",
                       help="the motor's continuous torque: the RMS torque must not exceed it")
     size.add_argument("--max-torque", type=float, metavar="N*m", help="peak torque limit")
@@ -240,11 +243,15 @@ def size_command(arguments: argparse.Namespace) -> int:
     if base.drive.type != "motor":
         raise ModelError("motor sizing needs a motor drive ('drive: {type: motor, ...}')",
                          f"{label}: scissor_lift.drive.type")
+    if arguments.inverse and (base.scenario.reference == "step"
+                              or base.scenario.max_speed is None):
+        raise ModelError("inverse dynamics follows a motion profile: add --profile ramp or "
+                         "--profile scurve with --max-speed", f"{label}: --inverse")
     axes = located(label, lambda: [parse_grid(text, "--vary") for text in arguments.vary])
     located(label, lambda: check_keys(base, [a.key for a in axes]))
     study = size_study(base, grid_designs(axes), rated_torque=arguments.rated_torque,
                        max_torque=arguments.max_torque, max_current=arguments.max_current,
-                       max_power=arguments.max_power)
+                       max_power=arguments.max_power, inverse=arguments.inverse or None)
     out = arguments.out or Path("bondlift-out") / f"{base.name}-size"
     outcome = execute(study, out, arguments, label, "size")
     write_size_plots(outcome, out)

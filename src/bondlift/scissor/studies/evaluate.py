@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from scipy.integrate import trapezoid
 
-from bondlift.errors import BondliftError
+from bondlift.errors import BondliftError, ModelError
 from bondlift.io.liftfile import LiftSpec, with_overrides
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
 from bondlift.scissor.simulation import (
@@ -118,6 +118,37 @@ def design_metrics(spec: LiftSpec, lift_run: LiftRun) -> dict[str, Any]:
     return metrics
 
 
+def inverse_metrics(spec: LiftSpec) -> dict[str, Any]:
+    """Sizing metrics by inverse dynamics along the scenario's ramp or S-curve profile.
+
+    The current is the torque over the torque constant and the electrical power
+    ``(R i + K w) i`` (the inductance's share is neglected); ``time_to_target`` is the
+    profile's own duration. Each design is derived and compiled on its own.
+    """
+    from bondlift.scissor.inverse import inverse_dynamics
+
+    scenario = spec.scenario
+    if scenario.reference == "step" or scenario.max_speed is None:
+        raise ModelError("inverse-dynamics sizing follows a ramp or S-curve profile: give "
+                         "--profile ramp|scurve and --max-speed", "--inverse")
+    acceleration = scenario.max_acceleration if scenario.reference == "scurve" else None
+    drive = inverse_dynamics(spec, scenario.max_speed, acceleration)
+    motor = spec.drive.motor
+    current = drive.motor_torque / motor.torque_constant
+    power = (motor.resistance * current + motor.torque_constant * drive.motor_speed) * current
+    move = abs(scenario.target_height - scenario.initial_height)
+    away = np.nonzero(np.abs(drive.platform_height - scenario.target_height) > 1e-6 * move)[0]
+    speed = np.gradient(drive.platform_height, drive.time)
+    return {"peak_motor_torque": drive.peak_motor_torque,
+            "rms_motor_torque": drive.rms_motor_torque,
+            "peak_motor_current": float(np.abs(current).max()),
+            "peak_power": float(np.abs(power).max()),
+            "time_to_target": float(drive.time[min(away[-1] + 1, len(drive.time) - 1)])
+            if len(away) else 0.0,
+            "peak_platform_speed": float(np.abs(speed).max()),
+            "static_holding_torque": static_holding_torque(spec)}
+
+
 def judge(spec: LiftSpec, metrics: Mapping[str, Any], task: Mapping[str, Any]) -> str:
     """``"ok"``, or ``"inadequate: ..."`` naming each limit the design's motor misses.
 
@@ -167,10 +198,13 @@ def evaluate(base: LiftSpec, design: Mapping[str, float], task: Mapping[str, Any
                            "warnings": []}
     try:
         spec = with_overrides(base, design)
-        prepared = prepared_for(spec)
-        lift_run = run(prepared, columns=("reference_height",))
-        row["metrics"] = design_metrics(spec, lift_run)
-        row["warnings"] = list(lift_run.summary.get("warnings", []))
+        if task.get("inverse"):
+            row["metrics"].update(inverse_metrics(spec))
+        else:
+            prepared = prepared_for(spec)
+            lift_run = run(prepared, columns=("reference_height",))
+            row["metrics"] = design_metrics(spec, lift_run)
+            row["warnings"] = list(lift_run.summary.get("warnings", []))
         row["status"] = judge(spec, row["metrics"], task)
     except BondliftError as exc:
         row["status"] = f"failed: {exc}"
