@@ -209,8 +209,7 @@ class CompiledModel:
         if key not in self._switching_maps:
             self._switching_maps[key] = self.switching_function.map(key)
         values = np.array(self._switching_maps[key](grid.reshape(1, -1),
-                                                    np.tile(parameters.reshape(-1, 1),
-                                                            (1, key))))
+                                                    parameters))
         times = []
         for row, series in enumerate(values):
             sign = np.sign(series)

@@ -72,7 +72,7 @@ class Result:
             else:
                 mapped = self.model.output_function.map(n)
                 values = mapped(self.time.reshape(1, -1), self.states.T,
-                                np.tile(self.parameters.reshape(-1, 1), (1, n)))
+                                self.parameters)
                 self._outputs = np.array(values).T.reshape(n, -1)
         return self._outputs
 
@@ -87,8 +87,7 @@ class Result:
                     self[name]  # raises the helpful error
             mapped = self.model.output_subset(wanted, len(self.time))
             block = np.array(mapped(self.time.reshape(1, -1), self.states.T,
-                                    np.tile(self.parameters.reshape(-1, 1),
-                                            (1, len(self.time))))).T.reshape(len(self.time), -1)
+                                    self.parameters)).T.reshape(len(self.time), -1)
             values = {name: block[:, i] for i, name in enumerate(wanted)}
         return {name: values[name] if name in values else self[name] for name in names}
 

@@ -220,7 +220,7 @@ class _CasadiRun:
         states = np.vstack([x_prev, chunk])
         mapped = self.model.event_function(self.events, len(times))
         values = np.array(mapped(times.reshape(1, -1), states.T,
-                                 np.tile(self.p.reshape(-1, 1), (1, len(times))))).T
+                                 self.p)).T
         for k, (t_k, previous, current) in enumerate(zip(chunk_times, values[:-1], values[1:],
                                                          strict=True)):
             for i, event in enumerate(self.events):
