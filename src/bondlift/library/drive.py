@@ -226,9 +226,13 @@ def voltage_source(name: str = "VoltageSource") -> BondGraph:
 
 
 # --------------------------------------------------------------- transmissions
-def _transmission(name: str, first: str, second: str, modulus: str,
-                  description: str) -> BondGraph:
-    """Two 1-junction ports joined by a TF ``first -> transmission -> second``."""
+def _transmission(name: str, first: str, second: str, modulus: str, description: str,
+                  signals: tuple[str, str, str, str]) -> BondGraph:
+    """Two 1-junction ports joined by a TF ``first -> transmission -> second``.
+
+    ``signals`` names the first port's flow, the second port's flow, the first port's
+    effort and the second port's effort.
+    """
     component = BondGraph(name)
     component.add(first, "1", f"port {first}")
     component.add("transmission", "TF", description, modulus=modulus)
@@ -237,6 +241,9 @@ def _transmission(name: str, first: str, second: str, modulus: str,
     component.connect("transmission", second)
     component.expose(first, first)
     component.expose(second, second)
+    for signal, variable in zip(signals, (f"{first}.f", f"{second}.f", "transmission.e1",
+                                          "transmission.e2"), strict=True):
+        component.signal(signal, variable)
     return component
 
 
@@ -272,12 +279,9 @@ def gearbox(ratio: float | str, name: str = "Gearbox") -> BondGraph:
     output_torque*output_speed``.
     """
     n = quantity(ratio, f"{name}: ratio", "", positive=True)
-    box = _transmission(name, "input", "output", "1/ratio", "gear ratio")
+    box = _transmission(name, "input", "output", "1/ratio", "gear ratio",
+                        ("input_speed", "output_speed", "input_torque", "output_torque"))
     box.parameter("ratio", n, minimum=0)
-    box.signal("input_speed", "input.f")
-    box.signal("output_speed", "output.f")
-    box.signal("input_torque", "transmission.e1")
-    box.signal("output_torque", "transmission.e2")
     return box
 
 
@@ -321,12 +325,8 @@ def lead_screw(lead: float | str, hand: str = "right", name: str = "LeadScrew") 
         raise ModelError(f"must be 'right' or 'left', got {hand!r}", f"{where}: hand")
     sign = "" if hand == "right" else "-"
     screw = _transmission(name, "shaft", "nut", f"{sign}lead/(2*pi)",
-                          f"{hand}-hand lead screw")
+                          f"{hand}-hand lead screw", ("speed", "velocity", "torque", "force"))
     screw.parameter("lead", pitch, minimum=0)
-    screw.signal("speed", "shaft.f")
-    screw.signal("velocity", "nut.f")
-    screw.signal("torque", "transmission.e1")
-    screw.signal("force", "transmission.e2")
     return screw
 
 
@@ -357,10 +357,7 @@ def rack_and_pinion(radius: float | str, name: str = "RackAndPinion") -> BondGra
     r force.
     """
     r = quantity(radius, f"{name}: radius", "m", positive=True)
-    rack = _transmission(name, "shaft", "rack", "radius", "pinion radius")
+    rack = _transmission(name, "shaft", "rack", "radius", "pinion radius",
+                         ("speed", "velocity", "torque", "force"))
     rack.parameter("radius", r, minimum=0)
-    rack.signal("speed", "shaft.f")
-    rack.signal("velocity", "rack.f")
-    rack.signal("torque", "transmission.e1")
-    rack.signal("force", "transmission.e2")
     return rack
