@@ -22,6 +22,7 @@ from bondlift.core.expressions import TIME, parse_expression, symbol
 from bondlift.core.graph import check_bound
 from bondlift.errors import ModelError
 from bondlift.numerics.codegen import CasadiTranslator
+from bondlift.numerics.partition import Partition, choose_partition
 
 
 @dataclass(frozen=True)
@@ -43,7 +44,7 @@ class StopEvent:
     direction: int = 0
 
 
-SYMBOLIC_SOLVE_LIMIT = 8  # unknowns solved symbolically; more go to a sparse numeric QR
+SYMBOLIC_SOLVE_LIMIT = 40  # unknowns solved symbolically; more go to a sparse numeric QR
 
 
 class CompiledModel:
@@ -53,61 +54,80 @@ class CompiledModel:
     ----------
     system
         The equation system.
+    reduce, prefer
+        Coordinate partitioning of ideal constraints, see :func:`compile_system`.
 
     Attributes
     ----------
     state_names, parameter_names, output_names
-        Orders of the state vector, the parameter vector and the output vector.
+        Orders of the state vector (the integrated, independent states), the parameter
+        vector and the output vector (which ends with the dependent states).
+    full_state_names, dependent_state_names
+        Every state of the equation system; those recovered from the constraints.
+    partition
+        The :class:`~bondlift.numerics.partition.Partition`, or ``None``.
     compile_time
         Wall time of the compilation (s).
     """
 
-    def __init__(self, system: EquationSystem) -> None:
+    def __init__(self, system: EquationSystem, reduce: bool = True,
+                 prefer: Sequence[str] = ()) -> None:
         started = time.perf_counter()
         self.system = system
-        self.state_names = system.state_names
+        self.full_state_names = system.state_names
         self.parameter_names = list(system.parameters)
         self.defaults = np.array([system.parameters[n] for n in self.parameter_names], float)
-        self.t = ca.SX.sym("t")
-        self.x = ca.SX.sym("x", len(self.state_names))
-        self.p = ca.SX.sym("p", len(self.parameter_names))
-        environment = {TIME: self.t}
-        environment.update({symbol(n): self.x[i] for i, n in enumerate(self.state_names)})
-        environment.update({symbol(n): self.p[i] for i, n in enumerate(self.parameter_names)})
+        t = ca.SX.sym("t")
+        x = ca.SX.sym("x", len(self.full_state_names))
+        p = ca.SX.sym("p", len(self.parameter_names))
+        self._sx = (t, x, p)
+        environment = {TIME: t}
+        environment.update({symbol(n): x[i] for i, n in enumerate(self.full_state_names)})
+        environment.update({symbol(n): p[i] for i, n in enumerate(self.parameter_names)})
         implicit = [*system.dependent, *system.constraints]
         unknowns = ca.SX.sym("z", len(implicit))
+        self._unknowns = unknowns
         environment.update({item.unknown: unknowns[i] for i, item in enumerate(implicit)})
         self.translator = CasadiTranslator(environment)
         for variable, expression in system.definitions:
             self.translator.define(variable, expression)
         rates = ca.vertcat(*[self.translator(r) for r in system.rates]) \
             if system.rates else ca.SX(0, 1)
-        self._unknowns = unknowns
-        self._sx = (self.t, self.x, self.p)
-        initial = [self._parameter_expression(s.initial, f"initial value of {s.name}")
-                   for s in system.states]
-        self.output_names = list(system.outputs)
+        initial = ca.vertcat(*[self._parameter_expression(s.initial, f"initial value of {s.name}")
+                               for s in system.states]) if system.states else ca.SX(0, 1)
         outputs = ca.vertcat(*[self.translator(expr) for expr in system.outputs.values()])
         matrix, right = self._implicit_system(system, unknowns, rates)
-        if unknowns.numel() <= SYMBOLIC_SOLVE_LIMIT:
-            self.dependent_values = ca.solve(matrix, right) if unknowns.numel() else ca.SX(0, 1)
-            self.rhs_expression = ca.substitute(rates, unknowns, self.dependent_values)
-            outputs = ca.substitute(outputs, unknowns, self.dependent_values)
-        else:  # a numeric sparse solve inside the right-hand side: no expression swell
-            sx_inputs = [self.t, self.x, self.p, unknowns]
-            implicit_parts = ca.Function("implicit", sx_inputs[:3], [matrix, right])
-            with_unknowns = ca.Function("with_unknowns", sx_inputs, [rates, outputs])
-            self.t, self.x = ca.MX.sym("t"), ca.MX.sym("x", len(self.state_names))
-            self.p = ca.MX.sym("p", len(self.parameter_names))
-            matrix_mx, right_mx = implicit_parts(self.t, self.x, self.p)
-            self.dependent_values = ca.solve(matrix_mx, right_mx, "qr")
-            self.rhs_expression, outputs = with_unknowns(self.t, self.x, self.p,
-                                                         self.dependent_values)
+        self.partition = self._partition(system, initial, prefer) if reduce else None
+        independent = list(self.partition.independent) if self.partition else \
+            list(range(len(self.full_state_names)))
+        dependent = list(self.partition.dependent) if self.partition else []
+        self.state_names = [self.full_state_names[i] for i in independent]
+        self.dependent_state_names = [self.full_state_names[i] for i in dependent]
+        # small implicit systems are solved symbolically (SX); larger ones by a sparse
+        # numeric QR inside the right-hand side (MX): no expression swell
+        symbolic = max(unknowns.numel(), len(dependent)) <= SYMBOLIC_SOLVE_LIMIT
+        kind = ca.SX if symbolic else ca.MX
+        self.t, self.x = kind.sym("t"), kind.sym("x", len(independent))
+        self.p = kind.sym("p", len(self.parameter_names))
+        self.full_state = self._full_state(system, independent, dependent, symbolic)
+        if unknowns.numel():
+            parts = ca.Function("implicit", [t, x, p], [matrix, right])
+            matrix_value, right_value = parts(self.t, self.full_state, self.p)
+            self.dependent_values = linear_solve(matrix_value, right_value, symbolic)
+        else:
+            self.dependent_values = kind(0, 1)
+        with_unknowns = ca.Function("with_unknowns", [t, x, p, unknowns], [rates, outputs])
+        full_rates, outputs = with_unknowns(self.t, self.full_state, self.p,
+                                            self.dependent_values)
+        self.rhs_expression = full_rates[independent] if dependent else full_rates
+        self.output_names = list(system.outputs) + self.dependent_state_names
+        if dependent:
+            outputs = ca.vertcat(outputs, self.full_state[dependent])
         self.rhs = ca.Function("rhs", [self.t, self.x, self.p], [self.rhs_expression])
         self.jacobian = ca.Function("rhs_jacobian", [self.t, self.x, self.p],
                                     [ca.jacobian(self.rhs_expression, self.x)])
-        self.initial_state_function = ca.Function("x0", [self._sx[2]], [ca.vertcat(*initial)]) \
-            if initial else None
+        self.initial_state_function = ca.Function("x0", [p], [initial[independent]]) \
+            if independent else None
         self.output_function = ca.Function("outputs", [self.t, self.x, self.p], [outputs])
         self._outputs_expression = outputs
         self._subsets: dict[tuple, ca.Function] = {}
@@ -116,6 +136,61 @@ class CompiledModel:
         self._events: dict[tuple, ca.Function] = {}
         self._integrators: dict[tuple, ca.Function] = {}
         self.compile_time = time.perf_counter() - started
+
+    def _constraint_errors(self, system: EquationSystem) -> ca.SX:
+        """``c(x, t) - r(t)`` of every ideal constraint (SX in the full state)."""
+        return ca.vertcat(*[self.translator(c.flow) - self.translator(c.target)
+                            for c in system.constraints])
+
+    def _partition(self, system: EquationSystem, initial: ca.SX,
+                   prefer: Sequence[str]) -> Partition | None:
+        """Dependent momenta of the ideal constraints, chosen at the initial state."""
+        if not system.constraints:
+            return None
+        t, x, p = self._sx
+        for name in prefer:
+            if name not in self.full_state_names:
+                raise ModelError(f"not a state (states: {', '.join(self.full_state_names)})",
+                                 f"preferred state {name!r}")
+        jacobian = ca.jacobian(self._constraint_errors(system), x)
+        # the states the constraint errors are affine in, jointly (the momenta)
+        candidates = [j for j in range(x.numel()) if jacobian[:, j].nnz()
+                      and not ca.depends_on(jacobian[:, j], x[j])]
+        while True:
+            block = jacobian[:, candidates]
+            kept = [j for j in candidates if not ca.depends_on(block, x[j])]
+            if kept == candidates:
+                break
+            candidates = kept
+        x0 = ca.Function("x0_full", [p], [initial])(self.defaults)
+        at_start = np.array(ca.Function("constraint_jacobian", [t, x, p], [jacobian])(
+            0.0, x0, self.defaults))
+        index = {name: i for i, name in enumerate(self.full_state_names)}
+        return choose_partition(at_start, candidates, x.numel(), [index[n] for n in prefer])
+
+    def _full_state(self, system: EquationSystem, independent: list[int], dependent: list[int],
+                    symbolic: bool) -> ca.SX | ca.MX:
+        """The full state in the integrated one: dependent momenta recovered exactly.
+
+        The constraint errors are affine in the dependent states, ``e = C_D x_D + e(x_I, 0)``,
+        so ``x_D = -C_D^{-1} e(x_I, 0)`` holds every constraint to round-off.
+        """
+        if not dependent:
+            return self.x
+        t, x, p = self._sx
+        count = x.numel()
+
+        def selection(columns: list[int]) -> ca.DM:
+            pattern = ca.Sparsity.triplet(count, len(columns), columns, list(range(len(columns))))
+            return ca.DM(pattern, 1.0)
+
+        errors = self._constraint_errors(system)
+        parts = ca.Function("partition", [t, x, p],
+                            [ca.jacobian(errors, x)[:, dependent], errors])
+        embedded = ca.mtimes(selection(independent), self.x)
+        block, offset = parts(self.t, embedded, self.p)
+        recovered = linear_solve(block, -offset, symbolic)
+        return embedded + ca.mtimes(selection(dependent), recovered)
 
     def _implicit_system(self, system: EquationSystem, unknowns: ca.SX,
                          rates: ca.SX) -> tuple[ca.SX, ca.SX]:
@@ -133,6 +208,7 @@ class CompiledModel:
             return ca.SX(0, 0), ca.SX(0, 1)
         where = f"model {system.name!r}"
         names = ", ".join(item.element for item in [*system.dependent, *system.constraints])
+        t, x, _ = self._sx
         coupling = ca.jacobian(rates, unknowns)
         if ca.depends_on(coupling, unknowns):
             raise ModelError(f"the state rates are nonlinear in the unknown efforts/flows of "
@@ -142,8 +218,8 @@ class CompiledModel:
         count = len(system.dependent)
         for k, storage in enumerate(system.dependent):
             integral = self.translator(storage.integral)
-            sensitivity = ca.jacobian(integral, self.x)
-            explicit_time = ca.jacobian(integral, self.t)
+            sensitivity = ca.jacobian(integral, x)
+            explicit_time = ca.jacobian(integral, t)
             unit = ca.SX.zeros(1, unknowns.numel())
             unit[k] = 1
             rows.append(unit - ca.mtimes(sensitivity, coupling))
@@ -151,7 +227,7 @@ class CompiledModel:
         rate = system.stabilization
         for constraint in system.constraints:
             error = self.translator(constraint.flow) - self.translator(constraint.target)
-            sensitivity, explicit_time = ca.jacobian(error, self.x), ca.jacobian(error, self.t)
+            sensitivity, explicit_time = ca.jacobian(error, x), ca.jacobian(error, t)
             rows.append(ca.mtimes(sensitivity, coupling))
             right.append(-(ca.mtimes(sensitivity, free_rates) + explicit_time + rate * error))
         dependencies = ca.vertcat(*[self.translator(s.integral) for s in system.dependent]) \
@@ -165,7 +241,8 @@ class CompiledModel:
     # ------------------------------------------------------------------ helpers
     def _parameter_expression(self, expression: sp.Expr, where: str) -> ca.SX:
         value = self.translator(expression)
-        if ca.depends_on(value, self.x) or ca.depends_on(value, self.t) or (
+        t, x, _ = self._sx
+        if ca.depends_on(value, x) or ca.depends_on(value, t) or (
                 self._unknowns.numel() and ca.depends_on(value, self._unknowns)):
             raise ModelError("must depend on parameters only", where)
         return value
@@ -278,6 +355,10 @@ class CompiledModel:
         x0 = (np.array(self.initial_state_function(p)).ravel()
               if self.initial_state_function is not None else np.zeros(0))
         for name, value in (overrides or {}).items():
+            if name in self.dependent_state_names:
+                raise ModelError("this momentum is recovered from the ideal constraints; set "
+                                 f"an independent state instead ({', '.join(self.state_names)})",
+                                 f"initial {name!r}")
             if name not in self.state_names:
                 raise ModelError(f"not a state (states: {', '.join(self.state_names)})",
                                  f"initial {name!r}")
@@ -306,16 +387,14 @@ class CompiledModel:
                                      f"stop event {event.name!r}")
             values.append(self.translator(expression))
         values = ca.vertcat(*values)
-        if self._unknowns.numel() and not ca.depends_on(values, self._unknowns):
-            # cheap: no multiplier solve needed (e.g. an event on a position)
-            return ca.Function("events", list(self._sx), [values])
-        if isinstance(self.x, ca.MX):
-            sx_t, sx_x, sx_p = self._sx
-            events = ca.Function("events_sx", [sx_t, sx_x, sx_p, self._unknowns], [values])
-            values = events(self.t, self.x, self.p, self.dependent_values)
-        else:
-            values = ca.substitute(values, self._unknowns, self.dependent_values)
-        return ca.Function("events", [self.t, self.x, self.p], [values])
+        sx_t, sx_x, sx_p = self._sx
+        unknowns = self._unknowns
+        events = ca.Function("events_sx", [sx_t, sx_x, sx_p, unknowns], [values])
+        # an event on positions needs no multiplier solve: feed zeros instead
+        needed = unknowns.numel() and ca.depends_on(values, unknowns)
+        solved = self.dependent_values if needed else type(self.x).zeros(unknowns.shape)
+        return ca.Function("events", [self.t, self.x, self.p],
+                           [events(self.t, self.full_state, self.p, solved)])
 
     def integrator(self, method: str, grid: np.ndarray, rtol: float, atol: float,
                    max_steps: int, shifted: bool = False,
@@ -373,6 +452,28 @@ class CompiledModel:
         return ca.integrator("bondlift", "cvodes", dae, float(grid[0]), list(grid), options)
 
 
-def compile_system(system: EquationSystem) -> CompiledModel:
-    """Compile ``system`` once into a :class:`CompiledModel` (reusable for any parameters)."""
-    return CompiledModel(system)
+def linear_solve(matrix: ca.SX | ca.MX, right: ca.SX | ca.MX, symbolic: bool) -> ca.SX | ca.MX:
+    """``matrix^-1 right``: a symbolic sparse Householder QR (stable without pivoting, its
+    cost set by the sparsity) or, for MX, a numeric sparse QR at run time."""
+    if not symbolic:
+        return ca.solve(matrix, right, "qr")
+    return ca.qr_solve(right, *ca.qr_sparse(matrix))
+
+
+def compile_system(system: EquationSystem, reduce: bool = True,
+                   prefer: Sequence[str] = ()) -> CompiledModel:
+    """Compile ``system`` once into a :class:`CompiledModel` (reusable for any parameters).
+
+    Parameters
+    ----------
+    system
+        The equation system.
+    reduce
+        With ideal constraints, integrate only the independent momenta and recover the
+        others from the constraints (coordinate partitioning, see
+        :mod:`bondlift.numerics.partition`). ``False`` keeps every momentum and holds the
+        constraints by stabilised multipliers alone.
+    prefer
+        State names to keep independent where possible (e.g. the driven body's momentum).
+    """
+    return CompiledModel(system, reduce, prefer)
