@@ -100,7 +100,18 @@ def causality_command(arguments: argparse.Namespace) -> int:
           f"{', '.join(d.element for d in system.dependent) or 'none'}")
     print(f"ideal constraints (Lagrange multipliers): "
           f"{', '.join(c.element for c in system.constraints) or 'none'}")
-    print(f"states ({len(system.states)}): {', '.join(system.state_names)}")
+    print(f"states of the equations ({len(system.states)}): {', '.join(system.state_names)}")
+    if system.constraints:
+        model = located(label, lambda: compile_system(system))
+        if model.partition is None:
+            print("coordinate partitioning: not possible (redundant constraints); every "
+                  "momentum is integrated and the multipliers hold the constraints")
+        else:
+            print(f"recovered from the constraints ({len(model.dependent_state_names)}): "
+                  f"{', '.join(model.dependent_state_names)}")
+            print(f"integrated ({len(model.state_names)}): {', '.join(model.state_names)} "
+                  f"(condition number of the partition at the start "
+                  f"{model.partition.condition:.3g})")
     return 0
 
 
@@ -139,8 +150,9 @@ def simulate_command(arguments: argparse.Namespace) -> int:
         value = getattr(arguments, key)
         if value is not None:
             setattr(options, key, value)
-    model = located(arguments.file, lambda: compile_system(derive_equations(netlist.graph)))
-    outputs = netlist.outputs or list(model.state_names)
+    model = located(arguments.file, lambda: compile_system(
+        derive_equations(netlist.graph), prefer=netlist.simulation.prefer_states))
+    outputs = netlist.outputs or list(model.full_state_names)
     located(arguments.file, lambda: check_outputs(model, outputs))
     events = [StopEvent(name, expression, direction)
               for name, expression, direction in options.stop_when]

@@ -45,7 +45,7 @@ TOP_KEYS = ("bondgraph", "parameters", "components", "elements", "bonds", "signa
             "integrators", "initial", "outputs", "simulate", "description")
 COMPONENT_KEYS = ("parameters", "elements", "bonds", "signals", "integrators", "initial",
                   "ports", "inputs", "description")
-SIMULATE_KEYS = ("t_end", "dt_out", "method", "rtol", "atol", "stop_when")
+SIMULATE_KEYS = ("t_end", "dt_out", "method", "rtol", "atol", "stop_when", "prefer_states")
 
 ComponentFactory = Callable[..., BondGraph]
 METHODS = ("cvodes", "adams", "RK45", "DOP853", "Radau", "BDF", "LSODA")
@@ -65,6 +65,9 @@ class SimulationOptions:
         Solver and tolerances.
     stop_when
         Stop events as ``(name, expression, direction)``.
+    prefer_states
+        States to keep independent when ideal constraints are partitioned (the driven
+        body's momentum, say); see :func:`bondlift.numerics.compiled.compile_system`.
     """
 
     t_end: float = 1.0
@@ -73,6 +76,7 @@ class SimulationOptions:
     rtol: float = 1e-6
     atol: float = 1e-8
     stop_when: list[tuple[str, str, int]] = field(default_factory=list)
+    prefer_states: list[str] = field(default_factory=list)
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any]) -> SimulationOptions:
@@ -98,6 +102,12 @@ class SimulationOptions:
         events = [events] if isinstance(events, str | Mapping) else events
         for index, event in enumerate(events):
             options.stop_when.append(_stop_event(index, event))
+        preferred = data.get("prefer_states") or []
+        preferred = [preferred] if isinstance(preferred, str) else preferred
+        if not isinstance(preferred, list) or not all(isinstance(p, str) for p in preferred):
+            raise NetlistError("give a state name or a list of them, e.g. [crank.w.p]",
+                               "simulate.prefer_states")
+        options.prefer_states = list(preferred)
         return options
 
     def to_mapping(self) -> dict[str, Any]:
@@ -108,6 +118,8 @@ class SimulationOptions:
         if self.stop_when:
             data["stop_when"] = [{"name": n, "when": e, "direction": d}
                                  for n, e, d in self.stop_when]
+        if self.prefer_states:
+            data["prefer_states"] = list(self.prefer_states)
         return data
 
 

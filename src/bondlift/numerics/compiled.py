@@ -22,6 +22,7 @@ from bondlift.core.expressions import TIME, parse_expression, symbol
 from bondlift.core.graph import check_bound
 from bondlift.errors import ModelError
 from bondlift.numerics.codegen import CasadiTranslator
+from bondlift.numerics.native import compiler, native_evaluation, native_function
 from bondlift.numerics.partition import Partition, choose_partition
 
 
@@ -44,7 +45,8 @@ class StopEvent:
     direction: int = 0
 
 
-SYMBOLIC_SOLVE_LIMIT = 40  # unknowns solved symbolically; more go to a sparse numeric QR
+SYMBOLIC_SOLVE_LIMIT = 8  # unknowns solved symbolically; more go to a sparse numeric QR
+NATIVE_SOLVE_LIMIT = 80  # the same with native code: symbolic sparse QR compiles well
 
 
 class CompiledModel:
@@ -54,8 +56,9 @@ class CompiledModel:
     ----------
     system
         The equation system.
-    reduce, prefer
-        Coordinate partitioning of ideal constraints, see :func:`compile_system`.
+    reduce, prefer, jit
+        Coordinate partitioning of ideal constraints and native code, see
+        :func:`compile_system`.
 
     Attributes
     ----------
@@ -66,12 +69,14 @@ class CompiledModel:
         Every state of the equation system; those recovered from the constraints.
     partition
         The :class:`~bondlift.numerics.partition.Partition`, or ``None``.
+    native
+        The right-hand side compiled to native code, or ``None`` (virtual machine).
     compile_time
         Wall time of the compilation (s).
     """
 
     def __init__(self, system: EquationSystem, reduce: bool = True,
-                 prefer: Sequence[str] = ()) -> None:
+                 prefer: Sequence[str] = (), jit: bool = False) -> None:
         started = time.perf_counter()
         self.system = system
         self.full_state_names = system.state_names
@@ -97,6 +102,10 @@ class CompiledModel:
                                for s in system.states]) if system.states else ca.SX(0, 1)
         outputs = ca.vertcat(*[self.translator(expr) for expr in system.outputs.values()])
         matrix, right = self._implicit_system(system, unknowns, rates)
+        for name in prefer:
+            if name not in self.full_state_names:
+                raise ModelError(f"not a state (states: {', '.join(self.full_state_names)})",
+                                 f"preferred state {name!r}")
         self.partition = self._partition(system, initial, prefer) if reduce else None
         independent = list(self.partition.independent) if self.partition else \
             list(range(len(self.full_state_names)))
@@ -105,7 +114,8 @@ class CompiledModel:
         self.dependent_state_names = [self.full_state_names[i] for i in dependent]
         # small implicit systems are solved symbolically (SX); larger ones by a sparse
         # numeric QR inside the right-hand side (MX): no expression swell
-        symbolic = max(unknowns.numel(), len(dependent)) <= SYMBOLIC_SOLVE_LIMIT
+        size = max(unknowns.numel(), len(dependent))
+        symbolic = size <= (NATIVE_SOLVE_LIMIT if jit else SYMBOLIC_SOLVE_LIMIT)
         kind = ca.SX if symbolic else ca.MX
         self.t, self.x = kind.sym("t"), kind.sym("x", len(independent))
         self.p = kind.sym("p", len(self.parameter_names))
@@ -120,10 +130,13 @@ class CompiledModel:
         full_rates, outputs = with_unknowns(self.t, self.full_state, self.p,
                                             self.dependent_values)
         self.rhs_expression = full_rates[independent] if dependent else full_rates
-        self.output_names = list(system.outputs) + self.dependent_state_names
-        if dependent:
-            outputs = ca.vertcat(outputs, self.full_state[dependent])
+        # the recovered momenta are outputs (an inertia's ``.p`` usually is already one)
+        missing = [i for i in dependent if self.full_state_names[i] not in system.outputs]
+        self.output_names = list(system.outputs) + [self.full_state_names[i] for i in missing]
+        if missing:
+            outputs = ca.vertcat(outputs, self.full_state[missing])
         self.rhs = ca.Function("rhs", [self.t, self.x, self.p], [self.rhs_expression])
+        self.native = self._native(jit and symbolic)
         self.jacobian = ca.Function("rhs_jacobian", [self.t, self.x, self.p],
                                     [ca.jacobian(self.rhs_expression, self.x)])
         self.initial_state_function = ca.Function("x0", [p], [initial[independent]]) \
@@ -131,11 +144,22 @@ class CompiledModel:
         self.output_function = ca.Function("outputs", [self.t, self.x, self.p], [outputs])
         self._outputs_expression = outputs
         self._subsets: dict[tuple, ca.Function] = {}
+        self._rate_functions: dict[tuple, tuple[ca.Function, ca.Function]] = {}
         self.switching_function = self._switching(system)
         self._switching_maps: dict[int, ca.Function] = {}
         self._events: dict[tuple, ca.Function] = {}
         self._integrators: dict[tuple, ca.Function] = {}
         self.compile_time = time.perf_counter() - started
+
+    def _native(self, requested: bool) -> ca.Function | None:
+        """The right-hand side as native code (:mod:`bondlift.numerics.native`), or None."""
+        if not requested or compiler() is None:
+            return None
+        try:
+            return native_function("bondlift_ode", self.x, [self.p, self.t],
+                                   self.rhs_expression, ["x", "p", "t"])
+        except RuntimeError:  # the compiler failed: the virtual machine still works
+            return None
 
     def _constraint_errors(self, system: EquationSystem) -> ca.SX:
         """``c(x, t) - r(t)`` of every ideal constraint (SX in the full state)."""
@@ -148,10 +172,6 @@ class CompiledModel:
         if not system.constraints:
             return None
         t, x, p = self._sx
-        for name in prefer:
-            if name not in self.full_state_names:
-                raise ModelError(f"not a state (states: {', '.join(self.full_state_names)})",
-                                 f"preferred state {name!r}")
         jacobian = ca.jacobian(self._constraint_errors(system), x)
         # the states the constraint errors are affine in, jointly (the momenta)
         candidates = [j for j in range(x.numel()) if jacobian[:, j].nnz()
@@ -284,7 +304,7 @@ class CompiledModel:
             return np.zeros(0)
         key = len(grid)
         if key not in self._switching_maps:
-            self._switching_maps[key] = self.switching_function.map(key)
+            self._switching_maps[key] = over_points(self.switching_function, key)
         values = np.array(self._switching_maps[key](grid.reshape(1, -1),
                                                     parameters))
         times = []
@@ -314,10 +334,27 @@ class CompiledModel:
         key = (names, count)
         if key not in self._subsets:
             index = [self.output_names.index(name) for name in names]
-            subset = ca.Function("output_subset", [self.t, self.x, self.p],
-                                 [self._outputs_expression[index]])
-            self._subsets[key] = subset.map(count)
+            inputs, values = [self.t, self.x, self.p], [self._outputs_expression[index]]
+            subset = None
+            if self.native is not None:
+                try:
+                    subset = native_evaluation("bondlift_outputs", inputs, values)
+                except RuntimeError:  # the compiler failed: the virtual machine still works
+                    subset = None
+            if subset is None:
+                subset = ca.Function("output_subset", inputs, values)
+            self._subsets[key] = over_points(subset, count)
         return self._subsets[key]
+
+    def rate_functions(self, rows: tuple[int, ...]) -> tuple[ca.Function, ca.Function]:
+        """Cached functions of ``(t, x, p)``: the rates ``rows`` and their Jacobian in x."""
+        if rows not in self._rate_functions:
+            rates = self.rhs_expression[list(rows)]
+            self._rate_functions[rows] = (
+                ca.Function("rates", [self.t, self.x, self.p], [rates]),
+                ca.Function("rates_jacobian", [self.t, self.x, self.p],
+                            [ca.jacobian(rates, self.x)]))
+        return self._rate_functions[rows]
 
     @cached_property
     def jacobian_sparsity(self) -> float:
@@ -374,7 +411,7 @@ class CompiledModel:
         key = (tuple(events), count)
         if key not in self._events:
             function = self._event_function(events)
-            self._events[key] = function if count is None else function.map(count)
+            self._events[key] = function if count is None else over_points(function, count)
         return self._events[key]
 
     def _event_function(self, events: Sequence[StopEvent]) -> ca.Function:
@@ -418,8 +455,14 @@ class CompiledModel:
         if key not in self._integrators:
             symbolic = type(self.x).sym
             t0, h, tau = symbolic("t0"), symbolic("h"), symbolic("tau")
-            ode = h * ca.substitute(self.rhs_expression, self.t, t0 + h * tau)
-            dae = {"x": self.x, "p": ca.vertcat(self.p, t0, h), "t": tau, "ode": ode}
+            if self.native is not None:
+                x, p = ca.MX.sym("x", self.x.shape), ca.MX.sym("p", self.p.shape)
+                t0, h, tau = ca.MX.sym("t0"), ca.MX.sym("h"), ca.MX.sym("tau")
+                ode = h * self.native(x, p, t0 + h * tau)
+                dae = {"x": x, "p": ca.vertcat(p, t0, h), "t": tau, "ode": ode}
+            else:
+                ode = h * ca.substitute(self.rhs_expression, self.t, t0 + h * tau)
+                dae = {"x": self.x, "p": ca.vertcat(self.p, t0, h), "t": tau, "ode": ode}
             self._integrators[key] = ca.integrator("bondlift_step", "cvodes", dae, 0.0, [1.0],
                                                    self._options(method, rtol, atol, max_steps,
                                                                  max_order))
@@ -443,13 +486,27 @@ class CompiledModel:
                          max_steps: int, shifted: bool,
                          max_order: int | None = None) -> ca.Function:
         options = self._options(method, rtol, atol, max_steps, max_order)
-        if shifted:  # time relative to a start time t0 carried as an extra parameter
+        if self.native is not None:
+            x, p, t = ca.MX.sym("x", self.x.shape), ca.MX.sym("p", self.p.shape), ca.MX.sym("t")
+            t0 = ca.MX.sym("t0")
+            ode = self.native(x, p, t + t0 if shifted else t)
+            dae = {"x": x, "p": ca.vertcat(p, t0) if shifted else p, "t": t, "ode": ode}
+        elif shifted:  # time relative to a start time t0 carried as an extra parameter
             t0 = type(self.x).sym("t0")
             ode = ca.substitute(self.rhs_expression, self.t, self.t + t0)
             dae = {"x": self.x, "p": ca.vertcat(self.p, t0), "t": self.t, "ode": ode}
         else:
             dae = {"x": self.x, "p": self.p, "t": self.t, "ode": self.rhs_expression}
         return ca.integrator("bondlift", "cvodes", dae, float(grid[0]), list(grid), options)
+
+
+def over_points(function: ca.Function, count: int) -> ca.Function:
+    """``function(t, ..., p)`` evaluated at ``count`` points at once, ``p`` shared.
+
+    The last input (the parameter vector) is passed once, not once per point.
+    """
+    return function.map(f"{function.name()}_over_points", "serial", count,
+                        [function.n_in() - 1], [])
 
 
 def linear_solve(matrix: ca.SX | ca.MX, right: ca.SX | ca.MX, symbolic: bool) -> ca.SX | ca.MX:
@@ -461,7 +518,7 @@ def linear_solve(matrix: ca.SX | ca.MX, right: ca.SX | ca.MX, symbolic: bool) ->
 
 
 def compile_system(system: EquationSystem, reduce: bool = True,
-                   prefer: Sequence[str] = ()) -> CompiledModel:
+                   prefer: Sequence[str] = (), jit: bool = False) -> CompiledModel:
     """Compile ``system`` once into a :class:`CompiledModel` (reusable for any parameters).
 
     Parameters
@@ -475,5 +532,9 @@ def compile_system(system: EquationSystem, reduce: bool = True,
         constraints by stabilised multipliers alone.
     prefer
         State names to keep independent where possible (e.g. the driven body's momentum).
+    jit
+        Compile the right-hand side to native code where a C compiler is found
+        (:mod:`bondlift.numerics.native`): about 0.5 s more to compile, several times
+        faster to integrate. For studies that run one model many times.
     """
-    return CompiledModel(system, reduce, prefer)
+    return CompiledModel(system, reduce, prefer, jit)

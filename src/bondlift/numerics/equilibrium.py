@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-import casadi as ca
 import numpy as np
 
 from bondlift.errors import ModelError
@@ -47,10 +46,7 @@ def equilibrium(model: CompiledModel, x0: np.ndarray, free: Sequence[str],
     free_index = [index[n] for n in free]
     balanced_index = [index[n] for n in balanced]
     p = model.parameter_vector(parameters)
-    rates = model.rhs_expression[balanced_index]
-    residual = ca.Function("residual", [model.t, model.x, model.p], [rates])
-    jacobian = ca.Function("residual_jacobian", [model.t, model.x, model.p],
-                           [ca.jacobian(rates, model.x)])
+    residual, jacobian = model.rate_functions(tuple(balanced_index))
     x = np.array(x0, float).copy()
     if not free_index:
         return x  # nothing to adjust: the state is taken as given

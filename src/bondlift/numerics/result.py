@@ -13,6 +13,7 @@ import numpy as np
 
 from bondlift.errors import ModelError
 from bondlift.io.files import atomic_write
+from bondlift.numerics.compiled import over_points
 
 if TYPE_CHECKING:
     from bondlift.numerics.compiled import CompiledModel
@@ -70,7 +71,7 @@ class Result:
             if n == 0:
                 self._outputs = np.zeros((0, len(self.model.output_names)))
             else:
-                mapped = self.model.output_function.map(n)
+                mapped = over_points(self.model.output_function, n)
                 values = mapped(self.time.reshape(1, -1), self.states.T,
                                 self.parameters)
                 self._outputs = np.array(values).T.reshape(n, -1)

@@ -25,7 +25,7 @@ from bondlift.numerics.result import Result
 CASADI_METHODS = ("cvodes", "adams")
 SCIPY_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 METHODS = CASADI_METHODS + SCIPY_METHODS
-CHUNK = 1000  # output intervals per integrator call (progress and events are checked between)
+CHUNK = 5000  # output intervals per integrator call (progress and events are checked between)
 
 
 def output_grid(t_end: float, dt_out: float, t_start: float = 0.0) -> np.ndarray:
@@ -138,8 +138,9 @@ class _CasadiRun:
         ``step()`` inputs, where the solver restarts: it never steps over an input that
         switches, however quiet the start, and needs no cap on its step size.
         """
-        times, states = [self.grid[0]], [np.asarray(self.x0, float)]
-        x = states[0]  # the state at the start of the next segment (not always an output)
+        # blocks of output times and states, joined at the end
+        times, states = [self.grid[:1]], [np.asarray(self.x0, float)[None, :]]
+        x = states[0][0]  # the state at the start of the next segment (not always an output)
         for start, stop, segment in self.segments():
             relative = np.round(segment - start, 12)
             integrator = self.model.integrator(self.method, relative, self.rtol, self.atol,
@@ -149,33 +150,33 @@ class _CasadiRun:
                 out = integrator(x0=x, p=np.append(self.p, start))
             except RuntimeError as exc:
                 self.advance_to_failure(times, states, segment, x)
-                return self.result(times, states, "failed", _solver_failure(exc, times[-1]))
+                return self.result(times, states, "failed",
+                                   _solver_failure(exc, float(times[-1][-1])))
             self.steps += int(integrator.stats().get("nsteps", 0))
             values = np.array(out["xf"]).T[1:]
             if self.event_function is not None:
                 hit = self.first_event(start, x, segment[1:], values)
                 if hit is not None:
                     index, name, t_event, x_event = hit
-                    keep = [k for k in range(index) if self.is_output(segment[k + 1])]
-                    times += [segment[k + 1] for k in keep] + [t_event]
-                    states += [values[k] for k in keep] + [x_event]
+                    keep = np.nonzero(self.outputs_in(segment[1:index + 1]))[0]
+                    times += [segment[keep + 1], np.array([t_event])]
+                    states += [values[keep], np.asarray(x_event)[None, :]]
                     return self.result(times, states, "event", f"stop event {name!r} at "
                                        f"t = {t_event:.6g} s", name)
-            for t_k, x_k in zip(segment[1:], values, strict=True):
-                if self.is_output(t_k):
-                    times.append(t_k)
-                    states.append(x_k)
+            keep = self.outputs_in(segment[1:])
+            times.append(segment[1:][keep])
+            states.append(values[keep])
             x = values[-1]
             if self.progress is not None:
                 self.progress(float(stop))
         return self.result(times, states)
 
-    def is_output(self, t: float) -> bool:
-        return t in self._outputs
+    def outputs_in(self, times: np.ndarray) -> np.ndarray:
+        """Which of ``times`` are output times (the others are segment ends)."""
+        return np.isin(times, self.grid[1:])
 
     def segments(self) -> list[tuple[float, float, np.ndarray]]:
         """``(start, stop, times)`` of each integrator call; ``times`` includes both ends."""
-        self._outputs = set(self.grid[1:].tolist())
         boundaries = {float(self.grid[0]), float(self.grid[-1])}
         boundaries |= set(self.grid[CHUNK:-1:CHUNK].tolist())
         switches = self.model.breakpoints(self.p, self.grid)
@@ -188,7 +189,8 @@ class _CasadiRun:
         return segments
 
     def result(self, times, states, status="complete", message="", event=None) -> Result:
-        return Result(np.asarray(times, float), np.asarray(states, float).reshape(len(times), -1),
+        time = np.concatenate(times).astype(float)
+        return Result(time, np.vstack(states).astype(float).reshape(len(time), -1),
                       self.p, self.model, status, message, event, {"steps": self.steps})
 
     def advance_to_failure(self, times: list, states: list, segment: np.ndarray,
@@ -208,28 +210,30 @@ class _CasadiRun:
                     start, x, np.array([stop]), x_next[None, :]):
                 return
             x = x_next
-            if self.is_output(stop):
-                times.append(stop)
-                states.append(x)
+            if self.outputs_in(np.array([stop]))[0]:
+                times.append(np.array([stop]))
+                states.append(x[None, :])
 
     def event_values(self, t, x) -> np.ndarray:
         return np.array(self.event_function(t, x, self.p)).ravel()
 
     def first_event(self, t_prev, x_prev, chunk_times, chunk):
+        """The first output interval of ``chunk`` in which an event fires, located inside."""
         times = np.concatenate([[t_prev], chunk_times])
         states = np.vstack([x_prev, chunk])
         mapped = self.model.event_function(self.events, len(times))
-        values = np.array(mapped(times.reshape(1, -1), states.T,
-                                 self.p)).T
-        for k, (t_k, previous, current) in enumerate(zip(chunk_times, values[:-1], values[1:],
-                                                         strict=True)):
-            for i, event in enumerate(self.events):
-                if _crossed(previous[i], current[i], event.direction):
-                    t_left = chunk_times[k - 1] if k else t_prev
-                    x_left = chunk[k - 1] if k else x_prev
-                    t_event, x_event = self.locate(i, t_left, x_left, t_k)
-                    return k, event.name, t_event, x_event
-        return None
+        values = np.array(mapped(times.reshape(1, -1), states.T, self.p))
+        first, which = len(chunk_times), None
+        for i, event in enumerate(self.events):
+            hits = np.nonzero(_crossings(values[i], event.direction))[0]
+            if len(hits) and hits[0] < first:
+                first, which = int(hits[0]), i
+        if which is None:
+            return None
+        t_left = chunk_times[first - 1] if first else t_prev
+        x_left = chunk[first - 1] if first else x_prev
+        t_event, x_event = self.locate(which, t_left, x_left, chunk_times[first])
+        return first, self.events[which].name, t_event, x_event
 
     def locate(self, i, t_left, x_left, t_right):
         """Find the crossing of event ``i`` in (t_left, t_right] by regula falsi (Illinois)."""
@@ -268,10 +272,14 @@ class _CasadiRun:
         return b, xb
 
 
-def _crossed(previous: float, current: float, direction: int) -> bool:
-    if direction >= 0 and previous < 0 <= current:
-        return True
-    return direction <= 0 and previous > 0 >= current
+def _crossings(values: np.ndarray, direction: int) -> np.ndarray:
+    """Per interval of ``values``: does it cross zero in ``direction`` (+1, -1, 0 both)?"""
+    previous, current = values[:-1], values[1:]
+    rising = (previous < 0) & (current >= 0)
+    falling = (previous > 0) & (current <= 0)
+    if direction > 0:
+        return rising
+    return falling if direction < 0 else rising | falling
 
 
 _SUNDIALS_REASONS = {

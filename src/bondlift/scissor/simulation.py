@@ -21,6 +21,7 @@ from bondlift.core.graph import BondGraph
 from bondlift.errors import ModelError, SimulationError
 from bondlift.io.files import atomic_write
 from bondlift.library.control import setpoint_ramp, setpoint_scurve, setpoint_step
+from bondlift.numerics import native
 from bondlift.numerics.compiled import CompiledModel, StopEvent, compile_system
 from bondlift.numerics.equilibrium import equilibrium
 from bondlift.numerics.result import Result
@@ -222,10 +223,18 @@ class PreparedLift:
                             parameters)
 
 
-def prepare(spec, graph: BondGraph | None = None) -> PreparedLift:
-    """Build (or take ``graph``), derive, compile and find the starting equilibrium."""
+def prepare(spec, graph: BondGraph | None = None, jit: bool | None = None) -> PreparedLift:
+    """Build (or take ``graph``), derive, compile and find the starting equilibrium.
+
+    ``jit``: compile the right-hand side and outputs to native code (about 1 s more,
+    several times faster per run); ``None`` takes the environment's choice
+    (``BONDLIFT_JIT``, on by default where a C compiler is found; see
+    :mod:`bondlift.numerics.native`). Runs of one lift compiled either way agree to
+    round-off, not bit for bit.
+    """
     graph = graph if graph is not None else build_lift_graph(spec)
-    model = compile_system(derive_equations(graph))
+    native_code = native.wanted(True) if jit is None else jit
+    model = compile_system(derive_equations(graph), jit=native_code)
     hold = {"drive_hold": 1.0} if "drive_hold" in model.parameter_names else {}
     return PreparedLift(spec, graph, model, starting_state(model, hold), hold)
 
