@@ -1,10 +1,14 @@
 """Workload: the paper's closed-loop move, 2-stage lift 5 m -> 6 m, motor + PID, 30 s.
 
-Tools, bondlift exact first (the ratio base): bondlift exact (ideal pins), bondlift
-parasitic (the paper's method, the preset's pins), and the hand-written reduced 1-DOF
-closed-loop model integrated by scipy (what a user would write instead; LSODA, the
-usual choice for a mildly stiff motor model). The error of every tool is
-``max |H(t) - H_ref(t)|`` (m) against the reduced model at rtol 1e-11 (Radau).
+Tools, bondlift exact first (the ratio base): bondlift exact (ideal pins, coordinate
+partitioning: 5 states), bondlift parasitic (the paper's method, the preset's pins: 48
+states), each with native code (CasADi JIT, the default where a C compiler is found)
+and in CasADi's virtual machine; the exact lift again at looser tolerances (a
+work-precision line: the parasitic lift's error at rtol 1e-6 is the accuracy to match);
+and the hand-written reduced 1-DOF closed-loop model integrated by scipy (what a user
+would write instead; LSODA, the usual choice for a mildly stiff motor model). The error
+of every tool is ``max |H(t) - H_ref(t)|`` (m) against the reduced model at rtol 1e-11
+(Radau). Every lift run produces the full time series (27 columns, pin forces included).
 """
 
 from __future__ import annotations
@@ -36,16 +40,21 @@ def _reference(spec) -> tuple[np.ndarray, np.ndarray]:
     return times, model.simulate(theta0, scenario.target_height, times)
 
 
-def bondlift_tool(formulation: str, repeats: int, reference: np.ndarray) -> Measurement:
+def bondlift_tool(formulation: str, repeats: int, reference: np.ndarray, jit: bool = True,
+                  rtol: float = 1e-6) -> Measurement:
     started = time.perf_counter()
-    prepared = prepare(_spec(formulation))
+    prepared = prepare(_spec(formulation), jit=jit)
+    atol = rtol * 1e-2
+    run(prepared, rtol=rtol, atol=atol)  # the first run compiles the output functions
     compile_s = time.perf_counter() - started
-    run(prepared)
-    wall, lift_run = median_time(lambda: run(prepared), repeats)
+    wall, lift_run = median_time(lambda: run(prepared, rtol=rtol, atol=atol), repeats)
     error = float(np.abs(lift_run.series["platform_height"] - reference).max())
     duration = prepared.spec.scenario.duration
-    return Measurement(WORKLOAD, f"bondlift {formulation}", wall, compile_s, error,
+    code = "native" if prepared.model.native is not None else "virtual machine"
+    return Measurement(WORKLOAD, f"bondlift {formulation} ({code}, rtol {rtol:.0e})", wall,
+                       compile_s, error,
                        {"states": len(prepared.model.state_names),
+                        "steps": lift_run.summary["solver"]["steps"],
                         "real_time_factor": duration / wall})
 
 
@@ -71,7 +80,10 @@ def measure(repeats: int = 5) -> list[Measurement]:
     _, reference = _reference(_spec("exact"))
     return [
         bondlift_tool("exact", repeats, reference),
+        bondlift_tool("exact", repeats, reference, jit=False),
+        *[bondlift_tool("exact", repeats, reference, rtol=rtol) for rtol in (1e-5, 1e-4, 1e-3)],
         bondlift_tool("parasitic", repeats, reference),
+        bondlift_tool("parasitic", repeats, reference, jit=False),
         scipy_tool("LSODA", 1e-6, max(1, repeats // 2), reference),
         scipy_tool("Radau", 1e-6, max(1, repeats // 2), reference),
         scipy_tool("LSODA", 1e-8, max(1, repeats // 2), reference),

@@ -37,10 +37,10 @@ WORKLOADS = {
 def table(measurements) -> str:
     base = measurements[0]
     lines = [f"== {base.workload} ==",
-             f"{'tool':40s} {'wall (s)':>10s} {'compile (s)':>12s} {'error':>10s} "
+             f"{'tool':52s} {'wall (s)':>10s} {'compile (s)':>12s} {'error':>10s} "
              f"{'x bondlift':>11s}"]
     for m in measurements:
-        lines.append(f"{m.tool:40s} {m.wall_s:10.4f} {m.compile_s:12.3f} {m.error:10.2e} "
+        lines.append(f"{m.tool:52s} {m.wall_s:10.4f} {m.compile_s:12.3f} {m.error:10.2e} "
                      f"{m.wall_s / base.wall_s:11.2f}")
     return "\n".join(lines)
 
@@ -58,14 +58,23 @@ def _child(name: str, repeats: int) -> tuple[list, list[dict], float]:
     return measurements, records, peak_rss_mb()
 
 
+def _previous(path: Path) -> list[dict]:
+    try:
+        return list(json.loads(path.read_text()))
+    except (OSError, ValueError):
+        return []
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--only", nargs="*", choices=sorted(WORKLOADS))
     parser.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results.json")
     arguments = parser.parse_args()
-    records = []
-    for name in arguments.only or WORKLOADS:
+    chosen = arguments.only or list(WORKLOADS)
+    # a partial run (--only) replaces its workloads' rows and keeps the others
+    records = [r for r in _previous(arguments.out) if r.get("workload") not in chosen]
+    for name in chosen:
         measurements, rows, peak = run_isolated(name, arguments.repeats)
         print(table(measurements), flush=True)
         print(f"peak resident memory of the workload's process: {peak:.0f} MB", flush=True)

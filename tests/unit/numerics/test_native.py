@@ -1,0 +1,104 @@
+"""Native code (CasADi JIT through the machine's C compiler), :mod:`bondlift.numerics.native`.
+
+References: the same model in CasADi's virtual machine, and the closed-form step
+response of a mass-spring-damper. Native runs must agree with the virtual machine to
+the solver tolerance (they are not bit-identical: large implicit systems are solved by a
+symbolic sparse QR natively and by a numeric one in the virtual machine); tolerances are
+stated per test. Skipped where no C compiler is found.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from bondlift import BondGraph, compile_system, derive_equations, simulate
+from bondlift.io.liftfile import load_preset
+from bondlift.numerics import native
+from bondlift.scissor.simulation import prepare, run
+
+needs_compiler = pytest.mark.skipif(native.compiler() is None, reason="no C compiler")
+
+
+def msd() -> BondGraph:
+    graph = BondGraph("msd")
+    graph.add("force", "Se", effort="10*step(0.5)")
+    graph.add("j", "1")
+    graph.add("mass", "I", inertia=2.0)
+    graph.add("spring", "C", stiffness=50.0)
+    graph.add("damper", "R", resistance=1.5)
+    graph.connect("force", "j")
+    for element in ("mass", "spring", "damper"):
+        graph.connect("j", element)
+    return graph
+
+
+@needs_compiler
+def test_native_mass_spring_damper_matches_the_closed_form_and_the_virtual_machine():
+    system = derive_equations(msd())
+    compiled = compile_system(system, jit=True)
+    assert compiled.native is not None
+    interpreted = compile_system(system)
+    assert interpreted.native is None
+    fast = simulate(compiled, 5.0, 0.01, rtol=1e-10, atol=1e-12)
+    slow = simulate(interpreted, 5.0, 0.01, rtol=1e-10, atol=1e-12)
+    # x = F0/k (1 - e^{-zeta wn t'} (cos wd t' + zeta/sqrt(1 - zeta^2) sin wd t'))
+    wn, zeta = np.sqrt(50.0 / 2.0), 1.5 / (2.0 * np.sqrt(100.0))
+    wd, after = wn * np.sqrt(1 - zeta**2), np.clip(fast.time - 0.5, 0.0, None)
+    expected = 0.2 * (1 - np.exp(-zeta * wn * after) * (
+        np.cos(wd * after) + zeta / np.sqrt(1 - zeta**2) * np.sin(wd * after)))
+    assert np.abs(fast["spring.q"] - expected).max() < 1e-8
+    assert np.abs(fast["spring.q"] - slow["spring.q"]).max() < 1e-10
+    # outputs evaluated natively agree with the virtual machine's
+    assert np.allclose(fast.select(["damper.power"])["damper.power"],
+                       slow.select(["damper.power"])["damper.power"], rtol=1e-9, atol=1e-12)
+
+
+@needs_compiler
+def test_native_jacobian_covers_the_states_and_flags_the_rest():
+    model = compile_system(derive_equations(msd()), jit=True)
+    jacobian = model.native.jacobian()
+    x = np.array([0.3, 0.01])
+    blocks = jacobian(x, model.defaults, 1.0, model.native(x, model.defaults, 1.0))
+    expected = np.array(model.jacobian(1.0, x, model.defaults))
+    assert np.allclose(np.array(blocks[0]), expected)
+    # sensitivities are not supported natively: those blocks are NaN, never silent zeros
+    assert np.isnan(np.array(blocks[1])).all() and np.isnan(np.array(blocks[2])).all()
+
+
+def test_without_a_compiler_the_virtual_machine_is_used(monkeypatch):
+    monkeypatch.setattr(native, "compiler", lambda: None)
+    from bondlift.numerics import compiled
+
+    monkeypatch.setattr(compiled, "compiler", lambda: None)
+    model = compile_system(derive_equations(msd()), jit=True)
+    assert model.native is None
+    assert simulate(model, 1.0, 0.1).status == "complete"
+
+
+def test_the_environment_turns_native_code_off(monkeypatch):
+    monkeypatch.setenv(native.ENVIRONMENT, "0")
+    assert native.wanted(True) is False
+    monkeypatch.setenv(native.ENVIRONMENT, "1")
+    assert native.wanted(False) is (native.compiler() is not None)
+    monkeypatch.delenv(native.ENVIRONMENT)
+    assert native.wanted(False) is False
+
+
+@needs_compiler
+def test_native_exact_lift_agrees_with_the_virtual_machine():
+    spec = load_preset("paper-2stage")
+    spec = replace(spec, scenario=replace(spec.scenario, formulation="exact", duration=10.0))
+    fast, slow = prepare(spec, jit=True), prepare(spec, jit=False)
+    assert fast.model.native is not None and slow.model.native is None
+    assert fast.model.state_names == slow.model.state_names
+    a, b = run(fast, rtol=1e-10, atol=1e-12), run(slow, rtol=1e-10, atol=1e-12)
+    assert np.abs(a.series["platform_height"] - b.series["platform_height"]).max() < 1e-8
+    assert np.abs(a.series["motor_torque"] - b.series["motor_torque"]).max() < 1e-6
+    pins = [c for c in a.series if c.startswith("pin_force")]
+    assert pins
+    scale = max(np.abs(b.series[column]).max() for column in pins)  # ~7e4 N
+    for column in pins:  # some carry no load at all: relative to the largest pin force
+        assert np.abs(a.series[column] - b.series[column]).max() < 1e-8 * scale
