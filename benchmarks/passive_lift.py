@@ -13,7 +13,9 @@ Tools, bondlift first (the ratio base):
   :func:`bondlift.scissor.model.build_lift`, started from the static
   equilibrium of its pin gaps, CVODES at two tolerances.  Its error is
   dominated by the pin compliance (about F/k), not by the solver.
-* (slot for "bondlift exact", added later)
+* bondlift's exact model (ideal pins; coordinate partitioning leaves 2 states, the lift
+  angle and one momentum), CVODES Adams at the common tolerance, BDF at the loosest
+  tolerance that meets the 1e-5 m bound, and Adams at a tight tolerance;
 * the hand-written reduced 1-DOF equation with scipy RK45, at the usual
   tolerance and at the loosest tolerance that is as accurate as bondlift;
 * MuJoCo (tree + ``connect`` loop closures), the default-ish setting and an
@@ -72,13 +74,15 @@ def _bondlift_exact():
 
 
 def exact_tools(repeats: int) -> list[Measurement]:
-    """bondlift's exact lift (ideal pins, Lagrange multipliers), two solvers."""
+    """bondlift's exact lift (ideal pins, partitioned: 2 states), two solvers."""
     started = time.perf_counter()
     model, initial = _bondlift_exact()
     compile_s = time.perf_counter() - started
     grid = lift.output_grid()
     measurements = []
-    for method, rtol, atol in (("adams", lift.RTOL, lift.ATOL), ("cvodes", lift.RTOL, lift.ATOL),
+    # BDF at the common rtol misses the 1e-5 m bound (1.2e-5 m on the 2-state partitioned
+    # model): it runs at 3e-7, the loosest tolerance that meets it
+    for method, rtol, atol in (("adams", lift.RTOL, lift.ATOL), ("cvodes", 3e-7, 3e-9),
                                ("adams", TIGHT_RTOL, TIGHT_ATOL)):
 
         def run(method=method, rtol=rtol, atol=atol):

@@ -11,7 +11,7 @@ from __future__ import annotations
 import threading
 import time
 import traceback
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -213,3 +213,9 @@ def evaluate(base: LiftSpec, design: Mapping[str, float], task: Mapping[str, Any
         row["status"] = f"failed: internal error: {last}"
     row["seconds"] = time.perf_counter() - started
     return row
+
+
+def evaluate_many(base: LiftSpec, designs: Sequence[tuple[str, Mapping[str, float]]],
+                  task: Mapping[str, Any]) -> list[tuple[str, dict]]:
+    """:func:`evaluate` for a batch of ``(key, design)`` pairs: one round trip to a worker."""
+    return [(key, evaluate(base, design, task)) for key, design in designs]

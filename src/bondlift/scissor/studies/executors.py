@@ -19,7 +19,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from bondlift.errors import BondliftError
-from bondlift.scissor.studies.evaluate import evaluate, warm
+from bondlift.scissor.studies.evaluate import evaluate_many, warm
 
 WORKER_DEATHS = 3  # a design in flight when its worker died this often is recorded failed
 
@@ -68,45 +68,43 @@ class LocalPool:
             future.result()
 
     def run(self, tasks: Mapping[str, tuple]) -> Iterator[tuple[str, dict]]:
-        """Yield ``(key, row)`` for every task as it finishes."""
+        """Yield ``(key, row)`` for every task as it finishes.
+
+        Designs travel in small batches (:func:`batches`): one round trip per batch.
+        """
         queue = list(tasks)
         deaths: dict[str, int] = {}
-        running: dict[Future, str] = {}
+        running: dict[Future, list[str]] = {}
         while queue or running:
             pool = self._start()
-            # keep only as many designs in flight as there are workers: when one dies,
+            # keep only as many batches in flight as there are workers: when one dies,
             # the designs it may have been running are known
             while queue and len(running) < self.workers:
-                key = queue.pop(0)
+                keys = next_batch(queue, tasks, self.workers)
+                base, _, task = tasks[keys[0]]
                 try:
-                    running[pool.submit(evaluate, *tasks[key])] = key
+                    future = pool.submit(evaluate_many, base,
+                                         [(key, tasks[key][1]) for key in keys], task)
                 except BrokenProcessPool:  # a worker died since the last wait
-                    queue.insert(0, key)
+                    queue[:0] = keys
                     break
+                running[future] = keys
             if not running:
                 self._discard()
                 continue
             done, _ = wait(running, return_when=FIRST_COMPLETED)
             broken = False
             for future in done:
-                key = running.pop(future)
+                keys = running.pop(future)
                 try:
-                    yield key, future.result()
+                    yield from future.result()
                 except BrokenProcessPool:
                     broken = True
-                    deaths[key] = deaths.get(key, 0) + 1
-                    if deaths[key] >= WORKER_DEATHS:
-                        yield key, _died(deaths[key])
-                    else:
-                        queue.insert(0, key)
+                    yield from _requeue(keys, deaths, queue)
             if broken:
-                for future, key in list(running.items()):
+                for future, keys in list(running.items()):
                     running.pop(future)
-                    deaths[key] = deaths.get(key, 0) + 1
-                    if deaths[key] >= WORKER_DEATHS:
-                        yield key, _died(deaths[key])
-                    else:
-                        queue.insert(0, key)
+                    yield from _requeue(keys, deaths, queue)
                 self._discard()
 
     def _discard(self) -> None:
@@ -117,6 +115,38 @@ class LocalPool:
     def close(self) -> None:
         """Stop the workers now (designs in flight are dropped, not recorded)."""
         self._discard()
+
+
+MAX_BATCH = 8  # designs per round trip to a local worker
+MAX_DASK_BATCH = 32  # per Dask task: each task also costs the scheduler some work
+
+
+def next_batch(queue: list[str], tasks: Mapping[str, tuple], workers: int,
+               largest: int = MAX_BATCH) -> list[str]:
+    """Take the next batch of keys off ``queue``: designs of one lift and one task.
+
+    Batches are small enough that every worker stays busy to the end (at most an eighth
+    of what is left per worker) and at most ``largest`` long.
+    """
+    size = max(1, min(largest, len(queue) // (8 * max(workers, 1))))
+    first = queue.pop(0)
+    keys = [first]
+    base, _, task = tasks[first]
+    while queue and len(keys) < size and tasks[queue[0]][0] is base \
+            and tasks[queue[0]][2] is task:
+        keys.append(queue.pop(0))
+    return keys
+
+
+def _requeue(keys: list[str], deaths: dict[str, int], queue: list[str]
+             ) -> Iterator[tuple[str, dict]]:
+    """Designs whose worker died: run again, or recorded failed after too many deaths."""
+    for key in reversed(keys):
+        deaths[key] = deaths.get(key, 0) + 1
+        if deaths[key] >= WORKER_DEATHS:
+            yield key, _died(deaths[key])
+        else:
+            queue.insert(0, key)
 
 
 def _ignore_interrupts() -> None:
@@ -193,23 +223,26 @@ class DaskCluster:
             return
         shared: dict[int, Any] = {}
         futures = {}
-        for key, (base, design, task) in tasks.items():
+        queue = list(tasks)
+        while queue:
+            keys = next_batch(queue, tasks, self.workers, MAX_DASK_BATCH)
+            base, _, task = tasks[keys[0]]
             if id(base) not in shared:  # send the lift once, not with every design
                 shared[id(base)] = self.client.scatter(base, broadcast=True, hash=False)
-            future = self.client.submit(evaluate, shared[id(base)], design, task,
-                                        key=f"bondlift-design-{key}-{uuid.uuid4().hex[:8]}",
+            future = self.client.submit(evaluate_many, shared[id(base)],
+                                        [(key, tasks[key][1]) for key in keys], task,
+                                        key=f"bondlift-designs-{keys[0]}-{uuid.uuid4().hex[:8]}",
                                         pure=False)
-            futures[future] = key
+            futures[future] = keys
         completed = as_completed(list(futures))
         try:
             for future in completed:
-                key = futures[future]
                 try:
-                    row = future.result()
+                    yield from future.result()
                 except Exception as exc:  # KilledWorker and the like: the study goes on
-                    row = {"metrics": {}, "warnings": [], "seconds": 0.0,
-                           "status": f"failed: {type(exc).__name__}: {exc}"}
-                yield key, row
+                    for key in futures[future]:
+                        yield key, {"metrics": {}, "warnings": [], "seconds": 0.0,
+                                    "status": f"failed: {type(exc).__name__}: {exc}"}
         finally:
             for future in futures:
                 if not future.done():
