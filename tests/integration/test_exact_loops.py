@@ -5,15 +5,14 @@ References: an independent reduced 1-DOF model of the closed-loop lift written h
 slider-crank and four-bar kinematics, and energy conservation.
 """
 
-from dataclasses import replace
 
 import numpy as np
 import pytest
+from loop_cases import exact_slider_crank, scenario
 
 from bondlift import BondGraph, compile_system, derive_equations, simulate
-from bondlift.io.liftfile import load_preset
 from bondlift.library.mechanisms import pin
-from bondlift.library.planar import applied_effort, ground, revolute_joint, rigid_link, slider
+from bondlift.library.planar import applied_effort, ground, revolute_joint, rigid_link
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
 from bondlift.scissor.model import LiftDesign, build_lift
 from bondlift.scissor.reduced import ReducedClosedLoop
@@ -24,15 +23,6 @@ def reduced_closed_loop(spec, times):
     """Platform height of the reduced closed-loop model (Lagrange in theta, rtol 1e-11)."""
     theta0 = angle_at_height(spec.scenario.initial_height, spec.stages, spec.link.length)
     return ReducedClosedLoop.of(spec).simulate(theta0, spec.scenario.target_height, times)
-
-
-def scenario(stages, up, duration):
-    spec = load_preset("paper-2stage")
-    L = spec.link.length
-    start, end = 0.625 * stages * L, (0.75 if up else 0.5) * stages * L
-    return replace(spec, stages=stages, scenario=replace(
-        spec.scenario, initial_height=start, target_height=end, duration=duration,
-        formulation="exact"))
 
 
 @pytest.mark.parametrize("stages, up, duration", [
@@ -108,27 +98,6 @@ def test_energy_is_conserved_without_dissipation_or_drive():
     total = kinetic + potential
     assert kinetic[-1] > 100.0  # it really falls
     assert np.abs(total - total[0]).max() < 1e-8 * kinetic.max()
-
-
-def exact_slider_crank(crank=0.1, rod=0.3, theta0=0.3):
-    graph = BondGraph("slider_crank")
-    graph.instantiate("base", ground())
-    bx, by = crank * np.cos(theta0), crank * np.sin(theta0)
-    phi = -np.arcsin(by / rod)
-    graph.instantiate("crank", rigid_link(1.0, crank, theta0=theta0, x0=bx / 2, y0=by / 2))
-    graph.instantiate("rod", rigid_link(2.0, rod, theta0=phi, x0=bx + rod / 2 * np.cos(phi),
-                                        y0=by + rod / 2 * np.sin(phi)))
-    graph.instantiate("block", slider(3.0, 0.0, bx + rod * np.cos(phi)))
-    for joint in ("p0", "p1", "p2"):
-        graph.instantiate(joint, revolute_joint(None))
-    pin(graph, "p0", "base", "crank.A")
-    pin(graph, "p1", "crank.B", "rod.A")
-    for axis in "xy":
-        graph.connect(f"rod.B_{axis}", f"p2.first_{axis}")
-        graph.connect(f"p2.second_{axis}", f"block.{axis}")
-    graph.instantiate("motor", applied_effort(), inputs={"value": "2*(6.3 - crank.w.f)"})
-    graph.connect("motor.port", "crank.w")
-    return graph
 
 
 def test_exact_slider_crank_follows_closed_form_kinematics():

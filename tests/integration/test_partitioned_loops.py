@@ -32,53 +32,18 @@ References and tolerances, test by test:
 """
 
 import re
-from dataclasses import replace
 
 import casadi as ca
 import numpy as np
 import pytest
 import sympy as sp
+from loop_cases import exact_slider_crank, scenario
 
-from bondlift import BondGraph, compile_system, derive_equations, simulate
+from bondlift import compile_system, derive_equations, simulate
 from bondlift.errors import ModelError
-from bondlift.io.liftfile import load_preset
-from bondlift.library.mechanisms import pin
-from bondlift.library.planar import applied_effort, ground, revolute_joint, rigid_link, slider
 from bondlift.scissor.simulation import build_lift_graph, prepare, run, starting_state
 
 ARMATURE = "motor.armature_inductance.p"
-
-
-def scenario(stages, up, duration):
-    """The paper's lift with ``stages`` stages, moving from 0.625 to 0.75 (or 0.5) n L."""
-    spec = load_preset("paper-2stage")
-    L = spec.link.length
-    start, end = 0.625 * stages * L, (0.75 if up else 0.5) * stages * L
-    return replace(spec, stages=stages, scenario=replace(
-        spec.scenario, initial_height=start, target_height=end, duration=duration,
-        formulation="exact"))
-
-
-def exact_slider_crank(crank=0.1, rod=0.3, theta0=0.3):
-    """Crank driven towards 6.3 rad/s, rod, block on a slide; three ideal pins."""
-    graph = BondGraph("slider_crank")
-    graph.instantiate("base", ground())
-    bx, by = crank * np.cos(theta0), crank * np.sin(theta0)
-    phi = -np.arcsin(by / rod)
-    graph.instantiate("crank", rigid_link(1.0, crank, theta0=theta0, x0=bx / 2, y0=by / 2))
-    graph.instantiate("rod", rigid_link(2.0, rod, theta0=phi, x0=bx + rod / 2 * np.cos(phi),
-                                        y0=by + rod / 2 * np.sin(phi)))
-    graph.instantiate("block", slider(3.0, 0.0, bx + rod * np.cos(phi)))
-    for joint in ("p0", "p1", "p2"):
-        graph.instantiate(joint, revolute_joint(None))
-    pin(graph, "p0", "base", "crank.A")
-    pin(graph, "p1", "crank.B", "rod.A")
-    for axis in "xy":
-        graph.connect(f"rod.B_{axis}", f"p2.first_{axis}")
-        graph.connect(f"p2.second_{axis}", f"block.{axis}")
-    graph.instantiate("motor", applied_effort(), inputs={"value": "2*(6.3 - crank.w.f)"})
-    graph.connect("motor.port", "crank.w")
-    return graph
 
 
 def slider_crank_kinematics(theta, omega, crank, rod):
