@@ -305,8 +305,7 @@ class CompiledModel:
         key = len(grid)
         if key not in self._switching_maps:
             self._switching_maps[key] = over_points(self.switching_function, key)
-        values = np.array(self._switching_maps[key](grid.reshape(1, -1),
-                                                    parameters))
+        values = at_points(self._switching_maps[key], grid, parameters)
         times = []
         for row, series in enumerate(values):
             sign = np.sign(series)
@@ -498,6 +497,34 @@ class CompiledModel:
         else:
             dae = {"x": self.x, "p": self.p, "t": self.t, "ode": self.rhs_expression}
         return ca.integrator("bondlift", "cvodes", dae, float(grid[0]), list(grid), options)
+
+
+def at_points(function: ca.Function, times: np.ndarray, parameters: np.ndarray,
+              states: np.ndarray | None = None) -> np.ndarray:
+    """Evaluate an :func:`over_points` function: shape (outputs, points).
+
+    ``times`` has shape (N,), ``states`` (N, number of states) and ``parameters`` the
+    parameter vector. Numpy memory is handed to CasADi directly (its function buffers)
+    where the output is dense, which saves converting every number through Python.
+    """
+    arguments = [np.ascontiguousarray(times, float).reshape(-1)]
+    if states is not None:
+        arguments.append(np.ascontiguousarray(states, float).reshape(-1))
+    arguments.append(np.ascontiguousarray(parameters, float).reshape(-1))
+    rows, count = function.size1_out(0), len(arguments[0])
+    if function.sparsity_out(0).is_dense() and all(a.size for a in arguments) and rows:
+        buffer, evaluate = function.buffer()
+        values = np.empty((count, rows))
+        for index, argument in enumerate(arguments):
+            buffer.set_arg(index, memoryview(argument))
+        buffer.set_res(0, memoryview(values.reshape(-1)))
+        evaluate()
+        if buffer.ret() == 0:
+            return values.T
+    shaped = [arguments[0].reshape(1, -1)]
+    if states is not None:
+        shaped.append(np.asarray(states, float).reshape(count, -1).T)
+    return np.array(function(*shaped, arguments[-1])).reshape(rows, count)
 
 
 def over_points(function: ca.Function, count: int) -> ca.Function:

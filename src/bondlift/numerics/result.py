@@ -13,7 +13,7 @@ import numpy as np
 
 from bondlift.errors import ModelError
 from bondlift.io.files import atomic_write
-from bondlift.numerics.compiled import over_points
+from bondlift.numerics.compiled import at_points, over_points
 
 if TYPE_CHECKING:
     from bondlift.numerics.compiled import CompiledModel
@@ -72,9 +72,8 @@ class Result:
                 self._outputs = np.zeros((0, len(self.model.output_names)))
             else:
                 mapped = over_points(self.model.output_function, n)
-                values = mapped(self.time.reshape(1, -1), self.states.T,
-                                self.parameters)
-                self._outputs = np.array(values).T.reshape(n, -1)
+                values = at_points(mapped, self.time, self.parameters, self.states)
+                self._outputs = values.T.reshape(n, -1)
         return self._outputs
 
     def select(self, names: Sequence[str]) -> dict[str, np.ndarray]:
@@ -87,8 +86,8 @@ class Result:
                 if name not in self.model.output_names:
                     self[name]  # raises the helpful error
             mapped = self.model.output_subset(wanted, len(self.time))
-            block = np.array(mapped(self.time.reshape(1, -1), self.states.T,
-                                    self.parameters)).T.reshape(len(self.time), -1)
+            block = at_points(mapped, self.time, self.parameters,
+                              self.states).T.reshape(len(self.time), -1)
             values = {name: block[:, i] for i, name in enumerate(wanted)}
         return {name: values[name] if name in values else self[name] for name in names}
 

@@ -19,7 +19,7 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 
 from bondlift.errors import ModelError, SimulationError
-from bondlift.numerics.compiled import CompiledModel, StopEvent
+from bondlift.numerics.compiled import CompiledModel, StopEvent, at_points
 from bondlift.numerics.result import Result
 
 CASADI_METHODS = ("cvodes", "adams")
@@ -155,7 +155,7 @@ class _CasadiRun:
             self.steps += int(integrator.stats().get("nsteps", 0))
             values = np.array(out["xf"]).T[1:]
             if self.event_function is not None:
-                hit = self.first_event(start, x, segment[1:], values, out["xf"])
+                hit = self.first_event(start, x, segment[1:], values)
                 if hit is not None:
                     index, name, t_event, x_event = hit
                     keep = np.nonzero(self.outputs_in(segment[1:index + 1]))[0]
@@ -217,16 +217,11 @@ class _CasadiRun:
     def event_values(self, t, x) -> np.ndarray:
         return np.array(self.event_function(t, x, self.p)).ravel()
 
-    def first_event(self, t_prev, x_prev, chunk_times, chunk, block=None):
-        """The first output interval of ``chunk`` in which an event fires, located inside.
-
-        ``block``: the integrator's own output (states by column, ``x_prev`` first), to
-        save converting ``chunk`` back.
-        """
+    def first_event(self, t_prev, x_prev, chunk_times, chunk):
+        """The first output interval of ``chunk`` in which an event fires, located inside."""
         times = np.concatenate([[t_prev], chunk_times])
-        states = block if block is not None else np.vstack([x_prev, chunk]).T
         mapped = self.model.event_function(self.events, len(times))
-        values = np.array(mapped(times.reshape(1, -1), states, self.p))
+        values = at_points(mapped, times, self.p, np.vstack([x_prev, chunk]))
         first, which = len(chunk_times), None
         for i, event in enumerate(self.events):
             hits = np.nonzero(_crossings(values[i], event.direction))[0]
