@@ -532,3 +532,21 @@ def test_first_of_two_stop_events_wins():
     assert result.status == "complete"
     assert result.event is None
     assert result.time[-1] == pytest.approx(3.0)
+
+
+def test_a_stop_event_before_a_solver_failure_in_the_same_segment_ends_the_run():
+    # q' = q^2, q(0) = 1: q = 1/(1 - t) escapes at t = 1 and the solver fails there; the
+    # event q = 5 fires at t = 0.8 in the same integrator segment
+    graph = BondGraph("blowup")
+    graph.add("source", "MSf", flow="store.q**2")
+    graph.add("store", "C", stiffness=1.0)
+    graph.connect("source", "store")
+    graph.set_initial("store", 1.0)
+    model = compile_system(derive_equations(graph))
+    event = StopEvent("five", "store.q - 5", 1)
+    for t_end in (0.9, 2.0):
+        result = simulate(model, t_end, 0.01, events=[event])
+        assert result.status == "event" and result.event == "five"
+        assert result.time[-1] == pytest.approx(0.8, abs=2e-4)  # rtol 1e-6 on a blow-up
+        assert result["store.q"][-1] == pytest.approx(5.0, rel=1e-9)
+        assert np.all(np.diff(result.time) > 0)

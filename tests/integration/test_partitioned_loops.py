@@ -39,7 +39,7 @@ import pytest
 import sympy as sp
 from loop_cases import exact_slider_crank, scenario
 
-from bondlift import compile_system, derive_equations, simulate
+from bondlift import BondGraph, compile_system, derive_equations, simulate
 from bondlift.errors import ModelError
 from bondlift.scissor.simulation import build_lift_graph, prepare, run, starting_state
 
@@ -188,3 +188,31 @@ def test_dependent_momentum_cannot_be_set_through_simulate(slider_crank_system):
 def test_unknown_preferred_state_is_rejected(slider_crank_system):
     with pytest.raises(ModelError, match=re.escape("'block.inertia.q'")):
         compile_system(slider_crank_system, prefer=["block.inertia.q"])
+
+
+def test_a_momentum_given_an_initial_value_stays_independent():
+    # the crank starts turning at 60 rad/s (J = m L^2 / 12 = 1/1200 kg m^2): kept as the
+    # integrated momentum, its value is the one the run starts from; the rest follow it
+    graph = exact_slider_crank()
+    graph.set_initial("crank.pw", 0.05)
+    model = compile_system(derive_equations(graph))
+    assert "crank.pw.p" in model.state_names
+    result = simulate(model, 0.01, 0.005)
+    assert result["crank.w.f"][0] == pytest.approx(60.0, rel=1e-12)
+    assert abs(result["block.velocity"][0]) > 1.0  # the block moves with it at once
+
+
+def test_a_mechanism_with_no_freedom_keeps_its_multipliers():
+    # an inertia whose flow an ideal constraint prescribes: partitioning would leave no
+    # state, so the momentum is integrated and the multiplier holds it (F = m a = 1 N)
+    graph = BondGraph("held")
+    graph.add("mass", "I", inertia=2.0)
+    graph.add("hold", "Sf", flow="0.5*t", constraint=True)
+    graph.add("j", "1")
+    graph.connect("hold", "j")
+    graph.connect("j", "mass")
+    model = compile_system(derive_equations(graph))
+    assert model.partition is None and model.state_names == ["mass.p"]
+    result = simulate(model, 1.0, 0.5, rtol=1e-10, atol=1e-12)
+    assert np.allclose(result["mass.f"], 0.5 * result.time, atol=1e-9)
+    assert np.allclose(result["hold.e"], 1.0, rtol=1e-9)

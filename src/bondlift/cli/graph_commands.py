@@ -78,21 +78,25 @@ def located(path: Path | str, action):
 
 
 def graph_of(arguments: argparse.Namespace):
-    """The bond graph named on the command line (netlist, lift file or preset), a label."""
+    """The bond graph named on the command line (netlist, lift file or preset), a label.
+
+    Also the states the netlist prefers to keep independent (none for a lift).
+    """
     from bondlift.cli import lift_commands
     from bondlift.scissor.simulation import build_lift_graph
 
     if arguments.preset or (arguments.file is not None and lift_commands.is_lift_file(
             arguments.file)):
         spec, label = lift_commands.lift_source(arguments)
-        return lift_commands.located(label, lambda: build_lift_graph(spec)), label
+        return lift_commands.located(label, lambda: build_lift_graph(spec)), label, []
     if arguments.file is None:
         raise ModelError("give a netlist, a lift file or --preset NAME", "command line")
-    return read(arguments.file).graph, str(arguments.file)
+    netlist = read(arguments.file)
+    return netlist.graph, str(arguments.file), netlist.simulation.prefer_states
 
 
 def causality_command(arguments: argparse.Namespace) -> int:
-    graph, label = graph_of(arguments)
+    graph, label, prefer = graph_of(arguments)
     causal = located(label, lambda: assign_causality(graph))
     print(causal.describe())
     system = located(label, lambda: derive_equations(causal))
@@ -102,7 +106,7 @@ def causality_command(arguments: argparse.Namespace) -> int:
           f"{', '.join(c.element for c in system.constraints) or 'none'}")
     print(f"states of the equations ({len(system.states)}): {', '.join(system.state_names)}")
     if system.constraints:
-        model = located(label, lambda: compile_system(system))
+        model = located(label, lambda: compile_system(system, prefer=prefer))
         if model.partition is None:
             print("coordinate partitioning: not possible (redundant constraints); every "
                   "momentum is integrated and the multipliers hold the constraints")
@@ -116,7 +120,7 @@ def causality_command(arguments: argparse.Namespace) -> int:
 
 
 def equations_command(arguments: argparse.Namespace) -> int:
-    graph, label = graph_of(arguments)
+    graph, label, _ = graph_of(arguments)
     system = located(label, lambda: derive_equations(graph))
     print(system.to_latex() if arguments.latex else system.to_text())
     return 0

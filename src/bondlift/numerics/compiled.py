@@ -45,8 +45,7 @@ class StopEvent:
     direction: int = 0
 
 
-SYMBOLIC_SOLVE_LIMIT = 8  # unknowns solved symbolically; more go to a sparse numeric QR
-NATIVE_SOLVE_LIMIT = 80  # the same with native code: symbolic sparse QR compiles well
+SYMBOLIC_SOLVE_LIMIT = 80  # unknowns solved by a symbolic sparse QR; more: numeric, at run time
 
 
 class CompiledModel:
@@ -112,10 +111,11 @@ class CompiledModel:
         dependent = list(self.partition.dependent) if self.partition else []
         self.state_names = [self.full_state_names[i] for i in independent]
         self.dependent_state_names = [self.full_state_names[i] for i in dependent]
-        # small implicit systems are solved symbolically (SX); larger ones by a sparse
-        # numeric QR inside the right-hand side (MX): no expression swell
+        # implicit systems are solved by a symbolic sparse QR (SX), the same expressions
+        # whether run natively or in the virtual machine, so both give the same numbers;
+        # very large ones by a numeric sparse QR inside the right-hand side (MX)
         size = max(unknowns.numel(), len(dependent))
-        symbolic = size <= (NATIVE_SOLVE_LIMIT if jit else SYMBOLIC_SOLVE_LIMIT)
+        symbolic = size <= SYMBOLIC_SOLVE_LIMIT
         kind = ca.SX if symbolic else ca.MX
         self.t, self.x = kind.sym("t"), kind.sym("x", len(independent))
         self.p = kind.sym("p", len(self.parameter_names))
@@ -182,11 +182,18 @@ class CompiledModel:
             if kept == candidates:
                 break
             candidates = kept
-        x0 = ca.Function("x0_full", [p], [initial])(self.defaults)
+        x0 = np.array(ca.Function("x0_full", [p], [initial])(self.defaults)).ravel()
         at_start = np.array(ca.Function("constraint_jacobian", [t, x, p], [jacobian])(
             0.0, x0, self.defaults))
         index = {name: i for i, name in enumerate(self.full_state_names)}
-        return choose_partition(at_start, candidates, x.numel(), [index[n] for n in prefer])
+        # momenta given a non-zero initial value stay independent where possible: a
+        # recovered one would silently lose it
+        moving = [j for j in candidates if x0[j] != 0.0]
+        partition = choose_partition(at_start, candidates, x.numel(),
+                                     [index[n] for n in prefer] + moving)
+        if partition is not None and not partition.independent:
+            return None  # nothing left to integrate: keep the multipliers instead
+        return partition
 
     def _full_state(self, system: EquationSystem, independent: list[int], dependent: list[int],
                     symbolic: bool) -> ca.SX | ca.MX:
@@ -329,21 +336,27 @@ class CompiledModel:
         return np.unique(np.array(times))
 
     def output_subset(self, names: tuple[str, ...], count: int) -> ca.Function:
-        """A cached function returning the outputs ``names`` at ``count`` points at once."""
+        """A cached function returning the outputs ``names`` at ``count`` points at once.
+
+        The function of one point is compiled once per set of names (natively where the
+        model is), then mapped over any number of points.
+        """
         key = (names, count)
         if key not in self._subsets:
-            index = [self.output_names.index(name) for name in names]
-            inputs, values = [self.t, self.x, self.p], [self._outputs_expression[index]]
-            subset = None
-            if self.native is not None:
-                try:
-                    subset = native_evaluation("bondlift_outputs", inputs, values)
-                except RuntimeError:  # the compiler failed: the virtual machine still works
-                    subset = None
-            if subset is None:
-                subset = ca.Function("output_subset", inputs, values)
-            self._subsets[key] = over_points(subset, count)
+            if names not in self._subsets:
+                self._subsets[names] = self._output_point_function(names)
+            self._subsets[key] = over_points(self._subsets[names], count)
         return self._subsets[key]
+
+    def _output_point_function(self, names: tuple[str, ...]) -> ca.Function:
+        index = [self.output_names.index(name) for name in names]
+        inputs, values = [self.t, self.x, self.p], [self._outputs_expression[index]]
+        if self.native is not None:
+            try:
+                return native_evaluation("bondlift_outputs", inputs, values)
+            except RuntimeError:  # the compiler failed: the virtual machine still works
+                pass
+        return ca.Function("output_subset", inputs, values)
 
     def rate_functions(self, rows: tuple[int, ...]) -> tuple[ca.Function, ca.Function]:
         """Cached functions of ``(t, x, p)``: the rates ``rows`` and their Jacobian in x."""

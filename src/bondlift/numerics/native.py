@@ -11,11 +11,11 @@ it wherever the caller leaves the choice to the environment.
 
 from __future__ import annotations
 
-import atexit
 import os
 import shutil
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from functools import cache
 
 import casadi as ca
@@ -42,12 +42,18 @@ def wanted(default: bool) -> bool:
     return choice and compiler() is not None
 
 
-@cache
-def _directory() -> str:
-    # the loaded libraries need no file on disk: one folder per process, removed at exit
+@contextmanager
+def _workspace() -> Iterator[str]:
+    """A folder for one compilation, removed once the library is loaded.
+
+    A loaded library needs no file on disk, so nothing is left behind even by a worker
+    process that is killed rather than left to exit.
+    """
     directory = tempfile.mkdtemp(prefix="bondlift-jit-")
-    atexit.register(shutil.rmtree, directory, ignore_errors=True)
-    return directory
+    try:
+        yield directory
+    finally:
+        shutil.rmtree(directory, ignore_errors=True)
 
 
 def native_function(name: str, state: ca.SX, inputs: Sequence[ca.SX], output: ca.SX,
@@ -56,8 +62,10 @@ def native_function(name: str, state: ca.SX, inputs: Sequence[ca.SX], output: ca
 
     Its Jacobian, compiled too (without optimisation: it is called a few times per
     hundred steps and compiles in a fraction of the time), covers ``state`` only: the
-    blocks for the other inputs (parameters, time: what sensitivities would need, which
-    no solver here asks for) are NaN, so any use of them shows at once.
+    blocks for the other inputs (parameters, time) are NaN. No solver here needs them;
+    sensitivities through an integrator would (even with respect to the initial state),
+    and fail at once with a NaN error instead of using wrong zeros: compile without
+    native code for those.
 
     Raises
     ------
@@ -67,15 +75,18 @@ def native_function(name: str, state: ca.SX, inputs: Sequence[ca.SX], output: ca
     seed = ca.SX.sym("out_ode", output.shape)
     blocks = [ca.jacobian(output, state),
               *[ca.SX(output.numel(), i.numel()) + float("nan") for i in inputs]]
-    jacobian = ca.Function(f"jac_{name}", [state, *inputs, seed], blocks,
-                           _options(JACOBIAN_FLAGS))
-    options = {**_options(FLAGS), "custom_jacobian": jacobian, "jac_penalty": 0}
-    return ca.Function(name, [state, *inputs], [output], list(input_names), ["ode"], options)
+    with _workspace() as directory:
+        jacobian = ca.Function(f"jac_{name}", [state, *inputs, seed], blocks,
+                               _options(JACOBIAN_FLAGS, directory))
+        options = {**_options(FLAGS, directory), "custom_jacobian": jacobian,
+                   "jac_penalty": 0}
+        return ca.Function(name, [state, *inputs], [output], list(input_names), ["ode"],
+                           options)
 
 
-def _options(flags: Sequence[str]) -> dict:
+def _options(flags: Sequence[str], directory: str) -> dict:
     return {"jit": True, "compiler": "shell", "jit_cleanup": False,
-            "jit_options": {"flags": list(flags), "directory": _directory(),
+            "jit_options": {"flags": list(flags), "directory": directory,
                             "cleanup": False, "compiler": compiler(), "linker": compiler()}}
 
 
@@ -87,4 +98,5 @@ def native_evaluation(name: str, inputs: Sequence[ca.SX], outputs: Sequence[ca.S
     RuntimeError
         The compiler failed.
     """
-    return ca.Function(name, list(inputs), list(outputs), _options(FLAGS))
+    with _workspace() as directory:
+        return ca.Function(name, list(inputs), list(outputs), _options(FLAGS, directory))

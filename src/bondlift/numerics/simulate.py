@@ -141,7 +141,7 @@ class _CasadiRun:
         # blocks of output times and states, joined at the end
         times, states = [self.grid[:1]], [np.asarray(self.x0, float)[None, :]]
         x = states[0][0]  # the state at the start of the next segment (not always an output)
-        for start, stop, segment in self.segments():
+        for start, stop, segment, stop_is_output in self.segments():
             relative = np.round(segment - start, 12)
             integrator = self.model.integrator(self.method, relative, self.rtol, self.atol,
                                                self.max_steps, shifted=True,
@@ -149,7 +149,9 @@ class _CasadiRun:
             try:
                 out = integrator(x0=x, p=np.append(self.p, start))
             except RuntimeError as exc:
-                self.advance_to_failure(times, states, segment, x)
+                hit = self.advance_to_failure(times, states, segment, x, stop_is_output)
+                if hit is not None:  # the run stops at an event before the failure
+                    return self.stopped(times, states, *hit)
                 return self.result(times, states, "failed",
                                    _solver_failure(exc, float(times[-1][-1])))
             self.steps += int(integrator.stats().get("nsteps", 0))
@@ -158,45 +160,57 @@ class _CasadiRun:
                 hit = self.first_event(start, x, segment[1:], values)
                 if hit is not None:
                     index, name, t_event, x_event = hit
-                    keep = np.nonzero(self.outputs_in(segment[1:index + 1]))[0]
-                    times += [segment[keep + 1], np.array([t_event])]
-                    states += [values[keep], np.asarray(x_event)[None, :]]
-                    return self.result(times, states, "event", f"stop event {name!r} at "
-                                       f"t = {t_event:.6g} s", name)
-            keep = self.outputs_in(segment[1:])
-            times.append(segment[1:][keep])
-            states.append(values[keep])
+                    # the points before the crossing are inside the segment: outputs
+                    times.append(segment[1:index + 1])
+                    states.append(values[:index])
+                    return self.stopped(times, states, name, t_event, x_event)
+            last = len(values) if stop_is_output else len(values) - 1
+            times.append(segment[1:last + 1])
+            states.append(values[:last])
             x = values[-1]
             if self.progress is not None:
                 self.progress(float(stop))
         return self.result(times, states)
 
-    def outputs_in(self, times: np.ndarray) -> np.ndarray:
-        """Which of ``times`` are output times (the others are segment ends)."""
-        return np.isin(times, self.grid[1:])
+    def segments(self) -> list[tuple[float, float, np.ndarray, bool]]:
+        """``(start, stop, times, stop_is_output)`` of each integrator call.
 
-    def segments(self) -> list[tuple[float, float, np.ndarray]]:
-        """``(start, stop, times)`` of each integrator call; ``times`` includes both ends."""
-        boundaries = {float(self.grid[0]), float(self.grid[-1])}
-        boundaries |= set(self.grid[CHUNK:-1:CHUNK].tolist())
-        switches = self.model.breakpoints(self.p, self.grid)
-        boundaries |= {float(b) for b in switches if self.grid[0] < b < self.grid[-1]}
-        ordered = sorted(boundaries)
-        segments = []
-        for start, stop in zip(ordered[:-1], ordered[1:], strict=True):
-            inside = self.grid[(self.grid > start) & (self.grid < stop)]
-            segments.append((start, stop, np.concatenate([[start], inside, [stop]])))
-        return segments
+        ``times`` includes both ends; the points between them are output times, the
+        end is one unless it is a switching time only.
+        """
+        grid = self.grid
+        boundaries = {float(grid[0]), float(grid[-1])}
+        boundaries |= set(grid[CHUNK:-1:CHUNK].tolist())
+        switches = self.model.breakpoints(self.p, grid)
+        boundaries |= {float(b) for b in switches if grid[0] < b < grid[-1]}
+        ordered = np.array(sorted(boundaries))
+        first = np.searchsorted(grid, ordered[:-1], side="right")
+        last = np.searchsorted(grid, ordered[1:], side="left")
+        is_output = last < len(grid)
+        is_output[is_output] = grid[last[is_output]] == ordered[1:][is_output]
+        return [(float(a), float(b), np.concatenate([[a], grid[i:j], [b]]), bool(out))
+                for a, b, i, j, out in zip(ordered[:-1], ordered[1:], first, last, is_output,
+                                           strict=True)]
 
     def result(self, times, states, status="complete", message="", event=None) -> Result:
         time = np.concatenate(times).astype(float)
         return Result(time, np.vstack(states).astype(float).reshape(len(time), -1),
                       self.p, self.model, status, message, event, {"steps": self.steps})
 
+    def stopped(self, times, states, name, t_event, x_event) -> Result:
+        """The result ending at stop event ``name`` (at ``t_event``, state ``x_event``)."""
+        times.append(np.array([t_event]))
+        states.append(np.asarray(x_event)[None, :])
+        return self.result(times, states, "event",
+                           f"stop event {name!r} at t = {t_event:.6g} s", name)
+
     def advance_to_failure(self, times: list, states: list, segment: np.ndarray,
-                           x: np.ndarray) -> None:
-        """Integrate a failed segment one output interval at a time, keeping what succeeds."""
-        for start, stop in zip(segment[:-1], segment[1:], strict=True):
+                           x: np.ndarray, stop_is_output: bool):
+        """Integrate a failed segment one output interval at a time, keeping what succeeds.
+
+        Returns ``(name, t_event, x_event)`` if a stop event fires before the failure.
+        """
+        for k, (start, stop) in enumerate(zip(segment[:-1], segment[1:], strict=True)):
             relative = np.round(np.array([0.0, stop - start]), 12)
             integrator = self.model.integrator(self.method, relative, self.rtol, self.atol,
                                                self.max_steps, shifted=True,
@@ -204,15 +218,17 @@ class _CasadiRun:
             try:
                 out = integrator(x0=x, p=np.append(self.p, start))
             except RuntimeError:
-                return
+                return None
             x_next = np.array(out["xf"])[:, -1]
-            if self.event_function is not None and self.first_event(
-                    start, x, np.array([stop]), x_next[None, :]):
-                return
+            if self.event_function is not None:
+                hit = self.first_event(start, x, np.array([stop]), x_next[None, :])
+                if hit is not None:
+                    return hit[1:]
             x = x_next
-            if self.outputs_in(np.array([stop]))[0]:
+            if k < len(segment) - 2 or stop_is_output:
                 times.append(np.array([stop]))
                 states.append(x[None, :])
+        return None
 
     def event_values(self, t, x) -> np.ndarray:
         return np.array(self.event_function(t, x, self.p)).ravel()

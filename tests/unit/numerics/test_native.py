@@ -1,10 +1,9 @@
 """Native code (CasADi JIT through the machine's C compiler), :mod:`bondlift.numerics.native`.
 
 References: the same model in CasADi's virtual machine, and the closed-form step
-response of a mass-spring-damper. Native runs must agree with the virtual machine to
-the solver tolerance (they are not bit-identical: large implicit systems are solved by a
-symbolic sparse QR natively and by a numeric one in the virtual machine); tolerances are
-stated per test. Skipped where no C compiler is found.
+response of a mass-spring-damper. Native code runs the virtual machine's expressions, so
+the lift must give identical numbers; tolerances are stated per test. Skipped where no C
+compiler is found.
 """
 
 from __future__ import annotations
@@ -88,17 +87,15 @@ def test_the_environment_turns_native_code_off(monkeypatch):
 
 
 @needs_compiler
-def test_native_exact_lift_agrees_with_the_virtual_machine():
+def test_native_exact_lift_gives_the_numbers_of_the_virtual_machine():
+    # the same SX expressions compiled or interpreted: bit for bit, pin forces included
     spec = load_preset("paper-2stage")
     spec = replace(spec, scenario=replace(spec.scenario, formulation="exact", duration=10.0))
     fast, slow = prepare(spec, jit=True), prepare(spec, jit=False)
     assert fast.model.native is not None and slow.model.native is None
     assert fast.model.state_names == slow.model.state_names
-    a, b = run(fast, rtol=1e-10, atol=1e-12), run(slow, rtol=1e-10, atol=1e-12)
-    assert np.abs(a.series["platform_height"] - b.series["platform_height"]).max() < 1e-8
-    assert np.abs(a.series["motor_torque"] - b.series["motor_torque"]).max() < 1e-6
-    pins = [c for c in a.series if c.startswith("pin_force")]
-    assert pins
-    scale = max(np.abs(b.series[column]).max() for column in pins)  # ~7e4 N
-    for column in pins:  # some carry no load at all: relative to the largest pin force
-        assert np.abs(a.series[column] - b.series[column]).max() < 1e-8 * scale
+    a, b = run(fast), run(slow)
+    assert [c for c in a.series if c.startswith("pin_force")]
+    for column in a.series:
+        assert np.array_equal(a.series[column], b.series[column]), column
+    assert a.summary["solver"]["steps"] == b.summary["solver"]["steps"]

@@ -19,6 +19,7 @@ from scipy.integrate import trapezoid
 
 from bondlift.errors import BondliftError, ModelError
 from bondlift.io.liftfile import LiftSpec, with_overrides
+from bondlift.numerics import native
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
 from bondlift.scissor.simulation import (
     LiftRun,
@@ -52,7 +53,8 @@ def prepared_for(spec: LiftSpec) -> PreparedLift:
         cache = _WORKER.prepared = {}
     structure = lift_structure(spec)
     if structure not in cache:
-        cache[structure] = prepare(spec)  # derived and compiled once per worker
+        # derived and compiled once per worker, to native code where a compiler is found
+        cache[structure] = prepare(spec, jit=native.wanted(True))
         return cache[structure]
     return cache[structure].for_design(spec)
 

@@ -70,17 +70,20 @@ class LocalPool:
     def run(self, tasks: Mapping[str, tuple]) -> Iterator[tuple[str, dict]]:
         """Yield ``(key, row)`` for every task as it finishes.
 
-        Designs travel in small batches (:func:`batches`): one round trip per batch.
+        Designs travel in small batches (:func:`next_batch`): one round trip per batch.
+        A batch whose worker dies is run again one design at a time, so that only the
+        design that kills its worker is charged for it.
         """
         queue = list(tasks)
         deaths: dict[str, int] = {}
+        alone: set[str] = set()  # designs to run one at a time (their batch died)
         running: dict[Future, list[str]] = {}
         while queue or running:
             pool = self._start()
             # keep only as many batches in flight as there are workers: when one dies,
             # the designs it may have been running are known
             while queue and len(running) < self.workers:
-                keys = next_batch(queue, tasks, self.workers)
+                keys = next_batch(queue, tasks, self.workers, alone=alone)
                 base, _, task = tasks[keys[0]]
                 try:
                     future = pool.submit(evaluate_many, base,
@@ -100,11 +103,14 @@ class LocalPool:
                     yield from future.result()
                 except BrokenProcessPool:
                     broken = True
-                    yield from _requeue(keys, deaths, queue)
+                    yield from _requeue(keys, deaths, queue, alone)
             if broken:
                 for future, keys in list(running.items()):
                     running.pop(future)
-                    yield from _requeue(keys, deaths, queue)
+                    if future.done() and future.exception() is None:
+                        yield from future.result()  # finished before the pool broke
+                    else:
+                        yield from _requeue(keys, deaths, queue, alone)
                 self._discard()
 
     def _discard(self) -> None:
@@ -122,30 +128,40 @@ MAX_DASK_BATCH = 32  # per Dask task: each task also costs the scheduler some wo
 
 
 def next_batch(queue: list[str], tasks: Mapping[str, tuple], workers: int,
-               largest: int = MAX_BATCH) -> list[str]:
+               largest: int = MAX_BATCH, alone: set[str] = frozenset()) -> list[str]:
     """Take the next batch of keys off ``queue``: designs of one lift and one task.
 
     Batches are small enough that every worker stays busy to the end (at most an eighth
-    of what is left per worker) and at most ``largest`` long.
+    of what is left per worker) and at most ``largest`` long; a key in ``alone`` goes
+    by itself.
     """
     size = max(1, min(largest, len(queue) // (8 * max(workers, 1))))
     first = queue.pop(0)
     keys = [first]
+    if first in alone:
+        return keys
     base, _, task = tasks[first]
-    while queue and len(keys) < size and tasks[queue[0]][0] is base \
-            and tasks[queue[0]][2] is task:
+    while queue and len(keys) < size and queue[0] not in alone \
+            and tasks[queue[0]][0] is base and tasks[queue[0]][2] == task:
         keys.append(queue.pop(0))
     return keys
 
 
-def _requeue(keys: list[str], deaths: dict[str, int], queue: list[str]
+def _requeue(keys: list[str], deaths: dict[str, int], queue: list[str], alone: set[str]
              ) -> Iterator[tuple[str, dict]]:
-    """Designs whose worker died: run again, or recorded failed after too many deaths."""
+    """Designs whose worker died: run again alone, or recorded failed after many deaths.
+
+    Only a design that was running alone is charged the death: in a batch, the one that
+    killed the worker is not known.
+    """
+    charged = len(keys) == 1
     for key in reversed(keys):
-        deaths[key] = deaths.get(key, 0) + 1
-        if deaths[key] >= WORKER_DEATHS:
+        if charged:
+            deaths[key] = deaths.get(key, 0) + 1
+        if deaths.get(key, 0) >= WORKER_DEATHS:
             yield key, _died(deaths[key])
         else:
+            alone.add(key)
             queue.insert(0, key)
 
 
@@ -221,30 +237,37 @@ class DaskCluster:
 
         if not tasks:
             return
-        shared: dict[int, Any] = {}
-        futures = {}
-        queue = list(tasks)
-        while queue:
-            keys = next_batch(queue, tasks, self.workers, MAX_DASK_BATCH)
+        futures: dict[Any, list[str]] = {}
+
+        def submit(keys: list[str]):
             base, _, task = tasks[keys[0]]
-            if id(base) not in shared:  # send the lift once, not with every design
-                shared[id(base)] = self.client.scatter(base, broadcast=True, hash=False)
-            future = self.client.submit(evaluate_many, shared[id(base)],
+            # the lift travels with each batch: a scattered copy would be lost with the
+            # workers holding it, cancelling every design that needs it
+            future = self.client.submit(evaluate_many, base,
                                         [(key, tasks[key][1]) for key in keys], task,
                                         key=f"bondlift-designs-{keys[0]}-{uuid.uuid4().hex[:8]}",
                                         pure=False)
             futures[future] = keys
+            return future
+
+        queue = list(tasks)
+        while queue:
+            submit(next_batch(queue, tasks, self.workers, MAX_DASK_BATCH))
         completed = as_completed(list(futures))
         try:
             for future in completed:
+                keys = futures.pop(future)
                 try:
                     yield from future.result()
                 except Exception as exc:  # KilledWorker and the like: the study goes on
-                    for key in futures[future]:
-                        yield key, {"metrics": {}, "warnings": [], "seconds": 0.0,
+                    if len(keys) > 1:  # which design it was is not known: one at a time
+                        for key in keys:
+                            completed.add(submit([key]))
+                        continue
+                    yield keys[0], {"metrics": {}, "warnings": [], "seconds": 0.0,
                                     "status": f"failed: {type(exc).__name__}: {exc}"}
         finally:
-            for future in futures:
+            for future in list(futures):
                 if not future.done():
                     future.cancel()
 

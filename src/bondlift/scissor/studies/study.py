@@ -122,9 +122,10 @@ def run_study(study: Study, folder: str | Path | None, executor,
                 json.dump(record, handle, indent=1, default=repr)
                 handle.write("\n")
         pending: dict[str, tuple] = {}
+        task = dict(study.task)  # one object: the executors batch designs sharing it
         for key, design in zip(keys, study.designs, strict=True):
             if key not in store.rows and key not in pending:
-                pending[key] = (study.base, design, dict(study.task))
+                pending[key] = (study.base, design, task)
         unique = len(set(keys))
         reused = unique - len(pending)
         done = reused
