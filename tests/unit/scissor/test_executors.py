@@ -12,8 +12,10 @@ from bondlift.scissor.studies.executors import (
     next_batch,
 )
 
+LIFT = object()  # stands for a lift description: batches compare lifts by identity
 
-def tasks_of(count, base=object(), task=None):
+
+def tasks_of(count, base=LIFT, task=None):
     task = task if task is not None else {"kind": "sweep"}
     return {f"k{i:03d}": (base, {"i": i}, dict(task)) for i in range(count)}
 
@@ -56,7 +58,6 @@ def test_a_dead_batch_runs_again_alone_and_no_one_is_charged():
 
 
 def test_a_design_that_kills_its_worker_alone_is_recorded_failed_after_the_limit():
-    tasks = tasks_of(4)
     queue, deaths, alone = [], {}, {"k000"}
     for attempt in range(1, WORKER_DEATHS + 1):
         rows = list(_requeue(["k000"], deaths, queue, alone))
