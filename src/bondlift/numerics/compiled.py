@@ -573,8 +573,9 @@ def compile_system(system: EquationSystem, reduce: bool = True,
     prefer
         State names to keep independent where possible (e.g. the driven body's momentum).
     jit
-        Compile the right-hand side to native code where a C compiler is found
-        (:mod:`bondlift.numerics.native`): about 0.5 s more to compile, several times
-        faster to integrate. For studies that run one model many times.
+        Run the right-hand side, its Jacobian and the outputs as native code where a C
+        compiler is found (:mod:`bondlift.numerics.native`): compiled once per machine
+        (a second or more for a lift) and cached, several times faster to integrate,
+        the same numbers. Falls back to the virtual machine if compiling fails.
     """
     return CompiledModel(system, reduce, prefer, jit)

@@ -226,14 +226,14 @@ class PreparedLift:
 def prepare(spec, graph: BondGraph | None = None, jit: bool | None = None) -> PreparedLift:
     """Build (or take ``graph``), derive, compile and find the starting equilibrium.
 
-    ``jit``: compile the right-hand side and outputs to native code (a second or more
-    to compile, several times faster per run: for studies); ``None`` takes the
-    environment's choice (``BONDLIFT_JIT``, off by default; see
-    :mod:`bondlift.numerics.native`). Both run the same expressions: the numbers are the
-    same either way.
+    ``jit``: run the right-hand side and outputs as native code (compiled once per
+    machine and lift structure, a second or more, then loaded from a cache; several
+    times faster per run); ``None`` takes the environment's choice (``BONDLIFT_JIT``, on
+    by default where a C compiler is found; see :mod:`bondlift.numerics.native`). Both
+    run the same expressions: the numbers are the same either way.
     """
     graph = graph if graph is not None else build_lift_graph(spec)
-    native_code = native.wanted(False) if jit is None else jit
+    native_code = native.wanted(True) if jit is None else jit
     model = compile_system(derive_equations(graph), jit=native_code)
     hold = {"drive_hold": 1.0} if "drive_hold" in model.parameter_names else {}
     return PreparedLift(spec, graph, model, starting_state(model, hold), hold)
