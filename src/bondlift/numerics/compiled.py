@@ -158,7 +158,7 @@ class CompiledModel:
         try:
             return native_function("bondlift_ode", self.x, [self.p, self.t],
                                    self.rhs_expression, ["x", "p", "t"])
-        except RuntimeError:  # the compiler failed: the virtual machine still works
+        except (RuntimeError, OSError):  # no compiler, or no cache: the virtual machine works
             return None
 
     def _constraint_errors(self, system: EquationSystem) -> ca.SX:
@@ -354,7 +354,7 @@ class CompiledModel:
         if self.native is not None:
             try:
                 return native_evaluation("bondlift_outputs", inputs, values)
-            except RuntimeError:  # the compiler failed: the virtual machine still works
+            except (RuntimeError, OSError):  # no compiler, or no cache: the virtual machine works
                 pass
         return ca.Function("output_subset", inputs, values)
 

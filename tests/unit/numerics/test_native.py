@@ -99,3 +99,27 @@ def test_native_exact_lift_gives_the_numbers_of_the_virtual_machine():
     for column in a.series:
         assert np.array_equal(a.series[column], b.series[column]), column
     assert a.summary["solver"]["steps"] == b.summary["solver"]["steps"]
+
+
+@needs_compiler
+def test_an_unusable_cache_folder_falls_back_to_the_virtual_machine(monkeypatch, tmp_path):
+    blocked = tmp_path / "a-file"
+    blocked.write_text("not a folder")
+    monkeypatch.setenv(native.CACHE_ENVIRONMENT, str(blocked / "native"))
+    model = compile_system(derive_equations(msd()), jit=True)
+    assert model.native is None
+    assert simulate(model, 1.0, 0.5).status == "complete"
+
+
+@needs_compiler
+def test_compiled_libraries_are_cached_and_reused(monkeypatch, tmp_path):
+    monkeypatch.setenv(native.CACHE_ENVIRONMENT, str(tmp_path))
+    first = compile_system(derive_equations(msd()), jit=True)
+    libraries = sorted(p.name for p in tmp_path.iterdir())
+    assert first.native is not None and libraries
+    assert not [n for n in libraries if n.endswith(".part")]  # written whole, renamed
+    second = compile_system(derive_equations(msd()), jit=True)
+    assert sorted(p.name for p in tmp_path.iterdir()) == libraries  # nothing recompiled
+    x = np.array([0.2, 0.1])
+    assert np.array_equal(np.array(first.native(x, first.defaults, 0.0)),
+                          np.array(second.native(x, second.defaults, 0.0)))
