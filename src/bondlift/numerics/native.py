@@ -30,7 +30,10 @@ import casadi as ca
 ENVIRONMENT = "BONDLIFT_JIT"
 CACHE_ENVIRONMENT = "BONDLIFT_CACHE"
 FLAGS = ("-O1",)
-JACOBIAN_FLAGS = ("-O0",)  # called a few times per hundred steps: compile time matters more
+# a Jacobian is called a few times per hundred steps: optimised only while it compiles
+# quickly (2-stage lift: 13k instructions, 1 s more, integration 20 % faster; 10-stage:
+# optimising would triple the compile for no measurable gain)
+JACOBIAN_FLAGS, LARGE_JACOBIAN_FLAGS, OPTIMISED_INSTRUCTIONS = ("-O1",), ("-O0",), 20_000
 
 
 @cache
@@ -65,10 +68,11 @@ def native_function(name: str, state: ca.SX, inputs: Sequence[ca.SX], output: ca
                     input_names: Sequence[str]) -> ca.Function:
     """``output`` of ``(state, *inputs)`` as native code, for an ODE solver.
 
-    Its Jacobian, compiled too, covers ``state`` only: the blocks for the other inputs
-    (parameters, time) are NaN. No solver here needs them; sensitivities through an
-    integrator would (even with respect to the initial state), and fail at once with a
-    NaN error instead of using wrong zeros: compile without native code for those.
+    Its Jacobian, compiled too (optimised up to :data:`OPTIMISED_INSTRUCTIONS`), covers
+    ``state`` only: the blocks for the other inputs (parameters, time) are NaN. No solver
+    here needs them; sensitivities through an integrator would (even with respect to the
+    initial state), and fail at once with a NaN error instead of using wrong zeros:
+    compile without native code for those.
 
     Raises
     ------
@@ -81,7 +85,9 @@ def native_function(name: str, state: ca.SX, inputs: Sequence[ca.SX], output: ca
     function = ca.Function(name, [state, *inputs], [output], list(input_names), ["ode"])
     # CasADi finds a function's Jacobian in its library as "jac_<name>"
     jacobian = ca.Function(f"jac_{name}", [state, *inputs, seed], blocks)
-    return ca.external(name, str(_library([(function, FLAGS), (jacobian, JACOBIAN_FLAGS)])))
+    flags = JACOBIAN_FLAGS if jacobian.n_instructions() <= OPTIMISED_INSTRUCTIONS \
+        else LARGE_JACOBIAN_FLAGS
+    return ca.external(name, str(_library([(function, FLAGS), (jacobian, flags)])))
 
 
 def native_evaluation(name: str, inputs: Sequence[ca.SX], outputs: Sequence[ca.SX]) -> ca.Function:
