@@ -102,7 +102,7 @@ def test_constraints_hold_to_round_off_over_the_paper_move(paper_move):
     # c(x) - r of every ideal constraint (the model's own constraint expressions)
     t, x, p = model._sx
     errors = ca.Function("constraint_errors", [t, x, p],
-                         [model._constraint_errors(model.system)]).map(len(result.time))
+                         [model._constraint_errors]).map(len(result.time))
     values = np.array(errors(result.time.reshape(1, -1), full.T, result.parameters))
     assert values.shape == (len(model.system.constraints), len(result.time))
     assert np.abs(values).max() < 1e-12

@@ -119,7 +119,7 @@ class CompiledModel:
         kind = ca.SX if symbolic else ca.MX
         self.t, self.x = kind.sym("t"), kind.sym("x", len(independent))
         self.p = kind.sym("p", len(self.parameter_names))
-        self.full_state = self._full_state(system, independent, dependent, symbolic)
+        self.full_state = self._full_state(independent, dependent, symbolic)
         if unknowns.numel():
             parts = ca.Function("implicit", [t, x, p], [matrix, right])
             matrix_value, right_value = parts(self.t, self.full_state, self.p)
@@ -161,10 +161,16 @@ class CompiledModel:
         except (RuntimeError, OSError):  # no compiler, or no cache: the virtual machine works
             return None
 
-    def _constraint_errors(self, system: EquationSystem) -> ca.SX:
+    @cached_property
+    def _constraint_errors(self) -> ca.SX:
         """``c(x, t) - r(t)`` of every ideal constraint (SX in the full state)."""
         return ca.vertcat(*[self.translator(c.flow) - self.translator(c.target)
-                            for c in system.constraints])
+                            for c in self.system.constraints])
+
+    @cached_property
+    def _constraint_jacobian(self) -> ca.SX:
+        """``d(c - r)/dx`` in the full state: the velocity-level constraint Jacobian."""
+        return ca.jacobian(self._constraint_errors, self._sx[1])
 
     def _partition(self, system: EquationSystem, initial: ca.SX,
                    prefer: Sequence[str]) -> Partition | None:
@@ -172,7 +178,7 @@ class CompiledModel:
         if not system.constraints:
             return None
         t, x, p = self._sx
-        jacobian = ca.jacobian(self._constraint_errors(system), x)
+        jacobian = self._constraint_jacobian
         # the states the constraint errors are affine in, jointly (the momenta)
         candidates = [j for j in range(x.numel()) if jacobian[:, j].nnz()
                       and not ca.depends_on(jacobian[:, j], x[j])]
@@ -195,7 +201,7 @@ class CompiledModel:
             return None  # nothing left to integrate: keep the multipliers instead
         return partition
 
-    def _full_state(self, system: EquationSystem, independent: list[int], dependent: list[int],
+    def _full_state(self, independent: list[int], dependent: list[int],
                     symbolic: bool) -> ca.SX | ca.MX:
         """The full state in the integrated one: dependent momenta recovered exactly.
 
@@ -211,9 +217,8 @@ class CompiledModel:
             pattern = ca.Sparsity.triplet(count, len(columns), columns, list(range(len(columns))))
             return ca.DM(pattern, 1.0)
 
-        errors = self._constraint_errors(system)
         parts = ca.Function("partition", [t, x, p],
-                            [ca.jacobian(errors, x)[:, dependent], errors])
+                            [self._constraint_jacobian[:, dependent], self._constraint_errors])
         embedded = ca.mtimes(selection(independent), self.x)
         block, offset = parts(self.t, embedded, self.p)
         recovered = linear_solve(block, -offset, symbolic)
@@ -252,9 +257,9 @@ class CompiledModel:
             rows.append(unit - ca.mtimes(sensitivity, coupling))
             right.append(ca.mtimes(sensitivity, free_rates) + explicit_time)
         rate = system.stabilization
-        for constraint in system.constraints:
-            error = self.translator(constraint.flow) - self.translator(constraint.target)
-            sensitivity, explicit_time = ca.jacobian(error, x), ca.jacobian(error, t)
+        for k in range(len(system.constraints)):
+            error = self._constraint_errors[k]
+            sensitivity, explicit_time = self._constraint_jacobian[k, :], ca.jacobian(error, t)
             rows.append(ca.mtimes(sensitivity, coupling))
             right.append(-(ca.mtimes(sensitivity, free_rates) + explicit_time + rate * error))
         dependencies = ca.vertcat(*[self.translator(s.integral) for s in system.dependent]) \
