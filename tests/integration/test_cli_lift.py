@@ -7,35 +7,12 @@ import sys
 
 import numpy as np
 import pytest
+from lift_cases import motor_lift_text
 
 from bondlift.cli import main
 from bondlift.scissor.simulation import SERIES_COLUMNS
 
-LIFT = """\
-scissor_lift:
-  name: test-2stage
-  stages: 2
-  gravity: 9.81 m/s^2
-  link: {length: 4 m, mass: 45 kg}
-  platform: {mass: 550 kg}
-  slider: {mass: 15 kg, friction: 0 N*s/m}
-  joints: {stiffness: 1e9 N/m, damping: 2e5 N*s/m}
-  drive:
-    type: motor
-    motor: {resistance: 0.1 ohm, inductance: 0.5 mH, torque_constant: 0.2 N*m/A,
-            rotor_inertia: 5e-5 kg*m^2, viscous_friction: 1e-4 N*m*s/rad}
-    gear_ratio: 10
-    screw_lead: 10 mm
-  controller: {kp: 400 V/m, ti: 5 s, td: 0.1 s, tameness: 0.1, voltage_limit: 48 V,
-               anti_windup: back_calculation}
-scenario:
-  initial_height: 5 m
-  target_height: 5.3 m
-  reference: step
-  duration: 6 s
-  output_step: 0.01 s
-  formulation: parasitic
-"""
+LIFT = motor_lift_text("test-2stage", "6 s")
 
 
 def run(*args: str) -> subprocess.CompletedProcess:

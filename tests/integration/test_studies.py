@@ -12,6 +12,7 @@ import time
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
+from lift_cases import motor_lift_text
 
 from bondlift.cli import main
 from bondlift.io.liftfile import load_lift, load_preset, save_lift, with_overrides
@@ -20,31 +21,7 @@ from bondlift.scissor.simulation import design_of, motor_drive_of
 from bondlift.scissor.studies import LocalPool, throughput, tune
 from bondlift.scissor.studies.study import SWEEP_METRICS
 
-LIFT = """\
-scissor_lift:
-  name: study-2stage
-  stages: 2
-  gravity: 9.81 m/s^2
-  link: {length: 4 m, mass: 45 kg}
-  platform: {mass: 550 kg}
-  slider: {mass: 15 kg, friction: 0 N*s/m}
-  joints: {stiffness: 1e9 N/m, damping: 2e5 N*s/m}
-  drive:
-    type: motor
-    motor: {resistance: 0.1 ohm, inductance: 0.5 mH, torque_constant: 0.2 N*m/A,
-            rotor_inertia: 5e-5 kg*m^2, viscous_friction: 1e-4 N*m*s/rad}
-    gear_ratio: 10
-    screw_lead: 10 mm
-  controller: {kp: 400 V/m, ti: 5 s, td: 0.1 s, tameness: 0.1, voltage_limit: 48 V,
-               anti_windup: back_calculation}
-scenario:
-  initial_height: 5 m
-  target_height: 5.3 m
-  reference: step
-  duration: 12 s
-  output_step: 0.01 s
-  formulation: parasitic
-"""
+LIFT = motor_lift_text("study-2stage", "12 s")
 SIZE_HEADER = ["link_length", "platform.mass", "peak_motor_torque", "rms_motor_torque",
                "peak_motor_current", "peak_power", "time_to_target", "peak_platform_speed",
                "status"]
