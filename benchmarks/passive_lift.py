@@ -60,13 +60,19 @@ def _checked(label: str, height: np.ndarray, bound: float) -> float:
     return error
 
 
-def _bondlift_exact():
-    """Build, derive and compile the exact lift (ideal pins); it starts at rest."""
+def _design_and_holding_force() -> tuple[LiftDesign, float]:
+    """The reference lift and the slider force that holds it at rest at H0 (N)."""
     design = LiftDesign(
         lift.STAGES, lift.L, lift.LINK_MASS, lift.PLATFORM_MASS, lift.SLIDER_MASS, gravity=lift.G
     )
     theta = angle_at_height(lift.H0, design.stages, design.length)
-    holding = static_slider_force(theta, design.stages, design.platform_weight, design.links_weight)
+    return design, static_slider_force(theta, design.stages, design.platform_weight,
+                                       design.links_weight)
+
+
+def _bondlift_exact():
+    """Build, derive and compile the exact lift (ideal pins); it starts at rest."""
+    design, holding = _design_and_holding_force()
     graph = build_lift(design, lift.H0, slider_force=lift.FORCE_FRACTION * holding,
                        formulation="exact")
     model = compile_system(derive_equations(graph))
@@ -101,11 +107,7 @@ def exact_tools(repeats: int) -> list[Measurement]:
 
 def _bondlift_model():
     """Build, derive and compile the parasitic lift; equilibrium start state."""
-    design = LiftDesign(
-        lift.STAGES, lift.L, lift.LINK_MASS, lift.PLATFORM_MASS, lift.SLIDER_MASS, gravity=lift.G
-    )
-    theta = angle_at_height(lift.H0, design.stages, design.length)
-    holding = static_slider_force(theta, design.stages, design.platform_weight, design.links_weight)
+    design, holding = _design_and_holding_force()
     graph = build_lift(
         design, lift.H0, slider_force=f"F_hold*(1 - {1 - lift.FORCE_FRACTION!r}*step(0))"
     )
