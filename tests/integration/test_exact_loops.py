@@ -43,7 +43,9 @@ def test_exact_lift_has_no_parasitic_states_and_reports_pin_forces():
     states = prepared.model.state_names
     assert not [s for s in states if s.endswith(".q")]  # no pin springs
     assert "lift_angle" in states
-    assert len(prepared.model.system.constraints) == 14  # 7 ideal pins, x and y
+    # 7 ideal pins, x and y, and the roller (y): the rigid platform's rotation makes it
+    # a real constraint (issue 12 s. 3)
+    assert len(prepared.model.system.constraints) == 15
     lift_run = run(prepared)
     # statics at t = 0: the fixed pin and the slider pin carry links and platform. A pin
     # force acts +F on its second body (A1 at the fixed pin) and -F on its first (B1 at
@@ -53,8 +55,15 @@ def test_exact_lift_has_no_parasitic_states_and_reports_pin_forces():
     series = lift_run.series
     support = series["pin_force_fixed_y"][0] - series["pin_force_slide_y"][0]
     assert support == pytest.approx(weight, rel=1e-6)
-    assert series["pin_force_top_pin_y"][0] == pytest.approx(spec.platform.mass * spec.gravity,
-                                                             rel=1e-6)
+    # the rigid platform (centre of mass at L/2 by default) shares its weight between
+    # the top pin and the roller by the lever rule (issue 12 s. 3); before, all on the pin
+    s = spec.link.length * np.cos(angle_at_height(spec.scenario.initial_height, 2,
+                                                  spec.link.length))
+    platform_weight = spec.platform.mass * spec.gravity
+    assert series["pin_force_roller_y"][0] == pytest.approx(
+        platform_weight * spec.link.length / 2 / s, rel=1e-6)
+    assert series["pin_force_top_pin_y"][0] + series["pin_force_roller_y"][0] == \
+        pytest.approx(platform_weight, rel=1e-6)
 
 
 def passive_lift(formulation, stiffness=1e8):
@@ -94,7 +103,7 @@ def test_energy_is_conserved_without_dissipation_or_drive():
     kinetic = sum(0.5 * result[f"{n}.p"] * result[f"{n}.f"] for n in inertias)
     potential = design.gravity * (
         design.link_mass * sum(result[f"{link}{i}.y"] for link in "AB" for i in (1, 2))
-        + design.platform_mass * result["platform.y_position"])
+        + design.platform_mass * result["platform.y"])  # rigid platform: its centre's y
     total = kinetic + potential
     assert kinetic[-1] > 100.0  # it really falls
     assert np.abs(total - total[0]).max() < 1e-8 * kinetic.max()

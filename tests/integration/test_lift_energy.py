@@ -80,7 +80,8 @@ def potential_from_heights(spec, lift_run) -> np.ndarray:
         return y - y[0]
 
     links = sum(rise(f"{side}{i}.y") for side in "AB" for i in range(1, spec.stages + 1))
-    return spec.gravity * (spec.platform.mass * rise("platform.y_position")
+    # the platform is a rigid body since issue 12 s. 3: ``platform.y`` is its centre's y
+    return spec.gravity * (spec.platform.mass * rise("platform.y")
                            + spec.link.mass * links)
 
 

@@ -78,9 +78,10 @@ def test_exact_lift_integrates_one_mechanical_momentum(stages):
     controller = [s for s in states if s.startswith("controller.")]
     assert len(controller) == 2
     assert set(states) == {mechanical, ARMATURE, "lift_angle", *controller}
-    # every other momentum is recovered: one per ideal constraint (2 per pin, 3n + 1 pins)
+    # every other momentum is recovered: one per ideal constraint (2 per pin, 3n + 1 pins,
+    # plus the roller, a real constraint on the rigid platform since issue 12 s. 3)
     dependent = model.dependent_state_names
-    assert len(dependent) == len(model.system.constraints) == 2 * (3 * stages + 1)
+    assert len(dependent) == len(model.system.constraints) == 2 * (3 * stages + 1) + 1
     assert all(s.endswith(".p") for s in dependent)
     assert not set(dependent) & set(states)
     assert set(model.full_state_names) == set(states) | set(dependent)

@@ -9,7 +9,7 @@
       stages: 2
       gravity: 9.81 m/s^2               # default 9.80665
       link: {length: 4 m, mass: 45 kg}  # inertia: default m L^2 / 12 about the centre
-      platform: {mass: 550 kg}          # platform + payload
+      platform: {mass: 550 kg}          # platform + payload; load_position: default L/2
       slider: {mass: 15 kg, friction: 0 N*s/m}
       joints: {stiffness: 1e8 N/m, damping: 5e4 N*s/m}
       drive:
@@ -77,6 +77,7 @@ _SCHEMA: dict[str, tuple[str | None, str]] = {
     "scissor_lift.link.mass": ("kg", "45 kg"),
     "scissor_lift.link.inertia": ("kg*m^2", "60 kg*m^2"),
     "scissor_lift.platform.mass": ("kg", "550 kg"),
+    "scissor_lift.platform.load_position": ("m", "2 m"),
     "scissor_lift.slider.mass": ("kg", "15 kg"),
     "scissor_lift.slider.friction": ("N*s/m", "0 N*s/m"),
     "scissor_lift.joints.stiffness": ("N/m", "1e8 N/m"),
@@ -151,9 +152,14 @@ class PlatformSpec:
     ----------
     mass
         Platform plus payload M_p (kg).
+    load_position
+        Horizontal distance a (m) of the centre of mass of platform plus payload from the
+        top pin towards the roller, fixed to the platform, in 0 <= a <= L; ``None`` for
+        the default L / 2 (half the link length).
     """
 
     mass: float
+    load_position: float | None = None
 
 
 @dataclass(frozen=True)
@@ -533,7 +539,8 @@ def lift_from_dict(data: Any) -> LiftSpec:
                     _quantity(link_data, "inertia", where, default=None, check="positive"))
     platform_data = _section(lift, "platform", top)
     platform = PlatformSpec(_quantity(platform_data, "mass", f"{top}.platform",
-                                      check="positive"))
+                                      check="positive"),
+                            _load_position(platform_data, f"{top}.platform", link.length))
     slider_data = _section(lift, "slider", top)
     where = f"{top}.slider"
     slider = SliderSpec(_quantity(slider_data, "mass", where, check="positive"),
@@ -548,6 +555,16 @@ def lift_from_dict(data: Any) -> LiftSpec:
     scenario = _scenario(scenario_data, stages, link.length)
     return LiftSpec(str(name).strip(), stages, gravity, link, platform, slider, joints, drive,
                     controller, scenario, description, sources)
+
+
+def _load_position(data: Mapping, prefix: str, length: float) -> float | None:
+    """The platform's ``load_position`` (m), checked to lie on the platform, 0 <= a <= L."""
+    position = _quantity(data, "load_position", prefix, default=None)
+    if position is not None and not 0.0 <= position <= length:
+        raise ModelError(f"must lie in 0 m <= a <= L = {length:g} m (from the top pin "
+                         f"towards the roller; the link length), got {position:g} m",
+                         f"{prefix}.load_position")
+    return position
 
 
 def _sources(value: Any, where: str) -> tuple[str, ...]:

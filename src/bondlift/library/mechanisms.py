@@ -25,6 +25,19 @@ def pin(graph: BondGraph, joint: str, first: str, second: str) -> None:
         graph.connect(f"{joint}.second_{axis}", _port(graph, second, axis))
 
 
+def roller_contact(graph: BondGraph, joint: str, first: str, second: str,
+                   axis: str = "y") -> None:
+    """Connect a one-axis joint instance ``joint`` (``revolute_joint(..., axes=axis)``)
+    between the ``axis`` velocity ports of ``first`` and ``second``.
+
+    A roller: the two points move together along ``axis`` only and slide freely across
+    it. When ``second`` is a body whose contact point slides along it (a
+    ``rigid_link`` port in ``sliding_ports``), its lever arm follows the contact.
+    """
+    graph.connect(_port(graph, first, axis), f"{joint}.first_{axis}")
+    graph.connect(f"{joint}.second_{axis}", _port(graph, second, axis))
+
+
 def _port(graph: BondGraph, stem: str, axis: str) -> str:
     if stem in graph.instances and graph.instances[stem].component.name == "Ground":
         return f"{stem}.{axis}"

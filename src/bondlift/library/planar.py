@@ -9,7 +9,7 @@ link is exposed as ``A_x`` and ``A_y``.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 
 from bondlift.core.graph import BondGraph
 from bondlift.errors import ModelError
@@ -30,6 +30,7 @@ def rigid_link(mass: float | str, length: float | str | None = None,
                gravity: float | str = STANDARD_GRAVITY, theta0: float | str = 0.0,
                x0: float | str = 0.0, y0: float | str = 0.0,
                positions: bool = True, driven_pose: bool = False,
+               sliding_ports: Collection[str] = (),
                name: str = "RigidLink") -> BondGraph:
     """A planar rigid body (Karnopp): centre G, angle theta, ports at body points.
 
@@ -57,6 +58,13 @@ def rigid_link(mass: float | str, length: float | str | None = None,
         ``y_in``) instead of integrating them: for a mechanism whose position is known
         from its own coordinate (exact closed loops), so no redundant position states
         drift apart.
+    sliding_ports
+        Ports whose coordinate a along the body axis (m) is the input ``<port>_a_in``
+        instead of a parameter (default: the a of ``ports``): a contact point that moves
+        along the body, such as a roller under a platform. The port's velocity is that of
+        the body point under the contact at that instant; only the velocity normal to the
+        body should be constrained there (a contact, not a pin), so the sliding does no
+        work.
     name
         Component name.
 
@@ -64,7 +72,7 @@ def rigid_link(mass: float | str, length: float | str | None = None,
     -------
     BondGraph
         A component. Parameters ``mass``, ``inertia``, ``gravity``, ``theta0``, ``x0``,
-        ``y0``, ``<port>_a``, ``<port>_b``.
+        ``y0``, ``<port>_a`` (signals for sliding ports), ``<port>_b``.
 
     States
     ------
@@ -98,6 +106,10 @@ def rigid_link(mass: float | str, length: float | str | None = None,
         ports = {"A": (-L / 2, 0.0), "B": (L / 2, 0.0)}
     if not ports:
         raise ModelError("a link needs at least one port", f"{where}: ports")
+    unknown = sorted(set(sliding_ports) - set(ports))
+    if unknown:
+        raise ModelError(f"sliding ports {', '.join(unknown)} are not among the ports "
+                         f"({', '.join(ports)})", f"{where}: sliding_ports")
     g = to_si(gravity, f"{where}: gravity", "m/s^2")
     link = BondGraph(name)
     link.parameter("mass", m, minimum=0)
@@ -121,7 +133,7 @@ def rigid_link(mass: float | str, length: float | str | None = None,
         pose_variable(link, "x", "vx.f", "x0", driven_pose)
         pose_variable(link, "y", "vy.f", "y0", driven_pose)
     for port, (a, b) in ports.items():
-        _add_port(link, port, a, b, where)
+        _add_port(link, port, a, b, where, sliding=port in sliding_ports)
     link.expose("G_x", "vx")
     link.expose("G_y", "vy")
     link.expose("w", "w")
@@ -138,8 +150,15 @@ def pose_variable(component: BondGraph, name: str, rate: str, initial: str,
         component.integrator(name, rate, initial)
 
 
-def _add_port(link: BondGraph, port: str, a: float, b: float, where: str) -> None:
-    link.parameter(f"{port}_a", to_si(a, f"{where}: port {port} a", "m"))
+def _add_port(link: BondGraph, port: str, a: float, b: float, where: str,
+              sliding: bool = False) -> None:
+    along = to_si(a, f"{where}: port {port} a", "m")
+    if sliding:
+        # the contact moves along the body: its lever arm is a signal of the motion
+        link.declare_input(f"{port}_a_in", along)
+        link.signal(f"{port}_a", f"{port}_a_in")
+    else:
+        link.parameter(f"{port}_a", along)
     link.parameter(f"{port}_b", to_si(b, f"{where}: port {port} b", "m"))
     r_x = f"({port}_a*cos(theta) - {port}_b*sin(theta))"
     r_y = f"({port}_a*sin(theta) + {port}_b*cos(theta))"

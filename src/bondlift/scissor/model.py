@@ -4,9 +4,16 @@ Layout (paper-notes s. 2 and Fig. 9): stage i has links ``A<i>`` (rising towards
 and ``B<i>`` (rising towards -x), crossed at their centres by pin ``cross<i>``. The
 base has the fixed pin (ground to the bottom of A1) and the slider (pinned to the
 bottom of B1). Stages join at ``knee_right<i>`` (top of A_i to bottom of B_{i+1},
-at x = s) and ``knee_left<i>`` (top of B_i to bottom of A_{i+1}, at x = 0). The
-platform rides on ``top_pin`` (top of B_n) and ``roller`` (top of A_n, vertical
-contact only). Every joint has parasitic stiffness and damping.
+at x = s) and ``knee_left<i>`` (top of B_i to bottom of A_{i+1}, at x = 0).
+
+The platform is a rigid body that can rotate, in both formulations. It rides on
+``top_pin`` (top of B_n, platform x = 0, above the fixed pin) and on ``roller`` (top of
+A_n, at x = s = L cos(theta); vertical contact only, the roller slides along the
+platform). Its centre of mass (platform plus payload) sits at ``load_position`` a from
+the top pin towards the roller, so the two supports share its weight W statically
+determinately: W a / s on the roller, W (1 - a/s) on the top pin. The two supports hold
+its rotation, so it stays level. With ``formulation="parasitic"`` every joint has
+parasitic stiffness and damping; with ``"exact"`` every joint is ideal.
 """
 
 from __future__ import annotations
@@ -17,12 +24,11 @@ import numpy as np
 
 from bondlift.core.graph import BondGraph
 from bondlift.errors import ModelError
-from bondlift.library.mechanisms import pin
+from bondlift.library.mechanisms import pin, roller_contact
 from bondlift.library.planar import (
     STANDARD_GRAVITY,
     applied_effort,
     ground,
-    point_mass,
     revolute_joint,
     rigid_link,
     slider,
@@ -50,6 +56,14 @@ class LiftDesign:
         g (m/s^2).
     link_inertia
         Centroidal inertia J_G (kg m^2); default m L^2 / 12.
+    platform_load_position
+        Horizontal distance a (m) of the centre of mass of platform plus payload from the
+        top pin towards the roller, fixed to the platform, in 0 <= a <= L; default L / 2.
+    platform_inertia
+        Moment of inertia of platform plus payload about that centre of mass (kg m^2);
+        default M_p L^2 / 12 (a uniform deck one link long). The platform stays level, so
+        it does not change the motion; with parasitic pins it sets the frequency of the
+        platform's (tiny) tilt mode.
     """
 
     stages: int
@@ -62,6 +76,8 @@ class LiftDesign:
     joint_damping: float = 5e4
     gravity: float = STANDARD_GRAVITY
     link_inertia: float | None = None
+    platform_load_position: float | None = None
+    platform_inertia: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.stages, int | np.integer) or self.stages < 1:
@@ -69,6 +85,27 @@ class LiftDesign:
         for key in ("length", "link_mass", "platform_mass", "slider_mass", "joint_stiffness"):
             if not getattr(self, key) > 0:
                 raise ModelError(f"must be positive, got {getattr(self, key)!r}", key)
+        a = self.load_position
+        if not 0.0 <= a <= self.length:
+            raise ModelError(f"must lie in 0 m <= a <= L = {self.length:g} m (from the top "
+                             f"pin towards the roller), got {a:g} m", "platform_load_position")
+        if self.platform_inertia is not None and not self.platform_inertia > 0:
+            raise ModelError(f"must be positive, got {self.platform_inertia!r}",
+                             "platform_inertia")
+
+    @property
+    def load_position(self) -> float:
+        """a (m): the platform's centre of mass from the top pin towards the roller."""
+        if self.platform_load_position is None:
+            return self.length / 2.0
+        return float(self.platform_load_position)
+
+    @property
+    def platform_rotational_inertia(self) -> float:
+        """J_p (kg m^2) about the platform's centre of mass."""
+        if self.platform_inertia is None:
+            return self.platform_mass * self.length**2 / 12.0
+        return float(self.platform_inertia)
 
     @property
     def platform_weight(self) -> float:
@@ -111,17 +148,20 @@ FORMULATIONS = ("parasitic", "exact")
 
 
 def joint_names(stages: int, formulation: str = "parasitic") -> list[str]:
-    """Names of the lift's joints, base to platform.
+    """Names of the lift's joints, base to platform (the same in both formulations).
 
-    The exact formulation has no roller: with ideal pins the level platform is fully
-    located by the top pin, and a roller would be a redundant constraint.
+    The platform is a rigid body that can rotate, so the roller is a real constraint
+    (it holds the platform's rotation) with ideal pins too, not a redundant one.
     """
+    if formulation not in FORMULATIONS:
+        raise ModelError(f"formulation must be one of {', '.join(FORMULATIONS)}, got "
+                         f"{formulation!r}", "formulation")
     names = ["fixed", "slide"]
     for i in range(1, stages + 1):
         names.append(f"cross{i}")
         if i < stages:
             names += [f"knee_right{i}", f"knee_left{i}"]
-    return [*names, "top_pin"] + (["roller"] if formulation == "parasitic" else [])
+    return [*names, "top_pin", "roller"]
 
 
 def lift_angle_expression(stages: int) -> str:
@@ -153,15 +193,18 @@ def mechanism_parameters(design: LiftDesign, initial_height: float,
     -------
     dict
         ``length`` (m), ``link_mass`` (kg), ``link_inertia`` (kg m^2), ``platform_mass``
-        (kg), ``slider_mass`` (kg), ``slider_friction`` (N s/m), ``gravity`` (m/s^2),
-        ``initial_height`` (m) and, for the parasitic formulation, ``joint_stiffness``
-        (N/m) and ``joint_damping`` (N s/m).
+        (kg), ``platform_load_position`` (m, a from the top pin), ``platform_inertia``
+        (kg m^2), ``slider_mass`` (kg), ``slider_friction`` (N s/m), ``gravity``
+        (m/s^2), ``initial_height`` (m) and, for the parasitic formulation,
+        ``joint_stiffness`` (N/m) and ``joint_damping`` (N s/m).
     """
     L = float(design.length)
     inertia = design.link_inertia if design.link_inertia is not None \
         else design.link_mass * L * L / 12.0
     parameters = {"length": L, "link_mass": float(design.link_mass),
                   "link_inertia": float(inertia), "platform_mass": float(design.platform_mass),
+                  "platform_load_position": design.load_position,
+                  "platform_inertia": design.platform_rotational_inertia,
                   "slider_mass": float(design.slider_mass),
                   "slider_friction": float(design.slider_friction),
                   "gravity": float(design.gravity), "initial_height": float(initial_height)}
@@ -188,10 +231,21 @@ def build_mechanism(design: LiftDesign, initial_height: float,
     Returns
     -------
     BondGraph
-        With signals ``platform_height`` (m), ``platform_velocity`` (m/s),
-        ``platform_acceleration`` (m/s^2), ``link_angle`` (rad), ``slider_position``
-        (m), ``slider_velocity`` (m/s), ``slider_acceleration`` (m/s^2), and
-        ``pin_force_<joint>_x``/``_y`` (N, the force on the joint's second body).
+        With signals ``platform_height`` (m, of the platform's pin line at its centre of
+        mass), ``platform_velocity`` (m/s), ``platform_acceleration`` (m/s^2),
+        ``platform_tilt`` (rad, counter-clockwise; 0 with ideal pins), ``link_angle``
+        (rad), ``slider_position`` (m), ``slider_velocity`` (m/s),
+        ``slider_acceleration`` (m/s^2), and ``pin_force_<joint>_x``/``_y`` (N).
+
+    Notes
+    -----
+    A pin-force signal is the force **on the joint's second body, by its first body**,
+    in the global frame (x along the base away from the fixed pin, y up); the first body
+    feels the opposite. The joints, as (first body, second body): ``fixed`` (ground,
+    A1 bottom), ``slide`` (B1 bottom, slider), ``cross<i>`` (A_i centre, B_i centre),
+    ``knee_right<i>`` (A_i top, B_{i+1} bottom), ``knee_left<i>`` (B_i top, A_{i+1}
+    bottom), ``top_pin`` (B_n top, platform), ``roller`` (A_n top, platform; y only).
+    See ``docs/sign-conventions.md``.
     """
     n, L = design.stages, design.length
     theta = angle_at_height(initial_height, n, L)
@@ -231,32 +285,27 @@ def build_mechanism(design: LiftDesign, initial_height: float,
                      parameters={"mass": "slider_mass", "friction": "slider_friction",
                                  "position0": f"length*cos({angle})"},
                      inputs={"position_in": "length*cos(lift_angle)"} if exact else None)
-    lift.instantiate("platform", point_mass(design.platform_mass, design.gravity, 0.0, n * h,
-                                            driven_pose=exact),
-                     parameters={"mass": "platform_mass", "gravity": "gravity",
-                                 "y0": "initial_height"},
-                     inputs={"x_position_in": 0.0,
-                             "y_position_in": f"{n}*length*sin(lift_angle)"} if exact else None)
+    _add_platform(lift, design, s, n * h, exact)
     joints = [("fixed", "base", "A1.A"), ("slide", "B1.A", "slider")]
     for i in range(1, n + 1):
         joints.append((f"cross{i}", f"A{i}.C", f"B{i}.C"))
         if i < n:
             joints.append((f"knee_right{i}", f"A{i}.B", f"B{i + 1}.A"))
             joints.append((f"knee_left{i}", f"B{i}.B", f"A{i + 1}.A"))
-    joints.append(("top_pin", f"B{n}.B", "platform"))
+    joints.append(("top_pin", f"B{n}.B", "platform.pin"))
     compliance = None if exact else {"stiffness": "joint_stiffness", "damping": "joint_damping"}
+    stiffness = None if exact else design.joint_stiffness
     for name, first, second in joints:
-        lift.instantiate(name, revolute_joint(None if exact else design.joint_stiffness,
-                                              design.joint_damping), parameters=compliance)
+        lift.instantiate(name, revolute_joint(stiffness, design.joint_damping),
+                         parameters=compliance)
         _pin_to(lift, name, first, second)
-    if not exact:
-        lift.instantiate("roller", revolute_joint(design.joint_stiffness, design.joint_damping,
-                                                  axes="y"), parameters=compliance)
-        lift.connect(f"A{n}.B_y", "roller.first_y")
-        lift.connect("roller.second_y", "platform.y")
-    lift.signal("platform_height", "platform.y_position")
-    lift.signal("platform_velocity", "platform.y.f")
-    lift.signal("platform_acceleration", "platform.inertia_y.e/platform_mass")
+    lift.instantiate("roller", revolute_joint(stiffness, design.joint_damping, axes="y"),
+                     parameters=compliance)
+    roller_contact(lift, "roller", f"A{n}.B", "platform.roller", axis="y")
+    lift.signal("platform_height", "platform.y")
+    lift.signal("platform_velocity", "platform.vy.f")
+    lift.signal("platform_acceleration", "platform.py.e/platform_mass")
+    lift.signal("platform_tilt", "platform.theta")
     lift.signal("link_angle", "A1.theta")
     lift.signal("slider_position", "slider.position")
     lift.signal("slider_velocity", "slider.x.f")
@@ -267,8 +316,39 @@ def build_mechanism(design: LiftDesign, initial_height: float,
     return lift
 
 
+def _add_platform(lift: BondGraph, design: LiftDesign, s: float, height: float,
+                  exact: bool) -> None:
+    """The platform: a rigid body on the top pin (port ``pin``) and the roller (port
+    ``roller``, sliding along it).
+
+    Its frame is centred on the centre of mass, a = ``platform_load_position`` from the
+    top pin; the roller's contact coordinate along the platform is where the top of A_n
+    is now, projected on the platform's axis, so its lever arm follows the lift (an MTF
+    modulated by the motion). With ideal pins its pose follows the lift angle (level, at
+    x = a, y = n L sin(theta)) like the links'.
+    """
+    n = design.stages
+    a = design.load_position
+    top = f"A{n}"
+    along = (f"({top}.x + length*cos({top}.theta)/2 - platform.x)*cos(platform.theta)"
+             f" + ({top}.y + length*sin({top}.theta)/2 - platform.y)*sin(platform.theta)")
+    inputs = {"roller_a_in": along}
+    if exact:
+        inputs.update(theta_in=0.0, x_in="platform_load_position",
+                      y_in=f"{n}*length*sin(lift_angle)")
+    body = rigid_link(design.platform_mass, inertia=design.platform_rotational_inertia,
+                      ports={"pin": (-a, 0.0), "roller": (s - a, 0.0)},
+                      gravity=design.gravity, theta0=0.0, x0=a, y0=height,
+                      driven_pose=exact, sliding_ports=("roller",), name="Platform")
+    lift.instantiate("platform", body,
+                     parameters={"mass": "platform_mass", "inertia": "platform_inertia",
+                                 "gravity": "gravity", "pin_a": "-platform_load_position",
+                                 "x0": "platform_load_position", "y0": "initial_height"},
+                     inputs=inputs)
+
+
 def _pin_to(lift: BondGraph, joint: str, first: str, second: str) -> None:
-    if second in ("slider", "platform"):
+    if second == "slider":
         for axis in ("x", "y"):
             lift.connect(f"{first}_{axis}", f"{joint}.first_{axis}")
             lift.connect(f"{joint}.second_{axis}", f"{second}.{axis}")

@@ -61,7 +61,8 @@ def design_of(spec) -> LiftDesign:
     """The mechanism numbers of a lift description."""
     return LiftDesign(spec.stages, spec.link.length, spec.link.mass, spec.platform.mass,
                       spec.slider.mass, spec.slider.friction, spec.joints.stiffness,
-                      spec.joints.damping, spec.gravity, spec.link.inertia)
+                      spec.joints.damping, spec.gravity, spec.link.inertia,
+                      platform_load_position=spec.platform.load_position)
 
 
 def motor_drive_of(spec) -> MotorDrive:
