@@ -432,23 +432,53 @@ class CompiledModel:
         return self._events[key]
 
     def _event_function(self, events: Sequence[StopEvent]) -> ca.Function:
+        values = self._expressions([(e.name, e.expression) for e in events], "stop event")
+        return ca.Function("events", [self.t, self.x, self.p], [values])
+
+    def _expressions(self, named: Sequence[tuple[str, str]], kind: str) -> ca.SX | ca.MX:
+        """Expression texts in the model's names, in the integrated state ``(t, x, p)``."""
         values = []
-        for event in events:
-            expression = parse_expression(event.expression, f"stop event {event.name!r}")
+        for name, text in named:
+            expression = parse_expression(text, f"{kind} {name!r}")
             for sym in expression.free_symbols:
                 if sym != TIME and sym not in self.translator.environment:
-                    raise ModelError(f"unknown name {sym.name!r} in {event.expression!r}",
-                                     f"stop event {event.name!r}")
+                    raise ModelError(f"unknown name {sym.name!r} in {text!r}",
+                                     f"{kind} {name!r}")
             values.append(self.translator(expression))
-        values = ca.vertcat(*values)
+        stacked = ca.vertcat(*values)
         sx_t, sx_x, sx_p = self._sx
         unknowns = self._unknowns
-        events = ca.Function("events_sx", [sx_t, sx_x, sx_p, unknowns], [values])
-        # an event on positions needs no multiplier solve: feed zeros instead
-        needed = unknowns.numel() and ca.depends_on(values, unknowns)
+        function = ca.Function("expressions_sx", [sx_t, sx_x, sx_p, unknowns], [stacked])
+        # an expression of positions needs no multiplier solve: feed zeros instead
+        needed = unknowns.numel() and ca.depends_on(stacked, unknowns)
         solved = self.dependent_values if needed else type(self.x).zeros(unknowns.shape)
-        return ca.Function("events", [self.t, self.x, self.p],
-                           [events(self.t, self.full_state, self.p, solved)])
+        return function(self.t, self.full_state, self.p, solved)
+
+    def monitor_function(self, named: Sequence[tuple[str, str]]) -> ca.Function:
+        """Quantities with their first and second time derivatives along the solution.
+
+        ``y = g(t, x, p)``, ``y' = g_t + g_x F`` and ``y'' = (y')_t + (y')_x F``, exact
+        (symbolic), for each ``(name, expression text)``: the function of ``(t, x, p)``
+        returns the three stacked, each of length ``len(named)``. Cached; compiled to
+        native code where the model is.
+        """
+        key = ("monitor", tuple(named))
+        if key not in self._events:
+            values = self._expressions(named, "monitored quantity")
+            rates = ca.jacobian(values, self.t) + ca.jtimes(values, self.x, self.rhs_expression)
+            curvatures = ca.jacobian(rates, self.t) + ca.jtimes(rates, self.x,
+                                                                 self.rhs_expression)
+            stacked = ca.vertcat(values, rates, curvatures)
+            inputs = [self.t, self.x, self.p]
+            function = None
+            if self.native is not None:
+                try:
+                    function = native_evaluation("bondlift_monitor", inputs, [stacked])
+                except (RuntimeError, OSError):  # the virtual machine works
+                    function = None
+            self._events[key] = function if function is not None else \
+                ca.Function("monitor", inputs, [stacked])
+        return self._events[key]
 
     def integrator(self, method: str, grid: np.ndarray, rtol: float, atol: float,
                    max_steps: int, shifted: bool = False,

@@ -1,127 +1,181 @@
-"""Summary metrics and warnings of a lift run, from its time series."""
+"""Summary metrics and warnings of a lift run, from its continuous solution.
+
+Every peak, RMS, integral and "time to" below is taken from the
+:class:`~bondlift.numerics.dense.DenseSolution` of the run (the motion between the
+output points, error-controlled), never from the output samples: a 10 ms output grid
+steps right over the start-up current spike of a motor at its voltage limit.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import trapezoid
+
+from bondlift.numerics.dense import DenseSolution
 
 EN1570_SPEED = 0.15  # m/s: lifting tables faster than this are outside EN 1570-1's scope
 UL2344_LOWERING = 0.1016  # m/s: UL 2344's cap on average lowering speed
-SINGULAR_MARGIN = np.radians(5.0)  # rad from theta = 0 or 90 deg
+SINGULAR_WARNING_MARGIN = 5.0  # deg from flat or vertical where a run is warned about
 SATURATION_STRETCH = 1.0  # s at the voltage limit before warning
+LOWERING_SPEED = 1e-4  # m/s: slower than this the platform counts as at rest
+
+MECHANISM_QUANTITIES = {
+    "platform_height": "platform_height", "platform_velocity": "platform_velocity",
+    "link_angle": "link_angle"}
+MOTOR_QUANTITIES = {
+    "motor_torque": "motor_torque", "motor_current": "motor_current",
+    "motor_voltage": "motor_voltage", "motor_speed": "motor_speed",
+    "electrical_power": "motor_voltage*motor_current",
+    "controller_unlimited": "controller_unlimited",
+    "time_weighted_error": "t*abs(reference_height - platform_height)"}
+"""The quantities a lift's summary monitors between output points (expression texts)."""
+
+FLOORS = {"platform_height": 1e-6, "platform_velocity": 1e-5, "link_angle": 1e-6,
+          "motor_torque": 1e-3, "motor_current": 1e-3, "motor_voltage": 1e-3,
+          "motor_speed": 1e-3, "electrical_power": 1e-2, "controller_unlimited": 1e-3,
+          "time_weighted_error": 1e-6}
+"""Magnitudes (SI) below which a monitored quantity counts as zero for its tolerance."""
 
 
-def _peak(values: np.ndarray) -> float | None:
-    return float(np.nanmax(np.abs(values))) if np.isfinite(values).any() else None
+@dataclass(frozen=True)
+class MoveContext:
+    """What a summary needs to know of the lift beyond its motion.
+
+    Attributes
+    ----------
+    initial_height, target_height
+        The move (m).
+    voltage_limit
+        The controller's voltage limit (V), or ``None`` (no limiter, or no motor).
+    reference
+        ``"step"``, ``"ramp"`` or ``"scurve"`` (motor drive), else ``None``.
+    kp
+        The controller's proportional gain (V/m), or ``None``.
+    application
+        ``"lifting_table"`` (EN 1570-1 applies), ``"mewp"`` (EN 280 / ISO 16368) or
+        ``"other"``.
+    """
+
+    initial_height: float
+    target_height: float
+    voltage_limit: float | None = None
+    reference: str | None = None
+    kp: float | None = None
+    application: str = "lifting_table"
 
 
-def _rms(time: np.ndarray, values: np.ndarray) -> float | None:
-    if not np.isfinite(values).any() or time[-1] <= time[0]:
-        return None
-    return float(np.sqrt(trapezoid(values**2, time) / (time[-1] - time[0])))
+def monitored_quantities(motor_driven: bool) -> dict[str, str]:
+    """Name to expression text of what :func:`lift_summary` reads from the solution."""
+    return {**MECHANISM_QUANTITIES, **(MOTOR_QUANTITIES if motor_driven else {})}
 
 
-def _longest_stretch(time: np.ndarray, flag: np.ndarray) -> float:
-    longest, start = 0.0, None
-    for t, on in zip(time, flag, strict=True):
-        if on and start is None:
-            start = t
-        if not on and start is not None:
-            longest, start = max(longest, t - start), None
-    if start is not None:
-        longest = max(longest, time[-1] - start)
-    return longest
+def _peak(dense: DenseSolution, name: str) -> tuple[float | None, float | None]:
+    if name not in dense.names:
+        return None, None
+    extreme = dense.peak(name)
+    return extreme.value, extreme.time
 
 
-def lift_summary(series: Mapping[str, np.ndarray], initial_height: float,
-                 target_height: float, voltage_limit: float | None = None) -> dict:
+def lift_summary(series: Mapping[str, np.ndarray], dense: DenseSolution,
+                 context: MoveContext) -> dict:
     """Peak and RMS motor torque, peak current and power, overshoot, settling, energy.
 
     Parameters
     ----------
     series
-        Time series by column name (SI), as written to ``timeseries.csv``.
-    initial_height, target_height
-        The move (m).
-    voltage_limit
-        The controller's voltage limit (V), for the saturation warning.
+        Time series by column name (SI), as written to ``timeseries.csv``: only its
+        last platform height is read (the final error).
+    dense
+        The run's continuous solution of :func:`monitored_quantities`.
+    context
+        The move and the drive's limits.
 
     Returns
     -------
     dict
-        JSON-ready: ``peak_motor_torque`` (N m), ``rms_motor_torque`` (N m),
-        ``peak_motor_current`` (A), ``peak_electrical_power`` (W),
-        ``peak_platform_speed`` (m/s), ``overshoot`` (% of the move),
-        ``settling_time_2pct`` (s), ``final_error`` (m), ``energy_drawn`` (J),
-        ``warnings`` (list of sentences).
+        JSON-ready: ``peak_motor_torque`` (N m) and ``time_of_peak_motor_torque`` (s),
+        ``rms_motor_torque`` (N m), ``peak_motor_current`` (A) and its time,
+        ``rms_motor_current`` (A), ``peak_motor_voltage`` (V), ``peak_motor_speed``
+        (rad/s), ``peak_electrical_power`` (W) and its time, ``peak_platform_speed``
+        (m/s) and its time, ``overshoot`` (% of the move), ``settling_time_2pct`` (s),
+        ``final_error`` (m), ``energy_drawn`` (J), ``itae`` (m s^2) and ``warnings``
+        (sentences). Motor entries are ``None`` for a force drive.
     """
-    time = np.asarray(series["time"], float)
-    height = np.asarray(series["platform_height"], float)
-    speed = np.asarray(series["platform_velocity"], float)
-    torque = np.asarray(series["motor_torque"], float)
-    current = np.asarray(series["motor_current"], float)
-    voltage = np.asarray(series["motor_voltage"], float)
-    power = voltage * current
-    move = target_height - initial_height
-    direction = np.sign(move) if move else 1.0
-    beyond = (height - target_height) * direction
-    overshoot = max(float(beyond.max()), 0.0) / abs(move) * 100 if move else 0.0
-    band = 0.02 * abs(move) if move else 0.02 * max(abs(target_height), 1e-3)
-    outside = np.abs(height - target_height) > band
-    if not outside.any():
-        settling = 0.0
-    elif outside[-1]:
-        settling = None
-    else:
-        settling = float(time[np.nonzero(outside)[0][-1] + 1])
-    summary = {
-        "peak_motor_torque": _peak(torque),
-        "rms_motor_torque": _rms(time, torque),
-        "peak_motor_current": _peak(current),
-        "peak_electrical_power": _peak(power),
-        "peak_platform_speed": _peak(speed),
-        "overshoot": overshoot,
-        "settling_time_2pct": settling,
-        "final_error": float(target_height - height[-1]),
-        "energy_drawn": float(trapezoid(power, time)) if np.isfinite(power).any() else None,
-    }
-    summary["warnings"] = lift_warnings(series, summary, initial_height, target_height,
-                                        voltage_limit)
+    move = context.target_height - context.initial_height
+    height_max = dense.maximum("platform_height").value
+    height_min = dense.minimum("platform_height").value
+    beyond = (height_max - context.target_height) if move >= 0 else \
+        (context.target_height - height_min)
+    overshoot = max(beyond, 0.0) / abs(move) * 100 if move else 0.0
+    band = 0.02 * abs(move) if move else 0.02 * max(abs(context.target_height), 1e-3)
+    settling = dense.last_outside("platform_height", context.target_height - band,
+                                  context.target_height + band)
+    motor = "motor_torque" in dense.names
+    summary: dict = {}
+    for key, name in (("motor_torque", "motor_torque"), ("motor_current", "motor_current"),
+                      ("electrical_power", "electrical_power"),
+                      ("platform_speed", "platform_velocity")):
+        value, when = _peak(dense, name)
+        summary[f"peak_{key}"] = value
+        summary[f"time_of_peak_{key}"] = when
+    summary.update(
+        rms_motor_torque=dense.rms("motor_torque") if motor else None,
+        rms_motor_current=dense.rms("motor_current") if motor else None,
+        peak_motor_voltage=_peak(dense, "motor_voltage")[0],
+        peak_motor_speed=_peak(dense, "motor_speed")[0],
+        overshoot=overshoot,
+        settling_time_2pct=settling,
+        final_error=float(context.target_height - np.asarray(series["platform_height"])[-1]),
+        energy_drawn=dense.integral("electrical_power") if motor else None,
+        itae=dense.integral("time_weighted_error") if motor else None)
+    summary["warnings"] = lift_warnings(dense, summary, context)
     return summary
 
 
-def lift_warnings(series: Mapping[str, np.ndarray], summary: Mapping, initial_height: float,
-                  target_height: float, voltage_limit: float | None) -> list[str]:
+def lift_warnings(dense: DenseSolution, summary: Mapping, context: MoveContext) -> list[str]:
     """Sentences for speeds outside the standards, saturation and singular approach."""
-    time = np.asarray(series["time"], float)
-    speed = np.asarray(series["platform_velocity"], float)
     warnings = []
     peak = summary.get("peak_platform_speed") or 0.0
-    if peak > EN1570_SPEED:
-        warnings.append(f"platform speed reaches {peak:.3g} m/s, above {EN1570_SPEED} m/s: "
-                        "outside the scope of EN 1570-1 (lifting tables)")
-    if target_height < initial_height:
-        lowering = speed < 0
-        if lowering.any():
-            moving = time[lowering]
-            average = (initial_height - float(np.min(series["platform_height"]))) / max(
-                moving[-1] - moving[0], 1e-9)
+    if context.application == "lifting_table" and peak > EN1570_SPEED:
+        warnings.append(f"platform speed reaches {peak:.3g} m/s at t = "
+                        f"{summary['time_of_peak_platform_speed']:.3g} s, above "
+                        f"{EN1570_SPEED} m/s: outside the scope of EN 1570-1 (lifting tables)")
+    if context.target_height < context.initial_height:
+        lowering = dense.spans_below("platform_velocity", -LOWERING_SPEED)
+        if lowering:
+            drop = context.initial_height - dense.minimum("platform_height").value
+            average = drop / max(lowering[-1][1] - lowering[0][0], 1e-9)
             if average > UL2344_LOWERING:
                 warnings.append(f"average lowering speed {average:.3g} m/s exceeds the UL 2344 "
                                 f"limit of {UL2344_LOWERING} m/s")
-    if voltage_limit is not None and "controller_unlimited" in series:
-        saturated = np.abs(np.asarray(series["controller_unlimited"])) > voltage_limit
-        stretch = _longest_stretch(time, saturated)
+    limit = context.voltage_limit
+    if limit is not None and "controller_unlimited" in dense.names:
+        saturated = dense.spans("controller_unlimited", limit) + \
+            dense.spans_below("controller_unlimited", -limit)
+        stretch = max((b - a for a, b in saturated), default=0.0)
         if stretch >= SATURATION_STRETCH:
-            warnings.append(f"the motor voltage is held at its limit of {voltage_limit:g} V for "
-                            f"{stretch:.3g} s at a stretch: the motor or the gains are too "
-                            "small for this move")
-    angle = np.asarray(series["link_angle"], float)
-    low, high = float(np.min(angle)), float(np.max(angle))
-    if low < SINGULAR_MARGIN or high > np.pi / 2 - SINGULAR_MARGIN:
-        warnings.append(f"the link angle comes within 5 deg of a singular configuration "
-                        f"(range {np.degrees(low):.1f} to {np.degrees(high):.1f} deg): actuator "
-                        "forces grow without bound near flat, control is lost near vertical")
+            warnings.append(_saturation_warning(limit, stretch, context))
+    low = dense.minimum("link_angle").value
+    high = dense.maximum("link_angle").value
+    margin = np.radians(SINGULAR_WARNING_MARGIN)
+    if low < margin or high > np.pi / 2 - margin:
+        warnings.append(f"the link angle comes within {SINGULAR_WARNING_MARGIN:g} deg of a "
+                        f"singular configuration (range {np.degrees(low):.1f} to "
+                        f"{np.degrees(high):.1f} deg): actuator forces grow without bound "
+                        "near flat, control is lost near vertical")
     return warnings
+
+
+def _saturation_warning(limit: float, stretch: float, context: MoveContext) -> str:
+    """Why the voltage sits at its limit, and what to change."""
+    text = (f"the motor voltage is held at its limit of {limit:g} V for {stretch:.3g} s at a "
+            "stretch")
+    move = abs(context.target_height - context.initial_height)
+    if context.reference == "step" and context.kp is not None and context.kp * move > limit:
+        return (f"{text}: the step reference asks for kp x step = {context.kp:g} V/m x "
+                f"{move:g} m = {context.kp * move:.3g} V at once; use a ramp or S-curve "
+                "reference (scenario.reference: ramp | scurve, with max_speed) so the "
+                "controller stays out of saturation")
+    return f"{text}: the motor or the gains are too small for this move"

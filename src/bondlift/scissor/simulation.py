@@ -20,9 +20,11 @@ from bondlift.core.equations import derive_equations
 from bondlift.core.graph import BondGraph
 from bondlift.errors import ModelError, SimulationError
 from bondlift.io.files import atomic_write
+from bondlift.io.liftfile import LiftSpec
 from bondlift.library.control import setpoint_ramp, setpoint_scurve, setpoint_step
 from bondlift.numerics import native
 from bondlift.numerics.compiled import CompiledModel, StopEvent, compile_system
+from bondlift.numerics.dense import DenseSolution, dense_solution
 from bondlift.numerics.equilibrium import equilibrium
 from bondlift.numerics.result import Result
 from bondlift.numerics.simulate import simulate
@@ -34,7 +36,7 @@ from bondlift.scissor.drives import (
     motor_parameters,
 )
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
-from bondlift.scissor.metrics import lift_summary
+from bondlift.scissor.metrics import FLOORS, MoveContext, lift_summary, monitored_quantities
 from bondlift.scissor.model import (
     JOINT_AXES,
     LiftDesign,
@@ -250,13 +252,32 @@ def starting_state(model: CompiledModel, parameters: Mapping[str, float] | None 
                        parameters=parameters, t=-1.0)
 
 
+DENSE_RTOL = 1e-4
+"""Tolerance of the continuous solution the summary's extremes are read from, relative
+to each quantity's largest magnitude."""
+
+
 @dataclass
 class LiftRun:
-    """A simulated lift scenario: its time series (SI) and summary."""
+    """A simulated lift scenario.
+
+    Attributes
+    ----------
+    series
+        Time series on the output grid (SI), by column name.
+    summary
+        Metrics and warnings, from the continuous solution.
+    result
+        The engine's result (states, solver statistics).
+    dense
+        The continuous solution of the monitored quantities, or ``None`` for a run of
+        fewer than two points.
+    """
 
     series: dict[str, np.ndarray]
     summary: dict
     result: Result
+    dense: DenseSolution | None = None
 
     @property
     def columns(self) -> list[str]:
@@ -336,13 +357,38 @@ def _lift_run(prepared: PreparedLift, result: Result | None,
     values = result.select(wanted)
     blank = np.full(len(result.time), np.nan)
     series = {c: np.asarray(values.get(c, blank), float) for c in [*every, *extra]}
-    limit = spec.controller.voltage_limit if spec.controller is not None else None
-    summary = lift_summary(series, spec.scenario.initial_height, spec.scenario.target_height,
-                           limit if prepared.motor_driven else None)
     series.pop("controller_unlimited", None)
+    dense = None
+    try:
+        if len(result.time) >= 2:
+            dense = dense_solution(result.model, result.time, result.states,
+                                   result.parameters, monitored_quantities(motor),
+                                   rtol=DENSE_RTOL,
+                                   solver_rtol=result.statistics.get("rtol", 1e-6),
+                                   solver_atol=result.statistics.get("atol", 1e-8),
+                                   floors=FLOORS)
+    except SimulationError:
+        if result.status == "complete":
+            raise
+        dense = None  # a partial run may not integrate again up to its failure
+    summary = lift_summary(series, dense, move_context(spec)) if dense is not None \
+        else {"warnings": []}
     summary["status"] = result.status
     summary["solver"] = dict(result.statistics)
-    return LiftRun(series, summary, result)
+    if dense is not None:
+        summary["solver"]["dense_nodes"] = len(dense.time)
+    return LiftRun(series, summary, result, dense)
+
+
+def move_context(spec: LiftSpec) -> MoveContext:
+    """The move, the drive's limits and the application of ``spec``, for its summary."""
+    scenario, controller = spec.scenario, spec.controller
+    motor = spec.drive.type == "motor" and controller is not None
+    return MoveContext(scenario.initial_height, scenario.target_height,
+                       controller.voltage_limit if motor else None,
+                       scenario.reference if motor else None,
+                       controller.kp if motor else None,
+                       getattr(spec, "application", "lifting_table"))
 
 
 def write_timeseries(series: Mapping[str, np.ndarray], path: str | Path) -> None:

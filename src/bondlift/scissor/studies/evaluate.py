@@ -15,7 +15,6 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
-from scipy.integrate import trapezoid
 
 from bondlift.errors import BondliftError, ModelError
 from bondlift.io.liftfile import LiftSpec, with_overrides
@@ -70,16 +69,6 @@ def warm(base: LiftSpec) -> int:
     return compiled_structures()
 
 
-def itae(series: Mapping[str, np.ndarray]) -> float | None:
-    """Integral of time times absolute error, ``int t |H_ref - H| dt`` (m s^2)."""
-    time_ = np.asarray(series["time"], float)
-    error = np.asarray(series.get("reference_height", np.nan * time_), float) - \
-        np.asarray(series["platform_height"], float)
-    if not np.isfinite(error).all():
-        return None
-    return float(trapezoid(time_ * np.abs(error), time_))
-
-
 def static_holding_torque(spec: LiftSpec) -> float | None:
     """The larger motor torque (N m) that holds the lift still at the move's two ends.
 
@@ -109,13 +98,11 @@ def design_metrics(spec: LiftSpec, lift_run: LiftRun) -> dict[str, Any]:
     """
     summary = lift_run.summary
     metrics = {name: summary.get(name) for name in SUMMARY_METRICS}
-    voltage = lift_run.series.get("motor_voltage")
     metrics.update(
         peak_power=summary.get("peak_electrical_power"),
         time_to_target=summary.get("settling_time_2pct"),
-        peak_motor_voltage=(float(np.nanmax(np.abs(voltage)))
-                            if voltage is not None and np.isfinite(voltage).any() else None),
-        itae=itae(lift_run.series) if spec.drive.type == "motor" else None,
+        peak_motor_voltage=summary.get("peak_motor_voltage"),
+        itae=summary.get("itae"),
         static_holding_torque=static_holding_torque(spec))
     return metrics
 

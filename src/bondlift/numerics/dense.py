@@ -1,0 +1,342 @@
+"""The continuous solution between output points: extremes, integrals and crossings.
+
+A number a user acts on (a peak torque, an RMS current, the time a platform settles, a
+speed warning) is a property of the motion, not of the output grid: a 10 ms grid can
+step right over a 4 ms current spike. :func:`dense_solution` therefore builds, for a
+few monitored quantities, a piecewise interpolant of the solution whose error is
+controlled, and every extreme, integral and crossing is taken from it.
+
+Method
+------
+At every node the quantity ``y``, its rate ``y'`` and its second rate ``y''`` are
+evaluated exactly from the compiled model (``y' = g_t + g_x F(t, x)``; see
+:meth:`~bondlift.numerics.compiled.CompiledModel.monitor_function`), so each interval
+carries a quintic Hermite interpolant. The midpoint of the cubic Hermite interpolant
+(from ``y`` and ``y'`` only) minus the quintic's estimates the cubic's error; where it
+exceeds ``rtol`` times the quantity's magnitude, the interval is split: the state at
+its midpoint is integrated from the interval's left end by the model's own integrator
+(CVODES, at the run's tolerances), and the check repeats on both halves. The quintic,
+more accurate than the estimate, then gives values anywhere: extremes from 32
+sub-samples per interval refined by a parabola, integrals by 5-point Gauss-Legendre
+(exact for the quintic). Switching times of the inputs (``step()`` of time, profile
+corners) are nodes, with one-sided rates on each side.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from bondlift.errors import ModelError, SimulationError
+from bondlift.numerics.compiled import CompiledModel, at_points, over_points
+
+MAX_LEVELS = 24  # interval halvings at most (a 10 ms output step down to 0.6 ns)
+MAX_NODES = 100_000  # nodes at most, whatever the tolerance asks
+SUBSAMPLES = 32  # samples of the interpolant per interval, for extremes
+
+_GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(5)
+
+
+def _quintic(s: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Quintic Hermite basis at ``s`` in [0, 1]: for y0, h y0', h^2 y0'', h^2 y1'', h y1',
+    y1."""
+    s2, s3 = s * s, s * s * s
+    s4, s5 = s3 * s, s3 * s2
+    return (1 - 10 * s3 + 15 * s4 - 6 * s5, s - 6 * s3 + 8 * s4 - 3 * s5,
+            0.5 * (s2 - 3 * s3 + 3 * s4 - s5), 0.5 * (s3 - 2 * s4 + s5),
+            -4 * s3 + 7 * s4 - 3 * s5, 10 * s3 - 15 * s4 + 6 * s5)
+
+
+_FINE = np.linspace(0.0, 1.0, 2001)
+_BASIS = _quintic(_FINE)
+# the largest weights of the rate and curvature terms of the basis, with a margin
+_SUP_RATE = 1.01 * float(max(np.abs(_BASIS[1]).max(), np.abs(_BASIS[4]).max()))
+_SUP_CURVATURE = 1.01 * float(max(np.abs(_BASIS[2]).max(), np.abs(_BASIS[3]).max()))
+
+
+@dataclass(frozen=True)
+class Extreme:
+    """An extreme of a quantity over a run.
+
+    Attributes
+    ----------
+    value
+        The extreme value (the quantity's unit).
+    time
+        When it occurs (s).
+    """
+
+    value: float
+    time: float
+
+
+@dataclass(frozen=True, eq=False)
+class DenseSolution:
+    """Monitored quantities of a run as error-controlled quintic Hermite pieces.
+
+    Attributes
+    ----------
+    names
+        The monitored quantities.
+    time
+        Nodes (s), shape (N,): the output times, the inputs' switching times and the
+        midpoints added where the output grid did not resolve the motion.
+    values, rates, curvatures
+        ``y``, ``y'`` and ``y''`` at the nodes, shape (N, len(names)), the rates as
+        seen from the right of each node.
+    left_rates, left_curvatures
+        The same seen from the left (they differ only at switching times).
+    rtol
+        The relative tolerance the pieces were refined to.
+    """
+
+    names: tuple[str, ...]
+    time: np.ndarray
+    values: np.ndarray
+    rates: np.ndarray
+    curvatures: np.ndarray
+    left_rates: np.ndarray
+    left_curvatures: np.ndarray
+    rtol: float
+
+    def _column(self, name: str) -> int:
+        try:
+            return self.names.index(name)
+        except ValueError:
+            raise ModelError(f"not monitored (monitored: {', '.join(self.names)})",
+                             f"quantity {name!r}") from None
+
+    def _pieces(self, name: str, s: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """The interpolant at fractions ``s`` of the intervals ``rows`` (default every
+        one): shape (len(rows), len(s))."""
+        k = self._column(name)
+        start = np.arange(len(self.time) - 1) if rows is None else rows
+        h = (self.time[start + 1] - self.time[start])[:, None]
+        y, d, c = self.values[:, k], self.rates[:, k], self.curvatures[:, k]
+        d_left, c_left = self.left_rates[:, k], self.left_curvatures[:, k]
+        basis = _quintic(np.asarray(s, float)[None, :])
+        return (y[start, None] * basis[0] + h * d[start, None] * basis[1]
+                + h * h * c[start, None] * basis[2] + h * h * c_left[start + 1, None] * basis[3]
+                + h * d_left[start + 1, None] * basis[4] + y[start + 1, None] * basis[5])
+
+    def _bound(self, name: str, sign: float) -> np.ndarray:
+        """Per interval, an upper bound of ``sign * y`` inside it (the triangle inequality
+        on the Hermite basis, whose value weights are in [0, 1] and sum to 1)."""
+        k = self._column(name)
+        h = np.diff(self.time)
+        y = sign * self.values[:, k]
+        return (np.maximum(y[:-1], y[1:])
+                + h * (np.abs(self.rates[:-1, k]) + np.abs(self.left_rates[1:, k])) * _SUP_RATE
+                + h * h * (np.abs(self.curvatures[:-1, k])
+                           + np.abs(self.left_curvatures[1:, k])) * _SUP_CURVATURE)
+
+    def at(self, name: str, times: Sequence[float] | np.ndarray) -> np.ndarray:
+        """The quantity at ``times`` (s) inside the run, from the interpolant."""
+        times = np.asarray(times, float)
+        index = np.clip(np.searchsorted(self.time, times, side="right") - 1, 0,
+                        len(self.time) - 2)
+        h = self.time[index + 1] - self.time[index]
+        s = (times - self.time[index]) / h
+        k = self._column(name)
+        basis = _quintic(s)
+        y, d, c = self.values[:, k], self.rates[:, k], self.curvatures[:, k]
+        return (y[index] * basis[0] + h * d[index] * basis[1] + h * h * c[index] * basis[2]
+                + h * h * self.left_curvatures[index + 1, k] * basis[3]
+                + h * self.left_rates[index + 1, k] * basis[4] + y[index + 1] * basis[5])
+
+    def _extreme(self, name: str, sign: float) -> Extreme:
+        s = np.linspace(0.0, 1.0, SUBSAMPLES + 1)
+        # only the intervals that can hold the extreme are sampled inside
+        best_node = float(np.max(sign * self.values[:, self._column(name)]))
+        rows = np.nonzero(self._bound(name, sign) >= best_node)[0]
+        samples = sign * self._pieces(name, s, rows)
+        candidate, col = np.unravel_index(int(np.argmax(samples)), samples.shape)
+        row = int(rows[candidate])
+        samples = samples[candidate][None, :]
+        h = self.time[row + 1] - self.time[row]
+        fraction = s[col]
+        if 0 < col < SUBSAMPLES:  # a parabola through the best sample and its neighbours
+            left, mid, right = samples[0, col - 1], samples[0, col], samples[0, col + 1]
+            bend = left - 2 * mid + right
+            if bend < 0:
+                fraction += 0.5 * (left - right) / bend / SUBSAMPLES
+        time = float(self.time[row] + fraction * h)
+        value = float(sign * max(sign * self.at(name, [time])[0], samples[0, col]))
+        return Extreme(value, time)
+
+    def maximum(self, name: str) -> Extreme:
+        """The largest value over the run, and when."""
+        return self._extreme(name, 1.0)
+
+    def minimum(self, name: str) -> Extreme:
+        """The smallest value over the run, and when."""
+        return self._extreme(name, -1.0)
+
+    def peak(self, name: str) -> Extreme:
+        """The largest magnitude ``|y|`` over the run (returned as the magnitude), and when."""
+        high, low = self.maximum(name), self.minimum(name)
+        return high if abs(high.value) >= abs(low.value) else Extreme(abs(low.value), low.time)
+
+    def integral(self, name: str, power: int = 1) -> float:
+        """``int y^power dt`` over the run (5-point Gauss-Legendre on each piece)."""
+        pieces = self._pieces(name, 0.5 * (_GAUSS_NODES + 1.0))
+        h = np.diff(self.time)
+        return float(np.sum(0.5 * h * ((pieces**power) @ _GAUSS_WEIGHTS)))
+
+    def rms(self, name: str) -> float:
+        """Root mean square over the run, ``sqrt(int y^2 dt / T)``."""
+        span = float(self.time[-1] - self.time[0])
+        return float(np.sqrt(max(self.integral(name, 2), 0.0) / span))
+
+    def spans(self, name: str, above: float) -> list[tuple[float, float]]:
+        """The time spans (s) where ``y > above``, ends located inside the pieces."""
+        s = np.linspace(0.0, 1.0, SUBSAMPLES + 1)
+        # intervals that may cross ``above`` are sampled inside; the others by their start
+        mixed = (self._bound(name, 1.0) > above) & (-self._bound(name, -1.0) <= above)
+        rows = np.nonzero(mixed)[0]
+        k = self._column(name)
+        count = len(self.time) - 1
+        times = [self.time[:-1, None]]
+        values = [self.values[:-1, k, None]]
+        if len(rows):
+            h = (self.time[rows + 1] - self.time[rows])[:, None]
+            inner = np.full((count, SUBSAMPLES - 1), np.nan)
+            inner_times = np.full((count, SUBSAMPLES - 1), np.nan)
+            inner[rows] = self._pieces(name, s[1:-1], rows)
+            inner_times[rows] = self.time[rows, None] + h * s[None, 1:-1]
+            times.append(inner_times)
+            values.append(inner)
+        flat_times = np.append(np.hstack(times).ravel(), self.time[-1])
+        flat_values = np.append(np.hstack(values).ravel(), self.values[-1, k]) - above
+        keep = ~np.isnan(flat_values)
+        flat_times, flat_values = flat_times[keep], flat_values[keep]
+        inside = flat_values > 0
+        spans, start = [], flat_times[0] if inside[0] else None
+        for i in np.nonzero(inside[1:] != inside[:-1])[0]:
+            a, b = flat_values[i], flat_values[i + 1]
+            crossing = float(flat_times[i] + (flat_times[i + 1] - flat_times[i]) * a / (a - b))
+            if inside[i + 1]:
+                start = crossing
+            else:
+                spans.append((float(start), crossing))
+                start = None
+        if start is not None:
+            spans.append((float(start), float(flat_times[-1])))
+        return spans
+
+    def last_outside(self, name: str, low: float, high: float) -> float | None:
+        """The last time (s) the quantity is outside ``[low, high]``: 0.0 if never,
+        ``None`` if it is outside at the end."""
+        exits = self.spans(name, high) + self.spans_below(name, low)
+        if not exits:
+            return 0.0
+        end = max(b for _, b in exits)
+        return None if end >= float(self.time[-1]) else end
+
+    def spans_below(self, name: str, below: float) -> list[tuple[float, float]]:
+        """The time spans (s) where ``y < below``."""
+        mirrored = DenseSolution(self.names, self.time, -self.values, -self.rates,
+                                 -self.curvatures, -self.left_rates, -self.left_curvatures,
+                                 self.rtol)
+        return mirrored.spans(name, -below)
+
+
+def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
+                   parameters: np.ndarray, quantities: Mapping[str, str], *,
+                   rtol: float = 1e-4, solver_rtol: float = 1e-6, solver_atol: float = 1e-8,
+                   floors: Mapping[str, float] | None = None) -> DenseSolution:
+    """The monitored ``quantities`` of a run between its output points, error-controlled.
+
+    Parameters
+    ----------
+    model
+        The compiled model the run was made with.
+    time, states, parameters
+        The run: output times (s), states at them (N, number of states) and the
+        parameter vector.
+    quantities
+        Name to expression text in the model's names (outputs, signals, states,
+        parameters, ``t``), e.g. ``{"power": "motor_voltage*motor_current"}``.
+    rtol
+        Interpolation tolerance relative to each quantity's largest magnitude.
+    solver_rtol, solver_atol
+        The integrator's tolerances for the added midpoints (those of the run).
+    floors
+        Per quantity, a magnitude below which it counts as zero (its unit): the
+        tolerance is ``rtol * max(largest magnitude, floor)``.
+
+    Returns
+    -------
+    DenseSolution
+    """
+    time = np.asarray(time, float)
+    states = np.asarray(states, float).reshape(len(time), -1)
+    if len(time) < 2:
+        raise ModelError("a dense solution needs a run of two output points or more", "run")
+    named = tuple(quantities.items())
+    names = tuple(quantities)
+    monitor = model.monitor_function(named)
+    count = len(named)
+    step = model.step_integrator("cvodes", solver_rtol, solver_atol, 100_000)
+
+    def evaluate(times: np.ndarray, x: np.ndarray) -> np.ndarray:
+        values = at_points(over_points(monitor, len(times)), times, parameters, x)
+        return values.T.reshape(len(times), 3, count)
+
+    def advance(t0: np.ndarray, x0: np.ndarray, h: np.ndarray) -> np.ndarray:
+        out = np.empty_like(x0)
+        for i in range(len(t0)):
+            try:
+                result = step(x0=x0[i], p=np.concatenate([parameters, [t0[i], h[i]]]))
+            except RuntimeError as exc:
+                raise SimulationError(
+                    f"the solver failed between output points at t = {t0[i]:.6g} s while "
+                    f"resolving the motion there: {str(exc).strip().splitlines()[-1][:160]}",
+                    f"model {model.system.name!r}") from None
+            out[i] = np.array(result["xf"]).ravel()
+        return out
+
+    # switching times of the inputs become nodes, reached from the output point before
+    switches = model.breakpoints(parameters, time)
+    switches = switches[(switches > time[0]) & (switches < time[-1])]
+    switches = switches[~np.isin(switches, time)]
+    if len(switches):
+        before = np.searchsorted(time, switches) - 1
+        added = advance(time[before], states[before], switches - time[before])
+        order = np.argsort(np.concatenate([time, switches]), kind="stable")
+        time = np.concatenate([time, switches])[order]
+        states = np.vstack([states, added])[order]
+    nodes = evaluate(time, states)
+    left = nodes[:, 1:].copy()
+    if len(switches):
+        at_switch = np.isin(time, switches)
+        shift = 1e-9 * np.maximum(1.0, np.abs(time[at_switch]))
+        left[at_switch] = evaluate(time[at_switch] - shift, states[at_switch])[:, 1:]
+    floor = np.array([(floors or {}).get(name, 0.0) for name in names]) + 1e-300
+    minimum_width = 1e-12 * max(1.0, float(np.max(np.abs(time))))
+    for _ in range(MAX_LEVELS):
+        h = np.diff(time)[:, None]
+        y, d, c = nodes[:, 0], nodes[:, 1], nodes[:, 2]
+        d_left, c_left = left[:, 0], left[:, 1]
+        cubic = 0.5 * (y[:-1] + y[1:]) + h * (d[:-1] - d_left[1:]) / 8
+        quintic = 0.5 * (y[:-1] + y[1:]) + 5 * h * (d[:-1] - d_left[1:]) / 32 \
+            + h * h * (c[:-1] + c_left[1:]) / 64
+        scale = np.maximum(np.max(np.abs(y), axis=0), floor)
+        coarse = np.any(np.abs(cubic - quintic) > rtol * scale, axis=1) \
+            & (h[:, 0] > minimum_width)
+        flagged = np.nonzero(coarse)[0]
+        if not len(flagged) or len(time) + len(flagged) > MAX_NODES:
+            break
+        half = 0.5 * h[flagged, 0]
+        middle_states = advance(time[flagged], states[flagged], half)
+        middle_times = time[flagged] + half
+        middle = evaluate(middle_times, middle_states)
+        position = flagged + 1
+        time = np.insert(time, position, middle_times)
+        states = np.insert(states, position, middle_states, axis=0)
+        nodes = np.insert(nodes, position, middle, axis=0)
+        left = np.insert(left, position, middle[:, 1:], axis=0)
+    return DenseSolution(names, time, nodes[:, 0].copy(), nodes[:, 1].copy(),
+                         nodes[:, 2].copy(), left[:, 0].copy(), left[:, 1].copy(), rtol)
