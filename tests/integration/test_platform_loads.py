@@ -30,6 +30,7 @@ import pytest
 from bondlift.errors import ModelError
 from bondlift.io.liftfile import lift_to_dict, parse_lift, with_overrides
 from bondlift.scissor.geometry import static_slider_force
+from bondlift.scissor.loads import lift_loads
 from bondlift.scissor.model import LiftDesign, joint_names
 from bondlift.scissor.simulation import pin_force_columns, prepare, run
 
@@ -275,3 +276,23 @@ def test_measured_agreement_is_reported():
         if values:
             print(f"{formulation}: worst pin-force difference {max(values):.2e} of the "
                   f"largest pin force over {len(values)} designs")
+
+
+def test_link_loads_of_an_exact_move_are_in_dynamic_equilibrium():
+    # the paper-sized lift stepping 5 -> 5.3 m: with their inertial loads (from theta'
+    # and theta'' of the platform series) the links' free bodies balance the model's pin
+    # forces to round-off (measured 2e-15 of the largest pin force); quasi-statically (3e-2)
+    # they do not during the start transient, so the inertial loads matter there
+    spec = with_overrides(lift(), {"scenario.target_height": 5.3, "scenario.duration": 3.0})
+    series = run(prepare(spec)).series
+    dynamic = lift_loads(series, spec)
+    assert max(link.imbalance for link in dynamic.links.values()) < 1e-9
+    quasi_static = lift_loads(series, spec, inertia=False)
+    assert max(link.imbalance for link in quasi_static.links.values()) > 1e-4
+    # pins carry no moment: M = 0 at both ends of every link, all along the move
+    for link in dynamic.links.values():
+        moment = np.array(link.bending_moment)
+        assert np.abs(moment[:, [0, -1]]).max() < 1e-9 * link.max_bending_moment.magnitude
+    worst = dynamic.max_bending_moment
+    assert worst["magnitude"] > 0 and 0.0 <= worst["time"] <= 3.0
+    assert set(dynamic.pins) == set(joint_names(2, "exact"))

@@ -156,12 +156,27 @@ def joint_names(stages: int, formulation: str = "parasitic") -> list[str]:
     if formulation not in FORMULATIONS:
         raise ModelError(f"formulation must be one of {', '.join(FORMULATIONS)}, got "
                          f"{formulation!r}", "formulation")
-    names = ["fixed", "slide"]
-    for i in range(1, stages + 1):
-        names.append(f"cross{i}")
-        if i < stages:
-            names += [f"knee_right{i}", f"knee_left{i}"]
-    return [*names, "top_pin", "roller"]
+    return [name for name, _, _ in joint_connections(stages)]
+
+
+def joint_connections(stages: int) -> list[tuple[str, str, str]]:
+    """Every joint of the lift as (name, first port, second port), base to platform.
+
+    Ports are ``<link>.A`` (bottom end, a = -L/2 along the link), ``<link>.C`` (centre)
+    and ``<link>.B`` (top end, a = +L/2), ``base`` (ground), ``slider``,
+    ``platform.pin`` and ``platform.roller``. A joint's pin force acts on the body of the
+    second port, its opposite on the first's. The order is :func:`joint_names`'.
+    """
+    n = int(stages)
+    joints = [("fixed", "base", "A1.A"), ("slide", "B1.A", "slider")]
+    for i in range(1, n + 1):
+        joints.append((f"cross{i}", f"A{i}.C", f"B{i}.C"))
+        if i < n:
+            joints.append((f"knee_right{i}", f"A{i}.B", f"B{i + 1}.A"))
+            joints.append((f"knee_left{i}", f"B{i}.B", f"A{i + 1}.A"))
+    joints.append(("top_pin", f"B{n}.B", "platform.pin"))
+    joints.append(("roller", f"A{n}.B", "platform.roller"))
+    return joints
 
 
 def lift_angle_expression(stages: int) -> str:
@@ -286,22 +301,16 @@ def build_mechanism(design: LiftDesign, initial_height: float,
                                  "position0": f"length*cos({angle})"},
                      inputs={"position_in": "length*cos(lift_angle)"} if exact else None)
     _add_platform(lift, design, s, n * h, exact)
-    joints = [("fixed", "base", "A1.A"), ("slide", "B1.A", "slider")]
-    for i in range(1, n + 1):
-        joints.append((f"cross{i}", f"A{i}.C", f"B{i}.C"))
-        if i < n:
-            joints.append((f"knee_right{i}", f"A{i}.B", f"B{i + 1}.A"))
-            joints.append((f"knee_left{i}", f"B{i}.B", f"A{i + 1}.A"))
-    joints.append(("top_pin", f"B{n}.B", "platform.pin"))
     compliance = None if exact else {"stiffness": "joint_stiffness", "damping": "joint_damping"}
     stiffness = None if exact else design.joint_stiffness
-    for name, first, second in joints:
-        lift.instantiate(name, revolute_joint(stiffness, design.joint_damping),
+    for name, first, second in joint_connections(n):
+        axes = JOINT_AXES.get(name, "xy")
+        lift.instantiate(name, revolute_joint(stiffness, design.joint_damping, axes=axes),
                          parameters=compliance)
-        _pin_to(lift, name, first, second)
-    lift.instantiate("roller", revolute_joint(stiffness, design.joint_damping, axes="y"),
-                     parameters=compliance)
-    roller_contact(lift, "roller", f"A{n}.B", "platform.roller", axis="y")
+        if axes == "xy":
+            _pin_to(lift, name, first, second)
+        else:
+            roller_contact(lift, name, first, second, axis=axes)
     lift.signal("platform_height", "platform.y")
     lift.signal("platform_velocity", "platform.vy.f")
     lift.signal("platform_acceleration", "platform.py.e/platform_mass")
