@@ -6,6 +6,7 @@
       name: paper-2stage
       description: free text            # optional
       sources: [where the numbers come from]   # optional
+      application: lifting_table        # lifting_table (default) | mewp | other
       stages: 2
       gravity: 9.81 m/s^2               # default 9.80665
       link: {length: 4 m, mass: 45 kg}  # inertia: default m L^2 / 12 about the centre
@@ -15,9 +16,14 @@
       drive:
         type: motor                     # or: force (then force: "EXPRESSION of t", N)
         motor: {resistance: 0.1 ohm, inductance: 0.5 mH, torque_constant: 0.2 N*m/A,
-                rotor_inertia: 5e-4 kg*m^2, viscous_friction: 1e-4 N*m*s/rad}
+                rotor_inertia: 5e-4 kg*m^2, viscous_friction: 1e-4 N*m*s/rad,
+                rated_torque: 2.9 N*m, rated_speed: 2200 rpm, max_speed: 3000 rpm}  # optional
         gear_ratio: 10                  # motor turns per screw turn
         screw_lead: 10 mm               # slider travel per screw turn
+        current_limit: 40 A             # optional: current-limited amplifier
+        gear_efficiency: 0.95           # optional, both ways; default 1
+        screw_efficiency: 0.4           # optional, motoring; default 1
+        screw_back_efficiency: -0.2     # optional, back-driving (<= 0 self-locking); default 1
       controller: {kp: 200 V/m, ti: 5 s, td: 0.5 s, tameness: 0.1, voltage_limit: 48 V,
                    anti_windup: false}  # false | clamping | back_calculation
     scenario:
@@ -62,6 +68,8 @@ DEFAULT_FORMULATION = "exact"
 FORMULATIONS = ("parasitic", "exact")
 REFERENCES = ("step", "ramp", "scurve")
 DRIVE_TYPES = ("motor", "force")
+APPLICATIONS = ("lifting_table", "mewp", "other")
+DEFAULT_APPLICATION = "lifting_table"
 ANTI_WINDUP = ("clamping", "back_calculation")
 DEFAULT_TAMENESS = 0.1
 
@@ -71,6 +79,7 @@ _SCHEMA: dict[str, tuple[str | None, str]] = {
     "scissor_lift.name": (None, "my-lift"),
     "scissor_lift.description": (None, "free text"),
     "scissor_lift.sources": (None, "['data sheet X', 'assumption: ...']"),
+    "scissor_lift.application": (None, DEFAULT_APPLICATION),
     "scissor_lift.stages": (None, "2"),
     "scissor_lift.gravity": ("m/s^2", "9.81 m/s^2"),
     "scissor_lift.link.length": ("m", "4 m"),
@@ -88,8 +97,15 @@ _SCHEMA: dict[str, tuple[str | None, str]] = {
     "scissor_lift.drive.motor.torque_constant": ("N*m/A", "0.2 N*m/A"),
     "scissor_lift.drive.motor.rotor_inertia": ("kg*m^2", "5e-4 kg*m^2"),
     "scissor_lift.drive.motor.viscous_friction": ("N*m*s/rad", "1e-4 N*m*s/rad"),
+    "scissor_lift.drive.motor.rated_torque": ("N*m", "2.9 N*m"),
+    "scissor_lift.drive.motor.rated_speed": ("rad/s", "2200 rpm"),
+    "scissor_lift.drive.motor.max_speed": ("rad/s", "3000 rpm"),
     "scissor_lift.drive.gear_ratio": ("dimensionless", "10"),
     "scissor_lift.drive.screw_lead": ("m", "10 mm"),
+    "scissor_lift.drive.current_limit": ("A", "40 A"),
+    "scissor_lift.drive.gear_efficiency": ("dimensionless", "0.95"),
+    "scissor_lift.drive.screw_efficiency": ("dimensionless", "0.4"),
+    "scissor_lift.drive.screw_back_efficiency": ("dimensionless", "-0.2"),
     "scissor_lift.drive.force": (None, "'-2e4*step(1)'"),
     "scissor_lift.controller.kp": ("V/m", "200 V/m"),
     "scissor_lift.controller.ti": ("s", "5 s"),
@@ -210,6 +226,12 @@ class MotorSpec:
         Rotor inertia J_m (kg m^2).
     viscous_friction
         Rotor viscous friction b_m (N m s/rad), default 0.
+    rated_torque
+        Continuous (rated) torque (N m), or ``None``; for the rating checks only.
+    rated_speed
+        Rated speed (rad/s; the file accepts rpm), or ``None``; for the rating checks.
+    max_speed
+        Highest permissible speed (rad/s), or ``None``; for the rating checks.
     """
 
     resistance: float
@@ -217,6 +239,9 @@ class MotorSpec:
     torque_constant: float
     rotor_inertia: float
     viscous_friction: float = 0.0
+    rated_torque: float | None = None
+    rated_speed: float | None = None
+    max_speed: float | None = None
 
 
 @dataclass(frozen=True)
@@ -237,6 +262,17 @@ class DriveSpec:
     force
         Force on the slider (N, +x away from the fixed pin) as an expression of ``t``
         (``type == "force"``).
+    current_limit
+        Armature current limit I_max (A) of a current-limited amplifier between the
+        controller and the motor, or ``None`` (no amplifier limit).
+    gear_efficiency
+        Gearbox efficiency, both ways, 0 < eta_g <= 1; ``None``: ideal (1).
+    screw_efficiency
+        Lead screw efficiency while the motor drives the load, 0 < eta_f <= 1; ``None``: 1.
+    screw_back_efficiency
+        Lead screw efficiency while the load drives the motor, -1 <= eta_b <= 1 (<= 0:
+        self-locking); ``None``: 1. With both screw efficiencies ``None`` the screw is
+        ideal.
     """
 
     type: str
@@ -244,6 +280,10 @@ class DriveSpec:
     gear_ratio: float | None = None
     screw_lead: float | None = None
     force: str | None = None
+    current_limit: float | None = None
+    gear_efficiency: float | None = None
+    screw_efficiency: float | None = None
+    screw_back_efficiency: float | None = None
 
 
 @dataclass(frozen=True)
@@ -337,6 +377,9 @@ class LiftSpec:
         Free text.
     sources
         Where the numbers come from.
+    application
+        ``"lifting_table"`` (default; EN 1570-1 applies), ``"mewp"`` (mobile elevating
+        work platform) or ``"other"``.
     """
 
     name: str
@@ -351,6 +394,7 @@ class LiftSpec:
     scenario: ScenarioSpec
     description: str = ""
     sources: tuple[str, ...] = ()
+    application: str = DEFAULT_APPLICATION
 
     @property
     def max_height(self) -> float:
@@ -529,6 +573,7 @@ def lift_from_dict(data: Any) -> LiftSpec:
     if not isinstance(description, str):
         raise ModelError("must be text", f"{top}.description")
     sources = _sources(lift.get("sources"), f"{top}.sources")
+    application = _choice(lift, "application", top, APPLICATIONS, default=DEFAULT_APPLICATION)
     stages = _stages(lift.get("stages"), f"{top}.stages")
     gravity = _quantity(lift, "gravity", top, default=STANDARD_GRAVITY, check="nonnegative")
 
@@ -554,7 +599,7 @@ def lift_from_dict(data: Any) -> LiftSpec:
     drive = _drive(_section(lift, "drive", top), controller)
     scenario = _scenario(scenario_data, stages, link.length)
     return LiftSpec(str(name).strip(), stages, gravity, link, platform, slider, joints, drive,
-                    controller, scenario, description, sources)
+                    controller, scenario, description, sources, application)
 
 
 def _load_position(data: Mapping, prefix: str, length: float) -> float | None:
@@ -605,9 +650,14 @@ def _drive(data: dict, controller: ControllerSpec | None) -> DriveSpec:
             _quantity(motor_data, "inductance", at, check="positive"),
             _quantity(motor_data, "torque_constant", at, check="positive"),
             _quantity(motor_data, "rotor_inertia", at, check="positive"),
-            _quantity(motor_data, "viscous_friction", at, default=0.0, check="nonnegative"))
+            _quantity(motor_data, "viscous_friction", at, default=0.0, check="nonnegative"),
+            *_motor_ratings(motor_data, at))
     gear_ratio = _quantity(data, "gear_ratio", where, default=None, check="positive")
     screw_lead = _quantity(data, "screw_lead", where, default=None, check="positive")
+    current_limit = _quantity(data, "current_limit", where, default=None, check="positive")
+    gear_efficiency = _efficiency(data, "gear_efficiency", where)
+    screw_efficiency = _efficiency(data, "screw_efficiency", where)
+    screw_back_efficiency = _efficiency(data, "screw_back_efficiency", where, back=True)
     force = _force(data.get("force"), f"{where}.force")
     if kind == "motor":
         if motor is None:
@@ -627,7 +677,33 @@ def _drive(data: dict, controller: ControllerSpec | None) -> DriveSpec:
         raise ModelError("a force drive needs 'force: EXPRESSION' (N on the slider, +x away "
                          "from the fixed pin, a function of t), e.g. force: '-2e4*step(1)'",
                          f"{where}.force")
-    return DriveSpec(kind, motor, gear_ratio, screw_lead, force)
+    return DriveSpec(kind, motor, gear_ratio, screw_lead, force, current_limit,
+                     gear_efficiency, screw_efficiency, screw_back_efficiency)
+
+
+def _motor_ratings(data: Mapping, where: str) -> tuple[float | None, float | None,
+                                                       float | None]:
+    """The optional ``rated_torque`` (N m), ``rated_speed`` and ``max_speed`` (rad/s)."""
+    rated_torque = _quantity(data, "rated_torque", where, default=None, check="positive")
+    rated_speed = _quantity(data, "rated_speed", where, default=None, check="positive")
+    max_speed = _quantity(data, "max_speed", where, default=None, check="positive")
+    if rated_speed is not None and max_speed is not None and max_speed < rated_speed:
+        raise ModelError(f"must not be below rated_speed ({rated_speed:g} rad/s), got "
+                         f"{max_speed:g} rad/s", f"{where}.max_speed")
+    return rated_torque, rated_speed, max_speed
+
+
+def _efficiency(data: Mapping, key: str, where: str, back: bool = False) -> float | None:
+    """An efficiency in (0, 1] (``back``: a back-driving efficiency in [-1, 1]) or None."""
+    value = _quantity(data, key, where, default=None)
+    if value is None:
+        return None
+    low_ok = value >= -1 if back else value > 0
+    if not (low_ok and value <= 1):
+        allowed = ("-1 <= eta <= 1 (<= 0 means self-locking)" if back
+                   else "0 < eta <= 1 (1 is lossless)")
+        raise ModelError(f"must lie in {allowed}, got {value:g}", f"{where}.{key}")
+    return value
 
 
 def _force(value: Any, where: str) -> str | None:
@@ -724,6 +800,7 @@ def lift_to_dict(spec: LiftSpec) -> dict[str, Any]:
         lift["description"] = spec.description
     if spec.sources:
         lift["sources"] = list(spec.sources)
+    lift["application"] = spec.application
     lift["stages"] = int(spec.stages)
     lift["gravity"] = spec.gravity
     lift["link"] = _fields(spec.link)
@@ -733,7 +810,8 @@ def lift_to_dict(spec: LiftSpec) -> dict[str, Any]:
     drive: dict[str, Any] = {"type": spec.drive.type}
     if spec.drive.motor is not None:
         drive["motor"] = _fields(spec.drive.motor)
-    for key in ("gear_ratio", "screw_lead", "force"):
+    for key in ("gear_ratio", "screw_lead", "force", "current_limit", "gear_efficiency",
+                "screw_efficiency", "screw_back_efficiency"):
         if getattr(spec.drive, key) is not None:
             drive[key] = getattr(spec.drive, key)
     lift["drive"] = drive

@@ -1,4 +1,4 @@
-"""Signal blocks: PID controller, limiter, set-point profiles, sensor.
+"""Signal blocks: PID controller, limiter, current limiter, set-point profiles, sensor.
 
 Each factory returns a component :class:`~bondlift.core.graph.BondGraph` built
 from signals and integrators only (no power bonds, no ports). Inputs are
@@ -224,6 +224,103 @@ def limiter(lower: float | str, upper: float | str, name: str = "Limiter") -> Bo
     block.parameter("upper", high)
     block.signal("output", "clip(u, lower, upper)")
     block.signal("saturated", "max(sign(u - upper), 0) - max(sign(lower - u), 0)")
+    return block
+
+
+# ------------------------------------------------------- current-limited amplifier
+def soft_minimum(a: str, b: str, width: str) -> str:
+    """Expression of a C1 minimum of ``a`` and ``b``, rounded over ``|a - b| < width``.
+
+    Exactly ``a`` for ``a <= b - width`` and exactly ``b`` for ``a >= b + width``; in
+    between the quadratic ``b + (a - b) - (a - b + width)^2/(4 width)`` joins them with a
+    continuous slope (so an equilibrium away from the corner is that of the plain min).
+    """
+    d = f"(({a}) - ({b}))"
+    return (f"(({b}) + min({d}, -({width})) + ({width})"
+            f" - (clip({d}, -({width}), {width}) - ({width}))^2/(4*({width})))")
+
+
+def soft_maximum(a: str, b: str, width: str) -> str:
+    """Expression of the C1 maximum of ``a`` and ``b``: ``-soft_minimum(-a, -b)``."""
+    return f"(-{soft_minimum(f'-({a})', f'-({b})', width)})"
+
+
+def current_limiter(current_limit: float | str, resistance: float | str,
+                    inductance: float | str, loop_time: float | str = 1e-3,
+                    smoothing: float | str = 0.1,
+                    name: str = "CurrentLimiter") -> BondGraph:
+    """A current-limited amplifier: passes a voltage command, folding it back so that
+    the motor current stays within ``+-current_limit``.
+
+    Parameters
+    ----------
+    current_limit
+        I_max (A), positive.
+    resistance, inductance
+        The armature's R_a (ohm) and L_a (H) the amplifier's current loop is tuned to.
+    loop_time
+        tau_c (s), the time constant of the inner current loop, positive.
+    smoothing
+        Width w (V) over which the fold-back is rounded, positive (the regularised
+        saturation).
+    name
+        Component name.
+
+    Returns
+    -------
+    BondGraph
+        A component with declared inputs ``command`` (V, the voltage asked for),
+        ``current`` (A, the armature current) and ``back_emf`` (V, K omega) and
+        parameters ``current_limit``, ``resistance``, ``inductance``, ``loop_time``,
+        ``smoothing``.
+
+    Signals
+    -------
+    ``upper``, ``lower`` (V): the fold-back bounds; ``output`` (V): the voltage applied;
+    ``limiting``: +1 while the command exceeds ``upper``, -1 while it is below
+    ``lower``, else 0.
+
+    Notes
+    -----
+    *Model.* An amplifier with an inner current loop that feeds forward the armature
+    resistance and back-EMF: its output is ``u = clip(u_cmd, lower, upper)`` with
+    ``upper = K omega + R_a I_max + (L_a/tau_c)(I_max - i)`` and
+    ``lower = K omega - R_a I_max - (L_a/tau_c)(I_max + i)``. While the upper bound is
+    applied the armature equation ``L_a i' = u - R_a i - K omega`` becomes
+    ``i' = -(R_a/L_a + 1/tau_c)(i - I_max)``: the current settles at the limit with the
+    time constant ``1/(R_a/L_a + 1/tau_c)`` (<= tau_c) and never exceeds it. Below the
+    bounds the command passes unchanged.
+
+    *Regularisation.* The clip is a C1 saturation (:func:`soft_minimum`,
+    :func:`soft_maximum`), rounded over a band ``w`` and exact outside it: the command
+    passes exactly while ``lower + w <= u_cmd <= upper - w`` (so the static start of a
+    scenario is the same as without the limiter) and the bound exactly while the
+    command is beyond it by ``w``. In the band the steady current lies in
+    ``I_max - w/(R_a + L_a/tau_c) <= i <= I_max``. The bounds are ``2 I_max (R_a +
+    L_a/tau_c)`` apart; keep that well above ``2 w``.
+    """
+    where = f"{name}"
+    block = BondGraph(name)
+    block.declare_input("command")
+    block.declare_input("current")
+    block.declare_input("back_emf")
+    block.parameter("current_limit", quantity(current_limit, f"{where}: current_limit", "A",
+                                              positive=True), minimum=0)
+    block.parameter("resistance", quantity(resistance, f"{where}: resistance", "ohm",
+                                           positive=True), minimum=0)
+    block.parameter("inductance", quantity(inductance, f"{where}: inductance", "H",
+                                           positive=True), minimum=0)
+    block.parameter("loop_time", quantity(loop_time, f"{where}: loop_time", "s",
+                                          positive=True), minimum=0)
+    block.parameter("smoothing", quantity(smoothing, f"{where}: smoothing", "V",
+                                          positive=True), minimum=0)
+    block.signal("upper", "back_emf + resistance*current_limit"
+                          " + inductance/loop_time*(current_limit - current)")
+    block.signal("lower", "back_emf - resistance*current_limit"
+                          " - inductance/loop_time*(current_limit + current)")
+    block.signal("output", soft_maximum(soft_minimum("command", "upper", "smoothing"),
+                                        "lower", "smoothing"))
+    block.signal("limiting", "max(sign(command - upper), 0) - max(sign(lower - command), 0)")
     return block
 
 

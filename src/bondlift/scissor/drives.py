@@ -13,9 +13,22 @@ from dataclasses import dataclass
 import numpy as np
 
 from bondlift.core.graph import BondGraph
-from bondlift.library.control import pid
-from bondlift.library.drive import dc_motor, gearbox, lead_screw, voltage_source
+from bondlift.library.control import current_limiter, pid
+from bondlift.library.drive import (
+    DEFAULT_LOAD_TIME,
+    Efficiency,
+    dc_motor,
+    gearbox,
+    lead_screw,
+    voltage_source,
+)
 from bondlift.library.planar import applied_effort
+
+DEFAULT_FRICTION_SPEED = 0.1
+"""Motor speed (rad/s) over which lossy transmissions switch regime (see
+:attr:`MotorDrive.friction_speed`): small against working speeds (tens to hundreds of
+rad/s), large enough for the solver; a self-locking screw without current creeps at
+about this motor speed."""
 
 
 @dataclass(frozen=True)
@@ -36,6 +49,26 @@ class MotorDrive:
         |u| <= voltage_limit (V), None for no limiter.
     anti_windup
         None, ``"clamping"`` or ``"back_calculation"``.
+    current_limit
+        I_max (A): the controller's command passes through a current-limited amplifier
+        (:func:`~bondlift.library.control.current_limiter`); None for none.
+    current_loop_time, current_limit_smoothing
+        That amplifier's current-loop time constant tau_c (s) and the width (V) of its
+        rounded saturation.
+    gear_efficiency
+        eta_g of the gearbox, both ways (0 < eta_g <= 1); None for an ideal gearbox.
+    screw_efficiency, screw_back_efficiency
+        eta_f (0 < eta_f <= 1) and eta_b (-1 <= eta_b <= 1, <= 0 self-locking) of the lead
+        screw; None (both) for an ideal screw, one of them None for 1.
+    friction_speed
+        Motor speed (rad/s) over which a lossy gearbox and screw switch between their
+        back-driving and motoring efficiencies (the regularisation scale; the screw's is
+        ``friction_speed / gear_ratio`` at its shaft).
+    friction_load_time
+        Lag (s) with which their friction follows the transmitted load.
+    rated_torque, rated_speed, max_speed
+        The motor's continuous torque (N m) and speed (rad/s) ratings and its speed limit
+        (rad/s), or None; for :mod:`bondlift.scissor.ratings` (not in the model).
     """
 
     resistance: float
@@ -51,6 +84,27 @@ class MotorDrive:
     tameness: float = 0.1
     voltage_limit: float | None = None
     anti_windup: str | None = None
+    current_limit: float | None = None
+    current_loop_time: float = 1e-3
+    current_limit_smoothing: float = 0.1
+    gear_efficiency: float | None = None
+    screw_efficiency: float | None = None
+    screw_back_efficiency: float | None = None
+    friction_speed: float = DEFAULT_FRICTION_SPEED
+    friction_load_time: float = DEFAULT_LOAD_TIME
+    rated_torque: float | None = None
+    rated_speed: float | None = None
+    max_speed: float | None = None
+
+    @property
+    def lossy_gearbox(self) -> bool:
+        """Whether the gearbox has losses (a gear efficiency is given)."""
+        return self.gear_efficiency is not None
+
+    @property
+    def lossy_screw(self) -> bool:
+        """Whether the lead screw has losses (a forward or back efficiency is given)."""
+        return self.screw_efficiency is not None or self.screw_back_efficiency is not None
 
     @property
     def slider_travel_per_motor_radian(self) -> float:
@@ -83,7 +137,10 @@ def motor_parameters(drive: MotorDrive) -> dict[str, float]:
     ``motor_resistance`` (ohm), ``motor_inductance`` (H), ``motor_torque_constant``
     (N m/A), ``motor_rotor_inertia`` (kg m^2), ``motor_viscous_friction`` (N m s/rad),
     ``gear_ratio``, ``screw_lead`` (m), ``kp`` (V/m) and, as the controller uses them,
-    ``ti`` (s), ``td`` (s), ``tameness`` and ``voltage_limit`` (V).
+    ``ti`` (s), ``td`` (s), ``tameness`` and ``voltage_limit`` (V); with a current limit
+    ``current_limit`` (A), ``current_loop_time`` (s) and ``current_limit_smoothing`` (V);
+    with losses ``gear_efficiency``, ``screw_efficiency``, ``screw_back_efficiency`` (as
+    present), ``friction_speed`` (rad/s) and ``friction_load_time`` (s).
     """
     values = (drive.resistance, drive.inductance, drive.torque_constant, drive.rotor_inertia,
               drive.viscous_friction, drive.gear_ratio, drive.screw_lead)
@@ -97,6 +154,19 @@ def motor_parameters(drive: MotorDrive) -> dict[str, float]:
         parameters["tameness"] = float(drive.tameness)
     if drive.voltage_limit is not None:
         parameters["voltage_limit"] = float(drive.voltage_limit)
+    if drive.current_limit is not None:
+        parameters["current_limit"] = float(drive.current_limit)
+        parameters["current_loop_time"] = float(drive.current_loop_time)
+        parameters["current_limit_smoothing"] = float(drive.current_limit_smoothing)
+    if drive.lossy_gearbox:
+        parameters["gear_efficiency"] = float(drive.gear_efficiency)
+    if drive.lossy_screw:
+        forward, back = drive.screw_efficiency, drive.screw_back_efficiency
+        parameters["screw_efficiency"] = 1.0 if forward is None else float(forward)
+        parameters["screw_back_efficiency"] = 1.0 if back is None else float(back)
+    if drive.lossy_gearbox or drive.lossy_screw:
+        parameters["friction_speed"] = float(drive.friction_speed)
+        parameters["friction_load_time"] = float(drive.friction_load_time)
     return parameters
 
 
@@ -108,7 +178,8 @@ def holding_voltage_expression(slider_force: str) -> str:
 
 
 def add_motor_drive(lift: BondGraph, drive: MotorDrive, reference: str,
-                    holding_voltage: float | str) -> None:
+                    holding_voltage: float | str, *,
+                    holding_force: float | str = 0.0) -> None:
     """Add supply, PID, motor, gearbox and left-hand lead screw to the slider.
 
     The drive's numbers become the top-level parameters of :func:`motor_parameters`
@@ -126,6 +197,18 @@ def add_motor_drive(lift: BondGraph, drive: MotorDrive, reference: str,
     holding_voltage
         The PID integral's preload (V), so that the loop starts at rest: a number or an
         expression of the parameters (see :func:`holding_voltage_expression`).
+    holding_force
+        The static slider force (N, +x) at the start, a number or an expression: the
+        initial load of lossy transmissions (their friction lag then starts at rest).
+
+    Notes
+    -----
+    With ``drive.current_limit`` the PID output is the command of a current-limited
+    amplifier whose output feeds the voltage source; the signal ``motor_voltage`` is
+    the applied voltage, ``amplifier_command`` the command. With losses the gearbox and
+    screw are lossy transformers (:func:`~bondlift.library.drive.lossy_transformer`);
+    at rest their friction vanishes, so :func:`holding_voltage_expression` still holds
+    the lift.
     """
     for name, value in motor_parameters(drive).items():
         lift.parameter(name, value)
@@ -139,7 +222,6 @@ def add_motor_drive(lift: BondGraph, drive: MotorDrive, reference: str,
     lift.instantiate("controller", controller,
                      parameters={k: v for k, v in gains.items() if k in controller.parameters},
                      inputs={"error": "reference_height - platform_height"})
-    lift.instantiate("supply", voltage_source(), inputs={"u": "controller.output"})
     lift.instantiate("motor", dc_motor(drive.resistance, drive.inductance,
                                        drive.torque_constant, drive.rotor_inertia,
                                        drive.viscous_friction),
@@ -148,9 +230,8 @@ def add_motor_drive(lift: BondGraph, drive: MotorDrive, reference: str,
                                  "torque_constant": "motor_torque_constant",
                                  "rotor_inertia": "motor_rotor_inertia",
                                  "viscous_friction": "motor_viscous_friction"})
-    lift.instantiate("gearbox", gearbox(drive.gear_ratio), parameters={"ratio": "gear_ratio"})
-    lift.instantiate("screw", lead_screw(drive.screw_lead, hand="left"),
-                     parameters={"lead": "screw_lead"})
+    _add_supply(lift, drive)
+    _add_transmission(lift, drive, holding_force)
     lift.connect("supply.electrical", "motor.electrical")
     lift.connect("motor.shaft", "gearbox.input")
     lift.connect("gearbox.output", "screw.shaft")
@@ -160,3 +241,51 @@ def add_motor_drive(lift: BondGraph, drive: MotorDrive, reference: str,
     lift.signal("motor_voltage", "supply.voltage")
     lift.signal("motor_torque", "motor.torque")
     lift.signal("electrical_power", "supply.power")
+
+
+def _add_supply(lift: BondGraph, drive: MotorDrive) -> None:
+    """The voltage source, fed by the PID directly or through the current limiter."""
+    if drive.current_limit is None:
+        lift.instantiate("supply", voltage_source(), inputs={"u": "controller.output"})
+        return
+    amplifier = current_limiter(drive.current_limit, drive.resistance, drive.inductance,
+                                drive.current_loop_time, drive.current_limit_smoothing)
+    lift.instantiate("amplifier", amplifier,
+                     parameters={"current_limit": "current_limit",
+                                 "resistance": "motor_resistance",
+                                 "inductance": "motor_inductance",
+                                 "loop_time": "current_loop_time",
+                                 "smoothing": "current_limit_smoothing"},
+                     inputs={"command": "controller.output", "current": "motor.current",
+                             "back_emf": "motor.back_emf"})
+    lift.instantiate("supply", voltage_source(), inputs={"u": "amplifier.output"})
+    lift.signal("amplifier_command", "controller.output")
+
+
+def _add_transmission(lift: BondGraph, drive: MotorDrive, holding_force: float | str) -> None:
+    """The gearbox and the left-hand lead screw, ideal or lossy."""
+    gear_bindings = {"ratio": "gear_ratio"}
+    screw_bindings = {"lead": "screw_lead"}
+    gear_losses = screw_losses = None
+    if drive.lossy_gearbox:
+        gear_losses = Efficiency(drive.gear_efficiency, drive.gear_efficiency,
+                                 drive.friction_speed, drive.friction_load_time)
+        # the gearbox's output torque at rest: the ideal screw torque of the holding force
+        gear_bindings.update(forward_efficiency="gear_efficiency",
+                             back_efficiency="gear_efficiency",
+                             transition_flow="friction_speed",
+                             load_time="friction_load_time",
+                             load0=f"-screw_lead/(2*pi)*({holding_force})")
+    if drive.lossy_screw:
+        forward = 1.0 if drive.screw_efficiency is None else drive.screw_efficiency
+        back = 1.0 if drive.screw_back_efficiency is None else drive.screw_back_efficiency
+        screw_losses = Efficiency(forward, back, drive.friction_speed / drive.gear_ratio,
+                                  drive.friction_load_time)
+        screw_bindings.update(forward_efficiency="screw_efficiency",
+                              back_efficiency="screw_back_efficiency",
+                              transition_flow="friction_speed/gear_ratio",
+                              load_time="friction_load_time", load0=f"{holding_force}")
+    lift.instantiate("gearbox", gearbox(drive.gear_ratio, efficiency=gear_losses),
+                     parameters=gear_bindings)
+    lift.instantiate("screw", lead_screw(drive.screw_lead, hand="left", efficiency=screw_losses),
+                     parameters=screw_bindings)

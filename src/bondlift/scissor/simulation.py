@@ -71,10 +71,16 @@ def motor_drive_of(spec) -> MotorDrive:
     """The motor, transmission and controller numbers of a motor-driven lift."""
     motor, controller = spec.drive.motor, spec.controller
     ti = controller.ti if controller.ti is not None and math.isfinite(controller.ti) else None
+    drive = spec.drive
     return MotorDrive(motor.resistance, motor.inductance, motor.torque_constant,
-                      motor.rotor_inertia, motor.viscous_friction, spec.drive.gear_ratio,
-                      spec.drive.screw_lead, controller.kp, ti, controller.td,
-                      controller.tameness, controller.voltage_limit, controller.anti_windup)
+                      motor.rotor_inertia, motor.viscous_friction, drive.gear_ratio,
+                      drive.screw_lead, controller.kp, ti, controller.td,
+                      controller.tameness, controller.voltage_limit, controller.anti_windup,
+                      current_limit=drive.current_limit, gear_efficiency=drive.gear_efficiency,
+                      screw_efficiency=drive.screw_efficiency,
+                      screw_back_efficiency=drive.screw_back_efficiency,
+                      rated_torque=motor.rated_torque, rated_speed=motor.rated_speed,
+                      max_speed=motor.max_speed)
 
 
 def holding_force(design: LiftDesign, height: float) -> float:
@@ -124,8 +130,9 @@ def lift_structure(spec) -> tuple:
 
     Two descriptions with the same structure share one compiled model: the stage count,
     the formulation, the drive type (and a force drive's expression), the reference
-    profile, and which controller actions are present (integral, derivative, limiter,
-    anti-windup).
+    profile, which controller actions are present (integral, derivative, limiter,
+    anti-windup), and whether the drive has a current limit, a lossy gearbox and a
+    lossy screw.
     """
     scenario = spec.scenario
     structure: tuple = (spec.stages, scenario.formulation, spec.drive.type)
@@ -133,8 +140,11 @@ def lift_structure(spec) -> tuple:
         return (*structure, spec.drive.force)
     controller = spec.controller
     ti = controller.ti if controller.ti is not None and math.isfinite(controller.ti) else None
+    drive = spec.drive
     return (*structure, scenario.reference, ti is None, controller.td > 0,
-            controller.voltage_limit is None, controller.anti_windup)
+            controller.voltage_limit is None, controller.anti_windup,
+            drive.current_limit is None, drive.gear_efficiency is None,
+            drive.screw_efficiency is None and drive.screw_back_efficiency is None)
 
 
 def _reference(lift: BondGraph, scenario) -> None:
@@ -173,7 +183,8 @@ def build_lift_graph(spec) -> BondGraph:
     for name, value in reference_parameters(scenario).items():
         lift.parameter(name, value)
     _reference(lift, scenario)
-    add_motor_drive(lift, drive, "reference.value", holding_voltage_expression(hold))
+    add_motor_drive(lift, drive, "reference.value", holding_voltage_expression(hold),
+                    holding_force=hold)
     lift.signal("controller_unlimited", "controller.unlimited")
     return lift
 
