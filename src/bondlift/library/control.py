@@ -231,13 +231,12 @@ def limiter(lower: float | str, upper: float | str, name: str = "Limiter") -> Bo
 def soft_minimum(a: str, b: str, width: str) -> str:
     """Expression of a C1 minimum of ``a`` and ``b``, rounded over ``|a - b| < width``.
 
-    Exactly ``a`` for ``a <= b - width`` and exactly ``b`` for ``a >= b + width``; in
-    between the quadratic ``b + (a - b) - (a - b + width)^2/(4 width)`` joins them with a
-    continuous slope (so an equilibrium away from the corner is that of the plain min).
+    ``min(a, b) - (width - min(|a - b|, width))^2/(4 width)``: exactly ``min(a, b)``
+    where ``|a - b| >= width`` (so an equilibrium away from the corner is that of the
+    plain min), below it by ``width/4`` at ``a = b``, with a continuous slope.
     """
-    d = f"(({a}) - ({b}))"
-    return (f"(({b}) + min({d}, -({width})) + ({width})"
-            f" - (clip({d}, -({width}), {width}) - ({width}))^2/(4*({width})))")
+    return (f"(min({a}, {b}) - (({width}) - min(abs(({a}) - ({b})), {width}))^2"
+            f"/(4*({width})))")
 
 
 def soft_maximum(a: str, b: str, width: str) -> str:
