@@ -14,7 +14,7 @@ Conflicts raise :class:`~bondlift.errors.CausalityError`; nothing is patched.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from bondlift.core.elements import ElementType
 from bondlift.core.graph import BondGraph
@@ -51,7 +51,7 @@ class _CausalConflictError(Exception):
         self.diagnostic = diagnostic
 
 
-@dataclass
+@dataclass(frozen=True)
 class CausalGraph:
     """A flat bond graph with a causal stroke on every bond.
 
@@ -66,8 +66,8 @@ class CausalGraph:
     """
 
     graph: BondGraph
-    effort_setter: list[str]
-    diagnostics: list[Diagnostic] = field(default_factory=list)
+    effort_setter: tuple[str, ...]
+    diagnostics: tuple[Diagnostic, ...] = ()
 
     def sets_effort(self, element: str, bond: int) -> bool:
         """True if ``element`` sets the effort on ``bond`` (it outputs effort)."""
@@ -275,12 +275,12 @@ def assign_causality(graph: BondGraph) -> CausalGraph:
                                f"model {flat.name!r}")
         error.diagnostics = [conflict.diagnostic]
         raise error from None
-    setter = [s if s is not None else "" for s in state.setter]
-    causal = CausalGraph(flat, setter, diagnostics)
-    for name in causal.derivative_storage:
+    setter = tuple(s if s is not None else "" for s in state.setter)
+    assigned = CausalGraph(flat, setter)
+    for name in assigned.derivative_storage:
         if not any(d.kind == "derivative" and name in d.elements for d in diagnostics):
             diagnostics.append(_derivative_note(flat, name))
-    return causal
+    return CausalGraph(flat, setter, tuple(diagnostics))
 
 
 def _fixed_strokes(state: _Assignment) -> None:

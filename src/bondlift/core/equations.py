@@ -4,12 +4,24 @@ Each element, in its assigned causality, defines the variables it outputs
 (efforts and flows of its bonds) from the variables it receives; signals are
 further definitions. The definitions are sorted so that every variable is
 computed after what it depends on; strongly connected groups (algebraic loops)
-are solved symbolically when they are linear. The result is an explicit ODE
+are solved symbolically when they are linear.
 
-    x' = F(t, x, parameters)
+The contract (:class:`EquationSystem`)
+--------------------------------------
+::
 
-written as an ordered list of definitions (no expression swell) plus the state
-rates, and output expressions for every effort, flow and power.
+    x' = F(t, x, p, z)            (rates, affine in z)
+    A(t, x, p) z = b(t, x, p)     (z: the unknowns of the implicit part)
+
+``z`` holds the effort or flow of each storage element in derivative causality
+(``z_k = dP_k/dt`` of its energy variable ``P_k(t, x)``, see :class:`DependentStorage`)
+and the multiplier of each ideal constraint (the effort that holds a flow
+``c(t, x) = r(t)``, see :class:`Constraint`, stabilised at the Baumgarte rate
+``stabilization``). Without either, ``z`` is empty and the system is the explicit ODE
+``x' = F(t, x, p)``. The equations are an ordered list of definitions (no expression
+swell), the state rates, and output expressions for every effort, flow and power;
+:mod:`bondlift.numerics.implicit` writes and solves ``A z = b``. The system is frozen:
+a stage never changes the one before it.
 """
 
 from __future__ import annotations
@@ -20,8 +32,8 @@ import sympy as sp
 
 from bondlift.core.causality import CausalGraph, assign_causality
 from bondlift.core.elements import Element, ElementType, exposed_variables
-from bondlift.core.expressions import TIME, symbol
-from bondlift.core.graph import BondGraph
+from bondlift.core.expressions import symbol
+from bondlift.core.graph import BondGraph, check_bound
 from bondlift.core.sorting import strongly_connected_components
 from bondlift.errors import AlgebraicLoopError, ModelError
 
@@ -90,9 +102,10 @@ class AlgebraicLoop:
     elements: tuple[str, ...]
 
 
-@dataclass
+@dataclass(frozen=True)
 class EquationSystem:
-    """An explicit ODE ``x' = F(t, x, p)`` with outputs, the only thing numerics see.
+    """``x' = F(t, x, p, z)`` with ``A(t, x, p) z = b(t, x, p)`` and outputs: the only thing
+    numerics see (the contract is written in this module's docstring).
 
     Attributes
     ----------
@@ -104,7 +117,7 @@ class EquationSystem:
         Parameter names and default values (SI).
     definitions
         Ordered ``(variable, expression)`` pairs; each expression uses only time,
-        states, parameters and variables defined before it.
+        states, parameters, the unknowns ``z`` and variables defined before it.
     rates
         ``d state / dt`` for each state, in terms of the same symbols.
     outputs
@@ -116,24 +129,26 @@ class EquationSystem:
     derivative_storage
         Storage elements in derivative causality.
     dependent
-        How each of them is eliminated: ``unknown = d(integral)/dt``.
+        How each of them is eliminated: ``unknown = d(integral)/dt`` (rows of ``A z = b``).
     constraints
-        Ideal constraints (Lagrange multipliers), see :class:`Constraint`.
+        Ideal constraints (Lagrange multipliers), see :class:`Constraint` (the other rows).
     stabilization
         Baumgarte rate (1/s) pulling constraint flows back to their targets.
+    parameter_bounds
+        Parameter name to ``(minimum, strict)``: values a parameter may take.
     """
 
     name: str
-    states: list[State]
+    states: tuple[State, ...]
     parameters: dict[str, float]
-    definitions: list[tuple[sp.Symbol, sp.Expr]]
-    rates: list[sp.Expr]
+    definitions: tuple[tuple[sp.Symbol, sp.Expr], ...]
+    rates: tuple[sp.Expr, ...]
     outputs: dict[str, sp.Expr]
     inputs: dict[str, sp.Expr] = field(default_factory=dict)
-    loops: list[AlgebraicLoop] = field(default_factory=list)
-    derivative_storage: list[str] = field(default_factory=list)
-    dependent: list[DependentStorage] = field(default_factory=list)
-    constraints: list[Constraint] = field(default_factory=list)
+    loops: tuple[AlgebraicLoop, ...] = ()
+    derivative_storage: tuple[str, ...] = ()
+    dependent: tuple[DependentStorage, ...] = ()
+    constraints: tuple[Constraint, ...] = ()
     stabilization: float = 20.0
     parameter_bounds: dict[str, tuple[float, bool]] = field(default_factory=dict)
 
@@ -141,7 +156,7 @@ class EquationSystem:
     def state_names(self) -> list[str]:
         return [s.name for s in self.states]
 
-    def _substitution(self) -> dict[sp.Symbol, sp.Expr]:
+    def substitution(self) -> dict[sp.Symbol, sp.Expr]:
         substitution: dict[sp.Symbol, sp.Expr] = {}
         for variable, expression in self.definitions:
             substitution[variable] = expression.xreplace(substitution)
@@ -152,86 +167,27 @@ class EquationSystem:
 
         Unknowns of storage in derivative causality stay as symbols (see ``dependent``).
         """
-        substitution = self._substitution()
+        substitution = self.substitution()
         rates = [rate.xreplace(substitution) for rate in self.rates]
         outputs = {name: expr.xreplace(substitution) for name, expr in self.outputs.items()}
         return rates, outputs
 
+    def check_parameter(self, name: str, value: float, where: str) -> None:
+        """Raise ModelError if ``value`` is outside parameter ``name``'s declared bound."""
+        if name in self.parameter_bounds:
+            check_bound(float(value), *self.parameter_bounds[name], where)
+
     def to_text(self) -> str:
-        """The state equations as text, one line per state."""
-        rates, _ = self.explicit()
-        lines = [f"model {self.name!r}: {len(self.states)} states, "
-                 f"{len(self.parameters)} parameters"]
-        for state, rate in zip(self.states, rates, strict=True):
-            lines.append(f"d({state.name})/dt = {to_text(rate)}")
-        substitution = self._substitution()
-        for storage in self.dependent:
-            integral = storage.integral.xreplace(substitution)
-            lines.append(f"# {storage.element} (derivative causality, eliminated): "
-                         f"{storage.unknown} = d({to_text(integral)})/dt")
-        for constraint in self.constraints:
-            flow = constraint.flow.xreplace(substitution)
-            lines.append(f"# {constraint.element} (ideal constraint): multiplier "
-                         f"{constraint.unknown} holds {to_text(flow)} = "
-                         f"{to_text(constraint.target)}")
-        for loop in self.loops:
-            lines.append(f"# algebraic loop solved symbolically: {', '.join(loop.elements)}")
-        return "\n".join(lines)
+        """The state equations as text, one line per state (:mod:`bondlift.core.printing`)."""
+        from bondlift.core.printing import system_text
+
+        return system_text(self)
 
     def to_latex(self) -> str:
         """The state equations as a LaTeX ``align`` environment."""
-        rates, _ = self.explicit()
-        names = _latex_names(self)
-        rows = []
-        for state, rate in zip(self.states, rates, strict=True):
-            lhs = rf"\frac{{d {names[state.symbol]}}}{{dt}}"
-            rows.append(f"{lhs} &= {sp.latex(rate, symbol_names=names)}")
-        return "\\begin{align}\n" + " \\\\\n".join(rows) + "\n\\end{align}"
+        from bondlift.core.printing import system_latex
 
-
-def to_text(expression: sp.Expr) -> str:
-    """Print a sympy expression in bondlift's expression grammar (re-parseable)."""
-    return _GrammarPrinter().doprint(expression)
-
-
-class _GrammarPrinter(sp.printing.str.StrPrinter):
-    def _print_Heaviside(self, expr):
-        argument = expr.args[0]
-        start = sp.solve(argument, TIME)
-        if len(start) == 1 and sp.simplify(argument - (TIME - start[0])) == 0:
-            return f"step({self._print(start[0])})"
-        return f"step(t - ({self._print(TIME - argument)}))"
-
-    def _print_Min(self, expr):
-        return "min(" + ", ".join(self._print(a) for a in expr.args) + ")"
-
-    def _print_Max(self, expr):
-        return "max(" + ", ".join(self._print(a) for a in expr.args) + ")"
-
-    def _print_Abs(self, expr):
-        return f"abs({self._print(expr.args[0])})"
-
-    def _print_Float(self, expr):
-        return repr(float(expr))
-
-    def _print_Pi(self, expr):
-        return "pi"
-
-
-def _latex_names(system: EquationSystem) -> dict[sp.Symbol, str]:
-    names: dict[sp.Symbol, str] = {}
-    symbols: set[sp.Symbol] = set()
-    for _, expression in system.definitions:
-        symbols |= expression.free_symbols
-    symbols |= {s.symbol for s in system.states} | {symbol(p) for p in system.parameters}
-    for sym in symbols:
-        head, dot, tail = sym.name.rpartition(".")
-        if dot:
-            escaped = head.replace("_", r"\_")
-            names[sym] = rf"{tail}_{{\mathrm{{{escaped}}}}}"
-        else:
-            names[sym] = sym.name.replace("_", r"\_") if len(sym.name) > 1 else sym.name
-    return names
+        return system_latex(self)
 
 
 def derive_equations(model: BondGraph | CausalGraph) -> EquationSystem:
@@ -297,10 +253,10 @@ class _Deriver:
         outputs = self.outputs()
         inputs = {n: next(iter(e.laws.values())) for n, e in self.graph.elements.items()
                   if e.kind.is_source}
-        return EquationSystem(self.graph.name, self.states, dict(self.graph.parameters),
-                              ordered, self.rates, outputs, inputs, loops,
-                              list(self.causal.derivative_storage), self.dependent,
-                              self.constraints,
+        return EquationSystem(self.graph.name, tuple(self.states), dict(self.graph.parameters),
+                              tuple(ordered), tuple(self.rates), outputs, inputs, tuple(loops),
+                              tuple(self.causal.derivative_storage), tuple(self.dependent),
+                              tuple(self.constraints),
                               parameter_bounds=dict(self.graph.bounds))
 
     # ------------------------------------------------------------ element laws

@@ -34,9 +34,9 @@ from typing import Any
 import yaml
 
 from bondlift.core.elements import LOCAL_VARIABLES, ElementType
-from bondlift.core.equations import to_text
 from bondlift.core.expressions import symbol
 from bondlift.core.graph import BondGraph, element_type_of
+from bondlift.core.printing import to_text
 from bondlift.errors import BondliftError, NetlistError
 from bondlift.io.files import atomic_write
 from bondlift.units import to_si

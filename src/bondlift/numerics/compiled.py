@@ -19,11 +19,21 @@ import sympy as sp
 
 from bondlift.core.equations import EquationSystem
 from bondlift.core.expressions import TIME, parse_expression, symbol
-from bondlift.core.graph import check_bound
 from bondlift.errors import ModelError
 from bondlift.numerics.codegen import CasadiTranslator
+from bondlift.numerics.evaluation import over_points
+from bondlift.numerics.implicit import (
+    affine_momenta,
+    constraint_errors,
+    implicit_system,
+    linear_solve,
+    partition_at,
+    recovered_state,
+)
+from bondlift.numerics.integrators import OdeFunctions, duration_integrator, grid_integrator
 from bondlift.numerics.native import compiler, native_evaluation, native_function
-from bondlift.numerics.partition import Partition, choose_partition
+from bondlift.numerics.partition import Partition
+from bondlift.numerics.switching import Breakpoints, switching_function
 
 
 @dataclass(frozen=True)
@@ -100,7 +110,13 @@ class CompiledModel:
         initial = ca.vertcat(*[self._parameter_expression(s.initial, f"initial value of {s.name}")
                                for s in system.states]) if system.states else ca.SX(0, 1)
         outputs = ca.vertcat(*[self.translator(expr) for expr in system.outputs.values()])
-        matrix, right = self._implicit_system(system, unknowns, rates)
+        self._constraint_errors = constraint_errors(system, self.translator) \
+            if system.constraints else ca.SX(0, 1)
+        self._constraint_jacobian = ca.jacobian(self._constraint_errors, x)
+        self._jacobian_function: ca.Function | None = None
+        self._initial_full_state: ca.Function | None = None
+        matrix, right = implicit_system(system, self.translator, t, x, unknowns, rates,
+                                        self._constraint_errors, self._constraint_jacobian)
         for name in prefer:
             if name not in self.full_state_names:
                 raise ModelError(f"not a state (states: {', '.join(self.full_state_names)})",
@@ -119,7 +135,10 @@ class CompiledModel:
         kind = ca.SX if symbolic else ca.MX
         self.t, self.x = kind.sym("t"), kind.sym("x", len(independent))
         self.p = kind.sym("p", len(self.parameter_names))
-        self.full_state = self._full_state(independent, dependent, symbolic)
+        self.full_state = recovered_state(t, x, p, self._constraint_errors,
+                                          self._constraint_jacobian, self.partition,
+                                          (self.t, self.x, self.p), symbolic) \
+            if self.partition else self.x
         if unknowns.numel():
             parts = ca.Function("implicit", [t, x, p], [matrix, right])
             matrix_value, right_value = parts(self.t, self.full_state, self.p)
@@ -145,8 +164,10 @@ class CompiledModel:
         self._outputs_expression = outputs
         self._subsets: dict[tuple, ca.Function] = {}
         self._rate_functions: dict[tuple, tuple[ca.Function, ca.Function]] = {}
-        self.switching_function = self._switching(system)
-        self._switching_maps: dict[int, ca.Function] = {}
+        self.switching_function = switching_function(
+            [e for _, e in system.definitions] + list(system.rates), self.translator,
+            t, x, p, unknowns)
+        self.breakpoints = Breakpoints(self.switching_function)
         self._events: dict[tuple, ca.Function] = {}
         self._integrators: dict[tuple, ca.Function] = {}
         self.compile_time = time.perf_counter() - started
@@ -161,114 +182,39 @@ class CompiledModel:
         except (RuntimeError, OSError):  # no compiler, or no cache: the virtual machine works
             return None
 
-    @cached_property
-    def _constraint_errors(self) -> ca.SX:
-        """``c(x, t) - r(t)`` of every ideal constraint (SX in the full state)."""
-        return ca.vertcat(*[self.translator(c.flow) - self.translator(c.target)
-                            for c in self.system.constraints])
-
-    @cached_property
-    def _constraint_jacobian(self) -> ca.SX:
-        """``d(c - r)/dx`` in the full state: the velocity-level constraint Jacobian."""
-        return ca.jacobian(self._constraint_errors, self._sx[1])
-
     def _partition(self, system: EquationSystem, initial: ca.SX,
                    prefer: Sequence[str]) -> Partition | None:
         """Dependent momenta of the ideal constraints, chosen at the initial state."""
         if not system.constraints:
             return None
         t, x, p = self._sx
-        jacobian = self._constraint_jacobian
-        # the states the constraint errors are affine in, jointly (the momenta)
-        candidates = [j for j in range(x.numel()) if jacobian[:, j].nnz()
-                      and not ca.depends_on(jacobian[:, j], x[j])]
-        while True:
-            block = jacobian[:, candidates]
-            kept = [j for j in candidates if not ca.depends_on(block, x[j])]
-            if kept == candidates:
-                break
-            candidates = kept
-        x0 = np.array(ca.Function("x0_full", [p], [initial])(self.defaults)).ravel()
-        at_start = np.array(ca.Function("constraint_jacobian", [t, x, p], [jacobian])(
-            0.0, x0, self.defaults))
+        candidates = affine_momenta(self._constraint_jacobian, x)
+        self._initial_full_state = ca.Function("x0_full", [p], [initial])
+        start = np.array(self._initial_full_state(self.defaults)).ravel()
         index = {name: i for i, name in enumerate(self.full_state_names)}
-        # momenta given a non-zero initial value stay independent where possible: a
-        # recovered one would silently lose it
-        moving = [j for j in candidates if x0[j] != 0.0]
-        partition = choose_partition(at_start, candidates, x.numel(),
-                                     [index[n] for n in prefer] + moving)
-        if partition is not None and not partition.independent:
-            return None  # nothing left to integrate: keep the multipliers instead
-        return partition
+        return partition_at(self._jacobian_at(start, self.defaults), start, candidates,
+                            self.defaults, [index[n] for n in prefer])
 
-    def _full_state(self, independent: list[int], dependent: list[int],
-                    symbolic: bool) -> ca.SX | ca.MX:
-        """The full state in the integrated one: dependent momenta recovered exactly.
+    def _jacobian_at(self, full_state: np.ndarray, parameters: np.ndarray) -> np.ndarray:
+        """The constraint Jacobian ``dc/dx`` (full state) at t = 0 for a configuration."""
+        if self._jacobian_function is None:
+            t, x, p = self._sx
+            self._jacobian_function = ca.Function("constraint_jacobian", [t, x, p],
+                                                  [self._constraint_jacobian])
+        return np.array(self._jacobian_function(0.0, full_state, parameters))
 
-        The constraint errors are affine in the dependent states, ``e = C_D x_D + e(x_I, 0)``,
-        so ``x_D = -C_D^{-1} e(x_I, 0)`` holds every constraint to round-off.
+    def partition_condition(self, parameters: Mapping[str, float] | None = None) -> float:
+        """Condition number of the partition's ``C_D`` at the initial configuration of
+        ``parameters`` (another design of a study); 1.0 without a partition.
+
+        The partition is chosen once, for the compiled defaults; a design far from them
+        may make the recovered momenta ill-determined there.
         """
-        if not dependent:
-            return self.x
-        t, x, p = self._sx
-        count = x.numel()
-
-        def selection(columns: list[int]) -> ca.DM:
-            pattern = ca.Sparsity.triplet(count, len(columns), columns, list(range(len(columns))))
-            return ca.DM(pattern, 1.0)
-
-        parts = ca.Function("partition", [t, x, p],
-                            [self._constraint_jacobian[:, dependent], self._constraint_errors])
-        embedded = ca.mtimes(selection(independent), self.x)
-        block, offset = parts(self.t, embedded, self.p)
-        recovered = linear_solve(block, -offset, symbolic)
-        return embedded + ca.mtimes(selection(dependent), recovered)
-
-    def _implicit_system(self, system: EquationSystem, unknowns: ca.SX,
-                         rates: ca.SX) -> tuple[ca.SX, ca.SX]:
-        """Solve for the unknown efforts/flows of dependent storage and ideal constraints.
-
-        ``x' = F(x, z)`` is affine in the unknowns ``z``. A storage element in derivative
-        causality gives ``z_k = dP_k/dt = J_P x' + P_t`` (its energy variable
-        ``P_k(x, t)``); an ideal constraint with flow ``c(x, t)`` and target ``r(t)``
-        gives ``J_c x' + c_t - r_t = -a (c - r)`` (Baumgarte rate ``a``). Substituting
-        ``x' = F(x, 0) + F_z z`` makes one linear system in ``z`` (the implicit inertia
-        of the rigid couplings). Returns its matrix and right-hand side; small systems
-        are solved symbolically, larger ones by a sparse QR inside the right-hand side.
-        """
-        if unknowns.numel() == 0:
-            return ca.SX(0, 0), ca.SX(0, 1)
-        where = f"model {system.name!r}"
-        names = ", ".join(item.element for item in [*system.dependent, *system.constraints])
-        t, x, _ = self._sx
-        coupling = ca.jacobian(rates, unknowns)
-        if ca.depends_on(coupling, unknowns):
-            raise ModelError(f"the state rates are nonlinear in the unknown efforts/flows of "
-                             f"{names}; only linear coupling is eliminated", where)
-        free_rates = ca.substitute(rates, unknowns, ca.SX.zeros(unknowns.shape))
-        rows, right = [], []
-        count = len(system.dependent)
-        for k, storage in enumerate(system.dependent):
-            integral = self.translator(storage.integral)
-            sensitivity = ca.jacobian(integral, x)
-            explicit_time = ca.jacobian(integral, t)
-            unit = ca.SX.zeros(1, unknowns.numel())
-            unit[k] = 1
-            rows.append(unit - ca.mtimes(sensitivity, coupling))
-            right.append(ca.mtimes(sensitivity, free_rates) + explicit_time)
-        rate = system.stabilization
-        for k in range(len(system.constraints)):
-            error = self._constraint_errors[k]
-            sensitivity, explicit_time = self._constraint_jacobian[k, :], ca.jacobian(error, t)
-            rows.append(ca.mtimes(sensitivity, coupling))
-            right.append(-(ca.mtimes(sensitivity, free_rates) + explicit_time + rate * error))
-        dependencies = ca.vertcat(*[self.translator(s.integral) for s in system.dependent]) \
-            if count else ca.SX(0, 1)
-        if ca.depends_on(dependencies, unknowns) or ca.depends_on(ca.vertcat(*right), unknowns):
-            raise ModelError(f"the energy variables or constraint flows of {names} depend on "
-                             "the unknown efforts/flows themselves; this cannot be eliminated",
-                             where)
-        return ca.vertcat(*rows), ca.vertcat(*right)
+        if self.partition is None:
+            return 1.0
+        vector = self.parameter_vector(parameters)
+        start = np.array(self._initial_full_state(vector)).ravel()
+        return self.partition.condition_at(self._jacobian_at(start, vector))
 
     # ------------------------------------------------------------------ helpers
     def _parameter_expression(self, expression: sp.Expr, where: str) -> ca.SX:
@@ -278,67 +224,6 @@ class CompiledModel:
                 self._unknowns.numel() and ca.depends_on(value, self._unknowns)):
             raise ModelError("must depend on parameters only", where)
         return value
-
-    def _switching(self, system: EquationSystem) -> ca.Function | None:
-        """Switching functions of the inputs: zero where an input of time alone switches.
-
-        From ``step()``, ``min``/``max``/``clip``, ``abs`` and ``sign`` whose arguments do
-        not depend on the states (set-point profiles, timed loads). Returns a function of
-        ``(t, p)`` or ``None``.
-        """
-        candidates = set()
-        for expression in [e for _, e in system.definitions] + list(system.rates):
-            for atom in expression.atoms(sp.Heaviside, sp.Abs, sp.sign):
-                candidates.add(atom.args[0])
-            for atom in expression.atoms(sp.Min, sp.Max):
-                arguments = atom.args
-                candidates |= {a - b for a, b in zip(arguments[:-1], arguments[1:],
-                                                     strict=True)}
-        sx_t, sx_x, sx_p = self._sx
-        functions = []
-        for candidate in candidates:
-            value = self.translator(candidate)
-            independent = not ca.depends_on(value, sx_x) and not (
-                self._unknowns.numel() and ca.depends_on(value, self._unknowns))
-            if independent and ca.depends_on(value, sx_t):
-                functions.append(value)
-        if not functions:
-            return None
-        return ca.Function("switching", [sx_t, sx_p], [ca.vertcat(*functions)])
-
-    def breakpoints(self, parameters: np.ndarray, grid: np.ndarray) -> np.ndarray:
-        """Times (s) in ``grid``'s span where an input of time alone switches.
-
-        Found as sign changes of the switching functions between grid points, refined by
-        bisection; two switches within one output interval are not resolved.
-        """
-        if self.switching_function is None:
-            return np.zeros(0)
-        key = len(grid)
-        if key not in self._switching_maps:
-            self._switching_maps[key] = over_points(self.switching_function, key)
-        values = at_points(self._switching_maps[key], grid, parameters)
-        times = []
-        for row, series in enumerate(values):
-            sign = np.sign(series)
-            zero = sign == 0
-            # a run of exact zeros (a function at rest, e.g. max(0, t - t0)) switches where
-            # it starts and where it ends
-            times += [float(grid[k]) for k in np.nonzero(zero[1:] & ~zero[:-1])[0] + 1]
-            times += [float(grid[k]) for k in np.nonzero(zero[:-1] & ~zero[1:])[0]]
-            for k in np.nonzero(sign[:-1] * sign[1:] < 0)[0]:
-                low, high = float(grid[k]), float(grid[k + 1])
-                for _ in range(60):
-                    middle = 0.5 * (low + high)
-                    value = float(self.switching_function(middle, parameters)[row])
-                    if np.sign(value) == sign[k]:
-                        low = middle
-                    else:
-                        high = middle
-                    if high - low <= 1e-13 * max(1.0, abs(high)):
-                        break
-                times.append(high)
-        return np.unique(np.array(times))
 
     def output_subset(self, names: tuple[str, ...], count: int) -> ca.Function:
         """A cached function returning the outputs ``names`` at ``count`` points at once.
@@ -397,9 +282,7 @@ class CompiledModel:
                 close = difflib.get_close_matches(name, self.parameter_names, n=1)
                 hint = f" (did you mean {close[0]!r}?)" if close else ""
                 raise ModelError(f"unknown parameter{hint}", f"parameter {name!r}") from None
-            if name in self.system.parameter_bounds:
-                check_bound(float(value), *self.system.parameter_bounds[name],
-                            f"parameter {name!r}")
+            self.system.check_parameter(name, float(value), f"parameter {name!r}")
         return vector
 
     def initial_state(self, parameters: Mapping[str, float] | None = None,
@@ -483,113 +366,29 @@ class CompiledModel:
     def integrator(self, method: str, grid: np.ndarray, rtol: float, atol: float,
                    max_steps: int, shifted: bool = False,
                    max_order: int | None = None) -> ca.Function:
-        """A cached CasADi integrator over ``grid`` (relative to a start time if ``shifted``)."""
+        """A cached CVODES integrator over ``grid`` (relative to a start time if
+        ``shifted``), see :func:`~bondlift.numerics.integrators.grid_integrator`."""
         key = (method, shifted, grid[0], grid[-1], len(grid), rtol, atol, max_steps, max_order)
         if key not in self._integrators:
-            self._integrators[key] = self._make_integrator(method, grid, rtol, atol,
-                                                           max_steps, shifted, max_order)
+            self._integrators[key] = grid_integrator(self._ode, method, grid, rtol, atol,
+                                                     max_steps, shifted, max_order)
         return self._integrators[key]
 
     def step_integrator(self, method: str, rtol: float, atol: float,
                         max_steps: int, max_order: int | None = None) -> ca.Function:
-        """A cached integrator from ``t0`` over a duration ``h``, both run-time parameters.
-
-        Time is scaled, ``t = t0 + h tau`` with ``tau`` in [0, 1], so one integrator
-        serves every step length (used to locate events). Its parameters are
-        ``[p, t0, h]``.
-        """
+        """A cached integrator from ``t0`` over a duration ``h`` (parameters
+        ``[p, t0, h]``), see :func:`~bondlift.numerics.integrators.duration_integrator`:
+        locates events and resolves the motion between output points."""
         key = ("step", method, rtol, atol, max_steps, max_order)
         if key not in self._integrators:
-            symbolic = type(self.x).sym
-            t0, h, tau = symbolic("t0"), symbolic("h"), symbolic("tau")
-            if self.native is not None:
-                x, p = ca.MX.sym("x", self.x.shape), ca.MX.sym("p", self.p.shape)
-                t0, h, tau = ca.MX.sym("t0"), ca.MX.sym("h"), ca.MX.sym("tau")
-                ode = h * self.native(x, p, t0 + h * tau)
-                dae = {"x": x, "p": ca.vertcat(p, t0, h), "t": tau, "ode": ode}
-            else:
-                ode = h * ca.substitute(self.rhs_expression, self.t, t0 + h * tau)
-                dae = {"x": self.x, "p": ca.vertcat(self.p, t0, h), "t": tau, "ode": ode}
-            self._integrators[key] = ca.integrator("bondlift_step", "cvodes", dae, 0.0, [1.0],
-                                                   self._options(method, rtol, atol, max_steps,
-                                                                 max_order))
+            self._integrators[key] = duration_integrator(self._ode, method, rtol, atol,
+                                                         max_steps, max_order)
         return self._integrators[key]
 
-    def _options(self, method: str, rtol: float, atol: float, max_steps: int,
-                 max_order: int | None = None) -> dict:
-        options = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps,
-                   "print_stats": False, "disable_internal_warnings": True,
-                   "show_eval_warnings": False}
-        if method == "adams":
-            options.update(linear_multistep_method="adams",
-                           nonlinear_solver_iteration="functional")
-        if len(self.state_names) > 60 and self.jacobian_sparsity < 0.2:
-            options["linear_solver"] = "csparse"
-        if max_order is not None:
-            options["max_order"] = float(max_order)
-        return options
-
-    def _make_integrator(self, method: str, grid: np.ndarray, rtol: float, atol: float,
-                         max_steps: int, shifted: bool,
-                         max_order: int | None = None) -> ca.Function:
-        options = self._options(method, rtol, atol, max_steps, max_order)
-        if self.native is not None:
-            x, p, t = ca.MX.sym("x", self.x.shape), ca.MX.sym("p", self.p.shape), ca.MX.sym("t")
-            t0 = ca.MX.sym("t0")
-            ode = self.native(x, p, t + t0 if shifted else t)
-            dae = {"x": x, "p": ca.vertcat(p, t0) if shifted else p, "t": t, "ode": ode}
-        elif shifted:  # time relative to a start time t0 carried as an extra parameter
-            t0 = type(self.x).sym("t0")
-            ode = ca.substitute(self.rhs_expression, self.t, self.t + t0)
-            dae = {"x": self.x, "p": ca.vertcat(self.p, t0), "t": self.t, "ode": ode}
-        else:
-            dae = {"x": self.x, "p": self.p, "t": self.t, "ode": self.rhs_expression}
-        return ca.integrator("bondlift", "cvodes", dae, float(grid[0]), list(grid), options)
-
-
-def at_points(function: ca.Function, times: np.ndarray, parameters: np.ndarray,
-              states: np.ndarray | None = None) -> np.ndarray:
-    """Evaluate an :func:`over_points` function: shape (outputs, points).
-
-    ``times`` has shape (N,), ``states`` (N, number of states) and ``parameters`` the
-    parameter vector. Numpy memory is handed to CasADi directly (its function buffers)
-    where the output is dense, which saves converting every number through Python.
-    """
-    arguments = [np.ascontiguousarray(times, float).reshape(-1)]
-    if states is not None:
-        arguments.append(np.ascontiguousarray(states, float).reshape(-1))
-    arguments.append(np.ascontiguousarray(parameters, float).reshape(-1))
-    rows, count = function.size1_out(0), len(arguments[0])
-    if function.sparsity_out(0).is_dense() and all(a.size for a in arguments) and rows:
-        buffer, evaluate = function.buffer()
-        values = np.empty((count, rows))
-        for index, argument in enumerate(arguments):
-            buffer.set_arg(index, memoryview(argument))
-        buffer.set_res(0, memoryview(values.reshape(-1)))
-        evaluate()
-        if buffer.ret() == 0:
-            return values.T
-    shaped = [arguments[0].reshape(1, -1)]
-    if states is not None:
-        shaped.append(np.asarray(states, float).reshape(count, -1).T)
-    return np.array(function(*shaped, arguments[-1])).reshape(rows, count)
-
-
-def over_points(function: ca.Function, count: int) -> ca.Function:
-    """``function(t, ..., p)`` evaluated at ``count`` points at once, ``p`` shared.
-
-    The last input (the parameter vector) is passed once, not once per point.
-    """
-    return function.map(f"{function.name()}_over_points", "serial", count,
-                        [function.n_in() - 1], [])
-
-
-def linear_solve(matrix: ca.SX | ca.MX, right: ca.SX | ca.MX, symbolic: bool) -> ca.SX | ca.MX:
-    """``matrix^-1 right``: a symbolic sparse Householder QR (stable without pivoting, its
-    cost set by the sparsity) or, for MX, a numeric sparse QR at run time."""
-    if not symbolic:
-        return ca.solve(matrix, right, "qr")
-    return ca.qr_solve(right, *ca.qr_sparse(matrix))
+    @cached_property
+    def _ode(self) -> OdeFunctions:
+        sparse = len(self.state_names) > 60 and self.jacobian_sparsity < 0.2
+        return OdeFunctions(self.t, self.x, self.p, self.rhs_expression, self.native, sparse)
 
 
 def compile_system(system: EquationSystem, reduce: bool = True,

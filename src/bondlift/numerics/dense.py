@@ -30,7 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from bondlift.errors import ModelError, SimulationError
-from bondlift.numerics.compiled import CompiledModel, at_points, over_points
+from bondlift.numerics.compiled import CompiledModel
+from bondlift.numerics.evaluation import at_points, over_points
 
 MAX_LEVELS = 24  # interval halvings at most (a 10 ms output step down to 0.6 ns)
 MAX_NODES = 100_000  # nodes at most, whatever the tolerance asks

@@ -18,7 +18,7 @@ driven body's momentum is the natural choice and stays regular over the whole mo
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg
@@ -38,11 +38,30 @@ class Partition:
         Indices of the states integrated, in the original order.
     condition
         Condition number of ``C_D`` at the configuration where the choice was made.
+    configuration
+        That configuration: the full state vector (SI), or ``None`` before it is recorded.
+    parameters
+        The parameter vector it was chosen for, or ``None``.
     """
 
     dependent: tuple[int, ...]
     independent: tuple[int, ...]
     condition: float
+    configuration: tuple[float, ...] | None = None
+    parameters: tuple[float, ...] | None = None
+
+    def chosen_at(self, configuration: np.ndarray, parameters: np.ndarray) -> Partition:
+        """The same partition, recording where it was chosen."""
+        return replace(self, configuration=tuple(float(v) for v in configuration),
+                       parameters=tuple(float(v) for v in parameters))
+
+    def condition_at(self, jacobian: np.ndarray) -> float:
+        """Condition number of ``C_D`` for the constraint Jacobian ``jacobian`` (another
+        configuration or design); ``inf`` where ``C_D`` is singular there."""
+        block = jacobian[:, list(self.dependent)]
+        if not np.all(np.isfinite(block)):
+            return float("inf")
+        return float(np.linalg.cond(block))
 
 
 def choose_partition(jacobian: np.ndarray, candidates: Sequence[int], state_count: int,

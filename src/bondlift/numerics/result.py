@@ -13,15 +13,15 @@ import numpy as np
 
 from bondlift.errors import ModelError
 from bondlift.io.files import atomic_write
-from bondlift.numerics.compiled import at_points, over_points
+from bondlift.numerics.evaluation import at_points, over_points
 
 if TYPE_CHECKING:
     from bondlift.numerics.compiled import CompiledModel
 
 
-@dataclass
+@dataclass(frozen=True, eq=False)
 class Result:
-    """The outcome of one simulation.
+    """The outcome of one simulation (its outputs are evaluated on demand, once).
 
     Attributes
     ----------
@@ -69,11 +69,12 @@ class Result:
         if self._outputs is None:
             n = len(self.time)
             if n == 0:
-                self._outputs = np.zeros((0, len(self.model.output_names)))
+                outputs = np.zeros((0, len(self.model.output_names)))
             else:
                 mapped = over_points(self.model.output_function, n)
                 values = at_points(mapped, self.time, self.parameters, self.states)
-                self._outputs = values.T.reshape(n, -1)
+                outputs = values.T.reshape(n, -1)
+            object.__setattr__(self, "_outputs", outputs)  # a cache, not a change of result
         return self._outputs
 
     def select(self, names: Sequence[str]) -> dict[str, np.ndarray]:

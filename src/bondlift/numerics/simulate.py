@@ -15,11 +15,13 @@ from __future__ import annotations
 
 import time as clock
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import replace
 
 import numpy as np
 
 from bondlift.errors import ModelError, SimulationError
-from bondlift.numerics.compiled import CompiledModel, StopEvent, at_points
+from bondlift.numerics.compiled import CompiledModel, StopEvent
+from bondlift.numerics.evaluation import at_points
 from bondlift.numerics.result import Result
 
 CASADI_METHODS = ("cvodes", "adams")
@@ -111,8 +113,9 @@ def simulate(model: CompiledModel, t_end: float, dt_out: float | None = None, *,
     else:
         run = _ScipyRun(model, grid, p, x0, method, rtol, atol, events, progress)
     result = run.execute()
-    result.statistics.update(solver=method, rtol=rtol, atol=atol, states=len(x0),
-                             wall_time=clock.perf_counter() - started)
+    result = replace(result, statistics={
+        **result.statistics, "solver": method, "rtol": rtol, "atol": atol, "states": len(x0),
+        "wall_time": clock.perf_counter() - started})
     if result.status == "failed":
         error = SimulationError(result.message, f"model {model.system.name!r}")
         error.partial = result

@@ -1,0 +1,47 @@
+"""Evaluating compiled functions at many points at once (outputs, events, rates).
+
+A function of one point ``f(t, x, p)`` is mapped over N points with the parameter
+vector shared (:func:`over_points`) and fed numpy memory directly (:func:`at_points`).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+
+def at_points(function: ca.Function, times: np.ndarray, parameters: np.ndarray,
+              states: np.ndarray | None = None) -> np.ndarray:
+    """Evaluate an :func:`over_points` function: shape (outputs, points).
+
+    ``times`` has shape (N,), ``states`` (N, number of states) and ``parameters`` the
+    parameter vector. Numpy memory is handed to CasADi directly (its function buffers)
+    where the output is dense, which saves converting every number through Python.
+    """
+    arguments = [np.ascontiguousarray(times, float).reshape(-1)]
+    if states is not None:
+        arguments.append(np.ascontiguousarray(states, float).reshape(-1))
+    arguments.append(np.ascontiguousarray(parameters, float).reshape(-1))
+    rows, count = function.size1_out(0), len(arguments[0])
+    if function.sparsity_out(0).is_dense() and all(a.size for a in arguments) and rows:
+        buffer, evaluate = function.buffer()
+        values = np.empty((count, rows))
+        for index, argument in enumerate(arguments):
+            buffer.set_arg(index, memoryview(argument))
+        buffer.set_res(0, memoryview(values.reshape(-1)))
+        evaluate()
+        if buffer.ret() == 0:
+            return values.T
+    shaped = [arguments[0].reshape(1, -1)]
+    if states is not None:
+        shaped.append(np.asarray(states, float).reshape(count, -1).T)
+    return np.array(function(*shaped, arguments[-1])).reshape(rows, count)
+
+
+def over_points(function: ca.Function, count: int) -> ca.Function:
+    """``function(t, ..., p)`` evaluated at ``count`` points at once, ``p`` shared.
+
+    The last input (the parameter vector) is passed once, not once per point.
+    """
+    return function.map(f"{function.name()}_over_points", "serial", count,
+                        [function.n_in() - 1], [])

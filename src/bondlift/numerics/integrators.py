@@ -1,0 +1,94 @@
+"""CVODES integrators of a compiled right-hand side, built once and cached by the model.
+
+Two kinds: over a fixed output grid (a run's segments) and over a duration given at
+run time (locating events, resolving the motion between output points). Both run the
+native right-hand side where the model has one, else CasADi's virtual machine.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+
+@dataclass(frozen=True)
+class OdeFunctions:
+    """What an integrator needs of a compiled model.
+
+    Attributes
+    ----------
+    t, x, p
+        Its symbols: time, the integrated state, the parameter vector.
+    rhs
+        ``x' = F(t, x, p)`` in those symbols.
+    native
+        ``F`` compiled to native code as a function of ``(x, p, t)``, or ``None``.
+    sparse
+        Use the sparse direct linear solver (large models with a sparse Jacobian).
+    """
+
+    t: ca.SX | ca.MX
+    x: ca.SX | ca.MX
+    p: ca.SX | ca.MX
+    rhs: ca.SX | ca.MX
+    native: ca.Function | None
+    sparse: bool
+
+
+def solver_options(method: str, rtol: float, atol: float, max_steps: int,
+                   max_order: int | None, sparse: bool) -> dict:
+    """CVODES options: BDF with Newton (``"cvodes"``) or Adams with functional iteration
+    (``"adams"``)."""
+    options = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps,
+               "print_stats": False, "disable_internal_warnings": True,
+               "show_eval_warnings": False}
+    if method == "adams":
+        options.update(linear_multistep_method="adams", nonlinear_solver_iteration="functional")
+    if sparse:
+        options["linear_solver"] = "csparse"
+    if max_order is not None:
+        options["max_order"] = float(max_order)
+    return options
+
+
+def grid_integrator(ode: OdeFunctions, method: str, grid: np.ndarray, rtol: float,
+                    atol: float, max_steps: int, shifted: bool,
+                    max_order: int | None = None) -> ca.Function:
+    """An integrator over ``grid`` (relative to a start time, its last parameter, if
+    ``shifted``)."""
+    options = solver_options(method, rtol, atol, max_steps, max_order, ode.sparse)
+    if ode.native is not None:
+        x, p, t = ca.MX.sym("x", ode.x.shape), ca.MX.sym("p", ode.p.shape), ca.MX.sym("t")
+        t0 = ca.MX.sym("t0")
+        rates = ode.native(x, p, t + t0 if shifted else t)
+        dae = {"x": x, "p": ca.vertcat(p, t0) if shifted else p, "t": t, "ode": rates}
+    elif shifted:  # time relative to a start time t0 carried as an extra parameter
+        t0 = type(ode.x).sym("t0")
+        rates = ca.substitute(ode.rhs, ode.t, ode.t + t0)
+        dae = {"x": ode.x, "p": ca.vertcat(ode.p, t0), "t": ode.t, "ode": rates}
+    else:
+        dae = {"x": ode.x, "p": ode.p, "t": ode.t, "ode": ode.rhs}
+    return ca.integrator("bondlift", "cvodes", dae, float(grid[0]), list(grid), options)
+
+
+def duration_integrator(ode: OdeFunctions, method: str, rtol: float, atol: float,
+                        max_steps: int, max_order: int | None = None) -> ca.Function:
+    """An integrator from ``t0`` over a duration ``h``, both run-time parameters.
+
+    Time is scaled, ``t = t0 + h tau`` with ``tau`` in [0, 1], so one integrator serves
+    every step length. Its parameters are ``[p, t0, h]``.
+    """
+    if ode.native is not None:
+        x, p = ca.MX.sym("x", ode.x.shape), ca.MX.sym("p", ode.p.shape)
+        t0, h, tau = ca.MX.sym("t0"), ca.MX.sym("h"), ca.MX.sym("tau")
+        rates = h * ode.native(x, p, t0 + h * tau)
+        dae = {"x": x, "p": ca.vertcat(p, t0, h), "t": tau, "ode": rates}
+    else:
+        symbolic = type(ode.x).sym
+        t0, h, tau = symbolic("t0"), symbolic("h"), symbolic("tau")
+        rates = h * ca.substitute(ode.rhs, ode.t, t0 + h * tau)
+        dae = {"x": ode.x, "p": ca.vertcat(ode.p, t0, h), "t": tau, "ode": rates}
+    return ca.integrator("bondlift_step", "cvodes", dae, 0.0, [1.0],
+                         solver_options(method, rtol, atol, max_steps, max_order, ode.sparse))

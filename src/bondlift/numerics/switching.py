@@ -1,0 +1,88 @@
+"""Switching times of inputs of time alone: where an integrator must restart.
+
+``step()``, ``min``/``max``/``clip``, ``abs`` and ``sign`` of expressions that depend on
+time but not on the state (set-point profiles, timed loads) switch at times known
+before the run; the integrator restarts there instead of stepping over them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import casadi as ca
+import numpy as np
+import sympy as sp
+
+from bondlift.numerics.codegen import CasadiTranslator
+from bondlift.numerics.evaluation import at_points, over_points
+
+
+def switching_function(expressions: Sequence[sp.Expr], translator: CasadiTranslator,
+                       t: ca.SX, x: ca.SX, p: ca.SX, unknowns: ca.SX) -> ca.Function | None:
+    """The switching functions of ``expressions``, zero where an input of time switches.
+
+    Returns a function of ``(t, p)``, or ``None`` where nothing switches.
+    """
+    candidates = set()
+    for expression in expressions:
+        for atom in expression.atoms(sp.Heaviside, sp.Abs, sp.sign):
+            candidates.add(atom.args[0])
+        for atom in expression.atoms(sp.Min, sp.Max):
+            arguments = atom.args
+            candidates |= {a - b for a, b in zip(arguments[:-1], arguments[1:], strict=True)}
+    functions = []
+    for candidate in candidates:
+        value = translator(candidate)
+        independent = not ca.depends_on(value, x) and not (
+            unknowns.numel() and ca.depends_on(value, unknowns))
+        if independent and ca.depends_on(value, t):
+            functions.append(value)
+    if not functions:
+        return None
+    return ca.Function("switching", [t, p], [ca.vertcat(*functions)])
+
+
+class Breakpoints:
+    """The switching times of one model, found on any grid (mapped functions cached)."""
+
+    def __init__(self, function: ca.Function | None) -> None:
+        self.function = function
+        self._maps: dict[int, ca.Function] = {}
+
+    def __call__(self, parameters: np.ndarray, grid: np.ndarray) -> np.ndarray:
+        """Times (s) in ``grid``'s span where an input of time alone switches.
+
+        Found as sign changes of the switching functions between grid points, refined by
+        bisection; two switches within one output interval are not resolved.
+        """
+        if self.function is None:
+            return np.zeros(0)
+        key = len(grid)
+        if key not in self._maps:
+            self._maps[key] = over_points(self.function, key)
+        values = at_points(self._maps[key], grid, parameters)
+        times: list[float] = []
+        for row, series in enumerate(values):
+            sign = np.sign(series)
+            zero = sign == 0
+            # a run of exact zeros (a function at rest, e.g. max(0, t - t0)) switches where
+            # it starts and where it ends
+            times += [float(grid[k]) for k in np.nonzero(zero[1:] & ~zero[:-1])[0] + 1]
+            times += [float(grid[k]) for k in np.nonzero(zero[:-1] & ~zero[1:])[0]]
+            for k in np.nonzero(sign[:-1] * sign[1:] < 0)[0]:
+                times.append(self._bisect(row, float(grid[k]), float(grid[k + 1]), sign[k],
+                                          parameters))
+        return np.unique(np.array(times))
+
+    def _bisect(self, row: int, low: float, high: float, sign: float,
+                parameters: np.ndarray) -> float:
+        for _ in range(60):
+            middle = 0.5 * (low + high)
+            value = float(self.function(middle, parameters)[row])
+            if np.sign(value) == sign:
+                low = middle
+            else:
+                high = middle
+            if high - low <= 1e-13 * max(1.0, abs(high)):
+                break
+        return high
