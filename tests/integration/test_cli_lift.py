@@ -50,8 +50,11 @@ def test_simulate_writes_the_documented_columns_and_summary(simulated):
         assert key in summary
     assert summary["status"] == "complete"
     assert summary["peak_motor_torque"] > 0
-    for name in ("height", "slider", "motor", "pin_forces"):
+    for name in ("paper", "speed_limits", "motor", "torque_speed", "energy", "pin_envelope",
+                 "pin_forces"):  # the figures by role (bondlift.reporting.outputs.FIGURES)
         assert (out / f"{name}.png").stat().st_size > 2000 and (out / f"{name}.svg").exists()
+    columns = json.loads((out / "columns.json").read_text())
+    assert list(columns) == header
     assert (out / "animation.gif").stat().st_size > 2000
     report = (out / "report.html").read_text()
     assert "data:image/png;base64," in report and "data:image/gif;base64," in report
@@ -146,10 +149,26 @@ def test_demo_runs_both_paper_experiments(tmp_path):
     assert main(["demo", "--out", str(out), "--quiet"]) == 0
     for move in ("up", "down"):
         assert (out / f"{move}_timeseries.csv").exists()
+        assert (out / f"{move}_columns.json").exists()
         assert (out / f"{move}_animation.gif").exists()
+        assert (out / f"{move}_parasitic_timeseries.csv").exists()  # the paper's model
+        assert json.loads((out / f"{move}_summary.json").read_text())["formulation"] == "exact"
+        parasitic = json.loads((out / f"{move}_parasitic_summary.json").read_text())
+        assert parasitic["formulation"] == "parasitic"
     summary = json.loads((out / "up_summary.json").read_text())
     assert summary["overshoot"] < 2.0  # the preset's gains settle without windup overshoot
-    assert (out / "report.html").stat().st_size > 10000
+    report = (out / "report.html").read_text()
+    # both formulations side by side, and why they differ
+    assert "Exact and parasitic pins" in report and "pin ringing" in report
+    assert "<th>up exact</th><th>down exact</th><th>up parasitic</th>" in report
+    assert "Lagrange multipliers" in report
+    # the paper's main result: peak and RMS torque against link length
+    assert "Motor torque against link length" in report
+    sizing = report[report.index("Motor torque against link length"):]
+    assert "<th>link length L (m)</th><th>peak torque (N·m)</th>" in sizing
+    for length in ("3.5", "4.1", "5"):
+        assert f'<td class="num">{length}</td>' in sizing
+    assert "No warnings" not in report
 
 
 def test_collapse_to_flat_stops_with_a_clear_message_and_a_partial_file(tmp_path):

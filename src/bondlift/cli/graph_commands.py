@@ -1,4 +1,7 @@
-"""Commands on bond graph netlists: ``simulate``, ``causality``, ``equations``, ``demo``."""
+"""Commands on bond graph netlists: ``simulate``, ``causality``, ``equations``.
+
+``simulate``, ``causality`` and ``equations`` also take a lift file (or ``--preset``): they
+hand it to :mod:`bondlift.cli.lift_commands`."""
 
 from __future__ import annotations
 
@@ -49,12 +52,6 @@ def register(commands: argparse._SubParsersAction) -> None:
     equations.add_argument("--latex", action="store_true", help="print LaTeX")
     equations.set_defaults(run=equations_command)
 
-    demo = commands.add_parser("demo", help="the paper's two experiments (up 5->6 m, down "
-                               "5->4 m) on the paper-2stage preset, with plots and a report")
-    demo.add_argument("--out", type=Path, default=Path("bondlift-demo"), help="output folder")
-    demo.add_argument("--quiet", action="store_true", help="no progress bar")
-    demo.set_defaults(run=demo_command)
-
 
 def component_library() -> dict:
     """Library components available to netlists by type name."""
@@ -88,7 +85,7 @@ def graph_of(arguments: argparse.Namespace):
     if arguments.preset or (arguments.file is not None and lift_commands.is_lift_file(
             arguments.file)):
         spec, label = lift_commands.lift_source(arguments)
-        return lift_commands.located(label, lambda: build_lift_graph(spec)), label, []
+        return located(label, lambda: build_lift_graph(spec)), label, []
     if arguments.file is None:
         raise ModelError("give a netlist, a lift file or --preset NAME", "command line")
     netlist = read(arguments.file)
@@ -142,10 +139,7 @@ def simulate_command(arguments: argparse.Namespace) -> int:
 
     if arguments.preset or (arguments.file is not None and lift_commands.is_lift_file(
             arguments.file)):
-        spec, label = lift_commands.lift_source(arguments)
-        out = arguments.out or Path("bondlift-out") / spec.name
-        return lift_commands.simulate_lift(spec, label, out, arguments.quiet,
-                                           not arguments.no_animation)
+        return lift_commands.simulate_command(arguments)
     if arguments.file is None:
         raise ModelError("give a lift file, a netlist or --preset NAME", "command line")
     netlist = read(arguments.file)
@@ -201,10 +195,3 @@ def write_outputs(out: Path, result: Result | None, outputs: list[str], partial:
         from bondlift.reporting.plots import plot_result, save_figure
 
         save_figure(plot_result(result, outputs), out / "timeseries")
-
-
-def demo_command(arguments: argparse.Namespace) -> int:
-    from bondlift.cli.lift_commands import demo_lift
-
-    return demo_lift(arguments.out, arguments.quiet)
-

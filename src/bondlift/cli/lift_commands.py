@@ -1,20 +1,24 @@
 """Scissor-lift commands: ``simulate`` (lift files), ``kinematics``, ``demo``, ``presets``,
-``export``."""
+``export``.
+
+The commands parse arguments, call the library and print: the outputs are written by
+:mod:`bondlift.reporting.outputs` (which returns the files it wrote), the report by
+:mod:`bondlift.reporting.lift_report`, the demo by :mod:`bondlift.reporting.demo`.
+"""
 
 from __future__ import annotations
 
 import argparse
-import json
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import yaml
 
+from bondlift.cli.graph_commands import located
 from bondlift.cli.progress import SimulationProgress
-from bondlift.errors import BondliftError, ModelError, SimulationError
+from bondlift.errors import ModelError
 from bondlift.io.files import atomic_write
-from bondlift.io.liftfile import LiftSpec, lift_to_dict, load_lift, load_preset, preset_names
+from bondlift.io.liftfile import LiftSpec, load_lift, load_preset, preset_names
 from bondlift.io.netlist import SimulationOptions, netlist_dict
 from bondlift.scissor.geometry import (
     angle_at_height,
@@ -28,7 +32,6 @@ from bondlift.scissor.simulation import (
     design_of,
     motor_drive_of,
     prepare,
-    run,
     write_timeseries,
 )
 
@@ -54,6 +57,13 @@ def register(commands: argparse._SubParsersAction) -> None:
     _add_lift_source(export)
     export.add_argument("-o", "--output", type=Path, required=True, help="netlist file")
     export.set_defaults(run=export_command)
+
+    demo = commands.add_parser("demo", help="the paper's two experiments (up 5->6 m, down "
+                               "5->4 m) on the paper-2stage preset, exact and parasitic "
+                               "pins, and motor torque against link length; with a report")
+    demo.add_argument("--out", type=Path, default=Path("bondlift-demo"), help="output folder")
+    demo.add_argument("--quiet", action="store_true", help="no progress bar")
+    demo.set_defaults(run=demo_command)
 
 
 def _add_lift_source(parser: argparse.ArgumentParser) -> None:
@@ -83,136 +93,77 @@ def is_lift_file(path: Path) -> bool:
 
 
 # ------------------------------------------------------------------ simulate
-def simulate_lift(spec: LiftSpec, label: str, out: Path, quiet: bool,
-                  animation: bool = True) -> int:
-    """Simulate a lift scenario and write its outputs, plots and report to ``out``."""
-    prepared = located(label, lambda: prepare(spec))
-    lift_run = run_with_progress(prepared, label, quiet, out)
-    write_run(out, spec, lift_run, animation)
-    pages = {"run": {"summary": lift_run.summary, "figures": sorted(out.glob("*.png")),
-                     "animation": out / "animation.gif" if animation else None}}
-    write_lift_report(out / "report.html", spec, pages)
-    if not quiet:
-        _print_summary(spec.name, lift_run, out)
+def simulate_command(arguments: argparse.Namespace) -> int:
+    """``bondlift simulate`` of a lift file or preset: outputs and report.html."""
+    spec, label = lift_source(arguments)
+    out = arguments.out or Path("bondlift-out") / spec.name
+    lift_run, artifacts = simulate_lift(spec, label, out, quiet=arguments.quiet,
+                                        animation=not arguments.no_animation)
+    report = write_report(out, spec, {"run": artifacts})
+    if not arguments.quiet:
+        print_summary(spec.name, lift_run, report)
     return 0
 
 
-def located(label: str, action):
-    try:
-        return action()
-    except BondliftError as exc:
-        raise exc.located(label) from None
+def simulate_lift(spec: LiftSpec, label: str, out: Path, *, quiet: bool,
+                  animation: bool = True, name: str = "", figures: bool = True):
+    """Simulate with a progress bar; the library writes the outputs (and, on failure,
+    the partial files). Returns the run and its :class:`Artifacts`."""
+    from bondlift.reporting.outputs import simulate_and_write
+
+    prepared = located(label, lambda: prepare(spec))
+    title = f"simulating {spec.name} {name}".strip()
+    with SimulationProgress(title, spec.scenario.duration, quiet) as progress:
+        return located(label, lambda: simulate_and_write(
+            spec, out, name=name, animation=animation, figures=figures, prepared=prepared,
+            progress=progress))
 
 
-def run_with_progress(prepared: PreparedLift, label: str, quiet: bool, out: Path,
-                      name: str = "") -> LiftRun:
-    scenario = prepared.spec.scenario
-    with SimulationProgress(f"simulating {prepared.spec.name} {name}".strip(),
-                            scenario.duration, quiet) as progress:
-        try:
-            return located(label, lambda: run(prepared, progress=progress))
-        except SimulationError as error:
-            _write_partial(out, getattr(error, "partial_run", None), name)
-            raise
+def write_report(out: Path, spec: LiftSpec, runs: dict, **options) -> Path:
+    """report.html of ``runs`` (name -> Artifacts) in ``out``."""
+    from bondlift.reporting.lift_report import RunMetadata, write_lift_report
+
+    return write_lift_report(out / "report.html", spec, runs, metadata=RunMetadata.now(),
+                             **options)
 
 
-def _write_partial(out: Path, partial: LiftRun | None, name: str) -> None:
-    out.mkdir(parents=True, exist_ok=True)
-    stem = f"{name}_" if name else ""
-    (out / f"{stem}timeseries.csv").unlink(missing_ok=True)
-    summary = {"status": "failed", "partial": True}
-    if partial is not None:
-        write_timeseries(partial.series, out / f"{stem}timeseries.partial.csv")
-        summary.update(_jsonable(partial.summary))
-        summary["status"], summary["partial"] = "failed", True
-    with atomic_write(out / f"{stem}summary.json") as handle:
-        json.dump(summary, handle, indent=2)
-
-
-def _jsonable(value):
-    if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    return value
-
-
-def write_run(out: Path, spec: LiftSpec, lift_run: LiftRun, animation: bool,
-              name: str = "") -> None:
-    """timeseries.csv, summary.json, plots and the GIF for one run."""
-    from bondlift.reporting.animation import animate_lift
-    from bondlift.reporting.lift_plots import write_lift_plots
-
-    stem = f"{name}_" if name else ""
-    out.mkdir(parents=True, exist_ok=True)
-    (out / f"{stem}timeseries.partial.csv").unlink(missing_ok=True)
-    write_timeseries(lift_run.series, out / f"{stem}timeseries.csv")
-    summary = _jsonable({"lift": spec.name, "scenario": _scenario_label(spec),
-                         **lift_run.summary})
-    with atomic_write(out / f"{stem}summary.json") as handle:
-        json.dump(summary, handle, indent=2)
-        handle.write("\n")
-    write_lift_plots(lift_run.series, out, prefix=stem)
-    if animation:
-        animate_lift(lift_run.series, spec.stages, spec.link.length, out / f"{stem}animation.gif")
-
-
-def _scenario_label(spec: LiftSpec) -> str:
-    scenario = spec.scenario
-    return (f"{scenario.reference} {scenario.initial_height:g} m -> "
-            f"{scenario.target_height:g} m, {scenario.formulation}")
-
-
-def write_lift_report(path: Path, spec: LiftSpec, runs: dict) -> None:
-    from bondlift.reporting.report import write_report
-
-    write_report(path, f"bondlift: {spec.name}", runs, lift_to_dict(spec))
-
-
-def _print_summary(name: str, lift_run: LiftRun, out: Path) -> None:
+def print_summary(name: str, lift_run: LiftRun, report: Path) -> None:
+    """One line of the run's main numbers, then its warnings."""
     s = lift_run.summary
 
     def show(value, unit, fmt=".3g"):
         return "n/a" if value is None else f"{value:{fmt}} {unit}"
 
-    print(f"{name}: {s['status']}; peak torque {show(s['peak_motor_torque'], 'N*m')}, "
-          f"peak current {show(s['peak_motor_current'], 'A')}, overshoot "
-          f"{show(s['overshoot'], '%')}, settling {show(s['settling_time_2pct'], 's')}; "
-          f"wrote {out}/report.html")
+    when = s.get("time_of_peak_motor_torque")
+    at = f" at t = {when:.3g} s" if when is not None else ""
+    print(f"{name}: {s['status']}; peak torque {show(s.get('peak_motor_torque'), 'N*m')}{at}, "
+          f"RMS torque {show(s.get('rms_motor_torque'), 'N*m')}, "
+          f"peak current {show(s.get('peak_motor_current'), 'A')}, overshoot "
+          f"{show(s.get('overshoot'), '%')}, settling "
+          f"{show(s.get('settling_time_2pct'), 's')}; wrote {report}")
     for warning in s["warnings"]:
         print(f"  warning: {warning}")
 
 
 # ------------------------------------------------------------------ demo
-def demo_lift(out: Path, quiet: bool) -> int:
-    """The paper's two experiments on the paper-2stage preset: up 5->6 m, down 5->4 m."""
-    spec = load_preset("paper-2stage")
-    moves = {"up": 6.0, "down": 4.0}
-    pages, series = {}, {}
-    for name, target in moves.items():
-        scenario = replace(spec.scenario, initial_height=5.0, target_height=target)
-        move = replace(spec, scenario=scenario)
-        prepared = prepare(move)
-        lift_run = run_with_progress(prepared, "preset 'paper-2stage'", quiet, out, name)
-        write_run(out, move, lift_run, animation=True, name=name)
-        pages[f"{name}: 5 m -> {target:g} m"] = {
-            "summary": lift_run.summary, "figures": sorted(out.glob(f"{name}_*.png")),
-            "animation": out / f"{name}_animation.gif"}
-        series[f"{name} 5 -> {target:g} m"] = lift_run.series
-        if not quiet:
-            _print_summary(f"{spec.name} {name}", lift_run, out)
-    from bondlift.reporting.lift_plots import plot_comparison
-    from bondlift.reporting.plots import save_figure
+def demo_command(arguments: argparse.Namespace) -> int:
+    """``bondlift demo``: the library's demo into ``--out``; print where the report is."""
+    from bondlift.reporting.demo import PRESET, run_demo
 
-    save_figure(plot_comparison(series), out / "comparison")
-    pages = {"both moves": {"summary": {"warnings": []}, "figures": [out / "comparison.png"],
-                            "animation": None}, **pages}
-    write_lift_report(out / "report.html", spec, pages)
-    print(f"demo: the paper's two experiments on 'paper-2stage'; open {out}/report.html")
+    def progress(label: str, duration: float) -> SimulationProgress:
+        return SimulationProgress(label, duration, arguments.quiet)
+
+    outcome = located(f"preset {PRESET!r}", lambda: run_demo(arguments.out, progress=progress))
+    if not arguments.quiet:
+        for name, summary in outcome.summaries.items():
+            print(f"{name}: peak torque {summary.get('peak_motor_torque'):.3g} N*m, "
+                  f"RMS {summary.get('rms_motor_torque'):.3g} N*m, settling "
+                  f"{summary.get('settling_time_2pct'):.3g} s")
+        lengths = ", ".join(f"{row.link_length:g} m: {row.peak_torque:.3g}/{row.rms_torque:.3g}"
+                            for row in outcome.sizing)
+        print(f"peak/RMS motor torque (N*m) by link length: {lengths}")
+    print(f"demo: the paper's two experiments on {PRESET!r}, exact and parasitic pins, and "
+          f"motor torque against link length; open {outcome.report}")
     return 0
 
 

@@ -14,14 +14,13 @@ import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.animation import PillowWriter
+from matplotlib.patches import Rectangle
+from PIL import Image  # a matplotlib dependency
 
-matplotlib.use("Agg")  # files only; no display is assumed
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.animation import PillowWriter  # noqa: E402
-from matplotlib.patches import Rectangle  # noqa: E402
-from PIL import Image  # noqa: E402  (a matplotlib dependency)
+from bondlift.io.files import FILE_MODE
+from bondlift.reporting.plots import new_figure
 
 Series = Mapping[str, np.ndarray]
 
@@ -110,6 +109,7 @@ def animate_lift(series: Series, stages: int, length: float, path: str | Path,
         descriptor, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".gif",
                                                  dir=target.parent)
         os.close(descriptor)
+        os.chmod(temporary, FILE_MODE)  # mkstemp makes it owner-only
         writer = _BlitPillowWriter(fps=fps)
         with writer.saving(figure.figure, temporary, dpi):
             figure.draw_background()
@@ -121,8 +121,6 @@ def animate_lift(series: Series, stages: int, length: float, path: str | Path,
         if temporary is not None:
             Path(temporary).unlink(missing_ok=True)
         raise
-    finally:
-        plt.close(figure.figure)
     return target
 
 
@@ -162,7 +160,7 @@ class _Frame:
         h_max = float(np.nanmax(stages * L * np.sin(angles)))
         block = 0.06 * L  # half size of the slider block and the pins' scale
 
-        self.figure = plt.figure(figsize=(5.6, 6.4), dpi=dpi, facecolor="white")
+        self.figure = new_figure(5.6, 6.4, dpi=dpi, facecolor="white")
         grid = self.figure.add_gridspec(2, 1, height_ratios=(4.2, 1.0), hspace=0.32,
                                         left=0.13, right=0.97, top=0.9, bottom=0.09)
         ax = self.figure.add_subplot(grid[0])

@@ -1,30 +1,31 @@
-"""Plots of a scissor-lift run, drawn from plain arrays (the columns of ``timeseries.csv``).
+"""Plots of a scissor-lift's motion, drawn from plain arrays (the columns of
+``timeseries.csv``).
 
 Every function takes ``series``, a mapping of column name to 1-D array in SI units
 (``time``, ``platform_height``, ``reference_height``, ``slider_position``, ...,
-``motor_torque``, ``pin_force_<joint>_x``/``_y``), and returns a matplotlib figure with
-labelled axes; :func:`write_lift_plots` saves them all with
-:func:`bondlift.reporting.plots.save_figure`. The panels follow the paper's Figs. 10-17
-(platform height, driving-link displacement, velocity, acceleration) plus the motor and
-the pin forces.
+``pin_force_<joint>_x``/``_y``), and returns a :class:`~matplotlib.figure.Figure` with
+labelled axes (on its own Agg canvas: :func:`bondlift.reporting.plots.new_figure`).
+:func:`plot_paper_figures` has one panel per figure of the paper (Figs. 10-13 for the
+move up, 14-17 down: platform height, driving-link displacement, velocity,
+acceleration); the drive's figures are in :mod:`bondlift.reporting.drive_plots`.
+
+Accelerations of a step response start with a spike (the controller's first volts on a
+resting lift) far above the rest of the move: :func:`plot_readable` scales the axis to
+the move and shows the spike in an inset.
 """
 
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping
-from pathlib import Path
+from collections.abc import Mapping, Sequence
 
-import matplotlib
+import numpy as np
+from matplotlib import colormaps
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
-matplotlib.use("Agg")  # files only; no display is assumed
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.axes import Axes  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
-
-from bondlift.reporting.plots import save_figure  # noqa: E402
+from bondlift.reporting.plots import new_figure
 
 Series = Mapping[str, np.ndarray]
 
@@ -35,16 +36,22 @@ SLIDER_PANELS = (
     ("slider_velocity", "slider velocity (m/s)"),
     ("slider_acceleration", "slider accel. (m/s²)"),
 )
-MOTOR_PANELS = (
-    ("motor_torque", "motor torque (N·m)"),
-    ("motor_current", "motor current (A)"),
-    ("motor_voltage", "motor voltage (V)"),
+PAPER_PANELS = (
+    ("platform_height", "platform height", HEIGHT_LABEL),
+    ("slider_position", "driving-link (slider) displacement", "slider position s (m)"),
+    ("slider_velocity", "driving-link (slider) velocity", "slider velocity (m/s)"),
+    ("slider_acceleration", "driving-link (slider) acceleration", "slider accel. (m/s²)"),
 )
-MOTOR_COLUMNS = ("motor_speed", "motor_current", "motor_voltage", "motor_torque")
+"""The paper's four plots of each move (Figs. 10-13 up, 14-17 down): column, what the
+paper plots, axis label."""
+PAPER_FIRST_FIGURE = {"up": 10, "down": 14}
 PIN_FORCE = re.compile(r"^pin_force_(?P<joint>.+)_(?P<axis>[xy])$")
+SPIKE_RATIO = 4.0
+"""An acceleration peak this many times the 98th percentile of the move's is a spike."""
 
 _LINE = {"lw": 1.4}
 _REFERENCE = {"lw": 1.1, "ls": "--", "color": "0.35"}
+_LIMIT = {"lw": 1.1, "ls": ":", "color": "tab:red"}
 
 
 def _column(series: Series, name: str) -> np.ndarray:
@@ -61,10 +68,11 @@ def _optional(series: Series, name: str) -> np.ndarray | None:
     return np.asarray(series[name], dtype=float) if name in series else None
 
 
-def _panels(count: int, title: str | None, height: float = 1.9,
-            width: float = 7.0) -> tuple[Figure, list[Axes]]:
-    figure, axes = plt.subplots(count, 1, sharex=True, figsize=(width, height * count + 0.9),
-                                squeeze=False)
+def panels(count: int, title: str | None, height: float = 1.9,
+           width: float = 7.0) -> tuple[Figure, list[Axes]]:
+    """A figure of ``count`` panels stacked on a shared time axis, gridded."""
+    figure = new_figure(width, height * count + 0.9)
+    axes = figure.subplots(count, 1, sharex=True, squeeze=False)
     column = list(axes[:, 0])
     for axis in column:
         axis.grid(True, alpha=0.3)
@@ -72,6 +80,48 @@ def _panels(count: int, title: str | None, height: float = 1.9,
     if title:
         figure.suptitle(title)
     return figure, column
+
+
+def plot_readable(axis: Axes, time: np.ndarray, values: np.ndarray, **style) -> bool:
+    """Plot ``values`` against ``time``, scaled to the move rather than a start-up spike.
+
+    When the peak is more than :data:`SPIKE_RATIO` times the 98th percentile of
+    ``|values|`` and the spike lies in the first fifth of the run, the axis is limited to
+    the rest of the move and an inset shows the spike at full scale.
+
+    Returns
+    -------
+    bool
+        Whether an inset was drawn.
+    """
+    axis.plot(time, values, **{**_LINE, **style})
+    finite = np.isfinite(values)
+    if finite.sum() < 10:
+        return False
+    magnitude = np.abs(np.where(finite, values, 0.0))
+    typical = float(np.quantile(magnitude[finite], 0.98))
+    peak_index = int(np.argmax(magnitude))
+    if typical <= 0.0 or magnitude[peak_index] < SPIKE_RATIO * typical:
+        return False
+    outside = np.flatnonzero(magnitude > 1.5 * typical)
+    end = min(outside[-1] + 3, len(time) - 1)
+    if time[end] - time[0] > 0.2 * (time[-1] - time[0]):
+        return False  # not a start-up spike: keep the full scale
+    body = values[finite & (magnitude <= 1.5 * typical)]
+    low, high = float(body.min()), float(body.max())
+    pad = 0.15 * max(high - low, typical)
+    # the move in the lower half of the axis, the inset above it
+    span = high - low + 2 * pad
+    axis.set_ylim(low - pad, high + pad + 1.15 * span)
+    inset = axis.inset_axes((0.42, 0.56, 0.56, 0.4))
+    window = slice(0, end + 1)
+    inset.plot(time[window], values[window], **{**_LINE, **style})
+    inset.set_xlim(time[0], time[end])
+    inset.tick_params(labelsize="x-small")
+    inset.grid(True, alpha=0.3)
+    inset.set_title(f"start-up: peak {values[peak_index]:.3g} at t = {time[peak_index]:.3g} s",
+                    fontsize="x-small")
+    return True
 
 
 def _plot_height_on(axis: Axes, series: Series, label: str = "platform height",
@@ -94,7 +144,7 @@ def plot_height(series: Series, title: str | None = "Platform height") -> Figure
     Parameters
     ----------
     series
-        Columns ``time``, ``platform_height`` and (optional) ``reference_height``.
+        Columns ``time``, ``platform_height`` (m) and (optional) ``reference_height`` (m).
     title
         Figure title.
 
@@ -103,7 +153,7 @@ def plot_height(series: Series, title: str | None = "Platform height") -> Figure
     matplotlib.figure.Figure
         One axis.
     """
-    figure, (axis,) = _panels(1, title, height=3.0)
+    figure, (axis,) = panels(1, title, height=3.0)
     _plot_height_on(axis, series)
     axis.legend(loc="best", fontsize="small")
     figure.tight_layout()
@@ -118,41 +168,101 @@ def plot_slider(series: Series, title: str | None = "Driving link (slider)") -> 
     matplotlib.figure.Figure
         Three axes, top to bottom: position (m), velocity (m/s), acceleration (m/s²).
     """
-    figure, axes = _panels(len(SLIDER_PANELS), title)
+    figure, axes = panels(len(SLIDER_PANELS), title)
     time = _column(series, "time")
     for axis, (name, label) in zip(axes, SLIDER_PANELS, strict=True):
-        axis.plot(time, _column(series, name), **_LINE)
+        plot_readable(axis, time, _column(series, name))
         axis.set_ylabel(label)
     figure.align_ylabels(axes)
     figure.tight_layout()
     return figure
 
 
-def has_motor(series: Series) -> bool:
-    """Whether ``series`` carries motor data (a force drive leaves the columns NaN)."""
-    return any(_finite(_optional(series, name)) for name in MOTOR_COLUMNS)
+def move_direction(series: Series) -> str:
+    """``"up"`` or ``"down"``: where the reference (or else the platform) goes."""
+    reference = _optional(series, "reference_height")
+    height = reference if _finite(reference) else _column(series, "platform_height")
+    finite = height[np.isfinite(height)]
+    return "down" if finite[-1] < finite[0] else "up"
 
 
-def plot_motor(series: Series, title: str | None = "DC motor") -> Figure | None:
-    """Motor torque, current and voltage in three panels.
+def plot_paper_figures(series: Series, title: str | None = None) -> Figure:
+    """The paper's four plots of one move, one labelled panel each.
+
+    Panels (a)-(d): platform height (with the reference), driving-link (slider)
+    displacement, velocity and acceleration, labelled with the paper's figure numbers
+    (10-13 for a move up, 14-17 down). The acceleration is drawn with
+    :func:`plot_readable`.
 
     Returns
     -------
-    matplotlib.figure.Figure or None
-        Three axes (torque N·m, current A, voltage V); ``None`` when the run has no motor
-        (all motor columns missing or NaN, e.g. a force drive).
+    matplotlib.figure.Figure
+        Four axes (m, m, m/s, m/s²).
     """
-    if not has_motor(series):
-        return None
-    figure, axes = _panels(len(MOTOR_PANELS), title)
+    direction = move_direction(series)
+    first = PAPER_FIRST_FIGURE[direction]
+    figure, axes = panels(len(PAPER_PANELS), title or f"The paper's Figs. {first}-{first + 3} "
+                          f"(move {direction})", height=2.1)
     time = _column(series, "time")
-    for axis, (name, label) in zip(axes, MOTOR_PANELS, strict=True):
-        values = _optional(series, name)
-        if values is None:
-            values = np.full_like(time, np.nan)
-        axis.plot(time, values, **_LINE)
+    for index, (axis, (name, what, label)) in enumerate(zip(axes, PAPER_PANELS, strict=True)):
+        if name == "platform_height":
+            _plot_height_on(axis, series)
+            axis.legend(loc="lower right" if direction == "up" else "upper right",
+                        fontsize="x-small")
+        else:
+            plot_readable(axis, time, _column(series, name))
         axis.set_ylabel(label)
+        axis.set_title(f"({'abcd'[index]}) {what}, as the paper's Fig. {first + index}",
+                       fontsize="small", loc="left")
     figure.align_ylabels(axes)
+    figure.tight_layout()
+    return figure
+
+
+def plot_speed_limits(series: Series, *, speed_limit: float | None = None,
+                      lowering_limit: float | None = None, max_speed: float | None = None,
+                      max_acceleration: float | None = None,
+                      title: str | None = "Platform speed and acceleration") -> Figure:
+    """Platform velocity and acceleration against the limits that apply.
+
+    Parameters
+    ----------
+    series
+        Columns ``time``, ``platform_velocity`` (m/s), ``platform_acceleration`` (m/s²).
+    speed_limit
+        A vertical speed limit (m/s), drawn at plus and minus (EN 1570-1's 0.15 m/s for a
+        lifting table), or ``None``.
+    lowering_limit
+        A limit on the average lowering speed (m/s; UL 2344: 0.1016 m/s), drawn at minus,
+        or ``None``.
+    max_speed, max_acceleration
+        The scenario's reference limits (m/s, m/s²), drawn dashed, or ``None``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two axes (m/s, m/s²).
+    """
+    figure, (speed, acceleration) = panels(2, title, height=2.4)
+    time = _column(series, "time")
+    plot_readable(speed, time, _column(series, "platform_velocity"), label="platform")
+    if speed_limit is not None:
+        speed.axhline(speed_limit, label=f"±{speed_limit:g} m/s (EN 1570-1)", **_LIMIT)
+        speed.axhline(-speed_limit, **_LIMIT)
+    if lowering_limit is not None:
+        speed.axhline(-lowering_limit, label=f"-{lowering_limit:g} m/s average lowering "
+                      "(UL 2344)", **{**_LIMIT, "color": "tab:purple"})
+    if max_speed is not None:
+        speed.axhline(max_speed, label=f"±{max_speed:g} m/s (reference limit)", **_REFERENCE)
+        speed.axhline(-max_speed, **_REFERENCE)
+    speed.set_ylabel("platform velocity (m/s)")
+    speed.legend(loc="lower left", fontsize="x-small")
+    plot_readable(acceleration, time, _column(series, "platform_acceleration"))
+    if max_acceleration is not None:
+        acceleration.axhline(max_acceleration, **_REFERENCE)
+        acceleration.axhline(-max_acceleration, **_REFERENCE)
+    acceleration.set_ylabel("platform accel. (m/s²)")
+    figure.align_ylabels([speed, acceleration])
     figure.tight_layout()
     return figure
 
@@ -171,6 +281,39 @@ def pin_force_columns(series: Series) -> dict[str, dict[str, str]]:
     return joints
 
 
+def pin_force_magnitudes(series: Series) -> dict[str, np.ndarray]:
+    """``{joint: |F| over time}`` (N), the resultant of each joint's components."""
+    return {joint: np.sqrt(sum(_column(series, c) ** 2 for c in axes.values()))
+            for joint, axes in pin_force_columns(series).items()}
+
+
+def pin_force_envelope(series: Series) -> list[dict[str, float | str]]:
+    """The largest resultant force of every joint over the output samples.
+
+    Returns
+    -------
+    list of dict
+        Base to platform: ``joint``, ``peak`` (N), ``time`` (s) and ``height`` (m, the
+        platform height then), ``minimum`` (N, the smallest resultant over the run).
+    """
+    time = _column(series, "time")
+    height = _optional(series, "platform_height")
+    rows = []
+    for joint, magnitude in pin_force_magnitudes(series).items():
+        index = int(np.nanargmax(magnitude))
+        rows.append({"joint": joint, "peak": float(magnitude[index]),
+                     "time": float(time[index]),
+                     "height": float(height[index]) if height is not None else float("nan"),
+                     "minimum": float(np.nanmin(magnitude))})
+    return rows
+
+
+def _joint_style(index: int) -> dict:
+    # ten colours, then the same colours dashed, then dotted
+    return {"color": colormaps["tab10"](index % 10), "ls": ("-", "--", ":")[(index // 10) % 3],
+            **_LINE}
+
+
 def plot_pin_forces(series: Series, title: str | None = "Pin forces") -> Figure | None:
     """Pin (joint) forces: x components, y components and magnitude, one colour per joint.
 
@@ -184,13 +327,10 @@ def plot_pin_forces(series: Series, title: str | None = "Pin forces") -> Figure 
     if not joints:
         return None
     time = _column(series, "time")
-    figure, axes = _panels(3, title, width=8.6)
-    colours = plt.get_cmap("tab10")
+    figure, axes = panels(3, title, width=8.6)
     handles = []
     for index, (joint, axes_of_joint) in enumerate(joints.items()):
-        # ten colours, then the same colours dashed, then dotted
-        style = {"color": colours(index % 10), "ls": ("-", "--", ":")[(index // 10) % 3],
-                 **_LINE}
+        style = _joint_style(index)
         components = {axis: _column(series, column) for axis, column in axes_of_joint.items()}
         for axis, key in zip(axes[:2], ("x", "y"), strict=True):
             if key in components:
@@ -211,6 +351,43 @@ def plot_pin_forces(series: Series, title: str | None = "Pin forces") -> Figure 
     return figure
 
 
+def plot_pin_force_envelope(series: Series,
+                            title: str | None = "Pin-force envelope") -> Figure | None:
+    """The largest resultant force of every joint (a bar each, base at the bottom).
+
+    Each bar is labelled with the peak (kN), when it occurs and the platform height
+    then; a thin bar behind it spans the smallest to the largest resultant over the run.
+
+    Returns
+    -------
+    matplotlib.figure.Figure or None
+        One axis (kN); ``None`` without pin-force columns.
+    """
+    rows = pin_force_envelope(series)
+    if not rows:
+        return None
+    figure = new_figure(8.0, 0.34 * len(rows) + 1.5)
+    axis = figure.subplots()
+    positions = np.arange(len(rows))
+    peaks = np.array([row["peak"] for row in rows]) / 1e3
+    lows = np.array([row["minimum"] for row in rows]) / 1e3
+    axis.barh(positions, peaks - lows, left=lows, height=0.8, color="0.85",
+              label="range over the run")
+    axis.barh(positions, peaks, height=0.35, color="tab:blue", label="peak resultant |F|")
+    for position, row, peak in zip(positions, rows, peaks, strict=True):
+        axis.text(peak, position, f" {peak:.3g} kN at t = {row['time']:.3g} s, "
+                  f"H = {row['height']:.3g} m", va="center", fontsize="x-small")
+    axis.set_yticks(positions, [str(row["joint"]) for row in rows], fontsize="small")
+    axis.set_xlim(0.0, 1.55 * float(peaks.max()) if peaks.max() > 0 else 1.0)
+    axis.set_xlabel("pin force, resultant (kN)")
+    axis.grid(True, axis="x", alpha=0.3)
+    axis.legend(loc="lower right", fontsize="x-small")
+    if title:
+        axis.set_title(title)
+    figure.tight_layout()
+    return figure
+
+
 def plot_comparison(runs: Mapping[str, Series],
                     title: str | None = "Comparison of runs") -> Figure:
     """Several runs overlaid: platform height (reference dashed) and the slider panels.
@@ -227,8 +404,8 @@ def plot_comparison(runs: Mapping[str, Series],
     """
     if not runs:
         raise ValueError("plot_comparison needs at least one run")
-    figure, axes = _panels(1 + len(SLIDER_PANELS), title)
-    colours = plt.get_cmap("tab10")
+    figure, axes = panels(1 + len(SLIDER_PANELS), title)
+    colours = colormaps["tab10"]
     handles = []
     for index, (label, series) in enumerate(runs.items()):
         colour = colours(index % colours.N)
@@ -247,33 +424,55 @@ def plot_comparison(runs: Mapping[str, Series],
     return figure
 
 
-def write_lift_plots(series: Series, out_dir: str | Path, prefix: str = "") -> list[Path]:
-    """Draw every plot of one run and save each as PNG and SVG in ``out_dir``.
+def ringing_joint(runs: Mapping[str, Series]) -> str | None:
+    """The joint whose resultant differs most between the runs (N), or ``None``."""
+    magnitudes = [pin_force_magnitudes(series) for series in runs.values()]
+    common = [j for j in magnitudes[0] if all(j in m for m in magnitudes[1:])]
+    if len(magnitudes) < 2 or not common:
+        return None
+    def spread(joint: str) -> float:
+        return float(np.nanmax(np.abs(magnitudes[0][joint] - magnitudes[1][joint])))
+    return max(common, key=spread)
 
-    Files are ``<prefix>height``, ``<prefix>slider``, ``<prefix>motor`` (only with motor
-    data) and ``<prefix>pin_forces`` (only with pin-force columns), ``.png`` and ``.svg``,
-    each written atomically.
+
+def plot_formulations(runs: Mapping[str, Series], *, window: float = 1.0,
+                      joints: Sequence[str] | None = None,
+                      title: str | None = "Exact and parasitic pins") -> Figure:
+    """Runs of one move in several formulations, over its first ``window`` seconds.
+
+    Panels: platform height, slider acceleration, and the resultant force of ``joints``
+    (default: the one that differs most, :func:`ringing_joint`): where ideal pins give
+    one smooth curve, stiff spring-damper pins ring.
 
     Returns
     -------
-    list of Path
-        The files written, PNG before SVG for each plot.
+    matplotlib.figure.Figure
+        Three axes (m, m/s², kN).
     """
-    directory = Path(out_dir)
-    directory.mkdir(parents=True, exist_ok=True)
-    makers = {
-        "height": plot_height,
-        "slider": plot_slider,
-        "motor": plot_motor,
-        "pin_forces": plot_pin_forces,
-    }
-    paths: list[Path] = []
-    for name, make in makers.items():
-        figure = make(series)  # one figure open at a time; save_figure closes it
-        if figure is None:
-            continue
-        try:
-            paths += save_figure(figure, directory / f"{prefix}{name}")
-        finally:
-            plt.close(figure)
-    return paths
+    if not runs:
+        raise ValueError("plot_formulations needs at least one run")
+    if joints is None:
+        joint = ringing_joint(runs)
+        joints = [joint] if joint is not None else []
+    figure, axes = panels(3, title, height=2.2)
+    colours = colormaps["tab10"]
+    for index, (label, series) in enumerate(runs.items()):
+        time = _column(series, "time")
+        shown = time <= time[0] + window
+        style = {"color": colours(index), "label": label, "lw": 1.3,
+                 "ls": ("-", "--", ":")[index % 3]}
+        axes[0].plot(time[shown], _column(series, "platform_height")[shown], **style)
+        axes[1].plot(time[shown], _column(series, "slider_acceleration")[shown], **style)
+        magnitudes = pin_force_magnitudes(series)
+        for joint in joints:
+            if joint in magnitudes:
+                axes[2].plot(time[shown], magnitudes[joint][shown] / 1e3,
+                             **{**style, "label": f"{label}: {joint}"})
+    axes[0].set_ylabel(HEIGHT_LABEL)
+    axes[1].set_ylabel("slider accel. (m/s²)")
+    axes[2].set_ylabel(f"|F| {', '.join(joints)} (kN)" if joints else "pin force (kN)")
+    for axis in axes:
+        axis.legend(loc="best", fontsize="x-small")
+    figure.align_ylabels(axes)
+    figure.tight_layout()
+    return figure

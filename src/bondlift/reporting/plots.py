@@ -1,18 +1,30 @@
-"""Plots of results. Functions return matplotlib figures; saving is separate."""
+"""Plots of results. Functions return matplotlib figures; saving is separate.
+
+Figures are :class:`matplotlib.figure.Figure` objects on an Agg canvas of their own, not
+pyplot figures: drawing them needs no display, and importing bondlift never changes the
+pyplot backend of the program that imports it.
+"""
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-import matplotlib
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")  # files only; no display is assumed
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
+from bondlift.io.files import atomic_write
+from bondlift.numerics.result import Result
 
-from bondlift.io.files import atomic_write  # noqa: E402
-from bondlift.numerics.result import Result  # noqa: E402
+DPI = 120
+
+
+def new_figure(width: float, height: float, **kwargs) -> Figure:
+    """An empty figure of ``width`` x ``height`` inches on its own Agg canvas."""
+    figure = Figure(figsize=(width, height), **kwargs)
+    FigureCanvasAgg(figure)
+    return figure
 
 
 def plot_result(result: Result, columns: Sequence[str], title: str | None = None) -> Figure:
@@ -32,8 +44,8 @@ def plot_result(result: Result, columns: Sequence[str], title: str | None = None
     matplotlib.figure.Figure
     """
     count = max(len(columns), 1)
-    figure, axes = plt.subplots(count, 1, sharex=True, figsize=(7, 1.9 * count + 0.8),
-                                squeeze=False)
+    figure = new_figure(7, 1.9 * count + 0.8)
+    axes = figure.subplots(count, 1, sharex=True, squeeze=False)
     for axis, name in zip(axes[:, 0], columns, strict=False):
         axis.plot(result.time, result[name], lw=1.4)
         axis.set_ylabel(name)
@@ -46,12 +58,26 @@ def plot_result(result: Result, columns: Sequence[str], title: str | None = None
 
 def save_figure(figure: Figure, stem: str | Path,
                 formats: Sequence[str] = ("png", "svg")) -> list[Path]:
-    """Save ``figure`` as ``stem.png`` and ``stem.svg`` (atomically); close it."""
+    """Save ``figure`` as ``stem.png`` and ``stem.svg`` (atomically).
+
+    Returns
+    -------
+    list of Path
+        The files, in the order of ``formats``.
+    """
     paths = []
     for extension in formats:
         path = Path(f"{stem}.{extension}")
         with atomic_write(path, "wb") as handle:
-            figure.savefig(handle, format=extension, dpi=120)
+            figure.savefig(handle, format=extension, dpi=DPI)
         paths.append(path)
-    plt.close(figure)
+    _release(figure)
     return paths
+
+
+def _release(figure: Figure) -> None:
+    # a figure made with pyplot (e.g. by a caller) stays registered until closed; ours
+    # are not registered, and without pyplot imported there are no pyplot figures
+    pyplot = sys.modules.get("matplotlib.pyplot")
+    if pyplot is not None:
+        pyplot.close(figure)

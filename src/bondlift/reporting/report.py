@@ -10,26 +10,33 @@ from __future__ import annotations
 import base64
 import html
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from bondlift.io.files import atomic_write
 
-# metric name -> (description, unit); the order is the order of the metrics table
+# metric name -> (description, unit); the order is the order of the metrics table. The
+# extremes are those of the continuous solution (bondlift.numerics.dense), with their time
+# in ``time_of_<metric>`` where the summary has it.
 METRICS: dict[str, tuple[str, str]] = {
     "peak_motor_torque": ("peak motor torque", "N·m"),
-    "rms_motor_torque": ("RMS motor torque", "N·m"),
+    "rms_motor_torque": ("RMS motor torque over the run", "N·m"),
     "peak_motor_current": ("peak motor current", "A"),
+    "rms_motor_current": ("RMS motor current over the run", "A"),
+    "peak_motor_voltage": ("peak motor voltage", "V"),
+    "peak_motor_speed": ("peak motor speed", "rad/s"),
     "peak_electrical_power": ("peak electrical power", "W"),
     "peak_platform_speed": ("peak platform speed", "m/s"),
     "overshoot": ("overshoot (% of the move)", "%"),
     "settling_time_2pct": ("settling time, 2 % band", "s"),
     "final_error": ("final height error", "m"),
-    "energy_drawn": ("energy drawn", "J"),
+    "energy_drawn": ("energy drawn from the supply", "J"),
+    "itae": ("ITAE, integral of t |height error|", "m·s²"),
 }
 # keys of a summary that are not metrics (shown elsewhere)
-_NOT_METRICS = {"warnings", "status", "scenario"}
+_NOT_METRICS = {"warnings", "status", "scenario", "lift", "formulation", "application",
+                "partial"}
 # run statuses shown as good (bondlift.numerics.result.Result.status and synonyms)
 _GOOD_STATUS = {"complete", "ok", "success", "succeeded"}
 
@@ -106,87 +113,153 @@ def data_uri(path: str | Path) -> str:
     return f"data:{mime};base64,{base64.b64encode(file.read_bytes()).decode('ascii')}"
 
 
-def _figure(path: Path, caption: str | None = None) -> str:
+def figure_html(path: str | Path, caption: str | None = None) -> str:
+    """An embedded image with its caption (default: the file name in words)."""
+    path = Path(path)
     caption = caption if caption is not None else path.stem.replace("_", " ")
     return (f'<figure><img src="{data_uri(path)}" alt="{_text(caption)}">'
             f"<figcaption>{_text(caption)}</figcaption></figure>")
 
 
-def _parameters_table(parameters: Mapping[str, Any]) -> str:
+_figure = figure_html
+
+
+def table_html(header: Sequence[str], rows: Iterable[Sequence[Any]],
+               numeric: Sequence[bool] | None = None) -> str:
+    """An HTML table of ``rows`` (values shown with :func:`format_value`, escaped);
+    ``""`` when there are no rows, so that no empty table is ever shown.
+
+    ``numeric``: per column, right-align (default: columns whose first value is a number).
+    """
+    rows = [list(row) for row in rows]
+    if not rows:
+        return ""
+    if numeric is None:
+        numeric = [isinstance(v, int | float) and not isinstance(v, bool) for v in rows[0]]
+    head = "".join(f"<th>{_text(name)}</th>" for name in header)
+    cells = ('<td class="num">' if right else "<td>" for right in numeric)
+    opening = list(cells)
+    body = "".join(
+        "<tr>" + "".join(f"{start}{_text(format_value(value))}</td>"
+                         for value, start in zip(row, opening, strict=True)) + "</tr>"
+        for row in rows)
+    return f"<table><tr>{head}</tr>{body}</table>"
+
+
+def parameters_table(parameters: Mapping[str, Any],
+                     units: Mapping[str, str] | None = None) -> str:
+    """The flattened parameters, ``key.path | value`` (``| unit`` when ``units`` is given,
+    looked up by the flattened key)."""
     rows = flatten(parameters)
     if not rows:
-        return "<p>No parameters given.</p>"
-    body = "".join(f'<tr><td class="key">{_text(key)}</td><td>{_text(format_value(value))}'
-                   "</td></tr>" for key, value in rows)
-    return f"<table><tr><th>parameter</th><th>value</th></tr>{body}</table>"
+        return ""
+    if units is None:
+        body = "".join(f'<tr><td class="key">{_text(key)}</td>'
+                       f"<td>{_text(format_value(value))}</td></tr>" for key, value in rows)
+        return f"<table><tr><th>parameter</th><th>value</th></tr>{body}</table>"
+    body = "".join(f'<tr><td class="key">{_text(key)}</td>'
+                   f'<td class="num">{_text(format_value(value))}</td>'
+                   f"<td>{_text(units.get(key, ''))}</td></tr>" for key, value in rows)
+    return f"<table><tr><th>parameter</th><th>value</th><th>unit</th></tr>{body}</table>"
+
+
+def _parameters_table(parameters: Mapping[str, Any]) -> str:
+    return parameters_table(parameters) or "<p>No parameters given.</p>"
+
+
+def metrics_table(summary: Mapping[str, Any], exclude: Iterable[str] = ()) -> str:
+    """The summary's metrics (known ones first, with meaning and unit, then the rest);
+    ``""`` when there are none."""
+    skipped = set(exclude)
+    return _metrics_table({k: v for k, v in summary.items() if k not in skipped})
 
 
 def _metrics_table(summary: Mapping[str, Any]) -> str:
     # the known metrics first, in order, with units; then anything else (e.g. the solver
     # statistics, a nested dict shown as solver.steps, ...) without units
     entries = [(name, summary[name]) for name in METRICS if name in summary]
-    extra = {k: v for k, v in summary.items() if k not in METRICS and k not in _NOT_METRICS}
+    times = {f"time_of_{name}" for name in METRICS}
+    extra = {k: v for k, v in summary.items()
+             if k not in METRICS and k not in _NOT_METRICS and k not in times}
     entries += flatten(extra)
+    if not entries:
+        return ""
     rows = []
     for name, value in entries:
         description, unit = METRICS.get(name, ("", ""))
+        when = summary.get(f"time_of_{name}")
+        at = f"t = {format_value(when)} s" if when is not None else ""
         rows.append(f'<tr><td class="key">{_text(name)}</td><td>{_text(description)}</td>'
                     f'<td class="num">{_text(format_value(value))}</td>'
-                    f"<td>{_text(unit)}</td></tr>")
-    return ("<table><tr><th>metric</th><th>meaning</th><th>value</th><th>unit</th></tr>"
-            + "".join(rows) + "</table>")
+                    f"<td>{_text(unit)}</td><td>{_text(at)}</td></tr>")
+    return ("<table><tr><th>metric</th><th>meaning</th><th>value</th><th>unit</th>"
+            "<th>when</th></tr>" + "".join(rows) + "</table>")
 
 
-def _warnings(warnings: Iterable[Any]) -> str:
+def warnings_html(warnings: Iterable[Any]) -> str:
+    """The warnings as a highlighted list; ``""`` when there are none."""
     items = [f"<li>{_text(warning)}</li>" for warning in warnings]
     if not items:
-        return "<p>No warnings.</p>"
+        return ""
     return ('<div class="warnings"><strong>Warnings</strong><ul>' + "".join(items)
             + "</ul></div>")
+
+
+_warnings = warnings_html
+
+
+def status_html(status: Any) -> str:
+    """The run status, green when good, red otherwise."""
+    status_class = "ok" if str(status).lower() in _GOOD_STATUS else "bad"
+    return f'<span class="{status_class}">{_text(status)}</span>'
 
 
 def _run_section(name: str, run: Mapping[str, Any]) -> str:
     summary = run.get("summary") or {}
     status = summary.get("status")
-    status_class = "ok" if str(status).lower() in _GOOD_STATUS else "bad"
     parts = [f"<h2>Run: {_text(name)}</h2>"]
     meta = []
     if summary.get("scenario") is not None:
         meta.append(f"scenario <strong>{_text(summary['scenario'])}</strong>")
     if status is not None:
-        meta.append(f'status <span class="{status_class}">{_text(status)}</span>')
+        meta.append(f"status {status_html(status)}")
     if meta:
         parts.append(f"<p>{', '.join(meta)}</p>")
-    parts.append(_warnings(summary.get("warnings") or []))
+    parts.append(warnings_html(summary.get("warnings") or []))
     parts.append(_metrics_table(summary))
     for path in run.get("figures") or []:
         parts.append(_figure(Path(path)))
     animation = run.get("animation")
     if animation is not None:
         parts.append(_figure(Path(animation), "animation of the mechanism"))
-    return "\n".join(parts)
+    return "\n".join(part for part in parts if part)
 
 
-def render_report(title: str, runs: Mapping[str, Mapping[str, Any]],
-                  parameters: Mapping[str, Any], images: Iterable[Path] | None = None) -> str:
-    """The HTML text of :func:`write_report` (deterministic: no time stamp)."""
+def page_html(title: str, body: Iterable[str]) -> str:
+    """A complete HTML document: ``title`` as heading, then the non-empty ``body`` parts."""
     parts = [
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',
         '<meta name="viewport" content="width=device-width, initial-scale=1">',
         f"<title>{_text(title)}</title><style>{STYLE}</style></head><body>",
         f"<h1>{_text(title)}</h1>",
-        '<p class="meta">Generated by bondlift.</p>',
-        "<h2>Parameters</h2>",
-        _parameters_table(parameters),
+        *(part for part in body if part),
+        "</body></html>\n",
     ]
+    return "\n".join(parts)
+
+
+def render_report(title: str, runs: Mapping[str, Mapping[str, Any]],
+                  parameters: Mapping[str, Any], images: Iterable[Path] | None = None) -> str:
+    """The HTML text of :func:`write_report` (deterministic: no time stamp)."""
+    body = ['<p class="meta">Generated by bondlift.</p>', "<h2>Parameters</h2>",
+            _parameters_table(parameters)]
     images = list(images or [])
     if images:
-        parts.append("<h2>Figures</h2>")
-        parts += [_figure(Path(path)) for path in images]
-    parts += [_run_section(name, run) for name, run in runs.items()]
-    parts.append("</body></html>\n")
-    return "\n".join(parts)
+        body.append("<h2>Figures</h2>")
+        body += [figure_html(Path(path)) for path in images]
+    body += [_run_section(name, run) for name, run in runs.items()]
+    return page_html(title, body)
 
 
 def write_report(path: str | Path, title: str, runs: Mapping[str, Mapping[str, Any]],

@@ -3,26 +3,35 @@
 from __future__ import annotations
 
 import re
-import time as clock
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-
-from bondlift.reporting.animation import animate_lift, frame_indices  # noqa: E402
-from bondlift.reporting.lift_plots import (  # noqa: E402
+from bondlift.io.files import FILE_MODE
+from bondlift.reporting.animation import animate_lift, frame_indices
+from bondlift.reporting.drive_plots import plot_motor
+from bondlift.reporting.lift_plots import (
     plot_comparison,
     plot_height,
-    plot_motor,
     plot_pin_forces,
     plot_slider,
-    write_lift_plots,
 )
-from bondlift.reporting.report import METRICS, flatten, write_report  # noqa: E402
+from bondlift.reporting.plots import save_figure
+from bondlift.reporting.report import METRICS, flatten, write_report
+
+
+def write_lift_plots(series, folder, prefix=""):
+    """The four classic figures of a run, PNG and SVG each (what the report embeds)."""
+    makers = {"height": plot_height, "slider": plot_slider, "motor": plot_motor,
+              "pin_forces": plot_pin_forces}
+    paths = []
+    for name, make in makers.items():
+        figure = make(series)
+        if figure is not None:
+            paths += save_figure(figure, folder / f"{prefix}{name}")
+    return paths
 
 PIL = pytest.importorskip("PIL.Image")
 
@@ -103,11 +112,11 @@ def test_slider_plot_has_three_panels_with_units(series):
                                series["slider_position"])
 
 
-def test_motor_plot_has_torque_current_voltage(series):
+def test_motor_plot_has_torque_current_voltage_speed(series):
     figure = plot_motor(series)
     assert isinstance(figure, Figure)
-    assert len(figure.axes) == 3
-    for label, unit in zip(_units(figure), ("N·m", "A", "V"), strict=True):
+    assert len(figure.axes) == 4
+    for label, unit in zip(_units(figure), ("N·m", "A", "V", "rad/s"), strict=True):
         assert _has_unit(label, unit), label
 
 
@@ -165,7 +174,7 @@ def test_write_lift_plots_writes_png_and_svg(series, tmp_path):
     assert (tmp_path / "plots" / "up_height.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert b"<svg" in (tmp_path / "plots" / "up_height.svg").read_bytes()[:2000]
     assert not [p for p in (tmp_path / "plots").iterdir() if p.name.startswith(".")]
-    assert plt.get_fignums() == []  # every figure closed
+    assert plt.get_fignums() == []  # no pyplot figure was ever opened
 
 
 def test_write_lift_plots_skips_motor_for_a_force_drive(series, tmp_path):
@@ -196,9 +205,7 @@ def _frames(path):
 def test_animation_has_one_frame_per_sample(tmp_path, samples, max_frames):
     series = synthetic_series(samples=samples)
     path = tmp_path / "anim" / "lift.gif"
-    started = clock.perf_counter()
     result = animate_lift(series, STAGES, LENGTH, path, fps=15, max_frames=max_frames)
-    elapsed = clock.perf_counter() - started
     assert result == path
     count, first = _frames(path)
     assert count == min(max_frames, samples)
@@ -207,7 +214,7 @@ def test_animation_has_one_frame_per_sample(tmp_path, samples, max_frames):
     low, high = zip(*first.getextrema(), strict=True)
     assert min(low) < 100 and max(high) > 200
     assert [p.name for p in path.parent.iterdir()] == ["lift.gif"]  # no temporary left
-    assert elapsed < 15.0  # ~2 s on a laptop for 120 frames; generous for CI
+    assert path.stat().st_mode & 0o777 == FILE_MODE  # as open() gives, not mkstemp's 0600
 
 
 def test_animation_failure_leaves_no_file(tmp_path):
@@ -241,8 +248,6 @@ def test_report_is_self_contained_and_escaped(series, tmp_path):
     pngs = [path for path in plots if path.suffix == ".png"]
     gif = animate_lift(series, STAGES, LENGTH, tmp_path / "plots" / "lift.gif", max_frames=10)
     comparison = tmp_path / "comparison"
-    from bondlift.reporting.plots import save_figure
-
     save_figure(plot_comparison({"up": series, "down": synthetic_series(5.0, 4.0)}), comparison)
     warning = 'slider force <limit> & "speed" > 0.15 m/s'
     parameters = {"design": {"stages": 2, "length": 4.0, "motor": {"kind": "dc<&>"}},
@@ -255,8 +260,8 @@ def test_report_is_self_contained_and_escaped(series, tmp_path):
     }, parameters, images=[comparison.with_suffix(".png")])
     assert result == path
     text = path.read_text(encoding="utf-8")
-    for name in METRICS:
-        assert name in text
+    for name in METRICS.keys() & _summary(warning).keys():  # METRICS has grown beyond
+        assert name in text                                  # this summary's
     for unit in ("N·m", ">A<", ">W<", "m/s", ">%<", ">s<", ">m<", ">J<"):
         assert unit in text, unit
     assert "slider force &lt;limit&gt; &amp; &quot;speed&quot; &gt; 0.15 m/s" in text

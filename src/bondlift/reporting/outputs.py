@@ -1,0 +1,177 @@
+"""Everything ``bondlift simulate`` writes for one lift run, as a library call.
+
+:func:`write_outputs` writes the data files (:func:`bondlift.scissor.outputs.write_run_data`:
+``timeseries.csv``, ``columns.json``, ``summary.json``), then the figures of
+:data:`FIGURES` and the animation, and returns the :class:`Artifacts` naming each file;
+the report is built from those Artifacts (:mod:`bondlift.reporting.lift_report`), never
+from the files that happen to be in the folder.
+
+It lives here, above :mod:`bondlift.scissor` (cli/reporting import scissor, never the
+reverse), because it draws with matplotlib.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from bondlift.errors import SimulationError
+from bondlift.io.liftfile import LiftSpec
+from bondlift.reporting import drive_plots, lift_plots
+from bondlift.reporting.animation import animate_lift
+from bondlift.reporting.plots import save_figure
+from bondlift.scissor.metrics import EN1570_SPEED, UL2344_LOWERING
+from bondlift.scissor.outputs import Artifacts, write_partial_run, write_run_data
+from bondlift.scissor.simulation import LiftRun, PreparedLift, prepare, run
+
+Series = Mapping[str, np.ndarray]
+FigureMaker = Callable[[Series, LiftSpec, Mapping], Figure | None]
+
+
+def motor_limits(spec: LiftSpec) -> drive_plots.MotorLimits:
+    """The motor constants, limits and ratings of ``spec`` (``None`` where absent)."""
+    motor, drive, controller = spec.drive.motor, spec.drive, spec.controller
+    if motor is None:
+        return drive_plots.MotorLimits()
+    return drive_plots.MotorLimits(
+        torque_constant=motor.torque_constant, resistance=motor.resistance,
+        voltage_limit=getattr(controller, "voltage_limit", None),
+        current_limit=getattr(drive, "current_limit", None),
+        rated_torque=getattr(motor, "rated_torque", None),
+        rated_speed=getattr(motor, "rated_speed", None),
+        max_speed=getattr(motor, "max_speed", None))
+
+
+def _speed_limits(series: Series, spec: LiftSpec, summary: Mapping) -> Figure:
+    table = getattr(spec, "application", "lifting_table") == "lifting_table"
+    lowering = spec.scenario.target_height < spec.scenario.initial_height
+    return lift_plots.plot_speed_limits(
+        series, speed_limit=EN1570_SPEED if table else None,
+        lowering_limit=UL2344_LOWERING if lowering else None,
+        max_speed=spec.scenario.max_speed, max_acceleration=spec.scenario.max_acceleration)
+
+
+FIGURES: dict[str, tuple[str, FigureMaker]] = {
+    "paper": ("the paper's four plots of the move: platform height, driving-link "
+              "(slider) displacement, velocity and acceleration",
+              lambda series, spec, summary: lift_plots.plot_paper_figures(series)),
+    "speed_limits": ("platform velocity and acceleration against the speed limits",
+                     _speed_limits),
+    "motor": ("motor torque, current, voltage and speed with their limits",
+              lambda series, spec, summary: drive_plots.plot_motor(series,
+                                                                   motor_limits(spec))),
+    "torque_speed": ("operating points on the motor's torque-speed plane",
+                     lambda series, spec, summary: drive_plots.plot_torque_speed(
+                         series, motor_limits(spec),
+                         peak_torque=summary.get("peak_motor_torque"))),
+    "energy": ("electrical and shaft power, energy drawn",
+               lambda series, spec, summary: drive_plots.plot_energy(series)),
+    "pin_envelope": ("largest resultant force of every pin over the move",
+                     lambda series, spec, summary:
+                     lift_plots.plot_pin_force_envelope(series)),
+    "pin_forces": ("pin forces over time (x, y, resultant)",
+                   lambda series, spec, summary: lift_plots.plot_pin_forces(series)),
+}
+"""Role -> (caption, maker) of the figures of one run, in report order. A maker returns
+``None`` where its figure does not apply (no motor, no pin forces)."""
+
+
+def write_figures(series: Series, spec: LiftSpec, folder: str | Path, *,
+                  summary: Mapping | None = None, name: str = "") -> dict[str, Path]:
+    """Draw the figures of :data:`FIGURES` that apply; PNG and SVG each.
+
+    ``summary``: the run's summary (peaks of the continuous solution drawn as lines).
+
+    Returns
+    -------
+    dict
+        Role -> PNG path (the SVG beside it), in :data:`FIGURES` order.
+    """
+    stem = f"{name}_" if name else ""
+    written = {}
+    for role, (_, make) in FIGURES.items():
+        figure = make(series, spec, summary or {})
+        if figure is not None:
+            png, _svg = save_figure(figure, Path(folder) / f"{stem}{role}")
+            written[role] = png
+    return written
+
+
+def write_outputs(run: LiftRun, spec: LiftSpec, folder: str | Path, *, name: str = "",
+                  animation: bool = True) -> Artifacts:
+    """Write the data files, figures and animation of one lift run.
+
+    Parameters
+    ----------
+    run
+        The simulated run (:func:`bondlift.scissor.simulation.run`).
+    spec
+        The lift it is a run of.
+    folder
+        Output folder (created if missing).
+    name
+        Prefix of every file name (``"up"`` writes ``up_timeseries.csv``, ...).
+    animation
+        Also write the GIF of the mechanism (a few seconds).
+
+    Returns
+    -------
+    Artifacts
+        Every file written, figures by role.
+    """
+    artifacts = write_run_data(run, spec, folder, name=name)
+    figures = write_figures(run.series, spec, artifacts.folder, summary=run.summary,
+                            name=name)
+    gif = None
+    if animation:
+        stem = f"{name}_" if name else ""
+        gif = animate_lift(run.series, spec.stages, spec.link.length,
+                           artifacts.folder / f"{stem}animation.gif")
+    return replace(artifacts, figures=figures, animation=gif)
+
+
+def caption(role: str) -> str:
+    """The caption of a figure role of :data:`FIGURES` (the role itself if unknown)."""
+    return FIGURES[role][0] if role in FIGURES else role.replace("_", " ")
+
+
+def simulate_and_write(spec: LiftSpec, folder: str | Path, *, name: str = "",
+                       animation: bool = True, figures: bool = True,
+                       prepared: PreparedLift | None = None,
+                       progress: Callable[[float], None] | None = None,
+                       ) -> tuple[LiftRun, Artifacts]:
+    """Simulate ``spec`` and write its outputs; on failure write what was computed.
+
+    Parameters
+    ----------
+    spec
+        The lift and its scenario.
+    folder, name, animation
+        As for :func:`write_outputs`.
+    figures
+        Draw the figures (and the animation); ``False`` writes the data files only.
+    prepared
+        The compiled lift to run (e.g. :meth:`PreparedLift.for_design` of another
+        design's); default :func:`~bondlift.scissor.simulation.prepare` of ``spec``.
+    progress
+        Called with the simulated time reached (s).
+
+    Raises
+    ------
+    SimulationError
+        The run failed; its partial files (:func:`~bondlift.scissor.outputs.write_partial_run`)
+        are written first.
+    """
+    prepared = prepared if prepared is not None else prepare(spec)
+    try:
+        lift_run = run(prepared, progress=progress)
+    except SimulationError as error:
+        write_partial_run(getattr(error, "partial_run", None), spec, folder, name=name)
+        raise
+    if not figures:
+        return lift_run, write_run_data(lift_run, spec, folder, name=name)
+    return lift_run, write_outputs(lift_run, spec, folder, name=name, animation=animation)

@@ -1,0 +1,51 @@
+"""The lift commands write only through the library: the folder holds exactly the files
+the library says it wrote, and the command modules write no file themselves."""
+
+import ast
+import inspect
+
+from lift_cases import motor_lift_text
+
+from bondlift.cli import graph_commands, lift_commands, main
+from bondlift.reporting.outputs import FIGURES
+
+LIFT = motor_lift_text("cli-outputs", "2 s")
+WRITING_CALLS = {"open", "write_text", "write_bytes", "dump", "savefig", "atomic_write",
+                 "unlink", "write_timeseries", "to_csv", "write_summary", "save_figure"}
+
+
+def test_simulate_writes_exactly_the_library_outputs(tmp_path):
+    lift = tmp_path / "lift.yaml"
+    lift.write_text(LIFT)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "stale.png").write_bytes(b"\x89PNG left over")
+    assert main(["simulate", str(lift), "--out", str(out), "--quiet", "--no-animation"]) == 0
+    expected = {"timeseries.csv", "summary.json", "columns.json", "report.html",
+                "stale.png"}
+    expected |= {f"{role}.{ext}" for role in FIGURES for ext in ("png", "svg")}
+    assert {path.name for path in out.iterdir()} == expected
+    assert "left over" not in (out / "report.html").read_text()
+
+
+def _writing_calls(function) -> set[str]:
+    tree = ast.parse(inspect.cleandoc("\n" + inspect.getsource(function)))
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call):
+            target = node.func
+            name = target.attr if isinstance(target, ast.Attribute) else \
+                getattr(target, "id", "")
+            if name in WRITING_CALLS:
+                names.add(name)
+    return names
+
+
+def test_simulate_and_demo_commands_write_nothing_themselves():
+    for function in (lift_commands.simulate_command, lift_commands.simulate_lift,
+                     lift_commands.demo_command, lift_commands.write_report,
+                     graph_commands.simulate_command):
+        assert _writing_calls(function) == set(), function.__name__
+    # and none of the old writers are left in the command module
+    for name in ("write_run", "_write_partial", "write_lift_report", "demo_lift"):
+        assert not hasattr(lift_commands, name), name
