@@ -25,7 +25,7 @@ corners) are nodes, with one-sided rates on each side.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -91,6 +91,9 @@ class DenseSolution:
         The same seen from the left (they differ only at switching times).
     rtol
         The relative tolerance the pieces were refined to.
+    states
+        The model's state at the nodes, shape (N, number of states): any other output
+        can be evaluated there.
     """
 
     names: tuple[str, ...]
@@ -101,6 +104,7 @@ class DenseSolution:
     left_rates: np.ndarray
     left_curvatures: np.ndarray
     rtol: float
+    states: np.ndarray
 
     def _column(self, name: str) -> int:
         try:
@@ -238,9 +242,9 @@ class DenseSolution:
 
     def spans_below(self, name: str, below: float) -> list[tuple[float, float]]:
         """The time spans (s) where ``y < below``."""
-        mirrored = DenseSolution(self.names, self.time, -self.values, -self.rates,
-                                 -self.curvatures, -self.left_rates, -self.left_curvatures,
-                                 self.rtol)
+        mirrored = replace(self, values=-self.values, rates=-self.rates,
+                           curvatures=-self.curvatures, left_rates=-self.left_rates,
+                           left_curvatures=-self.left_curvatures)
         return mirrored.spans(name, -below)
 
 
@@ -340,4 +344,30 @@ def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
         nodes = np.insert(nodes, position, middle, axis=0)
         left = np.insert(left, position, middle[:, 1:], axis=0)
     return DenseSolution(names, time, nodes[:, 0].copy(), nodes[:, 1].copy(),
-                         nodes[:, 2].copy(), left[:, 0].copy(), left[:, 1].copy(), rtol)
+                         nodes[:, 2].copy(), left[:, 0].copy(), left[:, 1].copy(), rtol, states)
+
+
+def states_at(model: CompiledModel, solution: DenseSolution, times: np.ndarray,
+              parameters: np.ndarray, *, solver_rtol: float = 1e-6,
+              solver_atol: float = 1e-8) -> tuple[np.ndarray, np.ndarray]:
+    """The solution's nodes with ``times`` added: ``(times, states)``, sorted.
+
+    The state at an added time is integrated from the node before it (CVODES at the
+    given tolerances), so any output can be evaluated exactly there, e.g. at the times
+    of the monitored quantities' extremes.
+    """
+    extra = np.unique(np.asarray(times, float))
+    extra = extra[(extra > solution.time[0]) & (extra < solution.time[-1])
+                  & ~np.isin(extra, solution.time)]
+    if not len(extra):
+        return solution.time, solution.states
+    step = model.step_integrator("cvodes", solver_rtol, solver_atol, 100_000)
+    before = np.searchsorted(solution.time, extra) - 1
+    added = np.empty((len(extra), solution.states.shape[1]))
+    for i, (k, t) in enumerate(zip(before, extra, strict=True)):
+        start = solution.time[k]
+        out = step(x0=solution.states[k], p=np.concatenate([parameters, [start, t - start]]))
+        added[i] = np.array(out["xf"]).ravel()
+    order = np.argsort(np.concatenate([solution.time, extra]), kind="stable")
+    return (np.concatenate([solution.time, extra])[order],
+            np.vstack([solution.states, added])[order])

@@ -35,6 +35,7 @@ from bondlift.scissor.drives import (
     holding_voltage_expression,
     motor_parameters,
 )
+from bondlift.scissor.envelopes import PIN_FLOOR, pin_resultants, structural_summary
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
 from bondlift.scissor.metrics import FLOORS, MoveContext, lift_summary, monitored_quantities
 from bondlift.scissor.model import (
@@ -45,6 +46,7 @@ from bondlift.scissor.model import (
     joint_names,
     mechanism_parameters,
 )
+from bondlift.scissor.ratings import rating_warnings
 
 SERIES_COLUMNS = ("time", "platform_height", "platform_velocity", "platform_acceleration",
                   "link_angle", "slider_position", "slider_velocity", "slider_acceleration",
@@ -369,21 +371,31 @@ def _lift_run(prepared: PreparedLift, result: Result | None,
     blank = np.full(len(result.time), np.nan)
     series = {c: np.asarray(values.get(c, blank), float) for c in [*every, *extra]}
     series.pop("controller_unlimited", None)
-    dense = None
+    # the full run (no column selection) also resolves the pin forces between output points
+    structural = columns is None
+    quantities = monitored_quantities(motor)
+    floors = dict(FLOORS)
+    if structural:
+        quantities.update(pin_resultants(spec.stages, spec.scenario.formulation))
+        floors.update(dict.fromkeys(quantities.keys() - FLOORS.keys(), PIN_FLOOR))
+    tolerances = {"solver_rtol": result.statistics.get("rtol", 1e-6),
+                  "solver_atol": result.statistics.get("atol", 1e-8)}
+    dense, summary = None, {"warnings": []}
     try:
         if len(result.time) >= 2:
             dense = dense_solution(result.model, result.time, result.states,
-                                   result.parameters, monitored_quantities(motor),
-                                   rtol=DENSE_RTOL,
-                                   solver_rtol=result.statistics.get("rtol", 1e-6),
-                                   solver_atol=result.statistics.get("atol", 1e-8),
-                                   floors=FLOORS)
+                                   result.parameters, quantities, rtol=DENSE_RTOL,
+                                   floors=floors, **tolerances)
+            summary = lift_summary(series, dense, move_context(spec))
+            summary["warnings"] += rating_warnings(summary, spec)
+            if structural:
+                summary["structure"] = structural_summary(result.model, dense,
+                                                          result.parameters, spec,
+                                                          **tolerances)
     except SimulationError:
         if result.status == "complete":
             raise
         dense = None  # a partial run may not integrate again up to its failure
-    summary = lift_summary(series, dense, move_context(spec)) if dense is not None \
-        else {"warnings": []}
     summary["status"] = result.status
     summary["solver"] = dict(result.statistics)
     if dense is not None:

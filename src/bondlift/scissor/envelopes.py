@@ -1,0 +1,73 @@
+"""Structural envelopes of a lift run, from its continuous solution.
+
+The pin resultants are monitored between output points like the drive quantities
+(:mod:`bondlift.numerics.dense`), so their peaks are those of the motion; the links'
+internal loads (:mod:`bondlift.scissor.loads`) are evaluated at the solution's nodes,
+which the refinement placed where the pin forces and the drive change fast, and at the
+times of the pin peaks.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from bondlift.io.liftfile import LiftSpec
+from bondlift.numerics.compiled import CompiledModel
+from bondlift.numerics.dense import DenseSolution, states_at
+from bondlift.numerics.evaluation import at_points
+from bondlift.scissor.loads import lift_loads
+from bondlift.scissor.model import JOINT_AXES, joint_names
+
+PIN_FLOOR = 1.0  # N: pin resultants below this count as zero for the dense tolerance
+LOAD_COLUMNS = ("link_angle", "platform_height", "platform_velocity", "platform_acceleration")
+
+
+def pin_resultants(stages: int, formulation: str) -> dict[str, str]:
+    """Monitored quantity name ``pin_force_<joint>`` to the resultant's expression (N)."""
+    quantities = {}
+    for joint in joint_names(stages, formulation):
+        axes = JOINT_AXES.get(joint, "xy")
+        terms = " + ".join(f"pin_force_{joint}_{axis}^2" for axis in axes)
+        quantities[f"pin_force_{joint}"] = f"sqrt({terms})" if len(axes) > 1 \
+            else f"abs(pin_force_{joint}_{axes})"
+    return quantities
+
+
+def structural_summary(model: CompiledModel, dense: DenseSolution, parameters: np.ndarray,
+                       spec: LiftSpec, *, solver_rtol: float = 1e-6,
+                       solver_atol: float = 1e-8) -> dict:
+    """Pin-force envelopes and link-load extremes of a run, JSON-ready.
+
+    Returns
+    -------
+    dict
+        ``pin_forces``: joint to ``{"max_force" (N), "time" (s), "platform_height" (m)}``;
+        ``links``: link name to its extremes (:class:`~bondlift.scissor.loads.LinkLoads`
+        without the distributions); ``max_bending_moment``: the largest of all links
+        (N m), with ``link``, ``time``, ``platform_height`` and ``position``.
+    """
+    pins = [name for name in dense.names if name.startswith("pin_force_")]
+    peaks = {name: dense.peak(name) for name in pins}
+    pin_forces = {}
+    for name, extreme in peaks.items():
+        height = float(dense.at("platform_height", [extreme.time])[0])
+        pin_forces[name.removeprefix("pin_force_")] = {
+            "max_force": extreme.value, "time": extreme.time, "platform_height": height}
+    times, states = states_at(model, dense, [e.time for e in peaks.values()], parameters,
+                              solver_rtol=solver_rtol, solver_atol=solver_atol)
+    series = _series_at(model, times, states, parameters, spec)
+    loads = lift_loads(series, spec).as_dict(distributions=False)
+    return {"pin_forces": pin_forces, "links": loads["links"],
+            "max_bending_moment": loads["max_bending_moment"], "inertia": loads["inertia"]}
+
+
+def _series_at(model: CompiledModel, times: np.ndarray, states: np.ndarray,
+               parameters: np.ndarray, spec: LiftSpec) -> Mapping[str, np.ndarray]:
+    columns = [*LOAD_COLUMNS, *(f"pin_force_{joint}_{axis}"
+                                for joint in joint_names(spec.stages, spec.scenario.formulation)
+                                for axis in JOINT_AXES.get(joint, "xy"))]
+    function = model.output_subset(tuple(columns), len(times))
+    values = at_points(function, times, parameters, states)
+    return {"time": times, **{name: values[i] for i, name in enumerate(columns)}}
