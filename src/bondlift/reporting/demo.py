@@ -134,22 +134,29 @@ def _silent(label: str, duration: float) -> AbstractContextManager[None]:
 
 
 def plot_sizing(rows: tuple[SizingRow, ...]):
-    """Peak and RMS motor torque (and the static holding torque) against link length."""
-    figure = new_figure(7.0, 3.8)
-    axis = figure.subplots()
+    """Peak motor torque, and RMS and static holding torque, against link length."""
+    figure = new_figure(9.0, 3.6)
+    peak_axis, rms_axis = figure.subplots(1, 2)
     lengths = [row.link_length for row in rows]
-    series = (("peak_torque", "peak motor torque", "o-"),
-              ("rms_torque", "RMS motor torque over the move", "s-"),
-              ("holding_torque", "static holding torque (closed form)", "^--"))
-    for key, label, style in series:
-        values = [np.nan if getattr(row, key) is None else getattr(row, key) for row in rows]
-        axis.plot(lengths, values, style, label=label, lw=1.4, ms=5)
-    axis.set_xlabel("link length L (m)")
-    axis.set_ylabel("motor torque (N·m)")
-    axis.set_ylim(bottom=0.0)
-    axis.grid(True, alpha=0.3)
-    axis.legend(loc="best", fontsize="small")
-    axis.set_title("Motor torque against link length (up 5 m -> 6 m, exact pins)")
+
+    def values(key: str) -> list[float]:
+        return [np.nan if getattr(row, key) is None else getattr(row, key) for row in rows]
+
+    peak_axis.plot(lengths, values("peak_torque"), "o-", lw=1.4, ms=5,
+                   label="peak (start-up)")
+    peak_axis.set_title("peak motor torque", fontsize="medium")
+    rms_axis.plot(lengths, values("rms_torque"), "s-", lw=1.4, ms=5, color="tab:orange",
+                  label="RMS over the move")
+    rms_axis.plot(lengths, values("holding_torque"), "^--", lw=1.2, ms=5, color="tab:green",
+                  label="static holding (closed form)")
+    rms_axis.set_title("RMS and holding torque", fontsize="medium")
+    for axis in (peak_axis, rms_axis):
+        axis.set_xlabel("link length L (m)")
+        axis.set_ylabel("motor torque (N·m)")
+        axis.set_ylim(bottom=0.0)
+        axis.grid(True, alpha=0.3)
+        axis.legend(loc="lower right", fontsize="small")
+    figure.suptitle("Motor torque against link length (up 5 m -> 6 m, exact pins)")
     figure.tight_layout()
     return figure
 
@@ -159,7 +166,7 @@ def _sizing_section(rows: tuple[SizingRow, ...], folder: Path) -> Section:
     table = table_html(
         ("link length L (m)", "peak torque (N·m)", "at t (s)", "RMS torque (N·m)",
          "peak current (A)", "peak platform speed (m/s)", "settling, 2 % (s)",
-         "static holding torque (N·m)"),
+         "static holding torque, larger end (N·m)"),
         [(r.link_length, r.peak_torque, r.time_of_peak, r.rms_torque, r.peak_current,
           r.peak_platform_speed, r.settling_time, r.holding_torque) for r in rows],
         numeric=(True,) * 8)

@@ -218,7 +218,7 @@ def plot_energy(series: Series, title: str | None = "Power and energy") -> Figur
     power.plot(time, shaft, lw=1.2, ls="--", label="shaft T·ω")
     power.axhline(0.0, color="0.5", lw=0.8)
     power.set_ylabel("power (W)")
-    power.legend(loc="upper right", fontsize="x-small")
+    power.legend(loc="upper left", bbox_to_anchor=(0.05, 1.0), fontsize="x-small")
     energy.plot(time, _cumulative(time, electrical) / 1e3, lw=1.4, label="electrical")
     energy.plot(time, _cumulative(time, shaft) / 1e3, lw=1.2, ls="--", label="shaft")
     energy.set_ylabel("energy since t = 0 (kJ)")

@@ -112,15 +112,17 @@ def plot_readable(axis: Axes, time: np.ndarray, values: np.ndarray, **style) -> 
     pad = 0.15 * max(high - low, typical)
     # the move in the lower half of the axis, the inset above it
     span = high - low + 2 * pad
-    axis.set_ylim(low - pad, high + pad + 1.15 * span)
-    inset = axis.inset_axes((0.42, 0.56, 0.56, 0.4))
+    axis.set_ylim(low - pad, high + pad + 1.25 * span)
+    inset = axis.inset_axes((0.42, 0.5, 0.56, 0.4))
     window = slice(0, end + 1)
-    inset.plot(time[window], values[window], **{**_LINE, **style})
+    inset.plot(time[window], values[window], **{**_LINE, **style, "label": None})
     inset.set_xlim(time[0], time[end])
     inset.tick_params(labelsize="x-small")
     inset.grid(True, alpha=0.3)
-    inset.set_title(f"start-up: peak {values[peak_index]:.3g} at t = {time[peak_index]:.3g} s",
-                    fontsize="x-small")
+    inset.text(0.98, 0.92, f"start-up: peak {values[peak_index]:.3g} at "
+               f"t = {time[peak_index]:.3g} s", transform=inset.transAxes, ha="right",
+               va="top", fontsize="x-small",
+               bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1})
     return True
 
 
@@ -222,6 +224,7 @@ def plot_paper_figures(series: Series, title: str | None = None) -> Figure:
 def plot_speed_limits(series: Series, *, speed_limit: float | None = None,
                       lowering_limit: float | None = None, max_speed: float | None = None,
                       max_acceleration: float | None = None,
+                      peak: tuple[float, float] | None = None,
                       title: str | None = "Platform speed and acceleration") -> Figure:
     """Platform velocity and acceleration against the limits that apply.
 
@@ -237,6 +240,9 @@ def plot_speed_limits(series: Series, *, speed_limit: float | None = None,
         or ``None``.
     max_speed, max_acceleration
         The scenario's reference limits (m/s, m/s²), drawn dashed, or ``None``.
+    peak
+        (time s, speed m/s) of the peak speed of the continuous solution (the summary's),
+        marked: the output samples may step over it.
 
     Returns
     -------
@@ -255,6 +261,9 @@ def plot_speed_limits(series: Series, *, speed_limit: float | None = None,
     if max_speed is not None:
         speed.axhline(max_speed, label=f"±{max_speed:g} m/s (reference limit)", **_REFERENCE)
         speed.axhline(-max_speed, **_REFERENCE)
+    if peak is not None:
+        speed.plot([peak[0]], [peak[1]], "v", color="tab:purple", ms=6,
+                   label=f"peak {peak[1]:.3g} m/s at t = {peak[0]:.3g} s (continuous)")
     speed.set_ylabel("platform velocity (m/s)")
     speed.legend(loc="lower left", fontsize="x-small")
     plot_readable(acceleration, time, _column(series, "platform_acceleration"))
@@ -351,12 +360,22 @@ def plot_pin_forces(series: Series, title: str | None = "Pin forces") -> Figure 
     return figure
 
 
-def plot_pin_force_envelope(series: Series,
+def plot_pin_force_envelope(series: Series, peaks: Mapping[str, Mapping] | None = None,
                             title: str | None = "Pin-force envelope") -> Figure | None:
     """The largest resultant force of every joint (a bar each, base at the bottom).
 
     Each bar is labelled with the peak (kN), when it occurs and the platform height
-    then; a thin bar behind it spans the smallest to the largest resultant over the run.
+    then; a thin bar behind it spans the smallest to the largest resultant over the
+    output samples.
+
+    Parameters
+    ----------
+    series
+        The time series with ``pin_force_*`` columns (N).
+    peaks
+        ``{joint: {"max_force": N, "time": s, "platform_height": m}}``, the peaks of the
+        continuous solution (the summary's ``structure.pin_forces``); default: the peaks
+        of the output samples.
 
     Returns
     -------
@@ -366,19 +385,29 @@ def plot_pin_force_envelope(series: Series,
     rows = pin_force_envelope(series)
     if not rows:
         return None
+    source = "output samples"
+    if peaks:
+        source = "continuous solution"
+        for row in rows:
+            peak = peaks.get(str(row["joint"]))
+            if peak is not None:
+                row.update(peak=float(peak["max_force"]), time=float(peak["time"]),
+                           height=float(peak["platform_height"]))
     figure = new_figure(8.0, 0.34 * len(rows) + 1.5)
     axis = figure.subplots()
     positions = np.arange(len(rows))
-    peaks = np.array([row["peak"] for row in rows]) / 1e3
+    peaks_kn = np.array([row["peak"] for row in rows]) / 1e3
     lows = np.array([row["minimum"] for row in rows]) / 1e3
-    axis.barh(positions, peaks - lows, left=lows, height=0.8, color="0.85",
-              label="range over the run")
-    axis.barh(positions, peaks, height=0.35, color="tab:blue", label="peak resultant |F|")
-    for position, row, peak in zip(positions, rows, peaks, strict=True):
+    tops = np.array([max(r["peak"], r["minimum"]) for r in pin_force_envelope(series)]) / 1e3
+    axis.barh(positions, tops - lows, left=lows, height=0.8, color="0.85",
+              label="range over the output samples")
+    axis.barh(positions, peaks_kn, height=0.35, color="tab:blue",
+              label=f"peak resultant |F| ({source})")
+    for position, row, peak in zip(positions, rows, peaks_kn, strict=True):
         axis.text(peak, position, f" {peak:.3g} kN at t = {row['time']:.3g} s, "
                   f"H = {row['height']:.3g} m", va="center", fontsize="x-small")
     axis.set_yticks(positions, [str(row["joint"]) for row in rows], fontsize="small")
-    axis.set_xlim(0.0, 1.55 * float(peaks.max()) if peaks.max() > 0 else 1.0)
+    axis.set_xlim(0.0, 1.55 * float(peaks_kn.max()) if peaks_kn.max() > 0 else 1.0)
     axis.set_xlabel("pin force, resultant (kN)")
     axis.grid(True, axis="x", alpha=0.3)
     axis.legend(loc="lower right", fontsize="x-small")

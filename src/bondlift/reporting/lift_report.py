@@ -136,7 +136,7 @@ def read_timeseries(path: str | Path) -> dict[str, np.ndarray]:
 
 def _metadata_html(metadata: RunMetadata, spec: LiftSpec,
                    summaries: Mapping[str, Mapping[str, Any]]) -> str:
-    about = table_html(("", ""), [
+    about = table_html(None, [
         ("bondlift version", metadata.version), ("date (UTC)", metadata.date),
         ("command line", metadata.command), ("lift", spec.name),
         ("application", getattr(spec, "application", "lifting_table"))], numeric=(False, False))
@@ -167,6 +167,7 @@ def _parameters_html(spec: LiftSpec) -> str:
 
 
 def _pin_table(artifacts: Artifacts) -> str:
+    """The pin-force envelope over the output samples (a summary without ``structure``)."""
     if artifacts.timeseries is None or not artifacts.timeseries.exists():
         return ""
     rows = [(row["joint"], row["peak"] / 1e3, row["time"], row["height"], row["minimum"] / 1e3)
@@ -181,6 +182,48 @@ def _pin_table(artifacts: Artifacts) -> str:
             "by its first, global frame, N).</p>" + table)
 
 
+def _extreme(entry: Mapping[str, Any] | None, scale: float) -> tuple[Any, Any, Any]:
+    if not isinstance(entry, Mapping):
+        return None, None, None
+    value = entry.get("value", entry.get("magnitude"))
+    return (None if value is None else value / scale, entry.get("position"), entry.get("time"))
+
+
+def _structure_html(structure: Mapping[str, Any]) -> str:
+    """Pin forces and link loads of the summary's ``structure`` (continuous solution)."""
+    pins = structure.get("pin_forces") or {}
+    pin_rows = [(joint, entry.get("max_force", 0.0) / 1e3, entry.get("time"),
+                 entry.get("platform_height"))
+                for joint, entry in pins.items() if isinstance(entry, Mapping)]
+    links = structure.get("links") or {}
+    link_rows = []
+    for name, entry in links.items():
+        if not isinstance(entry, Mapping):
+            continue
+        moment, at, when = _extreme(entry.get("max_bending_moment"), 1e3)
+        axial, _, _ = _extreme(entry.get("max_axial_force"), 1e3)
+        shear, _, _ = _extreme(entry.get("max_shear_force"), 1e3)
+        link_rows.append((name, moment, at, when, axial, shear))
+    parts = []
+    pin_table = table_html(("joint", "peak resultant |F| (kN)", "at t (s)", "at H (m)"),
+                           pin_rows, numeric=(False, True, True, True))
+    if pin_table:
+        parts.append("<h3>Pin forces</h3><p>The largest resultant force of every pin over the "
+                     "move, from the continuous solution. The time-series columns "
+                     "<code>pin_force_&lt;joint&gt;_x/_y</code> (see <code>columns.json</code>) "
+                     "are the force on the joint's second body by its first, in the global "
+                     "frame, in N.</p>" + pin_table)
+    link_table = table_html(("link", "largest bending moment (kN·m)", "at a (m, from the "
+                             "centre)", "at t (s)", "largest axial force (kN)",
+                             "largest shear force (kN)"), link_rows,
+                            numeric=(False, True, True, True, True, True))
+    if link_table:
+        parts.append("<h3>Link loads</h3><p>Largest bending moment, axial and shear force "
+                     "along each link over the move (signed: the value at the extreme).</p>"
+                     + link_table)
+    return "\n".join(parts)
+
+
 def run_section_html(name: str, artifacts: Artifacts) -> str:
     """The section of one run: status, warnings, metrics, pin forces, figures."""
     summary = artifacts.read_summary()
@@ -193,11 +236,13 @@ def run_section_html(name: str, artifacts: Artifacts) -> str:
     if meta:
         parts.append(f"<p>{', '.join(meta)}</p>")
     parts.append(warnings_html(summary.get("warnings") or []))
-    table = metrics_table(summary, exclude=("solver",))
+    table = metrics_table(summary, exclude=("solver", "structure"))
     if table:
         parts.append("<h3>Summary</h3><p>Peaks, RMS values and integrals of the continuous "
                      "solution, with the time each peak occurs.</p>" + table)
-    parts.append(_pin_table(artifacts))
+    structure = summary.get("structure")
+    loads = _structure_html(structure) if isinstance(structure, Mapping) else ""
+    parts.append(loads or _pin_table(artifacts))
     for role, path in artifacts.figures.items():
         parts.append(figure_html(path, caption(role)))
     if artifacts.animation is not None:

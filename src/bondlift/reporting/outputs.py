@@ -49,10 +49,15 @@ def motor_limits(spec: LiftSpec) -> drive_plots.MotorLimits:
 def _speed_limits(series: Series, spec: LiftSpec, summary: Mapping) -> Figure:
     table = getattr(spec, "application", "lifting_table") == "lifting_table"
     lowering = spec.scenario.target_height < spec.scenario.initial_height
+    speed, when = summary.get("peak_platform_speed"), summary.get("time_of_peak_platform_speed")
+    if speed is not None and when is not None:
+        # the summary's peak is of |velocity|: give it the sign of the move
+        speed = -abs(speed) if lowering else abs(speed)
     return lift_plots.plot_speed_limits(
         series, speed_limit=EN1570_SPEED if table else None,
         lowering_limit=UL2344_LOWERING if lowering else None,
-        max_speed=spec.scenario.max_speed, max_acceleration=spec.scenario.max_acceleration)
+        max_speed=spec.scenario.max_speed, max_acceleration=spec.scenario.max_acceleration,
+        peak=(when, speed) if speed is not None and when is not None else None)
 
 
 FIGURES: dict[str, tuple[str, FigureMaker]] = {
@@ -71,8 +76,8 @@ FIGURES: dict[str, tuple[str, FigureMaker]] = {
     "energy": ("electrical and shaft power, energy drawn",
                lambda series, spec, summary: drive_plots.plot_energy(series)),
     "pin_envelope": ("largest resultant force of every pin over the move",
-                     lambda series, spec, summary:
-                     lift_plots.plot_pin_force_envelope(series)),
+                     lambda series, spec, summary: lift_plots.plot_pin_force_envelope(
+                         series, (summary.get("structure") or {}).get("pin_forces"))),
     "pin_forces": ("pin forces over time (x, y, resultant)",
                    lambda series, spec, summary: lift_plots.plot_pin_forces(series)),
 }

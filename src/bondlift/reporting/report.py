@@ -51,7 +51,8 @@ h2 { margin-top: 2em; border-bottom: 1px solid #bbb; }
 table { border-collapse: collapse; margin: .6em 0 1.2em; }
 th, td { border: 1px solid #ccc; padding: .25em .7em; text-align: left; }
 th { background: #eef; }
-td.num { text-align: right; font-variant-numeric: tabular-nums; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+td.when { white-space: nowrap; }
 td.key { font-family: monospace; }
 .warnings { background: #fff4d6; border-left: 5px solid #e0a000; padding: .5em 1em;
             margin: .8em 0; }
@@ -124,10 +125,12 @@ def figure_html(path: str | Path, caption: str | None = None) -> str:
 _figure = figure_html
 
 
-def table_html(header: Sequence[str], rows: Iterable[Sequence[Any]],
+def table_html(header: Sequence[str] | None, rows: Iterable[Sequence[Any]],
                numeric: Sequence[bool] | None = None) -> str:
     """An HTML table of ``rows`` (values shown with :func:`format_value`, escaped);
     ``""`` when there are no rows, so that no empty table is ever shown.
+
+    ``header``: column names, or ``None`` for a table of key-value rows without one.
 
     ``numeric``: per column, right-align (default: columns whose first value is a number).
     """
@@ -136,14 +139,15 @@ def table_html(header: Sequence[str], rows: Iterable[Sequence[Any]],
         return ""
     if numeric is None:
         numeric = [isinstance(v, int | float) and not isinstance(v, bool) for v in rows[0]]
-    head = "".join(f"<th>{_text(name)}</th>" for name in header)
+    head = "" if header is None else \
+        "<tr>" + "".join(f"<th>{_text(name)}</th>" for name in header) + "</tr>"
     cells = ('<td class="num">' if right else "<td>" for right in numeric)
     opening = list(cells)
     body = "".join(
         "<tr>" + "".join(f"{start}{_text(format_value(value))}</td>"
                          for value, start in zip(row, opening, strict=True)) + "</tr>"
         for row in rows)
-    return f"<table><tr>{head}</tr>{body}</table>"
+    return f"<table>{head}{body}</table>"
 
 
 def parameters_table(parameters: Mapping[str, Any],
@@ -188,10 +192,10 @@ def _metrics_table(summary: Mapping[str, Any]) -> str:
     for name, value in entries:
         description, unit = METRICS.get(name, ("", ""))
         when = summary.get(f"time_of_{name}")
-        at = f"t = {format_value(when)} s" if when is not None else ""
+        at = f"t = {when:.4g} s" if isinstance(when, int | float) else ""
         rows.append(f'<tr><td class="key">{_text(name)}</td><td>{_text(description)}</td>'
                     f'<td class="num">{_text(format_value(value))}</td>'
-                    f"<td>{_text(unit)}</td><td>{_text(at)}</td></tr>")
+                    f'<td>{_text(unit)}</td><td class="when">{_text(at)}</td></tr>')
     return ("<table><tr><th>metric</th><th>meaning</th><th>value</th><th>unit</th>"
             "<th>when</th></tr>" + "".join(rows) + "</table>")
 

@@ -132,3 +132,17 @@ def test_importing_bondlift_reporting_leaves_the_pyplot_backend_alone():
     completed = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                                env={"MPLBACKEND": "svg", "PATH": ""}, timeout=120)
     assert completed.stdout.strip() == "ok", completed.stderr
+
+
+def test_structural_loads_of_the_summary_get_their_own_tables(spec, tmp_path):
+    run = motion(spec)
+    run.summary["structure"] = {
+        "pin_forces": {"fixed": {"max_force": 1.2e5, "time": 0.002, "platform_height": 5.0}},
+        "links": {"A1": {"link": "A1", "max_bending_moment": {
+            "magnitude": 1e5, "value": -1e5, "time": 0.002, "position": 0.0}}}}
+    artifacts = write_outputs(run, spec, tmp_path, animation=False)
+    text = write_lift_report(tmp_path / "r.html", spec, {"run": artifacts},
+                             metadata=RunMetadata.now([])).read_text(encoding="utf-8")
+    assert "Link loads" in text and "<td>A1</td>" in text and "-100" in text
+    assert "structure.links" not in text  # not flattened into the metrics table
+    assert "Pin-force envelope" not in text  # the continuous peaks replace the samples'
