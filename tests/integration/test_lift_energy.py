@@ -87,7 +87,10 @@ def potential_from_heights(spec, lift_run) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def paper():
-    return load_preset("paper-2stage")
+    # the audit counts the energy in the pin springs: the paper's parasitic pins, named
+    # explicitly since the presets use the exact formulation
+    spec = load_preset("paper-2stage")
+    return replace(spec, scenario=replace(spec.scenario, formulation="parasitic"))
 
 
 def test_motor_driven_move_electrical_energy_is_stored_or_dissipated(paper):

@@ -44,4 +44,4 @@ scenario:
   max_acceleration: 0.1 m/s^2
   duration: 15 s
   output_step: 0.01 s
-  formulation: parasitic
+  formulation: exact

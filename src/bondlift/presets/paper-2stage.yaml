@@ -44,4 +44,4 @@ scenario:
   reference: step
   duration: 30 s
   output_step: 0.01 s
-  formulation: parasitic
+  formulation: exact

@@ -44,4 +44,4 @@ scenario:
   max_speed: 0.225 m/s
   duration: 25 s
   output_step: 0.01 s
-  formulation: parasitic
+  formulation: exact
