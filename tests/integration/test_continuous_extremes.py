@@ -13,6 +13,7 @@ import pytest
 from scipy.integrate import solve_ivp, trapezoid
 
 from bondlift.io.liftfile import load_preset, parse_lift
+from bondlift.numerics.dense import dense_solution
 from bondlift.scissor.geometry import angle_at_height
 from bondlift.scissor.reduced import ReducedClosedLoop
 from bondlift.scissor.simulation import prepare, run
@@ -66,7 +67,19 @@ def reference_motion(spec):
     error = spec.scenario.target_height - n * L * np.sin(theta)
     unlimited = pid.kp * error + integral + pid.kp * (error - filtered) / pid.tameness
     voltage = np.clip(unlimited, -pid.voltage_limit, pid.voltage_limit)
+    ratio = model.motor_ratio(theta)
+    body = model.body
+    generalised = (motor.torque_constant * current - motor.viscous_friction * ratio * rate) \
+        * ratio
+    acceleration = (generalised - 0.5 * body.mass_derivative(theta) * rate**2
+                    - body.potential_derivative(theta)) / body.mass(theta)
+    # the links and platform, as one free body: the ground pins carry their weight and
+    # the vertical inertial forces, sum m a_y = L (M_p n + m n^2) (cos th th'' - sin th th'^2)
+    masses = spec.platform.mass + 2 * n * spec.link.mass
+    vertical = L * (spec.platform.mass * n + spec.link.mass * n * n) * (
+        np.cos(theta) * acceleration - np.sin(theta) * rate**2)
     return {"time": time, "platform_height": n * L * np.sin(theta),
+            "support_force": spec.gravity * masses + vertical,
             "platform_velocity": n * L * np.cos(theta) * rate,
             "motor_current": current, "motor_torque": motor.torque_constant * current,
             "motor_speed": model.motor_ratio(theta) * rate,
@@ -163,3 +176,35 @@ def test_paper_move_speed_warning_fires_on_the_true_peak(paper_case):
     assert lift_run.summary["peak_platform_speed"] == pytest.approx(speed, rel=2e-3)
     fires = any("EN 1570-1" in w for w in lift_run.summary["warnings"])
     assert fires == (speed > 0.15)
+
+
+@pytest.mark.parametrize("case", ["issue_case", "paper_case"])
+def test_ground_support_peak_is_that_of_the_motion(case, request):
+    # the vertical force the fixed pin and the slider pin take from the links (on A1 and
+    # on B1: +fixed_y, -slide_y) against the reduced model's weight plus inertial forces
+    spec, lift_run, reference = request.getfixturevalue(case)
+    result = lift_run.result
+    dense = dense_solution(result.model, result.time, result.states, result.parameters,
+                           {"support": "pin_force_fixed_y - pin_force_slide_y"},
+                           rtol=1e-4, floors={"support": 1.0})
+    expected, when = peak(reference["time"], reference["support_force"])
+    assert dense.peak("support").value == pytest.approx(expected, rel=2e-3)
+    assert dense.peak("support").time == pytest.approx(when, abs=0.1e-3)
+    sampled = np.max(np.abs(lift_run.series["pin_force_fixed_y"]
+                            - lift_run.series["pin_force_slide_y"]))
+    assert sampled <= expected * (1 + 1e-6)
+
+
+def test_pin_envelopes_in_the_summary_are_peaks_of_the_motion(paper_case):
+    spec, lift_run, reference = paper_case
+    pins = lift_run.summary["structure"]["pin_forces"]
+    series = lift_run.series
+    for joint, envelope in pins.items():
+        axes = [c for c in series if c.startswith(f"pin_force_{joint}_")]
+        sampled = np.sqrt(sum(series[c] ** 2 for c in axes)).max()
+        assert envelope["max_force"] >= sampled * (1 - 1e-6), joint
+        height = np.interp(envelope["time"], reference["time"], reference["platform_height"])
+        assert envelope["platform_height"] == pytest.approx(height, abs=1e-6)
+    bending = lift_run.summary["structure"]["max_bending_moment"]
+    assert bending["magnitude"] > 0 and bending["link"] in {f"{s}{i}" for s in "AB"
+                                                           for i in (1, 2)}

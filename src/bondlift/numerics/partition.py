@@ -24,6 +24,7 @@ import numpy as np
 import scipy.linalg
 
 RANK_TOLERANCE = 1e-9  # |R_kk| / |R_00| below this counts as rank deficient
+CONDITION_LIMIT = 1e8  # cond(C_D) above this: the recovered momenta lose 8 digits or more
 
 
 @dataclass(frozen=True)

@@ -15,8 +15,9 @@ import numpy as np
 
 from bondlift.io.liftfile import LiftSpec
 from bondlift.numerics.compiled import CompiledModel
-from bondlift.numerics.dense import DenseSolution, states_at
+from bondlift.numerics.dense import dense_solution, states_at
 from bondlift.numerics.evaluation import at_points
+from bondlift.numerics.result import Result
 from bondlift.scissor.loads import lift_loads
 from bondlift.scissor.model import JOINT_AXES, joint_names
 
@@ -35,10 +36,19 @@ def pin_resultants(stages: int, formulation: str) -> dict[str, str]:
     return quantities
 
 
-def structural_summary(model: CompiledModel, dense: DenseSolution, parameters: np.ndarray,
-                       spec: LiftSpec, *, solver_rtol: float = 1e-6,
-                       solver_atol: float = 1e-8) -> dict:
+def structural_summary(result: Result, spec: LiftSpec, *, rtol: float = 1e-4,
+                       solver_rtol: float = 1e-6, solver_atol: float = 1e-8) -> dict:
     """Pin-force envelopes and link-load extremes of a run, JSON-ready.
+
+    Parameters
+    ----------
+    result
+        The run (its compiled model, output times, states and parameters).
+    spec
+        The lift.
+    rtol, solver_rtol, solver_atol
+        The dense solution's tolerance (relative to each pin's largest resultant) and
+        the integrator's, see :func:`~bondlift.numerics.dense.dense_solution`.
 
     Returns
     -------
@@ -48,8 +58,14 @@ def structural_summary(model: CompiledModel, dense: DenseSolution, parameters: n
         without the distributions); ``max_bending_moment``: the largest of all links
         (N m), with ``link``, ``time``, ``platform_height`` and ``position``.
     """
-    pins = [name for name in dense.names if name.startswith("pin_force_")]
-    peaks = {name: dense.peak(name) for name in pins}
+    quantities = {"platform_height": "platform_height",
+                  **pin_resultants(spec.stages, spec.scenario.formulation)}
+    floors = dict.fromkeys(quantities, PIN_FLOOR) | {"platform_height": 1e-6}
+    model, parameters = result.model, result.parameters
+    dense = dense_solution(model, result.time, result.states, parameters, quantities,
+                           rtol=rtol, floors=floors, solver_rtol=solver_rtol,
+                           solver_atol=solver_atol)
+    peaks = {name: dense.peak(name) for name in quantities if name.startswith("pin_force_")}
     pin_forces = {}
     for name, extreme in peaks.items():
         height = float(dense.at("platform_height", [extreme.time])[0])
@@ -60,7 +76,8 @@ def structural_summary(model: CompiledModel, dense: DenseSolution, parameters: n
     series = _series_at(model, times, states, parameters, spec)
     loads = lift_loads(series, spec).as_dict(distributions=False)
     return {"pin_forces": pin_forces, "links": loads["links"],
-            "max_bending_moment": loads["max_bending_moment"], "inertia": loads["inertia"]}
+            "max_bending_moment": loads["max_bending_moment"], "inertia": loads["inertia"],
+            "dense_nodes": len(dense.time)}
 
 
 def _series_at(model: CompiledModel, times: np.ndarray, states: np.ndarray,

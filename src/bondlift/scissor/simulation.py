@@ -26,6 +26,7 @@ from bondlift.numerics import native
 from bondlift.numerics.compiled import CompiledModel, StopEvent, compile_system
 from bondlift.numerics.dense import DenseSolution, dense_solution
 from bondlift.numerics.equilibrium import equilibrium
+from bondlift.numerics.partition import CONDITION_LIMIT
 from bondlift.numerics.result import Result
 from bondlift.numerics.simulate import simulate
 from bondlift.scissor.drives import (
@@ -35,7 +36,7 @@ from bondlift.scissor.drives import (
     holding_voltage_expression,
     motor_parameters,
 )
-from bondlift.scissor.envelopes import PIN_FLOOR, pin_resultants, structural_summary
+from bondlift.scissor.envelopes import structural_summary
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
 from bondlift.scissor.metrics import FLOORS, MoveContext, lift_summary, monitored_quantities
 from bondlift.scissor.model import (
@@ -234,6 +235,12 @@ class PreparedLift:
                              "formulation, drive, reference or controller actions); prepare "
                              "it separately", f"lift {spec.name!r}")
         parameters = design_parameters(spec)
+        condition = self.model.partition_condition({**self.hold_parameters, **parameters})
+        if not condition < CONDITION_LIMIT:
+            raise ModelError(f"the exact formulation's coordinate partition, chosen for the "
+                             f"compiled design, is ill-conditioned at this design's start "
+                             f"(condition number {condition:.3g}, limit {CONDITION_LIMIT:g}); "
+                             "prepare it separately", f"lift {spec.name!r}")
         initial = starting_state(self.model, {**self.hold_parameters, **parameters})
         return PreparedLift(spec, self.graph, self.model, initial, dict(self.hold_parameters),
                             parameters)
@@ -371,27 +378,18 @@ def _lift_run(prepared: PreparedLift, result: Result | None,
     blank = np.full(len(result.time), np.nan)
     series = {c: np.asarray(values.get(c, blank), float) for c in [*every, *extra]}
     series.pop("controller_unlimited", None)
-    # the full run (no column selection) also resolves the pin forces between output points
-    structural = columns is None
-    quantities = monitored_quantities(motor)
-    floors = dict(FLOORS)
-    if structural:
-        quantities.update(pin_resultants(spec.stages, spec.scenario.formulation))
-        floors.update(dict.fromkeys(quantities.keys() - FLOORS.keys(), PIN_FLOOR))
-    tolerances = {"solver_rtol": result.statistics.get("rtol", 1e-6),
+    tolerances = {"rtol": DENSE_RTOL, "solver_rtol": result.statistics.get("rtol", 1e-6),
                   "solver_atol": result.statistics.get("atol", 1e-8)}
     dense, summary = None, {"warnings": []}
     try:
         if len(result.time) >= 2:
             dense = dense_solution(result.model, result.time, result.states,
-                                   result.parameters, quantities, rtol=DENSE_RTOL,
-                                   floors=floors, **tolerances)
+                                   result.parameters, monitored_quantities(motor),
+                                   floors=FLOORS, **tolerances)
             summary = lift_summary(series, dense, move_context(spec))
             summary["warnings"] += rating_warnings(summary, spec)
-            if structural:
-                summary["structure"] = structural_summary(result.model, dense,
-                                                          result.parameters, spec,
-                                                          **tolerances)
+            if columns is None:  # the full run: pin forces resolved between output points too
+                summary["structure"] = structural_summary(result, spec, **tolerances)
     except SimulationError:
         if result.status == "complete":
             raise

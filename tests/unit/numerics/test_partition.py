@@ -177,3 +177,19 @@ def test_choice_does_not_depend_on_the_units_of_the_momenta():
     scaled = choose_partition(jacobian * scales, list(range(6)), 6)
     assert plain.dependent == scaled.dependent
     assert plain.independent == scaled.independent
+
+
+def test_partition_records_its_configuration_and_checks_other_designs():
+    # the exact lift's partition is chosen at the compiled start (5 m); the condition
+    # number at another design's start grows towards the singular fully raised lift
+    from bondlift.io.liftfile import load_preset
+    from bondlift.scissor.simulation import prepare
+
+    prepared = prepare(load_preset("paper-2stage"))
+    model = prepared.model
+    partition = model.partition
+    assert partition.configuration is not None and partition.parameters is not None
+    assert len(partition.configuration) == len(model.full_state_names)
+    assert model.partition_condition() == pytest.approx(partition.condition, rel=1e-9)
+    conditions = [model.partition_condition({"initial_height": h}) for h in (5.0, 7.9, 7.99)]
+    assert conditions == sorted(conditions) and conditions[-1] > 10 * conditions[0]
