@@ -125,16 +125,32 @@ def _range(values: np.ndarray, bound: float | None) -> tuple[float, float]:
     return low - 0.12 * span, high + 0.12 * span
 
 
+def _draw_envelope(axis, envelope) -> None:
+    """The motor's peak and continuous envelopes, in the first quadrant and mirrored
+    into the third (lowering drives the motor the other way)."""
+    curves = ((envelope.peak_speed, envelope.peak_torque, "peak envelope (voltage and "
+               "current limits)", _LIMIT),
+              (envelope.continuous_speed, envelope.continuous_torque,
+               "continuous (rated) envelope", _RATING))
+    for speed, torque, label, style in curves:
+        if speed is None or torque is None:
+            continue
+        speed, torque = np.asarray(speed, float), np.asarray(torque, float)
+        axis.plot(speed, torque, label=label, **style)
+        axis.plot(-speed, -torque, **style)
+
+
 def plot_torque_speed(series: Series, limits: MotorLimits | None = None, *,
-                      peak_torque: float | None = None,
+                      peak_torque: float | None = None, envelope=None,
                       title: str | None = "Torque-speed plane") -> Figure | None:
     """The motor's operating points over the move on its torque-speed plane.
 
     The points (motor speed, motor torque) of every output sample, coloured by time,
     with the steady voltage-limit lines ``K (±V - K w)/R``, the current limit
-    (``±K I_max``) and the ratings where they are known. ``peak_torque`` (N·m, the
-    summary's peak of the continuous solution, which the output samples may step over)
-    is drawn as a line.
+    (``±K I_max``) and the ratings where they are known; or, given ``envelope`` (a
+    :class:`bondlift.scissor.ratings.TorqueSpeedEnvelope`), the motor's peak and
+    continuous envelopes instead. ``peak_torque`` (N·m, the summary's peak of the
+    continuous solution, which the output samples may step over) is drawn as a line.
 
     Returns
     -------
@@ -155,17 +171,21 @@ def plot_torque_speed(series: Series, limits: MotorLimits | None = None, *,
     w_low, w_high = _range(speed[finite], limits.max_speed)
     t_low, t_high = _range(torque[finite], peak_torque)
     grid = np.linspace(w_low, w_high, 200)
-    for sign in (1.0, -1.0):
-        line = voltage_limit_line(limits, grid, sign)
-        if line is not None:
-            axis.plot(grid, line, label="voltage limit, steady" if sign > 0 else None,
-                      **_LIMIT)
-    if limits.current_limit is not None and limits.torque_constant is not None:
+    if envelope is not None:
+        _draw_envelope(axis, envelope)
+    else:
+        for sign in (1.0, -1.0):
+            line = voltage_limit_line(limits, grid, sign)
+            if line is not None:
+                axis.plot(grid, line, label="voltage limit, steady" if sign > 0 else None,
+                          **_LIMIT)
+    if envelope is None and limits.current_limit is not None and \
+            limits.torque_constant is not None:
         bound = limits.torque_constant * limits.current_limit
         axis.axhline(bound, label=f"current limit (±{bound:.3g} N·m)",
                      **{**_LIMIT, "color": "tab:orange"})
         axis.axhline(-bound, **{**_LIMIT, "color": "tab:orange"})
-    if limits.rated_torque is not None:
+    if envelope is None and limits.rated_torque is not None:
         axis.axhline(limits.rated_torque, label=f"rated torque {limits.rated_torque:.3g} N·m",
                      **_RATING)
         axis.axhline(-limits.rated_torque, **_RATING)

@@ -26,6 +26,7 @@ from bondlift.reporting.animation import animate_lift
 from bondlift.reporting.plots import save_figure
 from bondlift.scissor.metrics import EN1570_SPEED, UL2344_LOWERING
 from bondlift.scissor.outputs import Artifacts, write_partial_run, write_run_data
+from bondlift.scissor.ratings import torque_speed_envelope
 from bondlift.scissor.simulation import LiftRun, PreparedLift, prepare, run
 
 Series = Mapping[str, np.ndarray]
@@ -60,6 +61,11 @@ def _speed_limits(series: Series, spec: LiftSpec, summary: Mapping) -> Figure:
         peak=(when, speed) if speed is not None and when is not None else None)
 
 
+def _envelope(spec: LiftSpec):
+    motor = spec.drive.type == "motor" and spec.drive.motor is not None
+    return torque_speed_envelope(spec) if motor and spec.controller is not None else None
+
+
 FIGURES: dict[str, tuple[str, FigureMaker]] = {
     "paper": ("the paper's four plots of the move: platform height, driving-link "
               "(slider) displacement, velocity and acceleration",
@@ -71,7 +77,7 @@ FIGURES: dict[str, tuple[str, FigureMaker]] = {
                                                                    motor_limits(spec))),
     "torque_speed": ("operating points on the motor's torque-speed plane",
                      lambda series, spec, summary: drive_plots.plot_torque_speed(
-                         series, motor_limits(spec),
+                         series, motor_limits(spec), envelope=_envelope(spec),
                          peak_torque=summary.get("peak_motor_torque"))),
     "energy": ("electrical and shaft power, energy drawn",
                lambda series, spec, summary: drive_plots.plot_energy(series)),
