@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from bondlift.io.liftfile import LiftSpec, load_preset
-from bondlift.reporting.lift_plots import pin_force_magnitudes, plot_formulations
+from bondlift.reporting.lift_plots import pin_force_magnitudes, plot_formulations, ringing_joint
 from bondlift.reporting.lift_report import RunMetadata, Section, write_lift_report
 from bondlift.reporting.plots import new_figure, save_figure
 from bondlift.reporting.report import format_value, table_html
@@ -214,10 +214,13 @@ def _comparison_section(runs: Mapping[str, tuple[LiftSpec, LiftRun]], spec: Lift
     table = table_html(("", *names), rows, numeric=(False, *(True,) * len(names)))
     figures = []
     for move in MOVES:
-        series = {formulation: runs[f"{move} {formulation}"][1].series
-                  for formulation in FORMULATIONS}
-        figure = plot_formulations(series, window=0.5, title=f"Move {move}: exact and "
-                                   "parasitic pins, first half second")
+        moves = {formulation: runs[f"{move} {formulation}"][1] for formulation in FORMULATIONS}
+        # the joint is chosen on the common output grid, drawn at every resolved point
+        joint = ringing_joint({name: run.series for name, run in moves.items()})
+        figure = plot_formulations({name: run.plotted for name, run in moves.items()},
+                                   window=0.5, joints=[joint] if joint else [],
+                                   title=f"Move {move}: exact and parasitic pins, first half "
+                                   "second")
         png, _ = save_figure(figure, folder / f"{move}_formulations")
         figures.append((png, f"move {move}: platform height, slider acceleration and the "
                              "pin force that differs most, exact against parasitic pins"))
@@ -242,9 +245,9 @@ def _comparison_section(runs: Mapping[str, tuple[LiftSpec, LiftRun]], spec: Lift
         "the settling time, the RMS torque and the energy. The pin stiffness is not a "
         "measured property of the lift but a numerical device, so the exact pins are the "
         "reference; the parasitic model also needs many more solver steps for its stiff "
-        "pin states. (The figures show the output samples, every "
-        f"{format_value(spec.scenario.output_step)} s: enough to see the ringing, not its "
-        "true frequency.)")
+        "pin states. (The figures draw the solution at the output points, every "
+        f"{format_value(spec.scenario.output_step)} s, and at the points its dense "
+        "solution added where the drive and the pin forces change fast.)")
     return Section("Exact and parasitic pins: the paper's two experiments",
                    ("Both of the paper's experiments (5 m -> 6 m and 5 m -> 4 m, step "
                     "reference) run on the paper-2stage preset twice: with ideal pins (the "

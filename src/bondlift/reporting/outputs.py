@@ -135,7 +135,7 @@ def write_outputs(run: LiftRun, spec: LiftSpec, folder: str | Path, *, name: str
         Every file written, figures by role.
     """
     artifacts = write_run_data(run, spec, folder, name=name)
-    figures = write_figures(run.series, spec, artifacts.folder, summary=run.summary,
+    figures = write_figures(run.plotted, spec, artifacts.folder, summary=run.summary,
                             name=name)
     gif = None
     if animation:

@@ -10,6 +10,7 @@ times of the pin peaks.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -36,8 +37,27 @@ def pin_resultants(stages: int, formulation: str) -> dict[str, str]:
     return quantities
 
 
+@dataclass(frozen=True, eq=False)
+class StructuralLoads:
+    """The structural summary of a run and the nodes it was evaluated at.
+
+    Attributes
+    ----------
+    summary
+        JSON-ready, see :func:`structural_summary`.
+    time, states
+        The nodes (s) of the pin forces' dense solution and the pin peak times, with the
+        model's state there: the pin forces are resolved on them.
+    """
+
+    summary: dict
+    time: np.ndarray
+    states: np.ndarray
+
+
 def structural_summary(result: Result, spec: LiftSpec, *, rtol: float = 1e-4,
-                       solver_rtol: float = 1e-6, solver_atol: float = 1e-8) -> dict:
+                       solver_rtol: float = 1e-6, solver_atol: float = 1e-8
+                       ) -> StructuralLoads:
     """Pin-force envelopes and link-load extremes of a run, JSON-ready.
 
     Parameters
@@ -52,8 +72,9 @@ def structural_summary(result: Result, spec: LiftSpec, *, rtol: float = 1e-4,
 
     Returns
     -------
-    dict
-        ``pin_forces``: joint to ``{"max_force" (N), "time" (s), "platform_height" (m)}``;
+    StructuralLoads
+        Its ``summary``: ``pin_forces``, joint to ``{"max_force" (N), "time" (s),
+        "platform_height" (m)}``;
         ``links``: link name to its extremes (:class:`~bondlift.scissor.loads.LinkLoads`
         without the distributions); ``max_bending_moment``: the largest of all links
         (N m), with ``link``, ``time``, ``platform_height`` and ``position``.
@@ -75,9 +96,10 @@ def structural_summary(result: Result, spec: LiftSpec, *, rtol: float = 1e-4,
                               solver_rtol=solver_rtol, solver_atol=solver_atol)
     series = _series_at(model, times, states, parameters, spec)
     loads = lift_loads(series, spec).as_dict(distributions=False)
-    return {"pin_forces": pin_forces, "links": loads["links"],
-            "max_bending_moment": loads["max_bending_moment"], "inertia": loads["inertia"],
-            "dense_nodes": len(dense.time)}
+    summary = {"pin_forces": pin_forces, "links": loads["links"],
+               "max_bending_moment": loads["max_bending_moment"], "inertia": loads["inertia"],
+               "dense_nodes": len(dense.time)}
+    return StructuralLoads(summary, times, states)
 
 
 def _series_at(model: CompiledModel, times: np.ndarray, states: np.ndarray,

@@ -26,6 +26,7 @@ from bondlift.numerics import native
 from bondlift.numerics.compiled import CompiledModel, StopEvent, compile_system
 from bondlift.numerics.dense import DenseSolution, dense_solution
 from bondlift.numerics.equilibrium import equilibrium
+from bondlift.numerics.evaluation import at_points
 from bondlift.numerics.partition import CONDITION_LIMIT
 from bondlift.numerics.result import Result
 from bondlift.numerics.simulate import simulate
@@ -36,7 +37,7 @@ from bondlift.scissor.drives import (
     holding_voltage_expression,
     motor_parameters,
 )
-from bondlift.scissor.envelopes import structural_summary
+from bondlift.scissor.envelopes import StructuralLoads, structural_summary
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
 from bondlift.scissor.metrics import FLOORS, MoveContext, lift_summary, monitored_quantities
 from bondlift.scissor.model import (
@@ -292,12 +293,22 @@ class LiftRun:
     dense
         The continuous solution of the monitored quantities, or ``None`` for a run of
         fewer than two points.
+    resolved
+        The columns of ``series`` at the output points and at the times the dense
+        solutions added where the motion changes fast (start-up spikes, pin ringing):
+        what plots draw. ``None`` for a run that keeps only some columns.
     """
 
     series: dict[str, np.ndarray]
     summary: dict
     result: Result
     dense: DenseSolution | None = None
+    resolved: dict[str, np.ndarray] | None = None
+
+    @property
+    def plotted(self) -> dict[str, np.ndarray]:
+        """:attr:`resolved` where there is one, else :attr:`series`."""
+        return self.resolved if self.resolved is not None else self.series
 
     @property
     def columns(self) -> list[str]:
@@ -380,7 +391,7 @@ def _lift_run(prepared: PreparedLift, result: Result | None,
     series.pop("controller_unlimited", None)
     tolerances = {"rtol": DENSE_RTOL, "solver_rtol": result.statistics.get("rtol", 1e-6),
                   "solver_atol": result.statistics.get("atol", 1e-8)}
-    dense, summary = None, {"warnings": []}
+    dense, summary, resolved = None, {"warnings": []}, None
     try:
         if len(result.time) >= 2:
             dense = dense_solution(result.model, result.time, result.states,
@@ -389,7 +400,9 @@ def _lift_run(prepared: PreparedLift, result: Result | None,
             summary = lift_summary(series, dense, move_context(spec))
             summary["warnings"] += rating_warnings(summary, spec)
             if columns is None:  # the full run: pin forces resolved between output points too
-                summary["structure"] = structural_summary(result, spec, **tolerances)
+                structure = structural_summary(result, spec, **tolerances)
+                summary["structure"] = structure.summary
+                resolved = _resolved_series(result, list(series), dense, structure)
     except SimulationError:
         if result.status == "complete":
             raise
@@ -398,7 +411,22 @@ def _lift_run(prepared: PreparedLift, result: Result | None,
     summary["solver"] = dict(result.statistics)
     if dense is not None:
         summary["solver"]["dense_nodes"] = len(dense.time)
-    return LiftRun(series, summary, result, dense)
+    return LiftRun(series, summary, result, dense, resolved)
+
+
+def _resolved_series(result: Result, columns: list[str], dense: DenseSolution,
+                     structure: StructuralLoads) -> dict[str, np.ndarray]:
+    """``columns`` at the nodes of both dense solutions (output points and the times the
+    refinement added where the drive or the pin forces change fast)."""
+    time = np.concatenate([dense.time, structure.time])
+    time, first = np.unique(time, return_index=True)
+    states = np.vstack([dense.states, structure.states])[first]
+    names = tuple(c for c in columns if c != "time" and c in result.model.output_names)
+    values = at_points(result.model.output_subset(names, len(time)), time, result.parameters,
+                       states)
+    blank = np.full(len(time), np.nan)
+    resolved = {"time": time, **{name: values[i] for i, name in enumerate(names)}}
+    return {c: resolved.get(c, blank) for c in columns}
 
 
 def move_context(spec: LiftSpec) -> MoveContext:
