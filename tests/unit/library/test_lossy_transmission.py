@@ -92,7 +92,7 @@ def test_self_locking_screw_holds_a_hanging_load_up_to_a_slow_creep():
     efficiency = Efficiency(0.4, -0.2, transition_flow=w_s, load_time=0.03, load0=-500.0)
     bg = hanging_load(efficiency)
     system = derive_equations(bg)
-    assert system.derivative_storage == ["mass"]  # rigidly coupled: eliminated, still
+    assert list(system.derivative_storage) == ["mass"]  # rigidly coupled: eliminated, still
     result = simulate(compile_system(system), 5.0, 0.1, rtol=1e-10, atol=1e-12)
     mu_f, mu_b = 1.5, 1.2
     t = ((mu_f + mu_b) / 2 - np.sqrt(((mu_f + mu_b) / 2) ** 2 - 4 * (mu_f - mu_b) / 2)) \
