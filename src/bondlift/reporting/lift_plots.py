@@ -24,6 +24,7 @@ from matplotlib import colormaps
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.patches import Rectangle
 
 from bondlift.reporting.plots import new_figure
 
@@ -505,3 +506,90 @@ def plot_formulations(runs: Mapping[str, Series], *, window: float = 1.0,
     figure.align_ylabels(axes)
     figure.tight_layout()
     return figure
+
+
+def _port_position(port: str, stages: int, length: float, angle: float) -> tuple[float, float]:
+    """Where a port of :func:`~bondlift.scissor.model.joint_connections` is (m, m)."""
+    s, h = length * np.cos(angle), length * np.sin(angle)
+    fixed = {"base": (0.0, 0.0), "slider": (s, 0.0), "platform.pin": (0.0, stages * h),
+             "platform.roller": (s, stages * h)}
+    if port in fixed:
+        return fixed[port]
+    link, _, point = port.partition(".")
+    stage = int(link[1:])
+    bottom, top = (stage - 1) * h, stage * h
+    ends = {"A": ((0.0, bottom), (s, top)), "B": ((s, bottom), (0.0, top))}[link[0]]
+    if point == "C":
+        return s / 2, (stage - 0.5) * h
+    return ends[0] if point == "A" else ends[1]
+
+
+def plot_schematic(stages: int, length: float, height: float,
+                   joints: Sequence[tuple[str, str, str]], *,
+                   load_position: float | None = None,
+                   title: str | None = "The lift and its pins") -> Figure:
+    """The lift drawn at platform height ``height`` (m), every joint labelled with the
+    name its ``pin_force_<joint>_x``/``_y`` columns carry.
+
+    Parameters
+    ----------
+    stages, length
+        n and the link length L (m).
+    height
+        Platform height H (m), ``0 < H < n L``.
+    joints
+        ``(name, first port, second port)`` of every joint
+        (:func:`~bondlift.scissor.model.joint_connections`).
+    load_position
+        Where the platform's load acts (m from the top pin), marked with an arrow.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One axis in metres, equal scales.
+    """
+    angle = float(np.arcsin(height / (stages * length)))
+    s, h = length * np.cos(angle), length * np.sin(angle)
+    figure = new_figure(7.0, max(3.5, 1.3 + 1.7 * stages))
+    axis = figure.add_subplot(1, 1, 1)
+    for i in range(1, stages + 1):
+        for name in (f"A{i}", f"B{i}"):
+            (x0, y0), (x1, y1) = (_port_position(f"{name}.{end}", stages, length, angle)
+                                  for end in "AB")
+            axis.plot([x0, x1], [y0, y1], color="#446", lw=3, solid_capstyle="round")
+            axis.annotate(name, (x0 + 0.27 * (x1 - x0), y0 + 0.27 * (y1 - y0)), color="#446",
+                          fontsize=8, ha="center", va="center",
+                          bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none"})
+    top = stages * h
+    margin = 0.25 * s
+    axis.plot([-margin, s + margin], [top, top], color="#a60", lw=5, solid_capstyle="butt")
+    axis.plot([-margin, s + 2 * margin], [0, 0], color="#777", lw=2)
+    axis.add_patch(_slider_box(s, 0.06 * length))
+    if load_position is not None:
+        axis.annotate("load", (load_position, top), (load_position, top + 0.18 * length),
+                      ha="center", fontsize=8,
+                      arrowprops={"arrowstyle": "-|>", "color": "#a60"})
+    for name, first, _ in joints:
+        x, y = _port_position(first, stages, length, angle)
+        axis.plot([x], [y], "o", color="white", mec="#c22", mew=1.5, ms=7, zorder=3)
+        if first.endswith(".C"):  # a cross pin: its label beside it, clear of the links
+            axis.annotate(name, (x, y), (x + 0.07 * length, y), fontsize=8, color="#c22",
+                          ha="left", va="center", zorder=4)
+            continue
+        dx = -0.06 * length if x < s / 4 else 0.06 * length
+        axis.annotate(name, (x, y), (x + dx, y + 0.035 * length), fontsize=8, color="#c22",
+                      ha="right" if dx < 0 else "left", va="bottom", zorder=4)
+    axis.set_aspect("equal")
+    axis.set_xlim(-0.45 * length, s + 0.45 * length)
+    axis.set_ylim(-0.12 * length, top + 0.3 * length)
+    axis.set_xlabel("x (m), along the base from the fixed pin")
+    axis.set_ylabel("height (m)")
+    if title:
+        axis.set_title(f"{title} (H = {height:.3g} m)")
+    axis.grid(True, alpha=0.3)
+    figure.tight_layout()
+    return figure
+
+
+def _slider_box(s: float, size: float) -> Rectangle:
+    return Rectangle((s - size, -size / 2), 2 * size, size, fc="#ddd", ec="#777", zorder=2)

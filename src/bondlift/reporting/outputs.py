@@ -25,6 +25,7 @@ from bondlift.reporting import drive_plots, lift_plots
 from bondlift.reporting.animation import animate_lift
 from bondlift.reporting.plots import save_figure
 from bondlift.scissor.metrics import EN1570_SPEED, UL2344_LOWERING
+from bondlift.scissor.model import joint_connections
 from bondlift.scissor.outputs import Artifacts, write_partial_run, write_run_data
 from bondlift.scissor.ratings import torque_speed_envelope
 from bondlift.scissor.simulation import LiftRun, PreparedLift, prepare, run
@@ -66,7 +67,17 @@ def _envelope(spec: LiftSpec):
     return torque_speed_envelope(spec) if motor and spec.controller is not None else None
 
 
+def _schematic(series: Series, spec: LiftSpec, summary: Mapping) -> Figure:
+    load = spec.platform.load_position
+    return lift_plots.plot_schematic(
+        spec.stages, spec.link.length, spec.scenario.initial_height,
+        joint_connections(spec.stages),
+        load_position=load if load is not None else spec.link.length / 2)
+
+
 FIGURES: dict[str, tuple[str, FigureMaker]] = {
+    "schematic": ("the lift at its initial height, each pin labelled as its "
+                  "pin_force_<joint>_x/_y columns are", _schematic),
     "paper": ("the paper's four plots of the move: platform height, driving-link "
               "(slider) displacement, velocity and acceleration",
               lambda series, spec, summary: lift_plots.plot_paper_figures(series)),
