@@ -7,6 +7,10 @@ that says what to do; ``str(err)`` is the one line the command line prints.
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Iterable
+from typing import Any
+
 
 class BondliftError(Exception):
     """Base class of all errors raised for bad input or failed analysis.
@@ -66,8 +70,23 @@ class AlgebraicLoopError(BondliftError):
 class SimulationError(BondliftError):
     """The numerical solver failed; the partial result is attached as ``partial``."""
 
-    partial = None
+    # a numerics Result (or an application's partial run): typed Any because errors sit
+    # below every layer that defines one
+    partial: Any = None
 
 
 class NetlistError(BondliftError):
     """A netlist (YAML) file is malformed."""
+
+
+def closest(name: str, candidates: Iterable[str]) -> str | None:
+    """The candidate closest to ``name`` (difflib), or ``None``: the one look-up every
+    "unknown name" message uses."""
+    match = difflib.get_close_matches(str(name), [str(c) for c in candidates], n=1)
+    return match[0] if match else None
+
+
+def did_you_mean(name: str, candidates: Iterable[str]) -> str:
+    """``" (did you mean 'x'?)"`` for the :func:`closest` candidate to ``name``, or ``""``."""
+    match = closest(name, candidates)
+    return f" (did you mean {match!r}?)" if match is not None and match != name else ""

@@ -6,14 +6,13 @@ hand it to :mod:`bondlift.cli.lift_commands`."""
 from __future__ import annotations
 
 import argparse
-import difflib
 import json
 from pathlib import Path
 
 from bondlift.cli.progress import SimulationProgress
 from bondlift.core.causality import assign_causality
 from bondlift.core.equations import derive_equations
-from bondlift.errors import BondliftError, ModelError, SimulationError
+from bondlift.errors import BondliftError, ModelError, SimulationError, closest
 from bondlift.io.files import atomic_write
 from bondlift.io.netlist import METHODS, Netlist, load_netlist
 from bondlift.numerics.compiled import CompiledModel, StopEvent, compile_system
@@ -55,10 +54,8 @@ def register(commands: argparse._SubParsersAction) -> None:
 
 def component_library() -> dict:
     """Library components available to netlists by type name."""
-    try:
-        from bondlift.library.registry import COMPONENTS
-    except ImportError:  # the library is optional for the engine
-        return {}
+    from bondlift.library.registry import COMPONENTS
+
     return COMPONENTS
 
 
@@ -128,8 +125,8 @@ def check_outputs(model: CompiledModel, outputs: list[str]) -> None:
     known = set(model.output_names) | set(model.state_names)
     for name in outputs:
         if name not in known:
-            close = difflib.get_close_matches(name, sorted(known), n=1)
-            hint = f"did you mean {close[0]!r}?" if close else "use ELEMENT.e, .f, .power, " \
+            match = closest(name, sorted(known))
+            hint = f"did you mean {match!r}?" if match else "use ELEMENT.e, .f, .power, " \
                 ".p (I), .q (C), a signal or an integrator"
             raise ModelError(f"unknown output; {hint}", f"outputs: {name!r}")
 

@@ -267,7 +267,7 @@ def assign_causality(graph: BondGraph) -> CausalGraph:
     try:
         _fixed_strokes(state)
         _sources(state)
-        _storage(state, diagnostics)
+        _storage(state)
         _resistors(state, diagnostics)
         _remaining(state, diagnostics)
     except _CausalConflictError as conflict:
@@ -301,7 +301,7 @@ def _sources(state: _Assignment) -> None:
                          f"{element.kind.value} {name!r}")
 
 
-def _storage(state: _Assignment, diagnostics: list[Diagnostic]) -> None:
+def _storage(state: _Assignment) -> None:
     for name, element in state.graph.elements.items():
         if not element.kind.is_storage:
             continue
