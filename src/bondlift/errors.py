@@ -80,13 +80,30 @@ class NetlistError(BondliftError):
 
 
 def closest(name: str, candidates: Iterable[str]) -> str | None:
-    """The candidate closest to ``name`` (difflib), or ``None``: the one look-up every
-    "unknown name" message uses."""
+    """The candidate closest to ``name`` (difflib), or ``None``.
+
+    The one look-up every "unknown name" message uses.
+
+    Parameters
+    ----------
+    name
+        The name given.
+    candidates
+        The valid names.
+    """
     match = difflib.get_close_matches(str(name), [str(c) for c in candidates], n=1)
     return match[0] if match else None
 
 
 def did_you_mean(name: str, candidates: Iterable[str]) -> str:
-    """``" (did you mean 'x'?)"`` for the :func:`closest` candidate to ``name``, or ``""``."""
+    """``" (did you mean 'x'?)"`` for the :func:`closest` candidate to ``name``, or ``""``.
+
+    Parameters
+    ----------
+    name
+        The name given.
+    candidates
+        The valid names.
+    """
     match = closest(name, candidates)
     return f" (did you mean {match!r}?)" if match is not None and match != name else ""

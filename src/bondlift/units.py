@@ -16,7 +16,7 @@ from bondlift.errors import UnitError
 STANDARD_GRAVITY = 9.80665
 """Standard gravity g_n (m/s^2)."""
 
-_REGISTRY = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+_REGISTRY: pint.UnitRegistry = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
 _REGISTRY.define("rpm = revolution / minute")
 
 
@@ -36,7 +36,13 @@ _NUMBER_TEXT = re.compile(_NUMBER + r"\s*$")
 
 
 def is_quantity_text(text: str) -> bool:
-    """True for text like ``"50 N/m"``: a number, a space, then units (not an expression)."""
+    """True for text like ``"50 N/m"``: a number, a space, then units (not an expression).
+
+    Parameters
+    ----------
+    text
+        The text of a value.
+    """
     return bool(_QUANTITY_TEXT.match(text))
 
 

@@ -104,7 +104,13 @@ LOCAL_VARIABLES: dict[ElementType, dict[str, tuple[str, ...]]] = {
 
 # Variables an element exposes to expressions and outputs as NAME.<variable>.
 def exposed_variables(kind: ElementType) -> tuple[str, ...]:
-    """Return the variable suffixes element ``kind`` exposes (``e``, ``f``, ``p``, ...)."""
+    """Return the variable suffixes element ``kind`` exposes (``e``, ``f``, ``p``, ...).
+
+    Parameters
+    ----------
+    kind
+        The element type.
+    """
     if kind is ElementType.I:
         return ("e", "f", "p", "power")
     if kind is ElementType.C:

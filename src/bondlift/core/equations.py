@@ -104,8 +104,9 @@ class AlgebraicLoop:
 
 @dataclass(frozen=True)
 class EquationSystem:
-    """``x' = F(t, x, p, z)`` with ``A(t, x, p) z = b(t, x, p)`` and outputs: the only thing
-    numerics see (the contract is written in this module's docstring).
+    """``x' = F(t, x, p, z)`` with ``A(t, x, p) z = b(t, x, p)`` and outputs.
+
+    The only thing numerics see (the contract is written in this module's docstring).
 
     Attributes
     ----------
@@ -286,6 +287,8 @@ class _Deriver:
         self.aliases[f"{name}.e"] = e
         self.aliases[f"{name}.f"] = element_flow
         self.aliases[f"{name}.power"] = e * element_flow
+        if element.law is None:  # validation gives every one-port its law
+            raise ModelError("a one-port needs a constitutive law", f"element {name!r}")
         key, law = element.law
         kind = element.kind
         if kind.is_storage and self.causal.storage_causality(name) == "derivative":

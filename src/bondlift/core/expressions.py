@@ -25,7 +25,13 @@ RESERVED = frozenset({"t", "pi"})
 
 
 def symbol(name: str) -> sp.Symbol:
-    """Return the sympy symbol bondlift uses for ``name`` (all symbols are real)."""
+    """Return the sympy symbol bondlift uses for ``name`` (all symbols are real).
+
+    Parameters
+    ----------
+    name
+        A variable, parameter or state name, e.g. ``"mass.p"``.
+    """
     return sp.Symbol(name, real=True)
 
 
@@ -174,5 +180,11 @@ def parse_expression(value: str | float | int, where: str = "") -> sp.Expr:
 
 
 def names_in(expression: sp.Expr) -> set[str]:
-    """Return the names of the free symbols of ``expression`` (without ``t``)."""
+    """Return the names of the free symbols of ``expression`` (without ``t``).
+
+    Parameters
+    ----------
+    expression
+        A parsed expression.
+    """
     return {s.name for s in expression.free_symbols if s != TIME}

@@ -37,7 +37,15 @@ _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
 
 
 def check_name(name: str, what: str) -> str:
-    """Return ``name`` if it is a valid identifier for ``what``; else raise ModelError."""
+    """Return ``name`` if it is a valid identifier for ``what``; else raise ModelError.
+
+    Parameters
+    ----------
+    name
+        The name to check: letters, digits and ``_``, parts joined by ``.``.
+    what
+        What is named (``"element"``, ``"parameter"``, ...), for the message.
+    """
     if (not isinstance(name, str) or not _NAME.match(name)
             or any(keyword.iskeyword(part) for part in name.split("."))):
         raise ModelError(f"{name!r} is not a valid name (letters, digits and _, "
@@ -304,14 +312,32 @@ class BondGraph:
 
 
 def check_bound(value: float, minimum: float, strict: bool, where: str) -> None:
-    """Raise ModelError if ``value`` is below ``minimum`` (or equal to it when ``strict``)."""
+    """Raise ModelError if ``value`` is below ``minimum`` (or equal to it when ``strict``).
+
+    Parameters
+    ----------
+    value, minimum
+        The number and its bound, in one unit.
+    strict
+        Whether ``value == minimum`` is out of bounds too.
+    where
+        The parameter, for the message.
+    """
     if value < minimum or (strict and value == minimum):
         relation = ">" if strict else ">="
         raise ModelError(f"must be {relation} {minimum:g}, got {value:g}", where)
 
 
 def element_type_of(kind: str | ElementType | int, where: str) -> ElementType:
-    """Return the :class:`ElementType` for ``kind`` or raise a ModelError listing valid types."""
+    """Return the :class:`ElementType` for ``kind`` or raise a ModelError listing valid types.
+
+    Parameters
+    ----------
+    kind
+        An element type or its name (``"C"``, ``"MTF"``, ``"1"``, ...).
+    where
+        The element, for the message.
+    """
     try:
         return ElementType(str(kind))
     except ValueError:
@@ -384,8 +410,8 @@ def _merge_instance(flat: BondGraph, instance: Instance, port_map: dict[str, str
         flat.integrators[prefix + name] = Integrator(moved(integ.rate), moved(integ.initial))
     for name, value in inner.initial.items():
         flat.initial[prefix + name] = moved(value)
-    for port, element in inner.ports.items():
-        port_map[prefix + port] = prefix + element
+    for port, exposed in inner.ports.items():
+        port_map[prefix + port] = prefix + exposed
 
 
 def _validate_flat(flat: BondGraph) -> None:
@@ -404,9 +430,9 @@ def _validate_flat(flat: BondGraph) -> None:
                              f"bond {bond.tail} -> {bond.head}")
     for element in elements.values():
         _validate_ports(flat, element)
-    for port, element in flat.ports.items():
-        if element not in elements:
-            raise ModelError(f"port {port!r} exposes unknown element {element!r}",
+    for port, exposed in flat.ports.items():
+        if exposed not in elements:
+            raise ModelError(f"port {port!r} exposes unknown element {exposed!r}",
                              f"component {flat.name!r}")
     _validate_names(flat)
 

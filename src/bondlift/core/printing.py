@@ -18,8 +18,16 @@ if TYPE_CHECKING:
 
 
 def system_text(system: EquationSystem) -> str:
-    """The state equations as text, one line per state, then the eliminated storage, the
-    ideal constraints and the solved algebraic loops as comments."""
+    """The state equations as text, one line per state.
+
+    The eliminated storage, the ideal constraints and the solved algebraic loops follow
+    as comments.
+
+    Parameters
+    ----------
+    system
+        The equations to print.
+    """
     rates, _ = system.explicit()
     lines = [f"model {system.name!r}: {len(system.states)} states, "
              f"{len(system.parameters)} parameters"]
@@ -40,7 +48,13 @@ def system_text(system: EquationSystem) -> str:
     return "\n".join(lines)
 
 def system_latex(system: EquationSystem) -> str:
-    """The state equations as a LaTeX ``align`` environment."""
+    """The state equations as a LaTeX ``align`` environment.
+
+    Parameters
+    ----------
+    system
+        The equations to print.
+    """
     rates, _ = system.explicit()
     names = _latex_names(system)
     rows = []
@@ -52,7 +66,13 @@ def system_latex(system: EquationSystem) -> str:
 
 
 def to_text(expression: sp.Expr) -> str:
-    """Print a sympy expression in bondlift's expression grammar (re-parseable)."""
+    """Print a sympy expression in bondlift's expression grammar (re-parseable).
+
+    Parameters
+    ----------
+    expression
+        The expression; ``parse_expression(to_text(expression))`` gives it back.
+    """
     return _GrammarPrinter().doprint(expression)
 
 

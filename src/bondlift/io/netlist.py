@@ -193,7 +193,17 @@ def load_netlist(path: str | Path,
 
 def parse_netlist(text: str, library: Mapping[str, ComponentFactory] | None = None,
                   source: str = "") -> Netlist:
-    """Parse netlist text (see :func:`load_netlist`)."""
+    """Parse netlist text (see :func:`load_netlist`).
+
+    Parameters
+    ----------
+    text
+        The YAML text of a netlist.
+    library
+        Component factories by ``type`` name (e.g. ``bondlift.library.COMPONENTS``).
+    source
+        Where the text came from (a file name), for messages.
+    """
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
@@ -293,7 +303,17 @@ def _add_bond(graph: BondGraph, index: int, bond: Any) -> None:
 # ---------------------------------------------------------------------- writing
 def netlist_dict(graph: BondGraph, outputs: list[str] | None = None,
                  simulation: SimulationOptions | None = None) -> dict:
-    """The netlist mapping of ``graph``, flattened (components expanded)."""
+    """The netlist mapping of ``graph``, flattened (components expanded).
+
+    Parameters
+    ----------
+    graph
+        The bond graph to write.
+    outputs
+        Signal names for the ``outputs:`` list, if any.
+    simulation
+        Options for the ``simulate:`` section, if any.
+    """
     flat = graph.flatten()
     data: dict[str, Any] = {"bondgraph": flat.name}
     data["parameters"] = {name: float(value) for name, value in flat.parameters.items()}
@@ -328,7 +348,19 @@ def _law_text(name: str, kind: ElementType, key: str, law) -> str:
 
 def save_netlist(graph: BondGraph, path: str | Path, outputs: list[str] | None = None,
                  simulation: SimulationOptions | None = None) -> None:
-    """Write ``graph`` (flattened) as a netlist file, atomically."""
+    """Write ``graph`` (flattened) as a netlist file, atomically.
+
+    Parameters
+    ----------
+    graph
+        The bond graph to write.
+    path
+        The YAML file to write.
+    outputs
+        Signal names for the ``outputs:`` list, if any.
+    simulation
+        Options for the ``simulate:`` section, if any.
+    """
     data = netlist_dict(graph, outputs, simulation)
     with atomic_write(path) as handle:
         yaml.safe_dump(data, handle, sort_keys=False, default_flow_style=None, width=100)

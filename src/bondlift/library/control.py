@@ -234,13 +234,38 @@ def soft_minimum(a: str, b: str, width: str) -> str:
     ``min(a, b) - (width - min(|a - b|, width))^2/(4 width)``: exactly ``min(a, b)``
     where ``|a - b| >= width`` (so an equilibrium away from the corner is that of the
     plain min), below it by ``width/4`` at ``a = b``, with a continuous slope.
+
+    Parameters
+    ----------
+    a, b
+        Expressions (text) of the two values, in one unit.
+    width
+        Expression of the width of the rounded band, in the unit of ``a`` and ``b``.
+
+    Returns
+    -------
+    str
+        The expression of the soft minimum.
     """
     return (f"(min({a}, {b}) - (({width}) - min(abs(({a}) - ({b})), {width}))^2"
             f"/(4*({width})))")
 
 
 def soft_maximum(a: str, b: str, width: str) -> str:
-    """Expression of the C1 maximum of ``a`` and ``b``: ``-soft_minimum(-a, -b)``."""
+    """Expression of the C1 maximum of ``a`` and ``b``: ``-soft_minimum(-a, -b)``.
+
+    Parameters
+    ----------
+    a, b
+        Expressions (text) of the two values, in one unit.
+    width
+        Expression of the width of the rounded band, in the unit of ``a`` and ``b``.
+
+    Returns
+    -------
+    str
+        The expression of the soft maximum.
+    """
     return f"(-{soft_minimum(f'-({a})', f'-({b})', width)})"
 
 
@@ -248,8 +273,10 @@ def current_limiter(current_limit: float | str, resistance: float | str,
                     inductance: float | str, loop_time: float | str = 1e-3,
                     smoothing: float | str = 0.1,
                     name: str = "CurrentLimiter") -> BondGraph:
-    """A current-limited amplifier: passes a voltage command, folding it back so that
-    the motor current stays within ``+-current_limit``.
+    """A current-limited amplifier: a voltage command folded back at the current limit.
+
+    It passes the command, folding it back so that the motor current stays within
+    ``+-current_limit``.
 
     Parameters
     ----------

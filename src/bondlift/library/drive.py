@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 from bondlift.core.graph import BondGraph
 from bondlift.errors import ModelError, UnitError
@@ -76,13 +77,14 @@ def _length_per_turn(value: float | str, where: str) -> float:
     metres per *radian*; a value written with an angle unit is converted to m/turn.
     """
     if isinstance(value, str) and not isinstance(value, bool):
+        parsed: Any
         try:
             parsed = registry().Quantity(value.strip())
         except Exception:
             parsed = None
         units = getattr(parsed, "units", None)
         names = [str(unit) for unit in getattr(units, "_units", {})]
-        if any(name in _ANGLE_UNITS for name in names):
+        if parsed is not None and any(name in _ANGLE_UNITS for name in names):
             try:
                 number = float(parsed.to("m/turn").magnitude)
             except Exception:
@@ -242,8 +244,9 @@ against a move."""
 
 @dataclass(frozen=True)
 class Efficiency:
-    """Losses of a transmission, for :func:`gearbox`, :func:`lead_screw` and
-    :func:`lossy_transformer`.
+    """Losses of a transmission.
+
+    For :func:`gearbox`, :func:`lead_screw` and :func:`lossy_transformer`.
 
     Attributes
     ----------

@@ -17,8 +17,15 @@ from bondlift.library.planar import (
 def pin(graph: BondGraph, joint: str, first: str, second: str) -> None:
     """Connect joint instance ``joint`` between velocity ports ``first`` and ``second``.
 
-    ``first`` and ``second`` are port stems such as ``"link1.B"`` or ``"base"``
-    (their ``_x``/``_y`` ports, or ``.x``/``.y`` for a ground instance).
+    Parameters
+    ----------
+    graph
+        The mechanism the bodies and the joint are instances of; connected in place.
+    joint
+        Instance name of a two-axis joint (``revolute_joint``).
+    first, second
+        Port stems such as ``"link1.B"`` or ``"base"`` (their ``_x``/``_y`` ports, or
+        ``.x``/``.y`` for a ground instance).
     """
     for axis in ("x", "y"):
         graph.connect(_port(graph, first, axis), f"{joint}.first_{axis}")
@@ -27,12 +34,23 @@ def pin(graph: BondGraph, joint: str, first: str, second: str) -> None:
 
 def roller_contact(graph: BondGraph, joint: str, first: str, second: str,
                    axis: str = "y") -> None:
-    """Connect a one-axis joint instance ``joint`` (``revolute_joint(..., axes=axis)``)
-    between the ``axis`` velocity ports of ``first`` and ``second``.
+    """Connect a one-axis joint between the ``axis`` velocity ports of two bodies.
 
     A roller: the two points move together along ``axis`` only and slide freely across
     it. When ``second`` is a body whose contact point slides along it (a
     ``rigid_link`` port in ``sliding_ports``), its lever arm follows the contact.
+
+    Parameters
+    ----------
+    graph
+        The mechanism the bodies and the joint are instances of; connected in place.
+    joint
+        Instance name of a one-axis joint (``revolute_joint(..., axes=axis)``).
+    first, second
+        Instance names of the two bodies: port stems such as ``"A1.B"`` of a link, or
+        a ``ground`` instance.
+    axis
+        ``"x"`` or ``"y"``: the direction along which the points move together.
     """
     graph.connect(_port(graph, first, axis), f"{joint}.first_{axis}")
     graph.connect(f"{joint}.second_{axis}", _port(graph, second, axis))

@@ -142,7 +142,21 @@ def rigid_link(mass: float | str, length: float | str | None = None,
 
 def pose_variable(component: BondGraph, name: str, rate: str, initial: str,
                   driven: bool) -> None:
-    """A position variable: integrated from its rate, or taken from input ``<name>_in``."""
+    """A position variable: integrated from its rate, or taken from input ``<name>_in``.
+
+    Parameters
+    ----------
+    component
+        The component to add the variable to (in place).
+    name
+        Name of the position variable, e.g. ``"theta"``.
+    rate
+        Expression of its rate, e.g. ``"w.f"`` (rad/s or m/s).
+    initial
+        Parameter name of its initial value (rad or m).
+    driven
+        Take it from input ``<name>_in`` instead of integrating it.
+    """
     if driven:
         component.declare_input(f"{name}_in")
         component.signal(name, f"{name}_in")
@@ -257,7 +271,13 @@ def _ideal_joint(axes: str, name: str) -> BondGraph:
 
 
 def ground(name: str = "Ground") -> BondGraph:
-    """A fixed point: velocity ports ``x`` and ``y`` held at zero velocity."""
+    """A fixed point: velocity ports ``x`` and ``y`` held at zero velocity.
+
+    Parameters
+    ----------
+    name
+        Component name.
+    """
     fixed = BondGraph(name)
     for axis in ("x", "y"):
         fixed.add(f"still_{axis}", "Sf", flow=0)
@@ -327,6 +347,8 @@ def guide(axis: str, name: str = "Guide") -> BondGraph:
     ----------
     axis
         The constrained direction, ``"x"`` or ``"y"``: port ``axis`` has zero velocity.
+    name
+        Component name.
 
     Ports
     -----
@@ -345,6 +367,11 @@ def guide(axis: str, name: str = "Guide") -> BondGraph:
 
 def applied_effort(name: str = "AppliedForce") -> BondGraph:
     """A prescribed force (N) or torque (N m) on a velocity port, from input ``value``.
+
+    Parameters
+    ----------
+    name
+        Component name.
 
     Ports
     -----
@@ -375,6 +402,8 @@ def point_mass(mass: float | str, gravity: float | str = STANDARD_GRAVITY,
         Initial position (m).
     driven_pose
         Take ``x_position``/``y_position`` from inputs ``x_position_in``/``y_position_in``.
+    name
+        Component name.
 
     States
     ------

@@ -15,7 +15,7 @@ import sympy as sp
 
 from bondlift.errors import ModelError
 
-_FUNCTIONS: dict[type, Callable] = {
+_FUNCTIONS: dict[type[sp.Function], Callable[[ca.SX], ca.SX]] = {
     sp.sin: ca.sin,
     sp.cos: ca.cos,
     sp.tan: ca.tan,

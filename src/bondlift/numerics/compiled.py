@@ -34,6 +34,7 @@ from bondlift.numerics.integrators import OdeFunctions, duration_integrator, gri
 from bondlift.numerics.native import compiler, native_evaluation, native_function
 from bondlift.numerics.partition import Partition
 from bondlift.numerics.switching import Breakpoints, switching_function
+from bondlift.numerics.symbolic import Symbolic
 
 
 @dataclass(frozen=True)
@@ -98,10 +99,11 @@ class CompiledModel:
         environment = {TIME: t}
         environment.update({symbol(n): x[i] for i, n in enumerate(self.full_state_names)})
         environment.update({symbol(n): p[i] for i, n in enumerate(self.parameter_names)})
-        implicit = [*system.dependent, *system.constraints]
+        implicit = [*(s.unknown for s in system.dependent),
+                    *(c.unknown for c in system.constraints)]
         unknowns = ca.SX.sym("z", len(implicit))
         self._unknowns = unknowns
-        environment.update({item.unknown: unknowns[i] for i, item in enumerate(implicit)})
+        environment.update({unknown: unknowns[i] for i, unknown in enumerate(implicit)})
         self.translator = CasadiTranslator(environment)
         for variable, expression in system.definitions:
             self.translator.define(variable, expression)
@@ -109,7 +111,8 @@ class CompiledModel:
             if system.rates else ca.SX(0, 1)
         initial = ca.vertcat(*[self._parameter_expression(s.initial, f"initial value of {s.name}")
                                for s in system.states]) if system.states else ca.SX(0, 1)
-        outputs = ca.vertcat(*[self.translator(expr) for expr in system.outputs.values()])
+        outputs: Symbolic = ca.vertcat(*[self.translator(expr)
+                                         for expr in system.outputs.values()])
         self._constraint_errors = constraint_errors(system, self.translator) \
             if system.constraints else ca.SX(0, 1)
         self._constraint_jacobian = ca.jacobian(self._constraint_errors, x)
@@ -132,9 +135,10 @@ class CompiledModel:
         # very large ones by a numeric sparse QR inside the right-hand side (MX)
         size = max(unknowns.numel(), len(dependent))
         symbolic = size <= SYMBOLIC_SOLVE_LIMIT
-        kind = ca.SX if symbolic else ca.MX
-        self.t, self.x = kind.sym("t"), kind.sym("x", len(independent))
-        self.p = kind.sym("p", len(self.parameter_names))
+        kind: Symbolic = ca.SX if symbolic else ca.MX
+        self.t: Symbolic = kind.sym("t")
+        self.x: Symbolic = kind.sym("x", len(independent))
+        self.p: Symbolic = kind.sym("p", len(self.parameter_names))
         self.full_state = recovered_state(t, x, p, self._constraint_errors,
                                           self._constraint_jacobian, self.partition,
                                           (self.t, self.x, self.p), symbolic) \
@@ -148,7 +152,7 @@ class CompiledModel:
         with_unknowns = ca.Function("with_unknowns", [t, x, p, unknowns], [rates, outputs])
         full_rates, outputs = with_unknowns(self.t, self.full_state, self.p,
                                             self.dependent_values)
-        self.rhs_expression = full_rates[independent] if dependent else full_rates
+        self.rhs_expression: Symbolic = full_rates[independent] if dependent else full_rates
         # the recovered momenta are outputs (an inertia's ``.p`` usually is already one)
         missing = [i for i in dependent if self.full_state_names[i] not in system.outputs]
         self.output_names = list(system.outputs) + [self.full_state_names[i] for i in missing]
@@ -210,8 +214,8 @@ class CompiledModel:
         The partition is chosen once, for the compiled defaults; a design far from them
         may make the recovered momenta ill-determined there.
         """
-        if self.partition is None:
-            return 1.0
+        if self.partition is None or self._initial_full_state is None:
+            return 1.0  # (the function of the initial state is made with the partition)
         vector = self.parameter_vector(parameters)
         start = np.array(self._initial_full_state(vector)).ravel()
         return self.partition.condition_at(self._jacobian_at(start, vector))
@@ -318,7 +322,7 @@ class CompiledModel:
         values = self._expressions([(e.name, e.expression) for e in events], "stop event")
         return ca.Function("events", [self.t, self.x, self.p], [values])
 
-    def _expressions(self, named: Sequence[tuple[str, str]], kind: str) -> ca.SX | ca.MX:
+    def _expressions(self, named: Sequence[tuple[str, str]], kind: str) -> Symbolic:
         """Expression texts in the model's names, in the integrated state ``(t, x, p)``."""
         values = []
         for name, text in named:
@@ -351,7 +355,7 @@ class CompiledModel:
             rates = ca.jacobian(values, self.t) + ca.jtimes(values, self.x, self.rhs_expression)
             curvatures = ca.jacobian(rates, self.t) + ca.jtimes(rates, self.x,
                                                                  self.rhs_expression)
-            stacked = ca.vertcat(values, rates, curvatures)
+            stacked: Symbolic = ca.vertcat(values, rates, curvatures)
             inputs = [self.t, self.x, self.p]
             function = None
             if self.native is not None:

@@ -225,6 +225,7 @@ class DenseSolution:
             if inside[i + 1]:
                 start = crossing
             else:
+                assert start is not None  # a span ends only after it began
                 spans.append((float(start), crossing))
                 start = None
         if start is not None:
@@ -355,6 +356,19 @@ def states_at(model: CompiledModel, solution: DenseSolution, times: np.ndarray,
     The state at an added time is integrated from the node before it (CVODES at the
     given tolerances), so any output can be evaluated exactly there, e.g. at the times
     of the monitored quantities' extremes.
+
+    Parameters
+    ----------
+    model
+        The compiled model the solution is of.
+    solution
+        The resolved solution: its nodes and states.
+    times
+        Times (s) to add; those outside the solution's span or at a node are ignored.
+    parameters
+        Parameter vector (SI) of the run.
+    solver_rtol, solver_atol
+        CVODES tolerances of the integration from the node before each added time.
     """
     extra = np.unique(np.asarray(times, float))
     extra = extra[(extra > solution.time[0]) & (extra < solution.time[-1])

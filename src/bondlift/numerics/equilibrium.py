@@ -33,6 +33,11 @@ def equilibrium(model: CompiledModel, x0: np.ndarray, free: Sequence[str],
         Parameter overrides.
     t
         Time at which the rates are evaluated (s).
+    iterations
+        Most Gauss-Newton iterations.
+    tolerance
+        Converged where the largest rate is below ``tolerance`` (-) times the largest
+        one met so far (at least 1).
 
     Returns
     -------

@@ -14,9 +14,19 @@ def at_points(function: ca.Function, times: np.ndarray, parameters: np.ndarray,
               states: np.ndarray | None = None) -> np.ndarray:
     """Evaluate an :func:`over_points` function: shape (outputs, points).
 
-    ``times`` has shape (N,), ``states`` (N, number of states) and ``parameters`` the
-    parameter vector. Numpy memory is handed to CasADi directly (its function buffers)
-    where the output is dense, which saves converting every number through Python.
+    Numpy memory is handed to CasADi directly (its function buffers) where the output
+    is dense, which saves converting every number through Python.
+
+    Parameters
+    ----------
+    function
+        A function made by :func:`over_points`.
+    times
+        Times (s), shape (N,).
+    parameters
+        The parameter vector (SI).
+    states
+        States, shape (N, number of states), for a function of the state too.
     """
     arguments = [np.ascontiguousarray(times, float).reshape(-1)]
     if states is not None:
@@ -27,8 +37,9 @@ def at_points(function: ca.Function, times: np.ndarray, parameters: np.ndarray,
         buffer, evaluate = function.buffer()
         values = np.empty((count, rows))
         for index, argument in enumerate(arguments):
-            buffer.set_arg(index, memoryview(argument))
-        buffer.set_res(0, memoryview(values.reshape(-1)))
+            # the stub lists C++'s byte size, which the wrapper takes from the buffer itself
+            buffer.set_arg(index, argument.data)  # type: ignore[call-arg]
+        buffer.set_res(0, values.data)  # type: ignore[call-arg]
         evaluate()
         if buffer.ret() == 0:
             return values.T
@@ -42,6 +53,13 @@ def over_points(function: ca.Function, count: int) -> ca.Function:
     """``function(t, ..., p)`` evaluated at ``count`` points at once, ``p`` shared.
 
     The last input (the parameter vector) is passed once, not once per point.
+
+    Parameters
+    ----------
+    function
+        A CasADi function whose last input is the parameter vector.
+    count
+        Number of points.
     """
     return function.map(f"{function.name()}_over_points", "serial", count,
                         [function.n_in() - 1], [])

@@ -19,18 +19,37 @@ from bondlift.core.equations import EquationSystem
 from bondlift.errors import ModelError
 from bondlift.numerics.codegen import CasadiTranslator
 from bondlift.numerics.partition import Partition, choose_partition
+from bondlift.numerics.symbolic import Symbolic
 
 
-def linear_solve(matrix: ca.SX | ca.MX, right: ca.SX | ca.MX, symbolic: bool) -> ca.SX | ca.MX:
-    """``matrix^-1 right``: a symbolic sparse Householder QR (stable without pivoting, its
-    cost set by the sparsity) or, for MX, a numeric sparse QR at run time."""
+def linear_solve(matrix: Symbolic, right: Symbolic, symbolic: bool) -> Symbolic:
+    """``matrix^-1 right``, by a symbolic or a numeric sparse QR.
+
+    The symbolic sparse Householder QR is stable without pivoting, its cost set by the
+    sparsity; for MX the numeric sparse QR runs at run time.
+
+    Parameters
+    ----------
+    matrix, right
+        ``A`` (square) and ``b`` of ``A z = b``, SX when ``symbolic``, else MX.
+    symbolic
+        Factorise symbolically (SX) rather than at run time (MX).
+    """
     if not symbolic:
         return ca.solve(matrix, right, "qr")
     return ca.qr_solve(right, *ca.qr_sparse(matrix))
 
 
 def constraint_errors(system: EquationSystem, translator: CasadiTranslator) -> ca.SX:
-    """``c(x, t) - r(t)`` of every ideal constraint (SX in the full state)."""
+    """``c(x, t) - r(t)`` of every ideal constraint (SX in the full state).
+
+    Parameters
+    ----------
+    system
+        The equations whose constraints are evaluated.
+    translator
+        Sympy to CasADi translation, holding the symbols of ``t``, ``x`` and ``p``.
+    """
     return ca.vertcat(*[translator(c.flow) - translator(c.target) for c in system.constraints])
 
 
@@ -46,6 +65,21 @@ def implicit_system(system: EquationSystem, translator: CasadiTranslator, t: ca.
     ``x' = F(x, 0) + F_z z`` makes one linear system in ``z`` (the implicit inertia of the
     rigid couplings). Returns ``A`` and ``b``.
 
+    Parameters
+    ----------
+    system
+        The equations: dependent storage, constraints and Baumgarte rate.
+    translator
+        Sympy to CasADi translation, holding the symbols of ``t``, ``x`` and ``p``.
+    t, x
+        Symbols of time (s) and the full state.
+    unknowns
+        Symbols ``z`` of the unknown efforts and flows.
+    rates
+        ``x' = F(t, x, p, z)``.
+    errors, jacobian
+        Constraint errors ``c - r`` (:func:`constraint_errors`) and their Jacobian in ``x``.
+
     Raises
     ------
     ModelError
@@ -55,7 +89,8 @@ def implicit_system(system: EquationSystem, translator: CasadiTranslator, t: ca.
     if unknowns.numel() == 0:
         return ca.SX(0, 0), ca.SX(0, 1)
     where = f"model {system.name!r}"
-    names = ", ".join(item.element for item in [*system.dependent, *system.constraints])
+    names = ", ".join([*(s.element for s in system.dependent),
+                       *(c.element for c in system.constraints)])
     coupling = ca.jacobian(rates, unknowns)
     if ca.depends_on(coupling, unknowns):
         raise ModelError(f"the state rates are nonlinear in the unknown efforts/flows of "
@@ -84,7 +119,15 @@ def implicit_system(system: EquationSystem, translator: CasadiTranslator, t: ca.
 
 
 def affine_momenta(jacobian: ca.SX, x: ca.SX) -> list[int]:
-    """The states the constraint errors are affine in, jointly (the momenta)."""
+    """The states the constraint errors are affine in, jointly (the momenta).
+
+    Parameters
+    ----------
+    jacobian
+        Jacobian of the constraint errors in the full state.
+    x
+        Symbols of the full state.
+    """
     candidates = [j for j in range(x.numel()) if jacobian[:, j].nnz()
                   and not ca.depends_on(jacobian[:, j], x[j])]
     while True:
@@ -97,8 +140,26 @@ def affine_momenta(jacobian: ca.SX, x: ca.SX) -> list[int]:
 
 def partition_at(jacobian_at: np.ndarray, start: np.ndarray, candidates: Sequence[int],
                  parameters: np.ndarray, prefer: Sequence[int]) -> Partition | None:
-    """The partition chosen at the configuration ``start`` (full state, SI) for
-    ``parameters``, recorded in it; ``None`` where nothing would be left to integrate."""
+    """The partition chosen at the configuration ``start``, recorded in it.
+
+    Parameters
+    ----------
+    jacobian_at
+        ``jacobian_at(x, p)``: the constraint Jacobian at a state, as an array.
+    start
+        The full state (SI) the partition is chosen at.
+    candidates
+        Indices of the momenta the constraints are affine in (:func:`affine_momenta`).
+    parameters
+        Parameter values (SI) the partition is chosen for.
+    prefer
+        Indices to keep independent where possible.
+
+    Returns
+    -------
+    Partition or None
+        ``None`` where nothing would be left to integrate.
+    """
     # momenta given a non-zero initial value stay independent where possible: a recovered
     # one would silently lose it
     moving = [j for j in candidates if start[j] != 0.0]
@@ -109,12 +170,24 @@ def partition_at(jacobian_at: np.ndarray, start: np.ndarray, candidates: Sequenc
 
 
 def recovered_state(t: ca.SX, x: ca.SX, p: ca.SX, errors: ca.SX, jacobian: ca.SX,
-                    partition: Partition, reduced: tuple, symbolic: bool) -> ca.SX | ca.MX:
+                    partition: Partition, reduced: tuple, symbolic: bool) -> Symbolic:
     """The full state in the integrated one: dependent momenta recovered exactly.
 
     The constraint errors are affine in the dependent states, ``e = C_D x_D + e(x_I, 0)``,
-    so ``x_D = -C_D^{-1} e(x_I, 0)`` holds every constraint to round-off. ``reduced`` is
-    ``(t, x_I, p)``, the symbols of the integrated system.
+    so ``x_D = -C_D^{-1} e(x_I, 0)`` holds every constraint to round-off.
+
+    Parameters
+    ----------
+    t, x, p
+        Symbols of time (s), the full state and the parameters.
+    errors, jacobian
+        Constraint errors and their Jacobian in ``x``.
+    partition
+        Which momenta are integrated and which recovered.
+    reduced
+        ``(t, x_I, p)``, the symbols of the integrated system.
+    symbolic
+        Solve for the dependent momenta symbolically (SX) or at run time (MX).
     """
     independent, dependent = list(partition.independent), list(partition.dependent)
     count = x.numel()

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from bondlift.numerics.symbolic import Symbolic
+
 
 @dataclass(frozen=True)
 class OdeFunctions:
@@ -29,19 +31,32 @@ class OdeFunctions:
         Use the sparse direct linear solver (large models with a sparse Jacobian).
     """
 
-    t: ca.SX | ca.MX
-    x: ca.SX | ca.MX
-    p: ca.SX | ca.MX
-    rhs: ca.SX | ca.MX
+    t: Symbolic
+    x: Symbolic
+    p: Symbolic
+    rhs: Symbolic
     native: ca.Function | None
     sparse: bool
 
 
 def solver_options(method: str, rtol: float, atol: float, max_steps: int,
                    max_order: int | None, sparse: bool) -> dict:
-    """CVODES options: BDF with Newton (``"cvodes"``) or Adams with functional iteration
-    (``"adams"``)."""
-    options = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps,
+    """CVODES options: BDF with Newton or Adams with functional iteration.
+
+    Parameters
+    ----------
+    method
+        ``"cvodes"`` (BDF, Newton iteration) or ``"adams"`` (Adams, functional iteration).
+    rtol, atol
+        Relative (-) and absolute (state units) tolerances.
+    max_steps
+        Most steps between two output points.
+    max_order
+        Highest BDF/Adams order, or ``None`` for CVODES' default.
+    sparse
+        Use the sparse direct linear solver (csparse).
+    """
+    options: dict[str, object] = {"abstol": atol, "reltol": rtol, "max_num_steps": max_steps,
                "print_stats": False, "disable_internal_warnings": True,
                "show_eval_warnings": False}
     if method == "adams":
@@ -56,8 +71,19 @@ def solver_options(method: str, rtol: float, atol: float, max_steps: int,
 def grid_integrator(ode: OdeFunctions, method: str, grid: np.ndarray, rtol: float,
                     atol: float, max_steps: int, shifted: bool,
                     max_order: int | None = None) -> ca.Function:
-    """An integrator over ``grid`` (relative to a start time, its last parameter, if
-    ``shifted``)."""
+    """An integrator over ``grid``, in absolute time or relative to a start time.
+
+    Parameters
+    ----------
+    ode
+        The right-hand side to integrate.
+    method, rtol, atol, max_steps, max_order
+        As for :func:`solver_options`.
+    grid
+        Output times (s), increasing; the first is the start.
+    shifted
+        ``grid`` is relative to a start time ``t0`` (s), the integrator's last parameter.
+    """
     options = solver_options(method, rtol, atol, max_steps, max_order, ode.sparse)
     if ode.native is not None:
         x, p, t = ca.MX.sym("x", ode.x.shape), ca.MX.sym("p", ode.p.shape), ca.MX.sym("t")
@@ -79,6 +105,13 @@ def duration_integrator(ode: OdeFunctions, method: str, rtol: float, atol: float
 
     Time is scaled, ``t = t0 + h tau`` with ``tau`` in [0, 1], so one integrator serves
     every step length. Its parameters are ``[p, t0, h]``.
+
+    Parameters
+    ----------
+    ode
+        The right-hand side to integrate.
+    method, rtol, atol, max_steps, max_order
+        As for :func:`solver_options`.
     """
     if ode.native is not None:
         x, p = ca.MX.sym("x", ode.x.shape), ca.MX.sym("p", ode.p.shape)

@@ -48,6 +48,11 @@ def wanted(default: bool) -> bool:
     """Whether to compile natively: the environment's choice, else ``default``.
 
     Never where no compiler is found.
+
+    Parameters
+    ----------
+    default
+        The choice where ``BONDLIFT_JIT`` is unset or not a yes/no word.
     """
     setting = os.environ.get(ENVIRONMENT, "").strip().lower()
     choice = {"0": False, "false": False, "no": False, "off": False,
@@ -74,6 +79,19 @@ def native_function(name: str, state: ca.SX, inputs: Sequence[ca.SX], output: ca
     initial state), and fail at once with a NaN error instead of using wrong zeros:
     compile without native code for those.
 
+    Parameters
+    ----------
+    name
+        Function name, also that of the compiled symbol.
+    state
+        Symbols of the state the Jacobian is taken in.
+    inputs
+        Symbols of the other inputs (parameters, time), in call order after ``state``.
+    output
+        The expression to compile, in ``state`` and ``inputs``.
+    input_names
+        Names of ``state`` and ``inputs``, in call order.
+
     Raises
     ------
     RuntimeError
@@ -92,6 +110,15 @@ def native_function(name: str, state: ca.SX, inputs: Sequence[ca.SX], output: ca
 
 def native_evaluation(name: str, inputs: Sequence[ca.SX], outputs: Sequence[ca.SX]) -> ca.Function:
     """A function as native code for evaluation only (outputs on a grid).
+
+    Parameters
+    ----------
+    name
+        Function name, also that of the compiled symbol.
+    inputs
+        Symbols of the inputs, in call order.
+    outputs
+        Expressions in ``inputs``, one output each.
 
     Raises
     ------

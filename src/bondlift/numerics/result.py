@@ -66,16 +66,17 @@ class Result:
 
     def outputs(self) -> np.ndarray:
         """All outputs on the time grid, shape (N, number of outputs), computed once."""
-        if self._outputs is None:
-            n = len(self.time)
-            if n == 0:
-                outputs = np.zeros((0, len(self.model.output_names)))
-            else:
-                mapped = over_points(self.model.output_function, n)
-                values = at_points(mapped, self.time, self.parameters, self.states)
-                outputs = values.T.reshape(n, -1)
-            object.__setattr__(self, "_outputs", outputs)  # a cache, not a change of result
-        return self._outputs
+        if self._outputs is not None:
+            return self._outputs
+        n = len(self.time)
+        if n == 0:
+            outputs = np.zeros((0, len(self.model.output_names)))
+        else:
+            mapped = over_points(self.model.output_function, n)
+            values = at_points(mapped, self.time, self.parameters, self.states)
+            outputs = values.T.reshape(n, -1)
+        object.__setattr__(self, "_outputs", outputs)  # a cache, not a change of result
+        return outputs
 
     def select(self, names: Sequence[str]) -> dict[str, np.ndarray]:
         """Several variables at once, evaluating only those outputs (fast for big models)."""

@@ -31,7 +31,17 @@ CHUNK = 5000  # output intervals per integrator call (progress and events are ch
 
 
 def output_grid(t_end: float, dt_out: float, t_start: float = 0.0) -> np.ndarray:
-    """Uniform output times from ``t_start`` to ``t_end`` inclusive (s)."""
+    """Uniform output times from ``t_start`` to ``t_end`` inclusive (s).
+
+    Parameters
+    ----------
+    t_end
+        Last output time (s), after ``t_start``; appended where the step misses it.
+    dt_out
+        Output step (s), positive.
+    t_start
+        First output time (s).
+    """
     if not t_end > t_start:
         raise ModelError(f"t_end must exceed the start time {t_start}, got {t_end}", "t_end")
     if not dt_out > 0:
@@ -107,6 +117,7 @@ def simulate(model: CompiledModel, t_end: float, dt_out: float | None = None, *,
     else:
         x0 = model.initial_state(parameters, initial)
     started = clock.perf_counter()
+    run: _CasadiRun | _ScipyRun
     if method in CASADI_METHODS:
         run = _CasadiRun(model, grid, p, x0, method, rtol, atol, events, max_steps, progress,
                          max_order)
@@ -341,8 +352,9 @@ class _ScipyRun:
             for i, event in enumerate(self.events):
                 def crossing(t, x, i=i):
                     return float(g(t, x, p)[i])
-                crossing.terminal = True
-                crossing.direction = event.direction
+                # solve_ivp reads these attributes of an event function
+                crossing.terminal = True  # type: ignore[attr-defined]
+                crossing.direction = event.direction  # type: ignore[attr-defined]
                 scipy_events.append(crossing)
         options = {"jac": jac} if self.method in ("Radau", "BDF", "LSODA") else {}
         solution = solve_ivp(fun, (self.grid[0], self.grid[-1]), self.x0, method=self.method,

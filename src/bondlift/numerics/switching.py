@@ -21,7 +21,22 @@ def switching_function(expressions: Sequence[sp.Expr], translator: CasadiTransla
                        t: ca.SX, x: ca.SX, p: ca.SX, unknowns: ca.SX) -> ca.Function | None:
     """The switching functions of ``expressions``, zero where an input of time switches.
 
-    Returns a function of ``(t, p)``, or ``None`` where nothing switches.
+    Parameters
+    ----------
+    expressions
+        The model's expressions (definitions and rates) to search for switches.
+    translator
+        Sympy to CasADi translation in the full-state symbols.
+    t, x, p
+        Symbols of time (s), the full state and the parameters.
+    unknowns
+        Symbols of the implicit unknowns: a switch that depends on them, or on ``x``,
+        is not an input of time alone and is left out.
+
+    Returns
+    -------
+    casadi.Function or None
+        A function of ``(t, p)``, or ``None`` where nothing switches.
     """
     candidates = set()
     for expression in expressions:
@@ -43,7 +58,14 @@ def switching_function(expressions: Sequence[sp.Expr], translator: CasadiTransla
 
 
 class Breakpoints:
-    """The switching times of one model, found on any grid (mapped functions cached)."""
+    """The switching times of one model, found on any grid (mapped functions cached).
+
+    Parameters
+    ----------
+    function
+        ``switching(t, p)``: every input of time alone that switches, as one column
+        (:func:`switching_function`); ``None`` where nothing switches.
+    """
 
     def __init__(self, function: ca.Function | None) -> None:
         self.function = function
@@ -76,9 +98,12 @@ class Breakpoints:
 
     def _bisect(self, row: int, low: float, high: float, sign: float,
                 parameters: np.ndarray) -> float:
+        function = self.function
+        if function is None:
+            return high  # nothing switches: no bisection was asked for
         for _ in range(60):
             middle = 0.5 * (low + high)
-            value = float(self.function(middle, parameters)[row])
+            value = float(function(middle, parameters)[row])
             if np.sign(value) == sign:
                 low = middle
             else:
