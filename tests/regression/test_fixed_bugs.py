@@ -17,3 +17,31 @@ def test_step_whose_argument_is_not_t_minus_a_constant_prints_back_to_itself():
         expression = parse_expression(text, "regression")
         assert isinstance(expression, sp.Heaviside) and expression.args[0] != TIME
         assert parse_expression(to_text(expression), "regression") == expression
+
+
+def test_parameter_with_units_is_converted_not_called_unknown():
+    # found in 0.1.0.dev0 (issue 14): simulate(model, parameters={"k": "80 N/m"}) said
+    # "unknown parameter 'k' (did you mean 'k'?)": the failed float() was taken for a
+    # failed name lookup. Quantity text is converted to SI; NaN and inf are refused.
+    import math
+
+    import pytest
+
+    from bondlift import BondGraph, compile_system, derive_equations
+    from bondlift.errors import ModelError
+
+    bg = BondGraph("msd")
+    bg.parameter("k", 50.0)
+    bg.add("mass", "I", inertia=1.0)
+    bg.add("spring", "C", stiffness="k")
+    bg.connect("mass", "spring")
+    model = compile_system(derive_equations(bg))
+    vector = model.parameter_vector({"k": "80 N/m"})
+    assert vector[model.parameter_names.index("k")] == 80.0
+    with pytest.raises(ModelError, match="'kk': unknown parameter \\(did you mean 'k'"):
+        model.parameter_vector({"kk": 1.0})
+    for bad in (math.nan, math.inf):
+        with pytest.raises(ModelError, match="finite"):
+            model.parameter_vector({"k": bad})
+    with pytest.raises(ModelError, match="must be a number"):
+        model.parameter_vector({"k": [1, 2]})

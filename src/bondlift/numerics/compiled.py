@@ -8,6 +8,7 @@ run-time argument. Nothing is derived again when parameters change.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -19,7 +20,7 @@ import sympy as sp
 
 from bondlift.core.equations import EquationSystem
 from bondlift.core.expressions import TIME, parse_expression, symbol
-from bondlift.errors import ModelError
+from bondlift.errors import ModelError, did_you_mean
 from bondlift.numerics.codegen import CasadiTranslator
 from bondlift.numerics.evaluation import over_points
 from bondlift.numerics.implicit import (
@@ -35,6 +36,7 @@ from bondlift.numerics.native import compiler, native_evaluation, native_functio
 from bondlift.numerics.partition import Partition
 from bondlift.numerics.switching import Breakpoints, switching_function
 from bondlift.numerics.symbolic import Symbolic
+from bondlift.units import to_si
 
 
 @dataclass(frozen=True)
@@ -91,6 +93,7 @@ class CompiledModel:
         self.system = system
         self.full_state_names = system.state_names
         self.parameter_names = list(system.parameters)
+        self._parameter_index = {name: i for i, name in enumerate(self.parameter_names)}
         self.defaults = np.array([system.parameters[n] for n in self.parameter_names], float)
         t = ca.SX.sym("t")
         x = ca.SX.sym("x", len(self.full_state_names))
@@ -278,15 +281,20 @@ class CompiledModel:
         """
         vector = self.defaults.copy()
         for name, value in (parameters or {}).items():
+            where = f"parameter {name!r}"
+            if name not in self._parameter_index:
+                raise ModelError(f"unknown parameter{did_you_mean(name, self.parameter_names)}",
+                                 where)
+            number = to_si(value, where) if isinstance(value, str) else value
             try:
-                vector[self.parameter_names.index(name)] = float(value)
-            except ValueError:
-                import difflib
-
-                close = difflib.get_close_matches(name, self.parameter_names, n=1)
-                hint = f" (did you mean {close[0]!r}?)" if close else ""
-                raise ModelError(f"unknown parameter{hint}", f"parameter {name!r}") from None
-            self.system.check_parameter(name, float(value), f"parameter {name!r}")
+                number = float(number)
+            except (TypeError, ValueError):
+                raise ModelError(f"must be a number (SI) or a quantity text such as "
+                                 f"'80 N/m', got {str(value)[:40]!r}", where) from None
+            if not math.isfinite(number):
+                raise ModelError(f"must be finite, got {number!r}", where)
+            self.system.check_parameter(name, number, where)
+            vector[self._parameter_index[name]] = number
         return vector
 
     def initial_state(self, parameters: Mapping[str, float] | None = None,
@@ -379,14 +387,17 @@ class CompiledModel:
         return self._integrators[key]
 
     def step_integrator(self, method: str, rtol: float, atol: float,
-                        max_steps: int, max_order: int | None = None) -> ca.Function:
+                        max_steps: int, max_order: int | None = None,
+                        fractions: tuple[float, ...] = (1.0,)) -> ca.Function:
         """A cached integrator from ``t0`` over a duration ``h`` (parameters
-        ``[p, t0, h]``), see :func:`~bondlift.numerics.integrators.duration_integrator`:
-        locates events and resolves the motion between output points."""
-        key = ("step", method, rtol, atol, max_steps, max_order)
+        ``[p, t0, h]``, states at ``fractions`` of ``h``), see
+        :func:`~bondlift.numerics.integrators.duration_integrator`: locates events and
+        resolves the motion between output points."""
+        key = ("step", method, rtol, atol, max_steps, max_order, tuple(fractions))
         if key not in self._integrators:
             self._integrators[key] = duration_integrator(self._ode, method, rtol, atol,
-                                                         max_steps, max_order)
+                                                         max_steps, max_order,
+                                                         tuple(fractions))
         return self._integrators[key]
 
     @cached_property

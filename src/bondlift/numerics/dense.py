@@ -24,9 +24,11 @@ corners) are nodes, with one-sided rates on each side.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 
+import casadi as ca
 import numpy as np
 
 from bondlift.errors import ModelError, SimulationError
@@ -36,6 +38,8 @@ from bondlift.numerics.evaluation import at_points, over_points
 MAX_LEVELS = 24  # interval halvings at most (a 10 ms output step down to 0.6 ns)
 MAX_NODES = 100_000  # nodes at most, whatever the tolerance asks
 SUBSAMPLES = 32  # samples of the interpolant per interval, for extremes
+QUARTERS = (0.25, 0.5, 0.75)  # where an interval between output points is split
+STRIDE = 4  # the first nodes: every STRIDE-th output point (the others join where needed)
 
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(5)
 
@@ -249,6 +253,19 @@ class DenseSolution:
         return mirrored.spans(name, -below)
 
 
+@functools.lru_cache(maxsize=128)
+def _mapped(function: ca.Function, count: int) -> ca.Function:
+    """``function`` mapped over ``count`` points, cached: building a CasADi map costs about
+    as much as evaluating a thousand points."""
+    return over_points(function, count)
+
+
+def _padded(count: int) -> int:
+    """The mapped size used for ``count`` points: exact from 256 on (the output grid, the
+    same run after run), else the next power of two (the refinements' few points)."""
+    return count if count >= 256 else 1 << max(0, (count - 1).bit_length())
+
+
 def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
                    parameters: np.ndarray, quantities: Mapping[str, str], *,
                    rtol: float = 1e-4, solver_rtol: float = 1e-6, solver_atol: float = 1e-8,
@@ -285,35 +302,50 @@ def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
     names = tuple(quantities)
     monitor = model.monitor_function(named)
     count = len(named)
-    step = model.step_integrator("cvodes", solver_rtol, solver_atol, 100_000)
 
     def evaluate(times: np.ndarray, x: np.ndarray) -> np.ndarray:
-        values = at_points(over_points(monitor, len(times)), times, parameters, x)
-        return values.T.reshape(len(times), 3, count)
+        n, size = len(times), _padded(len(times))
+        if size > n:  # repeat the last point up to the mapped size
+            times = np.concatenate([times, np.repeat(times[-1:], size - n)])
+            x = np.vstack([x, np.repeat(x[-1:], size - n, axis=0)])
+        values = at_points(_mapped(monitor, size), times, parameters, x)[:, :n]
+        return values.T.reshape(n, 3, count)
 
-    def advance(t0: np.ndarray, x0: np.ndarray, h: np.ndarray) -> np.ndarray:
-        out = np.empty_like(x0)
+    def advance(t0: np.ndarray, x0: np.ndarray, h: np.ndarray,
+                fractions: tuple[float, ...] = QUARTERS) -> np.ndarray:
+        """States at ``fractions`` of ``h`` from ``(t0, x0)``: shape (n, fractions, states)."""
+        integrate = model.step_integrator("cvodes", solver_rtol, solver_atol, 100_000,
+                                          fractions=fractions)
+        out = np.empty((len(t0), len(fractions), x0.shape[1]))
         for i in range(len(t0)):
             try:
-                result = step(x0=x0[i], p=np.concatenate([parameters, [t0[i], h[i]]]))
+                result = integrate(x0=x0[i], p=np.concatenate([parameters, [t0[i], h[i]]]))
             except RuntimeError as exc:
                 raise SimulationError(
                     f"the solver failed between output points at t = {t0[i]:.6g} s while "
                     f"resolving the motion there: {str(exc).strip().splitlines()[-1][:160]}",
                     f"model {model.system.name!r}") from None
-            out[i] = np.array(result["xf"]).ravel()
+            out[i] = np.array(result["xf"]).T
         return out
 
+    # the nodes start at every STRIDE-th output point; a split interval takes the output
+    # point at its middle while it spans several (its state is known), and integrates its
+    # midpoint once it lies between two neighbouring output points
+    grid, grid_states = time, states
+    index = np.unique(np.append(np.arange(0, len(grid), STRIDE), len(grid) - 1))
+    time, states = grid[index], grid_states[index]
     # switching times of the inputs become nodes, reached from the output point before
-    switches = model.breakpoints(parameters, time)
-    switches = switches[(switches > time[0]) & (switches < time[-1])]
-    switches = switches[~np.isin(switches, time)]
+    switches = model.breakpoints(parameters, grid)
+    switches = switches[(switches > grid[0]) & (switches < grid[-1])]
+    switches = switches[~np.isin(switches, grid)]
     if len(switches):
-        before = np.searchsorted(time, switches) - 1
-        added = advance(time[before], states[before], switches - time[before])
+        before = np.searchsorted(grid, switches) - 1
+        added = advance(grid[before], grid_states[before], switches - grid[before],
+                        (1.0,))[:, 0]
         order = np.argsort(np.concatenate([time, switches]), kind="stable")
         time = np.concatenate([time, switches])[order]
         states = np.vstack([states, added])[order]
+        index = np.concatenate([index, np.full(len(switches), -1)])[order]
     nodes = evaluate(time, states)
     left = nodes[:, 1:].copy()
     if len(switches):
@@ -335,15 +367,31 @@ def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
         flagged = np.nonzero(coarse)[0]
         if not len(flagged) or len(time) + len(flagged) > MAX_NODES:
             break
-        half = 0.5 * h[flagged, 0]
-        middle_states = advance(time[flagged], states[flagged], half)
-        middle_times = time[flagged] + half
-        middle = evaluate(middle_times, middle_states)
-        position = flagged + 1
-        time = np.insert(time, position, middle_times)
-        states = np.insert(states, position, middle_states, axis=0)
-        nodes = np.insert(nodes, position, middle, axis=0)
-        left = np.insert(left, position, middle[:, 1:], axis=0)
+        first, last = index[flagged], index[flagged + 1]
+        on_grid = (first >= 0) & (last > first + 1)
+        spanning, between = flagged[on_grid], flagged[~on_grid]
+        # an interval spanning output points is halved at the middle one; one between two
+        # neighbouring points is quartered by one integration from its left end
+        middle_index = (first[on_grid] + last[on_grid]) // 2
+        quarters = np.asarray(QUARTERS)
+        widths = h[between, 0]
+        added_times = np.concatenate([grid[middle_index],
+                                      (time[between, None] + widths[:, None] * quarters).ravel()])
+        added_states = np.vstack([grid_states[middle_index],
+                                  advance(time[between], states[between], widths).reshape(
+                                      -1, states.shape[1])])
+        position = np.concatenate([spanning + 1, np.repeat(between + 1, len(quarters))])
+        order = np.argsort(position, kind="stable")
+        position, added_times, added_states = position[order], added_times[order], \
+            added_states[order]
+        added_index = np.concatenate([middle_index,
+                                      np.full(len(between) * len(quarters), -1)])[order]
+        added = evaluate(added_times, added_states)
+        time = np.insert(time, position, added_times)
+        states = np.insert(states, position, added_states, axis=0)
+        index = np.insert(index, position, added_index)
+        nodes = np.insert(nodes, position, added, axis=0)
+        left = np.insert(left, position, added[:, 1:], axis=0)
     return DenseSolution(names, time, nodes[:, 0].copy(), nodes[:, 1].copy(),
                          nodes[:, 2].copy(), left[:, 0].copy(), left[:, 1].copy(), rtol, states)
 

@@ -100,11 +100,13 @@ def grid_integrator(ode: OdeFunctions, method: str, grid: np.ndarray, rtol: floa
 
 
 def duration_integrator(ode: OdeFunctions, method: str, rtol: float, atol: float,
-                        max_steps: int, max_order: int | None = None) -> ca.Function:
+                        max_steps: int, max_order: int | None = None,
+                        fractions: tuple[float, ...] = (1.0,)) -> ca.Function:
     """An integrator from ``t0`` over a duration ``h``, both run-time parameters.
 
     Time is scaled, ``t = t0 + h tau`` with ``tau`` in [0, 1], so one integrator serves
-    every step length. Its parameters are ``[p, t0, h]``.
+    every step length. Its parameters are ``[p, t0, h]``; its output ``xf`` holds the
+    state at each of ``fractions`` of ``h``.
 
     Parameters
     ----------
@@ -112,6 +114,8 @@ def duration_integrator(ode: OdeFunctions, method: str, rtol: float, atol: float
         The right-hand side to integrate.
     method, rtol, atol, max_steps, max_order
         As for :func:`solver_options`.
+    fractions
+        Increasing fractions of the duration, in (0, 1], where the state is returned.
     """
     if ode.native is not None:
         x, p = ca.MX.sym("x", ode.x.shape), ca.MX.sym("p", ode.p.shape)
@@ -123,5 +127,5 @@ def duration_integrator(ode: OdeFunctions, method: str, rtol: float, atol: float
         t0, h, tau = symbolic("t0"), symbolic("h"), symbolic("tau")
         rates = h * ca.substitute(ode.rhs, ode.t, t0 + h * tau)
         dae = {"x": ode.x, "p": ca.vertcat(ode.p, t0, h), "t": tau, "ode": rates}
-    return ca.integrator("bondlift_step", "cvodes", dae, 0.0, [1.0],
+    return ca.integrator("bondlift_step", "cvodes", dae, 0.0, [float(f) for f in fractions],
                          solver_options(method, rtol, atol, max_steps, max_order, ode.sparse))

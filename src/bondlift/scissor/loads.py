@@ -142,12 +142,18 @@ class LiftLoads:
     def as_dict(self, distributions: bool = True) -> dict:
         """Plain dict (lists and floats); without the per-station ``distributions``,
         only the extremes (a summary)."""
-        data = asdict(self)
-        if not distributions:
-            for link in data["links"].values():
-                for key in ("stations", "axial_force", "shear_force", "bending_moment"):
-                    link.pop(key)
-        return data
+        if distributions:
+            return asdict(self)
+        # without the per-station lists: only the small records are copied (asdict would
+        # deep-copy every distribution first)
+        links = {name: {"link": loads.link, "imbalance": loads.imbalance,
+                        **{key: asdict(getattr(loads, key)) for key in
+                           ("max_bending_moment", "max_axial_force", "max_shear_force")}}
+                 for name, loads in self.links.items()}
+        pins = {name: {"joint": pin.joint, "max_force": asdict(pin.max_force)}
+                for name, pin in self.pins.items()}
+        return {"links": links, "pins": pins,
+                "max_bending_moment": dict(self.max_bending_moment), "inertia": self.inertia}
 
 
 @dataclass(frozen=True)
