@@ -14,11 +14,12 @@ from bondlift.io.netlist import load_netlist, parse_netlist, save_netlist
 from bondlift.numerics.compiled import CompiledModel, StopEvent, compile_system
 from bondlift.numerics.result import Result
 from bondlift.numerics.simulate import simulate
+from bondlift.reporting.diagram import diagram
 
 __version__ = "0.1.0.dev0"
 
 __all__ = [
     "BondGraph", "BondliftError", "CausalGraph", "CompiledModel", "Diagnostic",
     "EquationSystem", "Result", "StopEvent", "assign_causality", "compile_system",
-    "derive_equations", "load_netlist", "parse_netlist", "save_netlist", "simulate",
+    "derive_equations", "diagram", "load_netlist", "parse_netlist", "save_netlist", "simulate",
 ]

@@ -25,7 +25,7 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     from bondlift import __version__
-    from bondlift.cli import graph_commands, lift_commands, study_commands
+    from bondlift.cli import diagram_commands, graph_commands, lift_commands, study_commands
 
     parser = _Parser(prog="bondlift", description="Bond-graph modelling and dynamic analysis "
                      "of mechanisms, starting with scissor lifts.")
@@ -34,6 +34,7 @@ def build_parser() -> argparse.ArgumentParser:
     graph_commands.register(commands)
     lift_commands.register(commands)
     study_commands.register(commands)
+    diagram_commands.register(commands)
     return parser
 
 

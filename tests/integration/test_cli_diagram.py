@@ -1,0 +1,102 @@
+"""``bondlift diagram`` end to end: the lift at component level, expanded (exactly the
+bonds of ``bondlift export``), one component's inside, netlists, and its errors."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from collections import Counter
+from importlib import resources
+
+import pytest
+import yaml
+
+from bondlift.cli import main
+from bondlift.io.liftfile import load_preset
+from bondlift.scissor.simulation import build_lift_graph
+
+PRESET = "paper-2stage"
+SVG = "{http://www.w3.org/2000/svg}"
+EXAMPLE = resources.files("bondlift.examples") / "msd.yaml"
+
+
+def groups(path, kind: str) -> list[dict[str, str]]:
+    root = ET.parse(path).getroot()
+    return [dict(g.attrib) for g in root.iter(f"{SVG}g")
+            if kind in g.attrib.get("class", "").split()]
+
+
+def bond_ends(bond) -> tuple[str, str]:
+    if isinstance(bond, dict):
+        return bond["from"], bond["to"]
+    return tuple(bond)
+
+
+def test_expanded_lift_draws_exactly_the_exported_netlist(tmp_path, capsys):
+    netlist, drawing = tmp_path / "lift.yaml", tmp_path / "lift.svg"
+    assert main(["export", "--preset", PRESET, "-o", str(netlist)]) == 0
+    assert main(["diagram", "--preset", PRESET, "--expand", "-o", str(drawing)]) == 0
+    exported = yaml.safe_load(netlist.read_text())
+    bonds = groups(drawing, "bond")
+    assert Counter((b["data-from"], b["data-to"]) for b in bonds) == \
+        Counter(bond_ends(b) for b in exported["bonds"])
+    drawn = {g["data-name"]: g["data-type"] for g in groups(drawing, "element")}
+    assert {n: e["type"] for n, e in exported["elements"].items()}.items() <= drawn.items()
+    # the exported netlist, drawn itself, has the same bonds with the same strokes
+    again = tmp_path / "netlist.svg"
+    assert main(["diagram", str(netlist), "-o", str(again)]) == 0
+    key = lambda b: (b["data-from"], b["data-to"], b["data-stroke"])  # noqa: E731
+    assert sorted(map(key, groups(again, "bond"))) == sorted(map(key, bonds))
+    assert all(b["data-stroke"] in (b["data-from"], b["data-to"]) for b in bonds)
+
+
+def test_lift_at_component_level(tmp_path):
+    drawing = tmp_path / "components.svg"
+    assert main(["diagram", "--preset", PRESET, "-o", str(drawing)]) == 0
+    graph = build_lift_graph(load_preset(PRESET))
+    kinds = {g["data-name"]: g["data-type"] for g in groups(drawing, "element")}
+    components = {name for name, kind in kinds.items() if kind == "component"}
+    assert components == set(graph.instances)
+    assert {"A1", "B2", "slider", "platform", "motor", "screw", "controller"} <= components
+    bonds = groups(drawing, "bond")
+    assert len(bonds) == len(graph.bonds)
+    assert {b["data-from"] for b in bonds} | {b["data-to"] for b in bonds} <= components
+    assert ("motor", "gearbox") in {(b["data-from"], b["data-to"]) for b in bonds}
+    signals = {(s["data-from"], s["data-to"]) for s in groups(drawing, "signal")}
+    assert ("controller", "supply") in signals and ("reference", "controller") in signals
+
+
+def test_one_component_inside(tmp_path):
+    drawing = tmp_path / "a1.svg"
+    assert main(["diagram", "--preset", PRESET, "--component", "A1", "-o", str(drawing)]) == 0
+    names = {g["data-name"] for g in groups(drawing, "element")}
+    assert {"A1.px", "A1.py", "A1.pw", "A1.vx", "A1.weight"} <= names
+    assert all(n.startswith("A1.") or n == "lift_angle" or "." not in n for n in names)
+
+
+@pytest.mark.parametrize("suffix", [".png", ".pdf"])
+def test_raster_and_pdf(tmp_path, suffix):
+    out = tmp_path / f"msd{suffix}"
+    assert main(["diagram", str(EXAMPLE), "-o", str(out)]) == 0
+    assert out.stat().st_size > 1000
+
+
+def test_svg_on_standard_output(capsys):
+    assert main(["diagram", str(EXAMPLE)]) == 0
+    svg = capsys.readouterr().out
+    assert svg.startswith("<svg") and 'data-name="mass"' in svg
+
+
+@pytest.mark.parametrize(("arguments", "words"), [
+    (["--preset", PRESET, "--component", "A9"], "no component 'A9'"),
+    (["--preset", PRESET, "--component", "contoller"], "did you mean 'controller'?"),
+    (["--preset", PRESET, "-o", "lift.jpg"], "cannot write a diagram as '.jpg'"),
+    (["--preset", PRESET, "--expand", "--component", "A1"], "not both"),
+])
+def test_errors_are_one_line_and_exit_2(tmp_path, monkeypatch, capsys, arguments, words):
+    monkeypatch.chdir(tmp_path)
+    assert main(["diagram", *arguments]) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("bondlift: error: ")
+    assert words in lines[0]
+    assert captured.out == "" and not list(tmp_path.iterdir())
