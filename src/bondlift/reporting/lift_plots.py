@@ -593,3 +593,39 @@ def plot_schematic(stages: int, length: float, height: float,
 
 def _slider_box(s: float, size: float) -> Rectangle:
     return Rectangle((s - size, -size / 2), 2 * size, size, fc="#ddd", ec="#777", zorder=2)
+
+
+def plot_link_loads(links: Mapping[str, Mapping]) -> Figure | None:
+    """Axial force, shear force and bending moment along every link at the instant of its
+    largest bending moment (the summary's ``structure["links"][name]["at_max_bending"]``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure or None
+        Three axes against the station along the link (m from its centre towards its
+        top end): kN, kN, kN·m; ``None`` without link loads.
+    """
+    shown = {name: link["at_max_bending"] for name, link in links.items()
+             if link.get("at_max_bending")}
+    if not shown:
+        return None
+    figure, axes = panels(3, "Loads along the links, each at its worst instant", height=2.0)
+    colours = colormaps["tab10"]
+    for index, (name, at) in enumerate(shown.items()):
+        stations = np.asarray(at["stations"])
+        style = {"color": colours(index % 10), "lw": 1.4,
+                 "ls": "-" if name.startswith("A") else "--",
+                 "label": f"{name} (t = {at['time']:.3g} s)"}
+        for axis, key in zip(axes, ("axial_force", "shear_force", "bending_moment"),
+                             strict=True):
+            axis.plot(stations, np.asarray(at[key]) / 1e3, **style)
+    for axis, label in zip(axes, ("axial N (kN, tension +)", "shear V (kN)",
+                                  "bending M (kN·m)"), strict=True):
+        axis.set_ylabel(label)
+        axis.axhline(0.0, color="#888", lw=0.8)
+        axis.axvline(0.0, color="#bbb", lw=0.8, ls=":")
+    axes[-1].set_xlabel("station along the link (m from its centre; cross pin at 0)")
+    axes[0].legend(loc="best", fontsize="small", ncol=2)
+    figure.align_ylabels(axes)
+    figure.tight_layout()
+    return figure

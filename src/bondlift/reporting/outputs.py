@@ -95,6 +95,10 @@ FIGURES: dict[str, tuple[str, FigureMaker]] = {
     "pin_envelope": ("largest resultant force of every pin over the move",
                      lambda series, spec, summary: lift_plots.plot_pin_force_envelope(
                          series, (summary.get("structure") or {}).get("pin_forces"))),
+    "link_loads": ("axial force, shear force and bending moment along every link at the "
+                   "instant of its largest bending moment",
+                   lambda series, spec, summary: lift_plots.plot_link_loads(
+                       (summary.get("structure") or {}).get("links") or {})),
     "pin_forces": ("pin forces over time (x, y, resultant)",
                    lambda series, spec, summary: lift_plots.plot_pin_forces(series)),
 }

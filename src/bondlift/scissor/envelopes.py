@@ -76,7 +76,9 @@ def structural_summary(result: Result, spec: LiftSpec, *, rtol: float = 1e-4,
         Its ``summary``: ``pin_forces``, joint to ``{"max_force" (N), "time" (s),
         "platform_height" (m)}``;
         ``links``: link name to its extremes (:class:`~bondlift.scissor.loads.LinkLoads`
-        without the distributions); ``max_bending_moment``: the largest of all links
+        without the distributions) and ``at_max_bending``, its axial force, shear force
+        and bending moment (N, N, N m) at every station (m from the centre) at the instant
+        of its largest bending moment; ``max_bending_moment``: the largest of all links
         (N m), with ``link``, ``time``, ``platform_height`` and ``position``.
     """
     quantities = {"platform_height": "platform_height",
@@ -95,7 +97,16 @@ def structural_summary(result: Result, spec: LiftSpec, *, rtol: float = 1e-4,
     times, states = states_at(model, dense, [e.time for e in peaks.values()], parameters,
                               solver_rtol=solver_rtol, solver_atol=solver_atol)
     series = _series_at(model, times, states, parameters, spec)
-    loads = lift_loads(series, spec).as_dict(distributions=False)
+    computed = lift_loads(series, spec)
+    loads = computed.as_dict(distributions=False)
+    for name, link in computed.links.items():
+        # the link's loads along it at the instant of its largest bending moment
+        row = int(np.argmin(np.abs(series["time"] - link.max_bending_moment.time)))
+        loads["links"][name]["at_max_bending"] = {
+            "time": float(series["time"][row]), "stations": list(link.stations),
+            "axial_force": list(link.axial_force[row]),
+            "shear_force": list(link.shear_force[row]),
+            "bending_moment": list(link.bending_moment[row])}
     summary = {"pin_forces": pin_forces, "links": loads["links"],
                "max_bending_moment": loads["max_bending_moment"], "inertia": loads["inertia"],
                "dense_nodes": len(dense.time)}
