@@ -25,7 +25,13 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     from bondlift import __version__
-    from bondlift.cli import diagram_commands, graph_commands, lift_commands, study_commands
+    from bondlift.cli import (
+        diagram_commands,
+        graph_commands,
+        lift_commands,
+        linear_commands,
+        study_commands,
+    )
 
     parser = _Parser(prog="bondlift", description="Bond-graph modelling and dynamic analysis "
                      "of mechanisms, starting with scissor lifts.")
@@ -35,6 +41,7 @@ def build_parser() -> argparse.ArgumentParser:
     lift_commands.register(commands)
     study_commands.register(commands)
     diagram_commands.register(commands)
+    linear_commands.register(commands)
     return parser
 
 

@@ -36,6 +36,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 import scipy.linalg
+from numpy.typing import ArrayLike
 
 from bondlift.errors import BondliftError, ModelError, did_you_mean
 from bondlift.numerics.compiled import CompiledModel
@@ -206,7 +207,7 @@ class LinearSystem:
         return _index(self.outputs, name, "output")
 
     def frequency_response(self, input: str, output: str,
-                           frequencies_hz: Sequence[float]) -> np.ndarray:
+                           frequencies_hz: ArrayLike) -> np.ndarray:
         """``G(j w) = C (j w I - A)^-1 B + D`` from ``input`` to ``output`` (complex, output
         units per input unit) at ``frequencies_hz`` (Hz)."""
         column, row = self.input_index(input), self.output_index(output)
@@ -221,7 +222,7 @@ class LinearSystem:
         return float(self.D[row, column]
                      - self.C[row, :] @ np.linalg.solve(self.A, self.B[:, column]))
 
-    def step_response(self, input: str, time: Sequence[float],
+    def step_response(self, input: str, time: ArrayLike,
                       amplitude: float = 1.0) -> np.ndarray:
         """Outputs (deviations, one row per output) for a step of ``amplitude`` (input
         units) in ``input`` at ``time[0]``, from rest, on the increasing ``time`` (s).
@@ -361,7 +362,8 @@ def linearize(model: CompiledModel, state: np.ndarray | Mapping[str, float] | No
                                  "has no rate of its own; perturb an independent state ("
                                  f"{', '.join(model.state_names)}) or a parameter",
                                  f"linear input {record.name!r}")
-            k = _index(model.state_names, record.state, "state", f"linear input {record.name!r}")
+            k = _index(model.state_names, str(record.state), "state",
+                       f"linear input {record.name!r}")
             b[k, column] = record.scale
     for label, matrix in (("A", a), ("B", b), ("C", cx), ("D", d)):
         if not np.all(np.isfinite(matrix)):
@@ -415,7 +417,7 @@ def _state_vector(model: CompiledModel, state, parameters) -> np.ndarray:
     return x
 
 
-def _index(names: Sequence[str], name: str | None, kind: str, where: str = "") -> int:
+def _index(names: Sequence[str], name: str, kind: str, where: str = "") -> int:
     try:
         return list(names).index(name)
     except ValueError:
