@@ -100,3 +100,15 @@ def test_errors_are_one_line_and_exit_2(tmp_path, monkeypatch, capsys, arguments
     assert len(lines) == 1 and lines[0].startswith("bondlift: error: ")
     assert words in lines[0]
     assert captured.out == "" and not list(tmp_path.iterdir())
+
+
+def test_every_lift_report_has_the_component_level_diagram():
+    from matplotlib.figure import Figure
+
+    from bondlift.reporting.outputs import FIGURES
+
+    caption, make = FIGURES["bond_graph"]
+    figure = make({}, load_preset(PRESET), {})  # drawn from the lift, not the run
+    assert isinstance(figure, Figure) and "component level" in caption
+    texts = {text.get_text() for text in figure.axes[0].texts}
+    assert {"A1", "platform", "motor", "screw", "controller", "slider"} <= texts

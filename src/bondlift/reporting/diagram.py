@@ -49,7 +49,7 @@ CHAR_WIDTH = 0.62  # average glyph width / font size of the sans font, with marg
 BOND, SIGNAL, MUTED = "#222222", "#1f5fbf", "#6b6b6b"
 HIGHLIGHT = {"derivative": ("#fff1dc", "#d9822b"), "constraint": ("#f4e9fb", "#8e44ad")}
 COMPONENT = ("#eef4fb", "#4a6fa5")
-BARB, STROKE_HALF, PARALLEL_GAP = 10.0, 7.0, 8.0
+BARB, STROKE_HALF, PARALLEL_GAP = 10.0, 5.5, 13.0  # px; strokes of twins stay apart
 ASPECT = 4 / 3  # width / height the automatic direction aims at
 
 
@@ -251,6 +251,8 @@ def _size(drawn: _Drawn) -> tuple[float, float]:
     height = sum(px * 1.25 for _, px, _, _ in drawn.lines) + 8
     if drawn.node.is_junction:
         width = max(width, 22.0)
+    if drawn.node.kind == "component":
+        width = max(width, 64.0)  # room for the strokes of several bonds side by side
     return width, height
 
 
@@ -309,6 +311,13 @@ def _bond_shapes(content: DiagramContent, layout: Layout) -> list[_BondShape]:
     return shapes
 
 
+def _signal_route(content: DiagramContent, layout: Layout, source: str,
+                  target: str) -> list[Point]:
+    route = layout.route(source, target)
+    twin = any(s.source == target and s.target == source for s in content.signals)
+    return offset_route(route, 4.0) if twin else route
+
+
 def _signal_arrow(points: list[Point]) -> tuple[Point, Point, Point]:
     tip, before = points[-1], points[-2]
     ux, uy = _unit(before, tip)
@@ -356,7 +365,7 @@ def _svg(content: DiagramContent, drawn: dict[str, _Drawn], layout: Layout) -> s
            f'<text x="12" y="20" font-size="14" font-weight="bold">{escape(content.title)}'
            "</text>"]
     for signal in content.signals:
-        points = [(p[0], p[1]) for p in layout.route(signal.source, signal.target)]
+        points = _signal_route(content, layout, signal.source, signal.target)
         tip, left, right = _signal_arrow(points)
         out.append(f'<g class="signal" data-from={quoteattr(signal.source)} '
                    f'data-to={quoteattr(signal.target)}>'
@@ -456,7 +465,7 @@ def _figure(content: DiagramContent, drawn: dict[str, _Drawn], layout: Layout) -
     axes.text(12, 20, content.title, fontsize=14 * points_per_px, fontweight="bold",
               va="baseline")
     for signal in content.signals:
-        points = layout.route(signal.source, signal.target)
+        points = _signal_route(content, layout, signal.source, signal.target)
         line(points, SIGNAL, 1.0)
         axes.add_patch(Polygon([(p[0], p[1] + top) for p in _signal_arrow(points)],
                                closed=True, color=SIGNAL))

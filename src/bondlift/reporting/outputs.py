@@ -23,6 +23,7 @@ from bondlift.errors import SimulationError
 from bondlift.io.liftfile import LiftSpec
 from bondlift.reporting import drive_plots, lift_plots
 from bondlift.reporting.animation import animate_lift
+from bondlift.reporting.diagram import diagram_figure
 from bondlift.reporting.plots import save_figure
 from bondlift.scissor.metrics import EN1570_SPEED, UL2344_LOWERING
 from bondlift.scissor.model import joint_connections
@@ -78,6 +79,10 @@ def _schematic(series: Series, spec: LiftSpec, summary: Mapping) -> Figure:
 FIGURES: dict[str, tuple[str, FigureMaker]] = {
     "schematic": ("the lift at its initial height, each pin labelled as its "
                   "pin_force_<joint>_x/_y columns are", _schematic),
+    "bond_graph": ("the bond graph at component level: links, joints, slider, platform, "
+                   "motor, screw and PID joined by power bonds (half-arrows), causal strokes at "
+                   "the end the effort acts on, signals as full arrows ('bondlift diagram')",
+                   lambda series, spec, summary: diagram_figure(spec)),
     "paper": ("the paper's four plots of the move: platform height, driving-link "
               "(slider) displacement, velocity and acceleration",
               lambda series, spec, summary: lift_plots.plot_paper_figures(series)),
