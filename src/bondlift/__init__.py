@@ -12,6 +12,7 @@ from bondlift.core.graph import BondGraph
 from bondlift.errors import BondliftError
 from bondlift.io.netlist import load_netlist, parse_netlist, save_netlist
 from bondlift.numerics.compiled import CompiledModel, StopEvent, compile_system
+from bondlift.numerics.linear import LinearInput, LinearSystem, linearize
 from bondlift.numerics.result import Result
 from bondlift.numerics.simulate import simulate
 from bondlift.reporting.diagram import diagram
@@ -20,6 +21,7 @@ __version__ = "0.1.0.dev0"
 
 __all__ = [
     "BondGraph", "BondliftError", "CausalGraph", "CompiledModel", "Diagnostic",
-    "EquationSystem", "Result", "StopEvent", "assign_causality", "compile_system",
-    "derive_equations", "diagram", "load_netlist", "parse_netlist", "save_netlist", "simulate",
+    "EquationSystem", "LinearInput", "LinearSystem", "Result", "StopEvent", "assign_causality",
+    "compile_system", "derive_equations", "diagram", "linearize", "load_netlist",
+    "parse_netlist", "save_netlist", "simulate",
 ]
