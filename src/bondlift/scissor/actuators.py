@@ -1,0 +1,222 @@
+"""Where a linear actuator acts on a lift: attachment points, stroke and statics.
+
+A linear actuator (hydraulic cylinder, electric screw jack, a prescribed force) acts
+along the line between two attachment points, in the canonical frame of
+``shared/docs/paper-notes.md`` (x along the base away from the fixed pin, z up, the
+fixed pin at the origin):
+
+- ``{ground: [x, z]}``: a point fixed to the base;
+- ``{slider: [dx, dz]}``: carried by the base slider (from the slider pin at (s, 0));
+- ``{link: A<i>|B<i>, at: a, offset: d}``: the point a fraction ``a`` of the way along
+  link ``A<i>`` (or ``B<i>``) from its lower end, ``d`` metres off the link's axis to
+  its left (A_i runs from (0, (i-1) h) to (s, i h), B_i from (s, (i-1) h) to (0, i h));
+- ``{platform: [x, dz]}``: fixed to the (level) platform, x from the top pin.
+
+Everything here is a function of the lift angle theta alone (one degree of freedom):
+:func:`actuator_length` and its rate ``dl/dtheta`` give the actuator's kinematics, and
+virtual work gives the static actuator force, ``F = V'(theta) / l'(theta)`` (positive
+pushes the ends apart): where ``l'`` vanishes inside the height range the actuator
+has a dead point and the force grows without bound, refused by :func:`check_placement`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from bondlift.errors import ModelError
+from bondlift.units import to_si
+
+KINDS = ("ground", "slider", "link", "platform")
+DEAD_POINT_RATIO = 1e-3  # |dl/dH| below this fraction of its largest value is a dead point
+
+
+@dataclass(frozen=True)
+class Attachment:
+    """One end of a linear actuator.
+
+    Attributes
+    ----------
+    kind
+        ``"ground"``, ``"slider"``, ``"link"`` or ``"platform"``.
+    x, z
+        Coordinates (m): absolute for ``ground``, from the slider pin for ``slider``,
+        from the top pin for ``platform`` (z above the platform's pin line).
+    link
+        ``"A<i>"`` or ``"B<i>"`` for ``kind == "link"``.
+    at
+        Fraction of the link from its lower end (0 to 1), for ``kind == "link"``.
+    offset
+        Distance off the link's axis to its left (m), for ``kind == "link"``.
+    """
+
+    kind: str
+    x: float = 0.0
+    z: float = 0.0
+    link: str | None = None
+    at: float = 0.0
+    offset: float = 0.0
+
+    def position(self, stages: int, length: float, theta: np.ndarray | float,
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(x, z, dx/dtheta, dz/dtheta)`` of the point (m, m/rad) at lift angle ``theta``."""
+        theta = np.asarray(theta, float)
+        s, h = length * np.cos(theta), length * np.sin(theta)
+        ds, dh = -length * np.sin(theta), length * np.cos(theta)
+        zero = np.zeros_like(theta)
+        if self.kind == "ground":
+            return zero + self.x, zero + self.z, zero, zero
+        if self.kind == "slider":
+            return s + self.x, zero + self.z, ds, zero
+        if self.kind == "platform":
+            return zero + self.x, stages * h + self.z, zero, stages * dh
+        side, stage = self.link[0], int(self.link[1:])
+        a, d = self.at, self.offset
+        level = stage - 1 + a
+        if side == "A":  # from (0, (i-1) h) to (s, i h); left normal (-sin, cos)
+            x, z = a * s - d * np.sin(theta), level * h + d * np.cos(theta)
+            dx, dz = a * ds - d * np.cos(theta), level * dh - d * np.sin(theta)
+        else:  # B: from (s, (i-1) h) to (0, i h); direction (-cos, sin), left (-sin, -cos)
+            x, z = (1 - a) * s - d * np.sin(theta), level * h - d * np.cos(theta)
+            dx, dz = (1 - a) * ds - d * np.cos(theta), level * dh + d * np.sin(theta)
+        return x, z, dx, dz
+
+
+@dataclass(frozen=True)
+class Placement:
+    """A linear actuator between two attachment points (``start`` to ``end``)."""
+
+    start: Attachment
+    end: Attachment
+
+
+def attachment_from_dict(data: Any, where: str, stages: int) -> Attachment:
+    """An :class:`Attachment` from its lift-file mapping (``{ground: [1.5 m, 0.15 m]}``...).
+
+    Raises
+    ------
+    ModelError
+        Not a one-key mapping of a known kind, a link that the lift does not have, ``at``
+        outside [0, 1], a coordinate that is not a length.
+    """
+    if not isinstance(data, Mapping) or not data:
+        raise ModelError("must be a mapping such as {ground: [1.5 m, 0.15 m]} or "
+                         "{link: A1, at: 0.5}", where)
+    kinds = [k for k in data if k in KINDS]
+    if len(kinds) != 1:
+        raise ModelError(f"name exactly one of {', '.join(KINDS)}, got "
+                         f"{', '.join(map(str, data)) or 'nothing'}", where)
+    kind = kinds[0]
+    if kind == "link":
+        extra = set(data) - {"link", "at", "offset"}
+        if extra:
+            raise ModelError(f"unknown key {sorted(extra)[0]!r}; a link point takes link, at "
+                             "and offset", where)
+        link = str(data["link"])
+        valid = {f"{side}{i}" for side in "AB" for i in range(1, stages + 1)}
+        if link not in valid:
+            raise ModelError(f"no link {link!r} in a {stages}-stage lift (links: "
+                             f"{', '.join(sorted(valid))})", f"{where}.link")
+        at = float(to_si(data.get("at", 0.5), f"{where}.at", "dimensionless"))
+        if not 0.0 <= at <= 1.0:
+            raise ModelError(f"must be a fraction of the link from 0 (its lower end) to 1, "
+                             f"got {at:g}", f"{where}.at")
+        offset = float(to_si(data.get("offset", 0.0), f"{where}.offset", "m"))
+        return Attachment("link", link=link, at=at, offset=offset)
+    if set(data) != {kind}:
+        raise ModelError(f"a {kind} point is {{{kind}: [x, z]}} alone", where)
+    coordinates = data[kind]
+    if not isinstance(coordinates, list | tuple) or len(coordinates) != 2:
+        raise ModelError(f"must be two coordinates [x, z] in m, got {str(coordinates)[:40]!r}",
+                         f"{where}.{kind}")
+    x, z = (float(to_si(c, f"{where}.{kind}", "m")) for c in coordinates)
+    return Attachment(kind, x, z)
+
+
+def actuator_length(placement: Placement, stages: int, length: float,
+                    theta: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """Actuator length l (m) and ``dl/dtheta`` (m/rad) at lift angle ``theta`` (rad)."""
+    x0, z0, dx0, dz0 = placement.start.position(stages, length, theta)
+    x1, z1, dx1, dz1 = placement.end.position(stages, length, theta)
+    ex, ez = x1 - x0, z1 - z0
+    span = np.hypot(ex, ez)
+    rate = (ex * (dx1 - dx0) + ez * (dz1 - dz0)) / np.where(span > 0, span, np.nan)
+    return span, rate
+
+
+def potential_rate(stages: int, length: float, link_mass: float, platform_mass: float,
+                   gravity: float, theta: np.ndarray | float) -> np.ndarray:
+    """``dV/dtheta`` (N m/rad) of the lift's weight, ``g L cos(theta) (M_p n + m n^2)``:
+    the platform and payload at height ``n L sin(theta)``, 2n links with their centres at
+    ``(i - 1/2) L sin(theta)``."""
+    n = int(stages)
+    return gravity * length * np.cos(theta) * (platform_mass * n + link_mass * n * n)
+
+
+def static_actuator_force(placement: Placement, stages: int, length: float,
+                          link_mass: float, platform_mass: float, gravity: float,
+                          theta: np.ndarray | float) -> np.ndarray:
+    """The actuator force (N, positive pushing the ends apart) that holds the lift still.
+
+    Virtual work: ``F dl = dV``, so ``F = V'(theta) / l'(theta)``; infinite at a dead
+    point (``l' = 0``).
+    """
+    _, rate = actuator_length(placement, stages, length, theta)
+    return potential_rate(stages, length, link_mass, platform_mass, gravity, theta) / rate
+
+
+def check_placement(placement: Placement, stages: int, length: float, low: float,
+                    high: float, *, where: str = "scissor_lift.drive",
+                    stroke: tuple[float, float] | None = None, samples: int = 401) -> None:
+    """Refuse a placement that cannot lift the platform between heights ``low`` and
+    ``high`` (m).
+
+    Parameters
+    ----------
+    placement
+        The actuator line.
+    stages, length
+        n and the link length L (m).
+    low, high
+        The platform heights the scenario visits (m).
+    stroke
+        ``(closed_length, closed_length + stroke)`` of a cylinder (m), if it has one.
+
+    Raises
+    ------
+    ModelError
+        Coincident ends; a dead point inside the range (``dl/dH`` changes sign or
+        vanishes: the force is infinite there), with the heights; lengths outside the
+        stroke, with the lengths needed and the heights the stroke reaches.
+    """
+    heights = np.linspace(low, high, samples)
+    theta = np.arcsin(heights / (stages * length))
+    span, rate = actuator_length(placement, stages, length, theta)
+    if np.any(span < 1e-6):
+        bad = heights[span < 1e-6]
+        raise ModelError(f"the actuator's ends coincide at H = {bad[0]:.3g} m: give two "
+                         "distinct attachment points", where)
+    per_height = rate / (stages * length * np.cos(theta))  # dl/dH
+    scale = np.max(np.abs(per_height))
+    dead = np.abs(per_height) < DEAD_POINT_RATIO * scale
+    flips = np.nonzero(np.sign(per_height[1:]) != np.sign(per_height[:-1]))[0]
+    if dead.any() or len(flips):
+        at = heights[flips[0]] if len(flips) else heights[np.argmax(dead)]
+        raise ModelError(f"the actuator has a dead point at H = {at:.3g} m (its length is "
+                         f"stationary there, dl/dH = 0, and the force it needs infinite), "
+                         f"inside the heights {low:.3g}-{high:.3g} m: move an attachment "
+                         "point", where)
+    if stroke is not None:
+        shortest, longest = stroke
+        needed = (float(span.min()), float(span.max()))
+        if needed[0] < shortest - 1e-9 or needed[1] > longest + 1e-9:
+            inside = heights[(span >= shortest) & (span <= longest)]
+            reach = (f"it reaches H = {inside.min():.3g}-{inside.max():.3g} m" if len(inside)
+                     else "it reaches none of them")
+            raise ModelError(f"the cylinder's stroke gives lengths {shortest:.3g}-"
+                             f"{longest:.3g} m but H = {low:.3g}-{high:.3g} m needs "
+                             f"{needed[0]:.3g}-{needed[1]:.3g} m ({reach}): change stroke, "
+                             "closed_length or the attachment points", f"{where}.cylinder.stroke")
