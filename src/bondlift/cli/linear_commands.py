@@ -15,7 +15,13 @@ from bondlift.errors import ModelError
 
 
 def register(commands: argparse._SubParsersAction) -> None:
-    """Add ``linearize`` to the ``bondlift`` parser."""
+    """Add ``linearize`` to the ``bondlift`` parser.
+
+    Parameters
+    ----------
+    commands
+        The sub-command action of the ``bondlift`` parser.
+    """
     linear = commands.add_parser(
         "linearize", help="state-space model (A, B, C, D), poles, Bode and a small-step check "
         "of a lift at rest at a height, or at a time of its run")
@@ -38,7 +44,18 @@ def register(commands: argparse._SubParsersAction) -> None:
 
 
 def linearize_command(arguments: argparse.Namespace) -> int:
-    """Linearise, write ``linear.json`` and the figures, print the poles."""
+    """Linearise, write ``linear.json`` and the figures, print the poles.
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line (lift source, operating point, output folder).
+
+    Returns
+    -------
+    int
+        The exit code, 0.
+    """
     from bondlift.cli.graph_commands import located
     from bondlift.cli.lift_commands import lift_source, parse_heights
     from bondlift.reporting.linear_plots import write_linear_analysis

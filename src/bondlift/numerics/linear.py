@@ -144,8 +144,10 @@ class OperatingPoint:
 
 @dataclass(frozen=True, eq=False)
 class LinearSystem:
-    """A linear time-invariant model ``x' = A x + B u``, ``y = C x + D u`` (deviations
-    from an operating point), with the names of its states, inputs and outputs.
+    """A linear time-invariant model ``x' = A x + B u``, ``y = C x + D u``.
+
+    The variables are deviations from an operating point; the names of the states,
+    inputs and outputs come with the matrices.
 
     Attributes
     ----------

@@ -26,11 +26,18 @@ CLOSE_UP = 20.0  # the close-up shows the poles within this factor of the slowes
 
 
 def pole_figure(system: LinearSystem, title: str = "") -> Figure:
-    """The eigenvalues of A in the s-plane: all of them, and a close-up of the slowest
-    (those within a factor :data:`CLOSE_UP` of the smallest non-zero ``|s|``).
+    """The eigenvalues of A in the s-plane: all of them, and a close-up of the slowest.
 
-    Eigenvalues at 0 (the parasitic formulation's body positions, which no force
-    depends on) are counted in the legend.
+    The close-up shows those within a factor :data:`CLOSE_UP` of the smallest non-zero
+    ``|s|``. Eigenvalues at 0 (the parasitic formulation's body positions, which no
+    force depends on) are counted in the legend.
+
+    Parameters
+    ----------
+    system
+        The linear model.
+    title
+        Figure title (default: the operating point).
     """
     poles = system.eigenvalues
     zero = np.abs(poles) < ZERO_POLE
@@ -66,8 +73,21 @@ def bode_figure(system: LinearSystem, output: str = "platform_height",
                 frequencies_hz: ArrayLike | None = None) -> Figure:
     """Magnitude and phase from each input to ``output`` against frequency (Hz).
 
-    The magnitude is in output units per input unit (dB of that ratio); the default
-    frequencies span a decade below the slowest to a decade above the fastest pole.
+    The magnitude is in output units per input unit (dB of that ratio).
+
+    Parameters
+    ----------
+    system
+        The linear model.
+    output
+        The output (default the platform height, m).
+    inputs
+        Input names; default every input.
+    title
+        Figure title (default: the operating point).
+    frequencies_hz
+        Frequencies (Hz); default a decade below the slowest to a decade above the
+        fastest pole.
     """
     names = list(system.inputs if inputs is None else inputs)
     frequencies = _frequency_grid(system) if frequencies_hz is None else \
@@ -93,8 +113,17 @@ def bode_figure(system: LinearSystem, output: str = "platform_height",
 
 
 def step_figure(comparison: StepComparison, title: str = "") -> Figure:
-    """The linear model's response to a small step beside the nonlinear model's, and their
-    difference relative to the step."""
+    """The linear model's response to a small step beside the nonlinear model's.
+
+    Below them, their difference in percent of the step.
+
+    Parameters
+    ----------
+    comparison
+        From :func:`~bondlift.scissor.linear.step_comparison`.
+    title
+        Figure title (default: the step and the largest difference).
+    """
     figure = new_figure(8, 5.5)
     response, difference = figure.subplots(2, 1, sharex=True,
                                            gridspec_kw={"height_ratios": [3, 1]})
@@ -122,7 +151,17 @@ def step_figure(comparison: StepComparison, title: str = "") -> Figure:
 
 def height_sweep_figure(heights: ArrayLike, systems: Sequence[LinearSystem],
                         title: str = "") -> Figure:
-    """Poles, natural frequencies and damping ratios against platform height."""
+    """Poles, natural frequencies and damping ratios against platform height.
+
+    Parameters
+    ----------
+    heights
+        Platform heights (m).
+    systems
+        The linearisation at each height.
+    title
+        Figure title.
+    """
     figure = new_figure(12, 4.5)
     plane, frequency, damping = figure.subplots(1, 3)
     values = np.atleast_1d(np.asarray(heights, float))
@@ -178,6 +217,8 @@ def write_linear_analysis(out: str | Path, systems: Sequence[LinearSystem],
     figures
         Also draw ``poles``, ``bode`` (inputs to the platform height), ``step`` (with a
         comparison) and, for a sweep, ``poles_vs_height``.
+    formats
+        Image formats of the figures (``"png"``, ``"svg"``).
 
     Returns
     -------

@@ -94,7 +94,13 @@ def lift_inputs(prepared, moving: bool = False) -> tuple[LinearInput, ...]:
 
 
 def lift_outputs(prepared) -> tuple[str, ...]:
-    """Outputs of the linear lift model: motion, motor and pin forces, as present."""
+    """Outputs of the linear lift model: motion, motor and pin forces, as present.
+
+    Parameters
+    ----------
+    prepared
+        A :class:`~bondlift.scissor.simulation.PreparedLift`.
+    """
     names = prepared.model.output_names
     wanted = [*MOTION_OUTPUTS, *MOTOR_OUTPUTS]
     return tuple([n for n in wanted if n in names]
@@ -103,6 +109,13 @@ def lift_outputs(prepared) -> tuple[str, ...]:
 
 def rest_state(prepared, height: float | None = None) -> tuple[np.ndarray, dict[str, float]]:
     """The static equilibrium at ``height`` (m; default the scenario's initial height).
+
+    Parameters
+    ----------
+    prepared
+        A :class:`~bondlift.scissor.simulation.PreparedLift`.
+    height
+        Platform height (m).
 
     Returns
     -------
@@ -141,6 +154,13 @@ def rest_state(prepared, height: float | None = None) -> tuple[np.ndarray, dict[
 
 def state_at(prepared, time: float) -> np.ndarray:
     """The state the scenario's run reaches at ``time`` (s), from its start at rest.
+
+    Parameters
+    ----------
+    prepared
+        A :class:`~bondlift.scissor.simulation.PreparedLift`.
+    time
+        Time of the run (s), at most the scenario's duration.
 
     Raises
     ------
@@ -213,7 +233,17 @@ def linearize_lift(prepared, *, height: float | None = None, time: float | None 
 
 def linearize_heights(prepared, heights: ArrayLike,
                       outputs: Sequence[str] | None = None) -> list[LinearSystem]:
-    """:func:`linearize_lift` at rest at each of ``heights`` (m)."""
+    """:func:`linearize_lift` at rest at each of ``heights`` (m).
+
+    Parameters
+    ----------
+    prepared
+        A :class:`~bondlift.scissor.simulation.PreparedLift`.
+    heights
+        Platform heights (m).
+    outputs
+        Output names; default :func:`lift_outputs`.
+    """
     return [linearize_lift(prepared, height=float(h), outputs=outputs)
             for h in np.atleast_1d(np.asarray(heights, float))]
 
@@ -251,13 +281,27 @@ class StepComparison:
 def step_comparison(prepared, system: LinearSystem, *, amplitude: float = STEP_AMPLITUDE,
                     duration: float | None = None, points: int = 501,
                     output: str = "platform_height") -> StepComparison:
-    """A ``reference_height`` step of ``amplitude`` (m, default 1 mm) at the operating
-    point of ``system``: the linear response beside the nonlinear model's.
+    """A small ``reference_height`` step: the linear response beside the nonlinear one.
 
     The nonlinear model runs twice from the operating point's state, with the reference
     shifted by ``amplitude`` and without, at tight tolerances (rtol 1e-9); the
-    difference is its response. ``duration`` defaults to five times the slowest time
-    constant of ``system`` (at most the scenario's duration).
+    difference is its response.
+
+    Parameters
+    ----------
+    prepared
+        The :class:`~bondlift.scissor.simulation.PreparedLift` ``system`` was made from.
+    system
+        Its linearisation (:func:`linearize_lift`).
+    amplitude
+        Step of the reference (m), default 1 mm.
+    duration
+        Length of the comparison (s); default five times the slowest time constant of
+        ``system``, at most the scenario's duration.
+    points
+        Number of comparison times.
+    output
+        The compared output (default the platform height, m).
 
     Raises
     ------
