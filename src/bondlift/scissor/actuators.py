@@ -220,3 +220,75 @@ def check_placement(placement: Placement, stages: int, length: float, low: float
                              f"{longest:.3g} m but H = {low:.3g}-{high:.3g} m needs "
                              f"{needed[0]:.3g}-{needed[1]:.3g} m ({reach}): change stroke, "
                              "closed_length or the attachment points", f"{where}.cylinder.stroke")
+
+
+# ------------------------------------------------------------------ in the bond graph
+def _point_expressions(attachment: Attachment, stages: int) -> tuple[str, str, str | None,
+                                                                     str, str]:
+    """Expressions of an attachment point in the lift's bond graph: ``(x, z, body,
+    r_x, r_z)``, the point and its offset from the body's centre (the body's velocity
+    ports ``G_x``, ``G_y``, ``w``), from the bodies' own poses (both formulations)."""
+    kind = attachment.kind
+    if kind == "ground":
+        return repr(attachment.x), repr(attachment.z), None, "0", "0"
+    if kind == "slider":
+        return (f"(slider.position + {attachment.x!r})", repr(attachment.z), "slider", "0",
+                "0")
+    if kind == "platform":
+        # platform frame: centred on its centre of mass, platform_load_position from the
+        # top pin; x measured from the top pin
+        along, up = f"({attachment.x!r} - platform_load_position)", repr(attachment.z)
+        rx = f"({along}*cos(platform.theta) - {up}*sin(platform.theta))"
+        rz = f"({along}*sin(platform.theta) + {up}*cos(platform.theta))"
+        return f"(platform.x + {rx})", f"(platform.y + {rz})", "platform", rx, rz
+    body = attachment.link
+    along, off = f"({attachment.at!r} - 0.5)*length", repr(attachment.offset)
+    rx = f"({along}*cos({body}.theta) - {off}*sin({body}.theta))"
+    rz = f"({along}*sin({body}.theta) + {off}*cos({body}.theta))"
+    return f"({body}.x + {rx})", f"({body}.y + {rz})", body, rx, rz
+
+
+def add_linear_actuator(lift: Any, placement: Placement, stages: int,
+                        name: str = "actuator") -> str:
+    """Add the actuator line between ``placement``'s points to a lift's bond graph.
+
+    The line is a 0-junction ``<name>.line`` whose effort is the actuator force F (N,
+    positive pushing the ends apart) and whose net flow is the extension rate ``l'``
+    (m/s): connect a force source, a cylinder's rod port or a screw jack to it (a bond
+    *into* the junction delivers ``F l'``). Each moving end reaches its body through
+    MTFs modulated by the line's direction ``u``: ``-s u_x`` to ``G_x``, ``-s u_y`` to
+    ``G_y`` and ``-s (r x u)`` to ``w`` (``s`` = +1 at the end, -1 at the start, ``r``
+    from the body's centre), so the body receives ``s F u`` at the point; the slider's
+    ``x`` and ``y`` ports likewise (the guide takes the vertical part).
+
+    Adds the signals ``<name>_length`` (m), ``<name>_direction_x``/``_z`` and
+    ``<name>_velocity`` (m/s, extension rate). Returns the line junction's name.
+    """
+    start, end = (_point_expressions(p, stages) for p in (placement.start, placement.end))
+    line = f"{name}_line"
+    lift.add(line, "0", description="actuator line: effort F, net flow the extension rate")
+    dx, dz = f"({end[0]} - {start[0]})", f"({end[1]} - {start[1]})"
+    lift.signal(f"{name}_length", f"sqrt({dx}^2 + {dz}^2)")
+    lift.signal(f"{name}_direction_x", f"{dx}/{name}_length")
+    lift.signal(f"{name}_direction_z", f"{dz}/{name}_length")
+    ux, uz = f"{name}_direction_x", f"{name}_direction_z"
+    rates = []
+    for sign, (_, _, body, rx, rz) in ((-1.0, start), (1.0, end)):
+        if body is None:
+            continue
+        side = "start" if sign < 0 else "end"
+        if body == "slider":
+            ports = {"x": ux, "y": uz}
+            targets = {"x": "slider.x", "y": "slider.y"}
+        else:
+            ports = {"Gx": ux, "Gy": uz, "w": f"({rx}*{uz} - {rz}*{ux})"}
+            targets = {"Gx": f"{body}.G_x", "Gy": f"{body}.G_y", "w": f"{body}.w"}
+        for key, modulus in ports.items():
+            element = f"{name}_{side}_{key}"
+            lift.add(element, "MTF", modulus=f"{-sign!r}*{modulus}")
+            lift.connect(targets[key], element)  # port 1: the body's velocity
+            lift.connect(element, line)  # port 2: minus its part of the extension rate
+            rates.append(f"{element}.f2")
+    # each MTF passes on minus its end's share of the extension rate
+    lift.signal(f"{name}_velocity", f"-({' + '.join(rates)})" if rates else "0")
+    return line

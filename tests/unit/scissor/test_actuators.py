@@ -14,6 +14,7 @@ from bondlift.scissor.actuators import (
     Attachment,
     Placement,
     actuator_length,
+    add_linear_actuator,
     attachment_from_dict,
     check_placement,
     static_actuator_force,
@@ -124,3 +125,67 @@ def test_a_stroke_too_short_names_the_lengths_and_the_reachable_heights():
 def test_bad_attachments_are_refused_naming_the_key(data, match):
     with pytest.raises(BondliftError, match=match):
         attachment_from_dict(data, "scissor_lift.drive.to", N)
+
+
+# ------------------------------------------------------------------ in the bond graph
+FALL_LIFT = """\
+scissor_lift:
+  name: inclined-force
+  stages: 2
+  link: {length: 4 m, mass: 45 kg}
+  platform: {mass: 550 kg}
+  slider: {mass: 15 kg}
+  joints: {stiffness: 1e9 N/m, damping: 2e5 N*s/m}
+  drive: {type: force, force: "0"}
+scenario: {initial_height: 5 m, target_height: 5 m, duration: 0.5 s, output_step: 0.01 s}
+"""
+
+
+def reduced_fall(placement, force, theta0, times):
+    """theta(t) of the reduced 1-DOF model under a constant actuator force (N, apart):
+    M theta'' + M' theta'^2 / 2 + V' = F l'(theta)."""
+    from scipy.integrate import solve_ivp
+
+    from bondlift.scissor.reduced import ReducedLift
+
+    body = ReducedLift(N, L, M_LINK, M_PLATFORM, 15.0, G)
+
+    def rhs(t, y):
+        theta, rate = y
+        _, dl = actuator_length(placement, N, L, theta)
+        generalised = force * float(dl)
+        return [rate, (generalised - 0.5 * body.mass_derivative(theta) * rate**2
+                       - body.potential_derivative(theta)) / body.mass(theta)]
+
+    solution = solve_ivp(rhs, (times[0], times[-1]), [theta0, 0.0], t_eval=times,
+                         method="DOP853", rtol=1e-11, atol=1e-13)
+    return N * L * np.sin(solution.y[0])
+
+
+@pytest.mark.parametrize("start, end", [PLACEMENTS[0], PLACEMENTS[2], PLACEMENTS[5]])
+def test_a_fall_under_a_constant_inclined_force_matches_the_reduced_model(start, end):
+    from bondlift import compile_system, derive_equations, simulate
+    from bondlift.io.liftfile import parse_lift
+    from bondlift.scissor.model import build_mechanism
+    from bondlift.scissor.simulation import design_of
+
+    spec = parse_lift(FALL_LIFT)
+    placement = Placement(attachment_from_dict(start, "from", N),
+                          attachment_from_dict(end, "to", N))
+    theta0 = np.arcsin(5.0 / (N * L))
+    holding = float(static_actuator_force(placement, N, L, M_LINK, M_PLATFORM, G, theta0))
+    force = 0.8 * holding  # too weak: the lift falls
+    lift = build_mechanism(design_of(spec), 5.0, "exact")
+    line = add_linear_actuator(lift, placement, N)
+    lift.add("push", "Se", effort=force)
+    lift.connect("push", line)
+    model = compile_system(derive_equations(lift))
+    result = simulate(model, 0.5, 0.01, rtol=1e-10, atol=1e-12)
+    expected = reduced_fall(placement, force, theta0, result.time)
+    assert expected[-1] < 5.0 - 0.01  # it really falls
+    assert np.abs(result["platform_height"] - expected).max() < 1e-7
+    length, rate = actuator_length(placement, N, L, result["link_angle"])
+    assert np.allclose(result["actuator_length"], length, rtol=1e-9)
+    theta_rate = np.gradient(result["link_angle"], result.time)
+    assert np.allclose(result["actuator_velocity"][5:-5], (rate * theta_rate)[5:-5],
+                       rtol=1e-3, atol=1e-5)
