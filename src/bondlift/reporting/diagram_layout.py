@@ -76,7 +76,7 @@ def layered_layout(sizes: Mapping[str, tuple[float, float]],
     Layout
         Connected parts are placed side by side (TB) or one under another (LR).
     """
-    from grandalf.graphs import Edge, Graph, Vertex
+    from grandalf.graphs import Edge, Vertex, graph_core
     from grandalf.layouts import SugiyamaLayout, VertexViewer
 
     across = direction == "LR"
@@ -89,17 +89,20 @@ def layered_layout(sizes: Mapping[str, tuple[float, float]],
     for tail, head in edges:
         if tail != head and (tail, head) not in unique and (head, tail) not in unique:
             unique.append((tail, head))
-    graph_edges = []
+    edge_of = {}
     for tail, head in unique:
         edge = Edge(vertices[tail], vertices[head])
         edge.view = _EdgeView()
-        graph_edges.append(edge)
-    graph = Graph(list(vertices.values()), graph_edges)
+        edge_of[(tail, head)] = edge
+    # connected parts found here, in the order given: grandalf's Graph gathers them in
+    # sets of objects hashed by address, which would change the drawing from run to run
+    parts = [graph_core([vertices[n] for n in names], [edge_of[e] for e in pairs])
+             for names, pairs in _connected_parts(list(sizes), unique)]
     boxes: dict[str, Box] = {}
     routes: dict[tuple[str, str], list[Point]] = {}
     offset = MARGIN
     extent = 0.0
-    for part in sorted(graph.C, key=lambda c: -len(c.sV)):
+    for part in parts:
         sugiyama = SugiyamaLayout(part)
         sugiyama.xspace, sugiyama.yspace = NODE_GAP, LAYER_GAP
         if across:
@@ -131,6 +134,34 @@ def layered_layout(sizes: Mapping[str, tuple[float, float]],
     if across:
         width, height = height, width
     return Layout(boxes, routes, width, height)
+
+
+def _connected_parts(names: list[str], edges: list[tuple[str, str]]
+                     ) -> list[tuple[list[str], list[tuple[str, str]]]]:
+    """Connected parts as (node names, edges), largest first, each in the given order."""
+    order = {name: index for index, name in enumerate(names)}
+    neighbours: dict[str, list[str]] = {name: [] for name in names}
+    for tail, head in edges:
+        neighbours[tail].append(head)
+        neighbours[head].append(tail)
+    part_of: dict[str, int] = {}
+    parts: list[tuple[list[str], list[tuple[str, str]]]] = []
+    for start in names:
+        if start in part_of:
+            continue
+        part_of[start] = len(parts)
+        members, queue = [], [start]
+        while queue:
+            name = queue.pop()
+            members.append(name)
+            for other in neighbours[name]:
+                if other not in part_of:
+                    part_of[other] = len(parts)
+                    queue.append(other)
+        parts.append((sorted(members, key=order.__getitem__), []))
+    for edge in edges:
+        parts[part_of[edge[0]]][1].append(edge)
+    return sorted(parts, key=lambda part: -len(part[0]))
 
 
 class _EdgeView:

@@ -306,7 +306,7 @@ def _add_signals(content: DiagramContent, level: BondGraph, prefix: str) -> None
         target, names = pending.pop(0)
         sources: dict[str, set[str]] = {}
         for name in names:
-            for source in _sources_of(level, name, set()):
+            for source in sorted(_sources_of(level, name, set())):
                 sources.setdefault(source, set()).add(name)
         for source, carried in sources.items():
             node = prefix + source

@@ -267,3 +267,10 @@ def test_write_diagram_refuses_other_suffixes(tmp_path):
     with pytest.raises(ModelError, match=r"use \.svg, \.png, \.pdf"):
         write_diagram(msd(), tmp_path / "msd.jpg")
     assert not list(tmp_path.iterdir())
+
+
+def test_drawing_is_the_same_every_time():
+    # grandalf's own Graph orders parts by object address; the layout must not
+    first = diagram(pendulum_chain(3), expand=True)
+    assert all(diagram(pendulum_chain(3), expand=True) == first for _ in range(3))
+    assert diagram(pendulum_chain(3)) == diagram(pendulum_chain(3))
