@@ -45,3 +45,34 @@ def test_parameter_with_units_is_converted_not_called_unknown():
             model.parameter_vector({"k": bad})
     with pytest.raises(ModelError, match="must be a number"):
         model.parameter_vector({"k": [1, 2]})
+
+
+def test_bad_tolerances_grids_and_unbounded_explicit_runs_are_refused():
+    # found in 0.1.0.dev0 (issue 14): rtol -1 reached CVODES (CV_ILL_INPUT traceback); a
+    # t_eval with NaN returned "complete" with one point; an explicit method on a stiff
+    # model ran without bound; a huge t_end / dt_out ratio tried to allocate the grid.
+    import math
+
+    import pytest
+
+    from bondlift import BondGraph, compile_system, derive_equations, simulate
+    from bondlift.errors import ModelError, SimulationError
+
+    bg = BondGraph("stiff")
+    bg.add("force", "Se", effort=1.0)
+    bg.add("j", "1")
+    bg.add("mass", "I", inertia=1e-6)
+    bg.add("damper", "R", resistance=1e4)  # time constant 1e-10 s
+    bg.connect("force", "j")
+    bg.connect("j", "mass")
+    bg.connect("j", "damper")
+    model = compile_system(derive_equations(bg))
+    for key, value in (("rtol", -1.0), ("atol", 0.0), ("rtol", math.nan)):
+        with pytest.raises(ModelError, match=key):
+            simulate(model, 1.0, 0.1, **{key: value})
+    with pytest.raises(ModelError, match="finite"):
+        simulate(model, 1.0, t_eval=[0.0, math.nan, 1.0])
+    with pytest.raises(ModelError, match="output points"):
+        simulate(model, 1e9, 1e-3)
+    with pytest.raises(SimulationError, match="too stiff for RK45"):
+        simulate(model, 1.0, 0.1, method="RK45", max_steps=2000)

@@ -13,6 +13,7 @@ Solvers
 
 from __future__ import annotations
 
+import math
 import time as clock
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
@@ -27,6 +28,7 @@ from bondlift.numerics.result import Result
 CASADI_METHODS = ("cvodes", "adams")
 SCIPY_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 METHODS = CASADI_METHODS + SCIPY_METHODS
+MAX_OUTPUT_POINTS = 10_000_000  # output times of one run at the most (memory)
 CHUNK = 5000  # output intervals per integrator call (progress and events are checked between)
 
 
@@ -42,11 +44,18 @@ def output_grid(t_end: float, dt_out: float, t_start: float = 0.0) -> np.ndarray
     t_start
         First output time (s).
     """
-    if not t_end > t_start:
-        raise ModelError(f"t_end must exceed the start time {t_start}, got {t_end}", "t_end")
-    if not dt_out > 0:
-        raise ModelError(f"dt_out must be positive, got {dt_out}", "dt_out")
+    # finite, or the grid is an overflow (t_end = inf) or a single NaN time (dt_out = inf)
+    if not (np.isfinite(t_start) and np.isfinite(t_end) and t_end > t_start):
+        raise ModelError(f"t_end must be finite and exceed the start time {t_start}, "
+                         f"got {t_end}", "t_end")
+    if not (np.isfinite(dt_out) and dt_out > 0):
+        raise ModelError(f"dt_out must be positive and finite, got {dt_out}", "dt_out")
     count = int(np.floor((t_end - t_start) / dt_out + 1e-9))
+    if count + 1 > MAX_OUTPUT_POINTS:
+        raise ModelError(f"{t_end - t_start:g} s at an output step of {dt_out:g} s is "
+                         f"{count + 1:.3g} output points, more than the limit of "
+                         f"{MAX_OUTPUT_POINTS:.0e} ({MAX_OUTPUT_POINTS * 8 * 2 / 1e9:.1g} GB "
+                         "for time and one state); give a larger output step", "dt_out")
     grid = t_start + dt_out * np.arange(count + 1)
     if t_end - grid[-1] > 1e-9 * max(1.0, abs(t_end)):
         grid = np.append(grid, t_end)
@@ -104,10 +113,20 @@ def simulate(model: CompiledModel, t_end: float, dt_out: float | None = None, *,
     if method not in METHODS:
         raise ModelError(f"unknown solver {method!r} (choose from {', '.join(METHODS)})",
                          "method")
+    for name, value in (("rtol", rtol), ("atol", atol)):
+        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            raise ModelError(f"must be a positive finite tolerance, got {value!r}", name)
+    if not (isinstance(max_steps, int) and max_steps > 0):
+        raise ModelError(f"must be a positive whole number, got {max_steps!r}", "max_steps")
     grid = np.asarray(t_eval, float) if t_eval is not None else \
         output_grid(t_end, dt_out if dt_out is not None else t_end / 500)
-    if grid.ndim != 1 or len(grid) < 2 or np.any(np.diff(grid) <= 0):
-        raise ModelError("output times must be increasing, at least two", "t_eval")
+    if grid.ndim != 1 or len(grid) < 2 or not np.all(np.isfinite(grid)) \
+            or np.any(np.diff(grid) <= 0):
+        raise ModelError("output times must be finite and increasing, at least two",
+                         "t_eval")
+    if len(grid) > MAX_OUTPUT_POINTS:
+        raise ModelError(f"{len(grid)} output times, more than the limit of "
+                         f"{MAX_OUTPUT_POINTS:.0e}", "t_eval")
     p = model.parameter_vector(parameters)
     if isinstance(initial, np.ndarray):
         x0 = np.asarray(initial, float).copy()
@@ -122,7 +141,7 @@ def simulate(model: CompiledModel, t_end: float, dt_out: float | None = None, *,
         run = _CasadiRun(model, grid, p, x0, method, rtol, atol, events, max_steps, progress,
                          max_order)
     else:
-        run = _ScipyRun(model, grid, p, x0, method, rtol, atol, events, progress)
+        run = _ScipyRun(model, grid, p, x0, method, rtol, atol, events, progress, max_steps)
     result = run.execute()
     result = replace(result, statistics={
         **result.statistics, "solver": method, "rtol": rtol, "atol": atol, "states": len(x0),
@@ -328,19 +347,38 @@ def _solver_failure(exc: Exception, t_reached: float) -> str:
             "singular there, or too stiff for the tolerances")
 
 
+RHS_EVALUATIONS_PER_STEP = 12  # DOP853 uses 12 a step, the others fewer
+
+
+class _TooMuchWorkError(Exception):
+    def __init__(self, time: float) -> None:
+        super().__init__(f"too much work at t = {time}")
+        self.time = float(time)
+
+
 class _ScipyRun:
-    def __init__(self, model, grid, p, x0, method, rtol, atol, events, progress):
+    def __init__(self, model, grid, p, x0, method, rtol, atol, events, progress,
+                 max_steps=100_000):
         self.model, self.grid, self.p, self.x0 = model, grid, p, x0
         self.method, self.rtol, self.atol = method, rtol, atol
         self.events = list(events)
         self.progress = progress
+        # scipy has no step limit: bound the right-hand side evaluations instead (an
+        # explicit method on a stiff model otherwise runs without end)
+        self.max_evaluations = RHS_EVALUATIONS_PER_STEP * max_steps
 
     def execute(self) -> Result:
         from scipy.integrate import solve_ivp
 
         rhs, jacobian, p = self.model.rhs, self.model.jacobian, self.p
 
+        evaluations = 0
+
         def fun(t, x):
+            nonlocal evaluations
+            evaluations += 1
+            if evaluations > self.max_evaluations:
+                raise _TooMuchWorkError(t)
             return np.array(rhs(t, x, p)).ravel()
 
         def jac(t, x):
@@ -357,10 +395,19 @@ class _ScipyRun:
                 crossing.direction = event.direction  # type: ignore[attr-defined]
                 scipy_events.append(crossing)
         options = {"jac": jac} if self.method in ("Radau", "BDF", "LSODA") else {}
-        solution = solve_ivp(fun, (self.grid[0], self.grid[-1]), self.x0, method=self.method,
-                             t_eval=self.grid, rtol=self.rtol, atol=self.atol,
-                             max_step=float(np.max(np.diff(self.grid))),
-                             events=scipy_events or None, **options)
+        try:
+            solution = solve_ivp(fun, (self.grid[0], self.grid[-1]), self.x0,
+                                 method=self.method, t_eval=self.grid, rtol=self.rtol,
+                                 atol=self.atol, max_step=float(np.max(np.diff(self.grid))),
+                                 events=scipy_events or None, **options)
+        except _TooMuchWorkError as stop:
+            message = (f"the solver failed after t = {stop.time:.6g} s: more than "
+                       f"{self.max_evaluations} right-hand side evaluations (max_steps "
+                       f"{self.max_evaluations // RHS_EVALUATIONS_PER_STEP}); the model is "
+                       f"probably too stiff for {self.method}: use cvodes, Radau or BDF")
+            empty = np.zeros((0, len(self.x0)))
+            return Result(self.grid[:0], empty, p, self.model, "failed", message, None,
+                          {"rhs_evaluations": evaluations})
         times, states = solution.t, solution.y.T
         stats = {"steps": int(solution.nfev), "rhs_evaluations": int(solution.nfev)}
         if solution.status == 1:
@@ -374,4 +421,6 @@ class _ScipyRun:
         if solution.status < 0:
             return Result(times, states, p, self.model, "failed",
                           f"the solver failed: {solution.message}", None, stats)
+        if self.progress is not None:  # scipy runs in one call: progress at its end
+            self.progress(float(times[-1]))
         return Result(times, states, p, self.model, "complete", "", None, stats)
