@@ -24,7 +24,9 @@ $(VENV)/.installed-bench: $(VENV)/.installed-test
 demo: $(VENV)/.installed        ## install, then run the main job
 	$(BIN)/bondlift demo
 
-test: $(VENV)/.installed-test   ## install, then run the whole test suite
+test: $(VENV)/.installed-test   ## install, then lint, type-check and run the whole test suite
+	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/mypy src
 	$(BIN)/python -m pytest
 
 bench: $(VENV)/.installed-bench ## benchmarks side by side with the peers
