@@ -194,3 +194,25 @@ def test_cli_bad_input_is_one_line_and_exit_2(tmp_path, capsys, arguments, messa
     error = capsys.readouterr().err
     assert message in error
     assert error.count("\n") == 1
+
+
+def test_cli_linearizes_a_netlist(tmp_path, capsys):
+    netlist = files("bondlift.examples").joinpath("msd.yaml")
+    out = tmp_path / "msd"
+    assert main(["linearize", str(netlist), "--time", "1", "--input", "push=rate:mass.p",
+                 "--output", "spring.q", "--out", str(out)]) == 0
+    data = json.loads((out / "linear.json").read_text())
+    assert data["states"] == ["mass.p", "spring.q"]
+    assert data["inputs"] == ["push"] and data["outputs"] == ["spring.q"]
+    assert data["B"] == [[1.0], [0.0]]
+    wn, zeta = 5.0, 0.075  # m = 2 kg, k = 50 N/m, c = 1.5 N s/m
+    poles = sorted((complex(e["real"], e["imag"]) for e in data["eigenvalues"]),
+                   key=lambda pole: pole.imag)
+    np.testing.assert_allclose([p.imag for p in poles],
+                               [-wn * np.sqrt(1 - zeta**2), wn * np.sqrt(1 - zeta**2)],
+                               rtol=1e-9)
+    assert (out / "bode.png").stat().st_size > 0
+    with pytest.raises(SystemExit) as stopped:
+        raise SystemExit(main(["linearize", str(netlist), "--heights", "1:2:3"]))
+    assert stopped.value.code == 2
+    assert "only for a lift" in capsys.readouterr().err

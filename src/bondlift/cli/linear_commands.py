@@ -1,4 +1,4 @@
-"""``bondlift linearize``: the linear model of a lift at an operating point.
+"""``bondlift linearize``: the linear model of a lift or a netlist at an operating point.
 
 The command parses and prints; :mod:`bondlift.scissor.linear` linearises and
 :func:`bondlift.reporting.linear_plots.write_linear_analysis` writes ``linear.json`` and
@@ -24,22 +24,36 @@ def register(commands: argparse._SubParsersAction) -> None:
     """
     linear = commands.add_parser(
         "linearize", help="state-space model (A, B, C, D), poles, Bode and a small-step check "
-        "of a lift at rest at a height, or at a time of its run")
-    linear.add_argument("lift", type=Path, nargs="?", help="lift file (.yaml)")
-    linear.add_argument("--preset", help="a preset instead of a file (see 'bondlift presets')")
+        "of a lift at rest at a height or at a time of its run, or of a netlist",
+        description="Linearise a lift file (or --preset) at rest at a height, over heights, "
+        "or at the state of its run at a time; or a netlist at its initial state (--rest: "
+        "at rest; --time: after a run), with --input parameters or rate perturbations. "
+        "Writes linear.json and figures to the output folder.")
+    linear.add_argument("lift", type=Path, nargs="?", metavar="FILE",
+                        help="lift file or netlist (.yaml)")
+    linear.add_argument("--preset", help="a lift preset instead of a file (see 'bondlift "
+                        "presets')")
     where = linear.add_mutually_exclusive_group()
     where.add_argument("--height", type=float, metavar="H",
-                       help="platform height (m) of the static equilibrium (default: the "
-                            "scenario's initial height)")
+                       help="lift: platform height (m) of the static equilibrium (default: "
+                            "the scenario's initial height)")
     where.add_argument("--heights", metavar="FROM:TO:N",
-                       help="a sweep of heights (m), e.g. 4:6:11: poles against height")
+                       help="lift: a sweep of heights (m), e.g. 4:6:11: poles against height")
     where.add_argument("--time", type=float, metavar="T",
-                       help="run the scenario up to T (s) and linearise there")
+                       help="run up to T (s) and linearise there")
+    linear.add_argument("--rest", action="store_true",
+                        help="netlist: at rest (every rate zero) instead of the initial state")
+    linear.add_argument("--input", action="append", default=[], metavar="SPEC",
+                        help="netlist: an input, PARAM, NAME=PARAM, NAME=P1+P2 or "
+                             "NAME=rate:STATE (repeat for several)")
+    linear.add_argument("--output", action="append", default=[], metavar="NAME",
+                        help="an output (repeat; default: the lift's motion, motor and pin "
+                             "forces, or the netlist's outputs)")
     linear.add_argument("--out", type=Path, default=None,
                         help="output folder (default: bondlift-linear/NAME)")
     linear.add_argument("--no-plots", action="store_true", help="write linear.json only")
     linear.add_argument("--no-step", action="store_true",
-                        help="skip the nonlinear small-step comparison")
+                        help="lift: skip the nonlinear small-step comparison")
     linear.set_defaults(run=linearize_command)
 
 
@@ -49,34 +63,52 @@ def linearize_command(arguments: argparse.Namespace) -> int:
     Parameters
     ----------
     arguments
-        The parsed command line (lift source, operating point, output folder).
+        The parsed command line (source, operating point, inputs, outputs, folder).
 
     Returns
     -------
     int
         The exit code, 0.
     """
+    from bondlift.cli.lift_commands import is_lift_file
+
+    for option in ("height", "time"):
+        value = getattr(arguments, option)
+        if value is not None and not math.isfinite(value):
+            raise ModelError(f"must be a finite number, got {value!r}", f"--{option}")
+    if arguments.preset or (arguments.lift is not None and is_lift_file(arguments.lift)):
+        return _lift_command(arguments)
+    if arguments.lift is None:
+        raise ModelError("give a lift file, a netlist or --preset NAME", "command line")
+    return _netlist_command(arguments)
+
+
+def _lift_command(arguments: argparse.Namespace) -> int:
     from bondlift.cli.graph_commands import located
     from bondlift.cli.lift_commands import lift_source, parse_heights
     from bondlift.reporting.linear_plots import write_linear_analysis
     from bondlift.scissor.linear import linearize_heights, linearize_lift, step_comparison
     from bondlift.scissor.simulation import prepare
 
-    for option in ("height", "time"):
-        value = getattr(arguments, option)
-        if value is not None and not math.isfinite(value):
-            raise ModelError(f"must be a finite number, got {value!r}", f"--{option}")
+    if arguments.input:
+        raise ModelError("a lift's inputs are fixed (reference_height, disturbance_voltage, "
+                         "payload_force, slider_force); --input is for netlists", "--input")
+    if arguments.rest:
+        raise ModelError("a lift is linearised at rest unless --time is given; --rest is for "
+                         "netlists", "--rest")
     spec, label = lift_source(arguments)
     out = arguments.out or Path("bondlift-linear") / spec.name
+    outputs = arguments.output or None
     prepared = located(label, lambda: prepare(spec))
     heights = parse_heights(arguments.heights) if arguments.heights else None
     if heights is not None:
-        systems = located(label, lambda: linearize_heights(prepared, heights))
+        systems = located(label, lambda: linearize_heights(prepared, heights, outputs))
     else:
-        systems = [located(label, lambda: linearize_lift(prepared, height=arguments.height,
-                                                         time=arguments.time))]
+        systems = [located(label, lambda: linearize_lift(
+            prepared, height=arguments.height, time=arguments.time, outputs=outputs))]
     comparison = None
-    if not arguments.no_step and "reference_height" in systems[0].inputs:
+    if not arguments.no_step and "reference_height" in systems[0].inputs \
+            and "platform_height" in systems[0].outputs:
         comparison = located(label, lambda: step_comparison(prepared, systems[0]))
     written = write_linear_analysis(out, systems, heights, comparison, name=spec.name,
                                     figures=not arguments.no_plots)
@@ -87,6 +119,37 @@ def linearize_command(arguments: argparse.Namespace) -> int:
             "holds only while the lift stays near this state and regime)"
         print(f"1 mm reference step: linear and nonlinear platform height differ by at most "
               f"{100 * comparison.largest_difference:.3g}% of the step{caveat}")
+    print(f"wrote {', '.join(str(p) for p in written)}")
+    return 0
+
+
+def _netlist_command(arguments: argparse.Namespace) -> int:
+    from bondlift.cli.graph_commands import located, read
+    from bondlift.core.equations import derive_equations
+    from bondlift.numerics.compiled import compile_system
+    from bondlift.numerics.linear import LinearInput, linearize, operating_state
+    from bondlift.reporting.linear_plots import write_linear_analysis
+
+    path = arguments.lift
+    for option in ("height", "heights"):
+        if getattr(arguments, option) is not None:
+            raise ModelError("only for a lift file or preset", f"--{option}")
+    netlist = located(path, lambda: read(path))
+    model = located(path, lambda: compile_system(
+        derive_equations(netlist.graph), prefer=netlist.simulation.prefer_states))
+    inputs = [located(path, lambda text=text: LinearInput.parse(text))
+              for text in arguments.input]
+    outputs = arguments.output or netlist.outputs or None
+    time = arguments.time or 0.0
+    state = located(path, lambda: operating_state(model, time=time, rest=arguments.rest))
+    where = ("rest" if arguments.rest else "initial state" if time == 0 else
+             "state of the run") + f" at t = {time:g} s"
+    system = located(path, lambda: linearize(model, state, time=time, inputs=inputs,
+                                             outputs=outputs, description=where))
+    written = write_linear_analysis(arguments.out or Path("bondlift-linear") / netlist.graph.name,
+                                    [system], name=netlist.graph.name,
+                                    figures=not arguments.no_plots)
+    _print_poles(system)
     print(f"wrote {', '.join(str(p) for p in written)}")
     return 0
 

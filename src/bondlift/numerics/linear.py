@@ -38,8 +38,10 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike
 
-from bondlift.errors import BondliftError, ModelError, did_you_mean
+from bondlift.errors import BondliftError, ModelError, SimulationError, did_you_mean
 from bondlift.numerics.compiled import CompiledModel
+from bondlift.numerics.equilibrium import equilibrium
+from bondlift.numerics.simulate import simulate
 
 
 @dataclass(frozen=True)
@@ -86,6 +88,28 @@ class LinearInput:
         if not math.isfinite(self.scale) or self.scale == 0:
             raise ModelError(f"scale must be finite and non-zero, got {self.scale!r}",
                              f"linear input {self.name!r}")
+
+    @classmethod
+    def parse(cls, text: str) -> LinearInput:
+        """An input from command-line text.
+
+        ``PARAM`` (a parameter input named after it), ``NAME=PARAM``, ``NAME=P1+P2``
+        (parameters moved together) or ``NAME=rate:STATE`` (a rate perturbation).
+
+        Parameters
+        ----------
+        text
+            The text, e.g. ``"F0"``, ``"push=rate:mass.p"``.
+        """
+        name, _, spec = text.partition("=")
+        name, spec = name.strip(), (spec or name).strip()
+        if not name or not spec:
+            raise ModelError("write PARAM, NAME=PARAM, NAME=P1+P2 or NAME=rate:STATE",
+                             f"input {text!r}")
+        if spec.startswith("rate:"):
+            return cls(name, state=spec[len("rate:"):].strip())
+        parts = tuple(part.strip() for part in spec.split("+"))
+        return cls(name, parameter=parts[0] if len(parts) == 1 else parts)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready description of the input."""
@@ -380,6 +404,49 @@ def linearize(model: CompiledModel, state: np.ndarray | Mapping[str, float] | No
         description, dict(extra or {}), tuple(notes))
     return LinearSystem(tuple(model.state_names), tuple(r.name for r in records),
                         tuple(names), a, b, cx.reshape(len(names), n), d, point, records)
+
+
+def operating_state(model: CompiledModel, *, parameters: Mapping[str, float] | None = None,
+                    time: float = 0.0, rest: bool = False, rtol: float = 1e-9,
+                    atol: float = 1e-11) -> np.ndarray:
+    """A state to linearise at: the initial state, run up to ``time``, or a rest state.
+
+    Parameters
+    ----------
+    model
+        The compiled model.
+    parameters
+        Parameter overrides (SI).
+    time
+        Simulate from the initial state up to ``time`` (s) first (0: the initial state).
+    rest
+        Then adjust every state so that every rate vanishes at ``time`` (Gauss-Newton,
+        :func:`~bondlift.numerics.equilibrium.equilibrium`; minimum-norm where the rest
+        states are not unique).
+    rtol, atol
+        Tolerances of the run.
+
+    Raises
+    ------
+    ModelError
+        A negative time, or no rest state found.
+    SimulationError
+        The run fails before ``time``.
+    """
+    if not time >= 0:
+        raise ModelError(f"must be a time >= 0 s, got {time!r}", "operating point")
+    state = model.initial_state(parameters)
+    if time > 0:
+        result = simulate(model, time, time / 100, parameters=parameters, initial=state,
+                          rtol=rtol, atol=atol)
+        if result.status != "complete":
+            raise SimulationError(f"the run stopped at t = {result.time[-1]:.4g} s "
+                                  f"({result.status})", "operating point")
+        state = np.asarray(result.states[-1], float)
+    if rest:
+        names = list(model.state_names)
+        state = equilibrium(model, state, names, names, parameters=parameters, t=time)
+    return state
 
 
 # ---------------------------------------------------------------------------- helpers

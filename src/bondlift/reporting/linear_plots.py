@@ -199,7 +199,8 @@ def write_linear_analysis(out: str | Path, systems: Sequence[LinearSystem],
                           heights: ArrayLike | None = None,
                           comparison: StepComparison | None = None, *,
                           name: str = "", figures: bool = True,
-                          formats: Sequence[str] = ("png",)) -> list[Path]:
+                          formats: Sequence[str] = ("png",),
+                          bode_output: str | None = None) -> list[Path]:
     """Write ``linear.json`` and the figures of a linear analysis into ``out``.
 
     Parameters
@@ -215,10 +216,13 @@ def write_linear_analysis(out: str | Path, systems: Sequence[LinearSystem],
     name
         The lift's name, for titles and the JSON.
     figures
-        Also draw ``poles``, ``bode`` (inputs to the platform height), ``step`` (with a
+        Also draw ``poles``, ``bode`` (inputs to one output), ``step`` (with a
         comparison) and, for a sweep, ``poles_vs_height``.
     formats
         Image formats of the figures (``"png"``, ``"svg"``).
+    bode_output
+        The output of the Bode diagram; default ``platform_height`` where there is one,
+        else the first output.
 
     Returns
     -------
@@ -258,9 +262,12 @@ def write_linear_analysis(out: str | Path, systems: Sequence[LinearSystem],
     written += save_figure(pole_figure(first, f"{label}poles, "
                                               f"{first.operating_point.description}"),
                            folder / "poles", formats)
-    if "platform_height" in first.outputs and first.inputs:
-        written += save_figure(bode_figure(first, title=f"{label}inputs to platform height, "
-                                                        f"{first.operating_point.description}"),
+    target = bode_output or ("platform_height" if "platform_height" in first.outputs else
+                             (first.outputs[0] if first.outputs else None))
+    if target is not None and first.inputs:
+        written += save_figure(bode_figure(first, target,
+                                           title=f"{label}inputs to {target}, "
+                                                 f"{first.operating_point.description}"),
                                folder / "bode", formats)
     if comparison is not None:
         written += save_figure(step_figure(comparison), folder / "step", formats)

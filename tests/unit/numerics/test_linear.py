@@ -215,3 +215,25 @@ def test_an_input_needs_exactly_one_kind():
         LinearInput("u")
     with pytest.raises(ModelError, match="exactly one"):
         LinearInput("u", parameter="F0", state="mass.p")
+
+
+# ------------------------------------------------------------ command-line inputs, state
+@pytest.mark.parametrize("text, expected", [
+    ("F0", LinearInput("F0", parameter="F0")),
+    ("u=F0", LinearInput("u", parameter="F0")),
+    ("u = F0 + k", LinearInput("u", parameter=("F0", "k"))),
+    ("push=rate:mass.p", LinearInput("push", state="mass.p")),
+])
+def test_inputs_parse_from_command_line_text(text, expected):
+    assert LinearInput.parse(text) == expected
+
+
+def test_operating_state_runs_and_rests():
+    from bondlift.numerics.linear import operating_state
+
+    model = msd_model(t0=0.0)  # the force acts from t = 0
+    np.testing.assert_array_equal(operating_state(model), [0.0, 0.0])
+    moving = operating_state(model, time=0.3)
+    assert moving[1] > 0  # pushed: the spring is compressed
+    rest = operating_state(model, time=0.3, rest=True)
+    np.testing.assert_allclose(rest, [0.0, 10.0 / 50.0], atol=1e-12)  # q = F0/k, p = 0
