@@ -145,7 +145,7 @@ def partition_at(jacobian_at: np.ndarray, start: np.ndarray, candidates: Sequenc
     Parameters
     ----------
     jacobian_at
-        ``jacobian_at(x, p)``: the constraint Jacobian at a state, as an array.
+        The constraint Jacobian at ``start`` (a row per constraint, a column per state).
     start
         The full state (SI) the partition is chosen at.
     candidates

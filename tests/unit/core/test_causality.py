@@ -55,23 +55,27 @@ def test_flow_source_forces_inertia_into_derivative_causality():
     assert assign_causality(bg).derivative_storage == ["m"]
 
 
-def resistive_divider() -> BondGraph:
-    """E -- R1 -- node(R2 to ground) -- R3 -- C: resistors in an algebraic loop."""
+DIVIDER_ELEMENTS = (("source", "Se", {"effort": "E"}), ("series1", "1", {}),
+                    ("node", "0", {}), ("series3", "1", {}), ("r1", "R", {"resistance": "R1"}),
+                    ("r2", "R", {"resistance": "R2"}), ("r3", "R", {"resistance": "R3"}),
+                    ("cap", "C", {"compliance": "Cap"}))
+DIVIDER_BONDS = (("source", "series1"), ("series1", "r1"), ("series1", "node"),
+                 ("node", "r2"), ("node", "series3"), ("series3", "r3"), ("series3", "cap"))
+
+
+def resistive_divider(element_order=None, bond_order=None) -> BondGraph:
+    """E -- R1 -- node(R2 to ground) -- R3 -- C: resistors in an algebraic loop.
+
+    ``element_order`` and ``bond_order`` permute the order elements and bonds are added.
+    """
     bg = BondGraph("divider")
     for name, value in (("E", 10.0), ("R1", 1.0), ("R2", 2.0), ("R3", 0.5), ("Cap", 0.1)):
         bg.parameter(name, value)
-    bg.add("source", "Se", effort="E")
-    bg.add("series1", "1")
-    bg.add("node", "0")
-    bg.add("series3", "1")
-    bg.add("r1", "R", resistance="R1")
-    bg.add("r2", "R", resistance="R2")
-    bg.add("r3", "R", resistance="R3")
-    bg.add("cap", "C", compliance="Cap")
-    for tail, head in (("source", "series1"), ("series1", "r1"), ("series1", "node"),
-                       ("node", "r2"), ("node", "series3"), ("series3", "r3"),
-                       ("series3", "cap")):
-        bg.connect(tail, head)
+    for index in element_order or range(len(DIVIDER_ELEMENTS)):
+        name, kind, laws = DIVIDER_ELEMENTS[index]
+        bg.add(name, kind, **laws)
+    for index in bond_order or range(len(DIVIDER_BONDS)):
+        bg.connect(*DIVIDER_BONDS[index])
     return bg
 
 
@@ -119,11 +123,29 @@ def test_fixed_stroke_against_a_source_is_a_conflict():
         assign_causality(bg)
 
 
-def test_assignment_is_repeatable():
-    first = assign_causality(resistive_divider())
-    second = assign_causality(resistive_divider())
-    assert first.effort_setter == second.effort_setter
-    assert [str(d) for d in first.diagnostics] == [str(d) for d in second.diagnostics]
+@pytest.mark.parametrize(("element_order", "bond_order"), [
+    ((7, 6, 5, 4, 3, 2, 1, 0), None),                   # elements last to first
+    (None, (6, 5, 4, 3, 2, 1, 0)),                      # bonds last to first
+    ((4, 0, 7, 2, 5, 1, 6, 3), (3, 6, 0, 4, 1, 5, 2)),  # both interleaved
+])
+def test_insertion_order_changes_neither_storage_causality_nor_equations(element_order,
+                                                                        bond_order):
+    # which resistor of the algebraic loop is solved for is a free choice (and may follow
+    # the insertion order); the storage causality, the loop and the equations are not
+    reference = assign_causality(resistive_divider())
+    permuted = assign_causality(resistive_divider(element_order, bond_order))
+    assert permuted.storage_causality("cap") == reference.storage_causality("cap")
+    assert {d.kind for d in permuted.diagnostics} == {d.kind for d in reference.diagnostics}
+    assert {frozenset(loop.elements) for loop in permuted.algebraic_loops} == \
+        {frozenset(loop.elements) for loop in reference.algebraic_loops}
+    from bondlift.core.expressions import symbol
+
+    values = {symbol("E"): 10, symbol("R1"): 1, symbol("R2"): 2, symbol("R3"): 0.5,
+              symbol("Cap"): 0.1, symbol("cap.q"): 0.3}
+    (reference_rate,), _ = derive_equations(reference).explicit()
+    (permuted_rate,), _ = derive_equations(permuted).explicit()
+    assert float(permuted_rate.xreplace(values)) == \
+        pytest.approx(float(reference_rate.xreplace(values)), rel=1e-14)
 
 
 def test_describe_lists_storage_and_diagnostics():
