@@ -112,3 +112,41 @@ def test_every_lift_report_has_the_component_level_diagram():
     assert isinstance(figure, Figure) and "component level" in caption
     texts = {text.get_text() for text in figure.axes[0].texts}
     assert {"A1", "platform", "motor", "screw", "controller", "slider"} <= texts
+
+
+def test_two_stage_lift_at_component_level_is_readable(tmp_path):
+    # no two labels overlap and no bond or signal runs across a label it does not end at
+    # (label boxes are sized for their text; the screenshot in docs/diagrams.md shows it)
+    drawing = tmp_path / "components.svg"
+    assert main(["diagram", "--preset", PRESET, "-o", str(drawing)]) == 0
+    root = ET.parse(drawing).getroot()
+    boxes = {}
+    for g in root.iter(f"{SVG}g"):
+        if "element" in g.attrib.get("class", "").split():
+            rect = g.find(f"{SVG}rect")
+            boxes[g.attrib["data-name"]] = [float(rect.attrib[k])
+                                            for k in ("x", "y", "width", "height")]
+
+    def inside(point, box, margin=2.0):
+        x, y, width, height = box
+        return x + margin < point[0] < x + width - margin and \
+            y + margin < point[1] < y + height - margin
+
+    names = list(boxes)
+    for i, first in enumerate(names):
+        a = boxes[first]
+        for second in names[i + 1:]:
+            b = boxes[second]
+            assert not (a[0] < b[0] + b[2] and b[0] < a[0] + a[2] and a[1] < b[1] + b[3]
+                        and b[1] < a[1] + a[3]), f"{first} overlaps {second}"
+    for g in root.iter(f"{SVG}g"):
+        if g.attrib.get("class") not in ("bond", "signal"):
+            continue
+        points = [tuple(map(float, p.split(",")))
+                  for p in g.find(f"{SVG}polyline").attrib["points"].split()]
+        ends = {g.attrib["data-from"], g.attrib["data-to"]}
+        for (x1, y1), (x2, y2) in zip(points, points[1:], strict=False):
+            for step in range(1, 40):
+                point = (x1 + (x2 - x1) * step / 40, y1 + (y2 - y1) * step / 40)
+                crossed = [n for n, box in boxes.items() if n not in ends and inside(point, box)]
+                assert not crossed, f"{sorted(ends)} runs across {crossed}"
