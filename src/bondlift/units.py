@@ -6,6 +6,7 @@ Everything inside bondlift is a plain float in SI base units.
 
 from __future__ import annotations
 
+import math
 import re
 from functools import lru_cache
 
@@ -30,6 +31,8 @@ def _parse(text: str) -> pint.Quantity:
     return _REGISTRY.Quantity(text)
 
 
+MAX_QUANTITY_LENGTH = 200  # characters of a quantity text
+_LARGE_POWER = re.compile(r"(\*\*|\^)\s*[-+(]?\s*(\d{3,}|\d*\.\d*\s*(\*\*|\^)|\d+\s*(\*\*|\^))")
 _NUMBER = r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?"
 _QUANTITY_TEXT = re.compile(_NUMBER + r"\s+[A-Za-z]")
 _NUMBER_TEXT = re.compile(_NUMBER + r"\s*$")
@@ -72,7 +75,15 @@ def to_si(value: float | int | str, where: str, dimension: str | None = None) ->
         raise UnitError(f"{value!r} is not a number or a quantity with units "
                         "(write e.g. '4 m' or '50 N/m')", where)
     if _NUMBER_TEXT.match(value):  # a bare number (YAML reads 1e8 as text) is SI
-        return float(value)
+        number = float(value)
+        if not math.isfinite(number):
+            raise UnitError(f"{_excerpt(value)} overflows double precision", where)
+        return number
+    if len(value.strip()) > MAX_QUANTITY_LENGTH or _LARGE_POWER.search(value):
+        # pint evaluates powers exactly: '9**9**9' would never finish
+        raise UnitError(f"{_excerpt(value)} is not a quantity bondlift reads: at most "
+                        f"{MAX_QUANTITY_LENGTH} characters, unit powers of at most two digits",
+                        where)
     try:
         quantity = _parse(value.strip())
     except pint.errors.DimensionalityError as exc:
@@ -81,10 +92,20 @@ def to_si(value: float | int | str, where: str, dimension: str | None = None) ->
         raise UnitError(f"{value!r} is not a number or a quantity with known units "
                         "(e.g. '4 m', '50 N/m')", where) from None
     if not isinstance(quantity, pint.Quantity):
-        return float(quantity)
+        return _finite(float(quantity), value, where)
     if dimension is not None:
         expected = _parse(f"1 {dimension}") if dimension else _parse("1")
         if quantity.dimensionality != expected.dimensionality:
             raise UnitError(f"{value!r} has units of {quantity.dimensionality}, expected "
                             f"{dimension} ({expected.dimensionality})", where)
-    return float(quantity.to_base_units().magnitude)
+    return _finite(float(quantity.to_base_units().magnitude), value, where)
+
+
+def _finite(number: float, value: str, where: str) -> float:
+    if not math.isfinite(number):
+        raise UnitError(f"{_excerpt(value)} is not a finite number", where)
+    return number
+
+
+def _excerpt(text: str) -> str:
+    return repr(text) if len(text) <= 60 else repr(text[:60]) + f"... ({len(text)} characters)"

@@ -3,6 +3,7 @@
 Each test states the bug, the version of bondlift it was found in, and the fix.
 """
 
+import pytest
 import sympy as sp
 
 from bondlift.core.expressions import TIME, parse_expression
@@ -76,3 +77,41 @@ def test_bad_tolerances_grids_and_unbounded_explicit_runs_are_refused():
         simulate(model, 1e9, 1e-3)
     with pytest.raises(SimulationError, match="too stiff for RK45"):
         simulate(model, 1.0, 0.1, method="RK45", max_steps=2000)
+
+
+@pytest.mark.parametrize("text", [
+    "+".join(["x"] * 600),  # was: RecursionError in the recursive translator
+])
+def test_long_sums_parse_without_recursion(text):
+    from bondlift.core.expressions import parse_expression
+
+    assert parse_expression(text, "regression") == 600 * parse_expression("x", "regression")
+
+
+@pytest.mark.parametrize("text, match", [
+    ("10**10**10", "not a finite real number"),  # was: an exact integer power, a hang
+    ("2**20000", "not a finite real number"),  # was: int-to-str ValueError
+    ("max(" + ",".join(f"x{i}" for i in range(99)) + ")", "limit of 64"),  # was: 8 s
+    ("1/0", "division by zero"),  # was: "cannot compile ComplexInfinity in zoo"
+    ("(" * 20000 + "1" + ")" * 20000, "limit of 20000"),  # was: RecursionError
+    ("9" * 5000, "malformed"),  # was: a ValueError traceback
+    ("1\x00", "NUL"),  # was: a two-line message
+])
+def test_hostile_expressions_are_refused_quickly_with_an_excerpt(text, match):
+    from bondlift.core.expressions import parse_expression
+    from bondlift.errors import ExpressionError
+
+    with pytest.raises(ExpressionError, match=match) as error:
+        parse_expression(text, "element 'force', effort")
+    assert "element 'force', effort" in str(error.value)
+    assert len(str(error.value)) < 400 and "\n" not in str(error.value)
+
+
+@pytest.mark.parametrize("text", ["1 m * 9**9**9", "3 m^100", "1e400", "1e308 km"])
+def test_hostile_quantity_text_is_refused(text):
+    # was: pint evaluated 9**9**9 exactly (a hang); overflowing numbers passed as inf
+    from bondlift.errors import UnitError
+    from bondlift.units import to_si
+
+    with pytest.raises(UnitError):
+        to_si(text, "scissor_lift.link.length", "m")

@@ -11,6 +11,7 @@ parentheses and the functions in :data:`FUNCTIONS`.
 from __future__ import annotations
 
 import ast
+import math
 from collections.abc import Callable
 from functools import lru_cache
 
@@ -22,6 +23,12 @@ TIME = sp.Symbol("t", real=True)
 """The time symbol ``t`` (s)."""
 
 RESERVED = frozenset({"t", "pi"})
+
+MAX_LENGTH = 20_000  # characters of one expression
+MAX_NODES = 5_000  # syntax-tree nodes of one expression
+MAX_DEPTH = 60  # nesting of parentheses and calls
+MAX_ARGUMENTS = 64  # arguments of min() / max()
+EXCERPT = 60  # characters of a bad expression quoted in a message
 
 
 def symbol(name: str) -> sp.Symbol:
@@ -64,18 +71,34 @@ FUNCTIONS: dict[str, tuple[int | None, Callable[[list[sp.Expr]], sp.Expr]]] = {
     "sqrt": (1, _unary(sp.sqrt)),
     "abs": (1, _unary(sp.Abs)),
     "sign": (1, _unary(sp.sign)),
-    "min": (None, lambda args: sp.Min(*args)),
-    "max": (None, lambda args: sp.Max(*args)),
+    # unevaluated: sympy's pairwise simplification of many arguments takes seconds
+    "min": (None, lambda args: sp.Min(*args, evaluate=False)),
+    "max": (None, lambda args: sp.Max(*args, evaluate=False)),
     "clip": (3, _clip),
     "step": (1, _step),
 }
+
+def _power(base: sp.Expr, exponent: sp.Expr) -> sp.Expr:
+    # powers of numbers in floating point: an exact 10**10**10 would never finish
+    if base.is_Number and exponent.is_Number:
+        try:
+            value = float(base) ** float(exponent)
+        except (OverflowError, ZeroDivisionError):
+            value = math.inf
+        if isinstance(value, complex) or not math.isfinite(value):
+            raise ValueError(f"{base}**{exponent} is not a finite real number")
+        return sp.Float(value) if not (base.is_Integer and exponent.is_Integer
+                                       and 0 <= exponent <= 64 and abs(value) < 2**53) \
+            else sp.Integer(int(base) ** int(exponent))
+    return base**exponent
+
 
 _BINARY = {
     ast.Add: lambda a, b: a + b,
     ast.Sub: lambda a, b: a - b,
     ast.Mult: lambda a, b: a * b,
     ast.Div: lambda a, b: a / b,
-    ast.Pow: lambda a, b: a**b,
+    ast.Pow: _power,
 }
 
 
@@ -94,15 +117,22 @@ class _Translator:
         self.where = where
 
     def fail(self, what: str) -> ExpressionError:
-        return ExpressionError(f"{what} in expression {self.text!r}", self.where)
+        return ExpressionError(f"{what} in expression {excerpt(self.text)}", self.where)
 
     def __call__(self, node: ast.expr) -> sp.Expr:
         if isinstance(node, ast.Constant):
             if isinstance(node.value, bool) or not isinstance(node.value, int | float):
-                raise self.fail(f"constant {node.value!r} is not a number")
+                raise self.fail(f"constant {excerpt(repr(node.value))} is not a number")
+            if isinstance(node.value, float) and not math.isfinite(node.value):
+                raise self.fail("a constant overflows double precision")
             return sp.Integer(node.value) if isinstance(node.value, int) else sp.Float(node.value)
+        if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Add | ast.Sub | ast.Mult):
+            return self.chain(node)
         if isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
-            return _BINARY[type(node.op)](self(node.left), self(node.right))
+            try:
+                return _BINARY[type(node.op)](self(node.left), self(node.right))
+            except ValueError as exc:
+                raise self.fail(str(exc)) from None
         if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub | ast.UAdd):
             operand = self(node.operand)
             return -operand if isinstance(node.op, ast.USub) else operand
@@ -124,6 +154,26 @@ class _Translator:
         raise self.fail(f"'{ast.unparse(node)}' is not allowed (only numbers, names, "
                         "+ - * / ^ ** and the documented functions)")
 
+    def chain(self, node: ast.BinOp) -> sp.Expr:
+        """A chain of + and - (or of *) built at once, without recursion along it: a sum
+        of a thousand terms is a thousand-deep tree."""
+        additive = isinstance(node.op, ast.Add | ast.Sub)
+        kinds = (ast.Add, ast.Sub) if additive else (ast.Mult,)
+        terms: list[tuple[int, ast.expr]] = []
+        pending: list[tuple[int, ast.expr]] = [(1, node)]
+        while pending:
+            sign, item = pending.pop()
+            if isinstance(item, ast.BinOp) and isinstance(item.op, kinds):
+                right_sign = -sign if isinstance(item.op, ast.Sub) else sign
+                pending.append((sign, item.left))
+                pending.append((right_sign, item.right))
+            else:
+                terms.append((sign, item))
+        terms.reverse()
+        if additive:
+            return sp.Add(*[self(item) if sign > 0 else -self(item) for sign, item in terms])
+        return sp.Mul(*[self(item) for _, item in terms])
+
     def call(self, node: ast.Call) -> sp.Expr:
         if not isinstance(node.func, ast.Name) or node.func.id not in FUNCTIONS:
             name = ast.unparse(node.func)
@@ -131,6 +181,9 @@ class _Translator:
         if node.keywords:
             raise self.fail(f"keyword arguments in call of {node.func.id!r}")
         arity, build = FUNCTIONS[node.func.id]
+        if arity is None and len(node.args) > MAX_ARGUMENTS:
+            raise self.fail(f"{node.func.id}() of {len(node.args)} arguments, more than the "
+                            f"limit of {MAX_ARGUMENTS}")
         args = [self(arg) for arg in node.args]
         if (arity is None and len(args) < 2) or (arity is not None and len(args) != arity):
             wanted = "at least 2" if arity is None else str(arity)
@@ -138,14 +191,60 @@ class _Translator:
         return build(args)
 
 
+def excerpt(text: str) -> str:
+    """``text`` quoted, cut to :data:`EXCERPT` characters for a message."""
+    return repr(text) if len(text) <= EXCERPT else repr(text[:EXCERPT]) + \
+        f"... ({len(text)} characters)"
+
+
+def _depth(tree: ast.AST) -> tuple[int, int]:
+    """``(nodes, nesting depth)`` of a syntax tree, counted without recursion; chains of
+    the same associative operator count as one level."""
+    nodes, deepest = 0, 0
+    pending: list[tuple[ast.AST, int, type | None]] = [(tree, 0, None)]
+    while pending:
+        node, depth, parent = pending.pop()
+        nodes += 1
+        chained = isinstance(node, ast.BinOp) and parent is type(node.op) and \
+            isinstance(node.op, ast.Add | ast.Sub | ast.Mult)
+        level = depth if chained else depth + 1
+        deepest = max(deepest, level)
+        kind = type(node.op) if isinstance(node, ast.BinOp) else None
+        if kind is ast.Sub:
+            kind = ast.Add
+        pending += [(child, level, kind) for child in ast.iter_child_nodes(node)]
+    return nodes, deepest
+
+
 @lru_cache(maxsize=4096)
 def _parse_cached(text: str, where: str) -> sp.Expr:
+    if len(text) > MAX_LENGTH:
+        raise ExpressionError(f"expression of {len(text)} characters, more than the limit of "
+                              f"{MAX_LENGTH}", where)
+    if "\x00" in text:
+        raise ExpressionError(f"expression {excerpt(text)} contains a NUL character", where)
     source = text.replace("^", "**")
     try:
         tree = ast.parse(source, mode="eval")
     except SyntaxError as exc:
-        raise ExpressionError(f"malformed expression {text!r}: {exc.msg}", where) from None
-    return _Translator(text, where)(tree.body)
+        raise ExpressionError(f"malformed expression {excerpt(text)}: {exc.msg}",
+                              where) from None
+    except (RecursionError, MemoryError, ValueError):
+        raise ExpressionError(f"expression {excerpt(text)} is nested too deeply or has a "
+                              "number too long to read", where) from None
+    nodes, depth = _depth(tree)
+    if nodes > MAX_NODES or depth > MAX_DEPTH:
+        raise ExpressionError(f"expression {excerpt(text)} has {nodes} terms nested {depth} "
+                              f"deep, more than the limits of {MAX_NODES} and {MAX_DEPTH}",
+                              where)
+    translator = _Translator(text, where)
+    try:
+        expression = translator(tree.body)
+    except RecursionError:
+        raise translator.fail("nesting too deep") from None
+    if expression.has(sp.zoo, sp.oo, -sp.oo, sp.nan):
+        raise translator.fail("a division by zero or an infinite value")
+    return expression
 
 
 def parse_expression(value: str | float | int, where: str = "") -> sp.Expr:
