@@ -150,3 +150,43 @@ def test_two_stage_lift_at_component_level_is_readable(tmp_path):
                 point = (x1 + (x2 - x1) * step / 40, y1 + (y2 - y1) * step / 40)
                 crossed = [n for n, box in boxes.items() if n not in ends and inside(point, box)]
                 assert not crossed, f"{sorted(ends)} runs across {crossed}"
+
+
+CELLS = """\
+bondgraph: cells
+components:
+  Cell:
+    parameters: {m: 1.0, k: 10.0}
+    elements:
+      v: {type: "1"}
+      mass: {type: I, inertia: m}
+      spring: {type: C, stiffness: k}
+    bonds: [[v, mass], [v, spring]]
+    ports: {port: v}
+elements:
+  force: {type: Se, effort: 1}
+  left: {type: Cell}
+  right: {type: Cell, m: 2.0}
+  link: {type: "0"}
+  coupling: {type: C, stiffness: 5.0}
+bonds: [[force, left.port], [left.port, link], [link, right.port], [link, coupling]]
+"""
+
+
+def test_netlist_with_components(tmp_path):
+    netlist = tmp_path / "cells.yaml"
+    netlist.write_text(CELLS)
+    top, inside = tmp_path / "top.svg", tmp_path / "right.svg"
+    assert main(["diagram", str(netlist), "-o", str(top)]) == 0
+    kinds = {g["data-name"]: g["data-type"] for g in groups(top, "element")}
+    assert kinds == {"force": "Se", "left": "component", "right": "component", "link": "0",
+                     "coupling": "C"}
+    # both masses integral, so each cell's junction takes its efforts from outside: the
+    # force's and, through the 0-junction, the coupling spring's
+    assert {(b["data-from"], b["data-to"]): b["data-stroke"] for b in groups(top, "bond")} == {
+        ("force", "left"): "left", ("left", "link"): "left", ("link", "right"): "right",
+        ("link", "coupling"): "link"}
+    assert main(["diagram", str(netlist), "--component", "right", "-o", str(inside)]) == 0
+    assert {(b["data-from"], b["data-to"]): b["data-stroke"]
+            for b in groups(inside, "bond")} == {("right.v", "right.mass"): "right.mass",
+                                                 ("right.v", "right.spring"): "right.v"}

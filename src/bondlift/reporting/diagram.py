@@ -326,8 +326,9 @@ def _signal_arrow(points: list[Point]) -> tuple[Point, Point, Point]:
 
 
 def _legend(content: DiagramContent) -> list[tuple[str, str]]:
-    entries = [(BOND, "bond: half-arrow = positive power; stroke = end the effort acts on"),
-               (SIGNAL, "signal (full arrow) into a modulated element")]
+    entries = [(BOND, "bond: half-arrow = positive power; stroke = end the effort acts on")]
+    if content.signals:
+        entries.append((SIGNAL, "signal (full arrow) into a modulated element"))
     nodes = content.nodes.values()
     if any(n.derivative for n in nodes):
         entries.append((HIGHLIGHT["derivative"][1], f"storage {DERIVATIVE}"))
