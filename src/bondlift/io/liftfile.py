@@ -1,459 +1,340 @@
-"""The lift file: a scissor lift, its drive, its controller and a scenario, as YAML.
+"""Reading and writing lift files: typed records described by their fields' metadata.
 
-.. code-block:: yaml
+A lift file (see :mod:`bondlift.scissor.spec` for the lift itself) is YAML whose
+sections are frozen dataclasses and whose leaves are their fields. Each field carries a
+:class:`Key` in its metadata (built by :func:`quantity`, :func:`choice`, :func:`text`
+or :func:`section`): its unit, an example, its bounds, the compiled-model parameter it
+sets and a doc string. Everything else is generated from those keys:
 
-    scissor_lift:
-      name: paper-2stage
-      description: free text            # optional
-      sources: [where the numbers come from]   # optional
-      application: lifting_table        # lifting_table (default) | mewp | other
-      stages: 2
-      gravity: 9.81 m/s^2               # default 9.80665
-      link: {length: 4 m, mass: 45 kg}  # inertia: default m L^2 / 12 about the centre
-      platform: {mass: 550 kg}          # platform + payload; load_position: default L/2
-      slider: {mass: 15 kg, friction: 0 N*s/m}
-      joints: {stiffness: 1e8 N/m, damping: 5e4 N*s/m}
-      drive:
-        type: motor                     # or: force (then force: "EXPRESSION of t", N)
-        motor: {resistance: 0.1 ohm, inductance: 0.5 mH, torque_constant: 0.2 N*m/A,
-                rotor_inertia: 5e-4 kg*m^2, viscous_friction: 1e-4 N*m*s/rad,
-                rated_torque: 2.9 N*m, rated_speed: 2200 rpm, max_speed: 3000 rpm}  # optional
-        gear_ratio: 10                  # motor turns per screw turn
-        screw_lead: 10 mm               # slider travel per screw turn
-        current_limit: 40 A             # optional: current-limited amplifier
-        gear_efficiency: 0.95           # optional, both ways; default 1
-        screw_efficiency: 0.4           # optional, motoring; default 1
-        screw_back_efficiency: -0.2     # optional, back-driving (<= 0 self-locking); default 1
-      controller: {kp: 200 V/m, ti: 5 s, td: 0.5 s, tameness: 0.1, voltage_limit: 48 V,
-                   anti_windup: false}  # false | clamping | back_calculation
-    scenario:
-      initial_height: 5 m
-      target_height: 6 m
-      reference: step                   # step | ramp | scurve
-      max_speed: 0.1 m/s                # ramp and scurve
-      max_acceleration: 0.05 m/s^2      # scurve
-      duration: 30 s
-      output_step: 0.01 s
-      formulation: parasitic            # parasitic | exact
+- :func:`schema`: every leaf, full key path -> (unit, example), in file order;
+- :func:`read_record`: the parser, with messages that name the full key path
+  (``scissor_lift.link.lenght: unknown key 'lenght'; did you mean 'length'?``);
+- :func:`record_to_dict`: the mapping written back (SI numbers);
+- :func:`record_parameters`: the compiled-model parameters a record sets.
 
 Every quantity is a plain number (taken as SI) or a string with units (``"0.5 mH"``);
-inside bondlift all of them are floats in SI base units. Errors name the key path
-(``scissor_lift.link.length``) and say what to write instead.
+the records hold floats in SI base units.
 
-Ready-made lifts live in :data:`PRESETS` (YAML files in ``bondlift/presets``).
+This module knows nothing of scissor lifts, so it sits beside ``core`` in the layers.
+For old imports it still answers the lift-file names (``parse_lift``, ``load_preset``,
+``LiftSpec``, ...) by forwarding them, on first use, to :mod:`bondlift.scissor.spec`
+and :mod:`bondlift.scissor.presets`, where they live; new code imports them from there.
 """
 
 from __future__ import annotations
 
-import copy
 import difflib
+import importlib
 import math
 import numbers
-from collections.abc import Iterator, Mapping
-from dataclasses import dataclass, fields
-from importlib import resources
-from pathlib import Path
+from collections.abc import Callable, Collection, Iterator, Mapping
+from dataclasses import MISSING, dataclass, field, fields
 from typing import Any
 
 import yaml
 
-from bondlift.core.expressions import names_in, parse_expression
-from bondlift.errors import BondliftError, ModelError
-from bondlift.io.files import atomic_write
-from bondlift.units import STANDARD_GRAVITY, is_quantity_text, to_si
+from bondlift.errors import ModelError
+from bondlift.units import to_si
 
-DEFAULT_FORMULATION = "exact"
-"""Formulation of the pin joints used when a scenario does not name one."""
-
-FORMULATIONS = ("parasitic", "exact")
-REFERENCES = ("step", "ramp", "scurve")
-DRIVE_TYPES = ("motor", "force")
-APPLICATIONS = ("lifting_table", "mewp", "other")
-DEFAULT_APPLICATION = "lifting_table"
-ANTI_WINDUP = ("clamping", "back_calculation")
-DEFAULT_TAMENESS = 0.1
-
-# Every leaf of the file: full key path -> (pint unit or None for non-quantities, example).
-# The order is the order of the file; sections are the prefixes of these paths.
-_SCHEMA: dict[str, tuple[str | None, str]] = {
-    "scissor_lift.name": (None, "my-lift"),
-    "scissor_lift.description": (None, "free text"),
-    "scissor_lift.sources": (None, "['data sheet X', 'assumption: ...']"),
-    "scissor_lift.application": (None, DEFAULT_APPLICATION),
-    "scissor_lift.stages": (None, "2"),
-    "scissor_lift.gravity": ("m/s^2", "9.81 m/s^2"),
-    "scissor_lift.link.length": ("m", "4 m"),
-    "scissor_lift.link.mass": ("kg", "45 kg"),
-    "scissor_lift.link.inertia": ("kg*m^2", "60 kg*m^2"),
-    "scissor_lift.platform.mass": ("kg", "550 kg"),
-    "scissor_lift.platform.load_position": ("m", "2 m"),
-    "scissor_lift.slider.mass": ("kg", "15 kg"),
-    "scissor_lift.slider.friction": ("N*s/m", "0 N*s/m"),
-    "scissor_lift.joints.stiffness": ("N/m", "1e8 N/m"),
-    "scissor_lift.joints.damping": ("N*s/m", "5e4 N*s/m"),
-    "scissor_lift.drive.type": (None, "motor"),
-    "scissor_lift.drive.motor.resistance": ("ohm", "0.1 ohm"),
-    "scissor_lift.drive.motor.inductance": ("H", "0.5 mH"),
-    "scissor_lift.drive.motor.torque_constant": ("N*m/A", "0.2 N*m/A"),
-    "scissor_lift.drive.motor.rotor_inertia": ("kg*m^2", "5e-4 kg*m^2"),
-    "scissor_lift.drive.motor.viscous_friction": ("N*m*s/rad", "1e-4 N*m*s/rad"),
-    "scissor_lift.drive.motor.rated_torque": ("N*m", "2.9 N*m"),
-    "scissor_lift.drive.motor.rated_speed": ("rad/s", "2200 rpm"),
-    "scissor_lift.drive.motor.max_speed": ("rad/s", "3000 rpm"),
-    "scissor_lift.drive.gear_ratio": ("dimensionless", "10"),
-    "scissor_lift.drive.screw_lead": ("m", "10 mm"),
-    "scissor_lift.drive.current_limit": ("A", "40 A"),
-    "scissor_lift.drive.gear_efficiency": ("dimensionless", "0.95"),
-    "scissor_lift.drive.screw_efficiency": ("dimensionless", "0.4"),
-    "scissor_lift.drive.screw_back_efficiency": ("dimensionless", "-0.2"),
-    "scissor_lift.drive.force": (None, "'-2e4*step(1)'"),
-    "scissor_lift.controller.kp": ("V/m", "200 V/m"),
-    "scissor_lift.controller.ti": ("s", "5 s"),
-    "scissor_lift.controller.td": ("s", "0.5 s"),
-    "scissor_lift.controller.tameness": ("dimensionless", "0.1"),
-    "scissor_lift.controller.voltage_limit": ("V", "48 V"),
-    "scissor_lift.controller.anti_windup": (None, "clamping"),
-    "scenario.initial_height": ("m", "5 m"),
-    "scenario.target_height": ("m", "6 m"),
-    "scenario.reference": (None, "step"),
-    "scenario.max_speed": ("m/s", "0.1 m/s"),
-    "scenario.max_acceleration": ("m/s^2", "0.05 m/s^2"),
-    "scenario.duration": ("s", "30 s"),
-    "scenario.output_step": ("s", "0.01 s"),
-    "scenario.formulation": (None, DEFAULT_FORMULATION),
-}
-
-ALIASES: dict[str, str] = {
-    "link_length": "link.length",
-    "link_mass": "link.mass",
-    "platform_mass": "platform.mass",
-    "stages": "stages",
-}
-"""Short override names accepted by :func:`with_overrides` (design sweeps)."""
-
-
-# ------------------------------------------------------------------ the specification
-@dataclass(frozen=True)
-class LinkSpec:
-    """One link of the scissor (all 2 n links are equal).
-
-    Attributes
-    ----------
-    length
-        Pin-to-pin length L (m).
-    mass
-        Mass m (kg).
-    inertia
-        Moment of inertia about the centre J_G (kg m^2); ``None`` for the uniform rod
-        value m L^2 / 12 (see :attr:`centroidal_inertia`).
-    """
-
-    length: float
-    mass: float
-    inertia: float | None = None
-
-    @property
-    def centroidal_inertia(self) -> float:
-        """J_G (kg m^2): :attr:`inertia`, or m L^2 / 12 when it is not given."""
-        if self.inertia is not None:
-            return self.inertia
-        return self.mass * self.length**2 / 12.0
+KEY = "bondlift.key"
+"""The field-metadata entry that holds a field's :class:`Key`."""
 
 
 @dataclass(frozen=True)
-class PlatformSpec:
-    """The platform.
+class Key:
+    """What one field of a file record is (kept in the dataclass field's metadata).
 
     Attributes
     ----------
-    mass
-        Platform plus payload M_p (kg).
-    load_position
-        Horizontal distance a (m) of the centre of mass of platform plus payload from the
-        top pin towards the roller, fixed to the platform, in 0 <= a <= L; ``None`` for
-        the default L / 2 (half the link length).
+    kind
+        ``"quantity"`` (a number with units), ``"choice"`` (one of :attr:`choices`),
+        ``"text"`` (read by :attr:`read`) or ``"section"`` (a nested record).
+    unit
+        The pint unit of a quantity (``"dimensionless"`` for a pure number), else None.
+    example
+        A value as the file would give it (``"4 m"``), for messages and the schema.
+    minimum, maximum, strict
+        Bounds of a quantity (SI); ``strict`` excludes the minimum itself.
+    symbol, note
+        How a two-sided bound is written in its message (``0 < eta <= 1`` and a note).
+    parameter
+        The compiled-model parameter this field sets, or None.
+    when
+        ``when(root)``: whether the parameter is part of the model for the whole record
+        ``root`` (default: whenever the value is not None).
+    fallback
+        ``fallback(root)``: the parameter's value when the field's is None.
+    doc
+        What the field is, with its unit.
+    choices
+        The allowed values of a choice.
+    prepare
+        Applied to the raw file value first (e.g. ``inf`` -> None for a disabled time).
+    read
+        ``read(value, path)``: the whole reader of a text field (None when absent).
+    write
+        ``write(value)``: the value written to the file (default: the value itself).
+    default_from
+        ``default_from(values)``: the default of an absent leaf from the leaves already
+        read in its section.
+    record
+        The dataclass of a section.
+    keep_none
+        Write the absent (None) leaves of a section too.
+    at_root
+        The section is a top-level section of the file, not one below its record.
+    alias
+        A short name for the leaf in overrides (``link_length``), or "".
     """
 
-    mass: float
-    load_position: float | None = None
+    kind: str
+    unit: str | None = None
+    example: str = ""
+    minimum: float | None = None
+    maximum: float | None = None
+    strict: bool = False
+    symbol: str = ""
+    note: str = ""
+    parameter: str | None = None
+    when: Callable[[Any], bool] | None = None
+    fallback: Callable[[Any], float] | None = None
+    doc: str = ""
+    choices: tuple[str, ...] = ()
+    prepare: Callable[[Any], Any] | None = None
+    read: Callable[[Any, str], Any] | None = None
+    write: Callable[[Any], Any] | None = None
+    default_from: Callable[[Mapping[str, Any]], Any] | None = None
+    record: type | None = None
+    keep_none: bool = False
+    at_root: bool = False
+    alias: str = ""
 
 
-@dataclass(frozen=True)
-class SliderSpec:
-    """The base slider (driven along x).
+def _field(key: Key, default: Any) -> Any:
+    if default is MISSING:
+        return field(metadata={KEY: key})
+    return field(default=default, metadata={KEY: key})
 
-    Attributes
+
+def quantity(*, unit: str, example: str, default: Any = MISSING,
+             minimum: float | None = None, maximum: float | None = None,
+             strict: bool = False, symbol: str = "", note: str = "",
+             parameter: str | None = None, when: Callable[[Any], bool] | None = None,
+             fallback: Callable[[Any], float] | None = None, doc: str = "",
+             prepare: Callable[[Any], Any] | None = None,
+             default_from: Callable[[Mapping[str, Any]], Any] | None = None,
+             alias: str = "") -> Any:
+    """A dataclass field holding a quantity in SI units.
+
+    Parameters
     ----------
-    mass
-        Slider mass m_s (kg).
-    friction
-        Viscous friction on its guide (N s/m), default 0.
+    unit, example, minimum, maximum, strict, symbol, note, parameter, when, fallback, doc
+        See :class:`Key`.
+    prepare, default_from, alias
+        See :class:`Key`.
+    default
+        The value of an absent key; without it (or ``default_from``) the key is required.
+
+    Returns
+    -------
+    dataclasses.Field
+        The field, its :class:`Key` in its metadata.
     """
+    return _field(Key("quantity", unit, example, minimum, maximum, strict, symbol, note,
+                      parameter, when, fallback, doc, prepare=prepare,
+                      default_from=default_from, alias=alias), default)
 
-    mass: float
-    friction: float = 0.0
 
+def choice(*, choices: tuple[str, ...], example: str, default: Any = MISSING,
+           doc: str = "", prepare: Callable[[Any], Any] | None = None,
+           write: Callable[[Any], Any] | None = None) -> Any:
+    """A dataclass field holding one of ``choices`` (a text).
 
-@dataclass(frozen=True)
-class JointSpec:
-    """Parasitic compliance closing every revolute joint, per axis.
-
-    Attributes
+    Parameters
     ----------
-    stiffness
-        Pin stiffness k (N/m).
-    damping
-        Pin damping c (N s/m).
+    choices, example, doc, prepare, write
+        See :class:`Key`.
+    default
+        The value of an absent key; without it the key is required.
+
+    Returns
+    -------
+    dataclasses.Field
+        The field, its :class:`Key` in its metadata.
     """
+    return _field(Key("choice", example=example, doc=doc, choices=tuple(choices),
+                      prepare=prepare, write=write), default)
 
-    stiffness: float
-    damping: float
 
+def text(*, example: str, read: Callable[[Any, str], Any], default: Any = MISSING,
+         doc: str = "", write: Callable[[Any], Any] | None = None, alias: str = "") -> Any:
+    """A dataclass field read by its own reader (text, lists, whole numbers...).
 
-@dataclass(frozen=True)
-class MotorSpec:
-    """A permanent-magnet DC motor.
-
-    Attributes
+    Parameters
     ----------
-    resistance
-        Armature resistance R_a (ohm).
-    inductance
-        Armature inductance L_a (H).
-    torque_constant
-        Torque (and back-EMF) constant K (N m/A = V s/rad).
-    rotor_inertia
-        Rotor inertia J_m (kg m^2).
-    viscous_friction
-        Rotor viscous friction b_m (N m s/rad), default 0.
-    rated_torque
-        Continuous (rated) torque (N m), or ``None``; for the rating checks only.
-    rated_speed
-        Rated speed (rad/s; the file accepts rpm), or ``None``; for the rating checks.
-    max_speed
-        Highest permissible speed (rad/s), or ``None``; for the rating checks.
+    example, read, doc, write, alias
+        See :class:`Key`; ``read(value, path)`` gets None for an absent key.
+    default
+        The value when ``read`` returns None.
+
+    Returns
+    -------
+    dataclasses.Field
+        The field, its :class:`Key` in its metadata.
     """
-
-    resistance: float
-    inductance: float
-    torque_constant: float
-    rotor_inertia: float
-    viscous_friction: float = 0.0
-    rated_torque: float | None = None
-    rated_speed: float | None = None
-    max_speed: float | None = None
+    return _field(Key("text", example=example, doc=doc, read=read, write=write, alias=alias),
+                  default)
 
 
-@dataclass(frozen=True)
-class DriveSpec:
-    """What moves the slider.
+def section(record: type, *, default: Any = MISSING, doc: str = "", keep_none: bool = False,
+            at_root: bool = False, when: Callable[[Any], bool] | None = None) -> Any:
+    """A dataclass field holding a nested record (a section of the file).
 
-    Attributes
+    Parameters
     ----------
-    type
-        ``"motor"`` (DC motor, gearbox and lead screw, driven by the controller) or
-        ``"force"`` (a prescribed force on the slider).
-    motor
-        The motor (``type == "motor"``), else ``None`` unless given.
-    gear_ratio
-        Gearbox ratio N_g, motor turns per screw turn (dimensionless).
-    screw_lead
-        Lead screw lead l_s, slider travel per screw turn (m).
-    force
-        Force on the slider (N, +x away from the fixed pin) as an expression of ``t``
-        (``type == "force"``).
-    current_limit
-        Armature current limit I_max (A) of a current-limited amplifier between the
-        controller and the motor, or ``None`` (no amplifier limit).
-    gear_efficiency
-        Gearbox efficiency, both ways, 0 < eta_g <= 1; ``None``: ideal (1).
-    screw_efficiency
-        Lead screw efficiency while the motor drives the load, 0 < eta_f <= 1; ``None``: 1.
-    screw_back_efficiency
-        Lead screw efficiency while the load drives the motor, -1 <= eta_b <= 1 (<= 0:
-        self-locking); ``None``: 1. With both screw efficiencies ``None`` the screw is
-        ideal.
+    record
+        The section's dataclass.
+    default
+        None makes the section optional.
+    doc, keep_none, at_root
+        See :class:`Key`.
+    when
+        ``when(root)``: whether the section's parameters belong to the model (default:
+        always).
+
+    Returns
+    -------
+    dataclasses.Field
+        The field, its :class:`Key` in its metadata.
     """
-
-    type: str
-    motor: MotorSpec | None = None
-    gear_ratio: float | None = None
-    screw_lead: float | None = None
-    force: str | None = None
-    current_limit: float | None = None
-    gear_efficiency: float | None = None
-    screw_efficiency: float | None = None
-    screw_back_efficiency: float | None = None
+    return _field(Key("section", doc=doc, record=record, keep_none=keep_none,
+                      at_root=at_root, when=when), default)
 
 
-@dataclass(frozen=True)
-class ControllerSpec:
-    """PID on the height error with a limiter (20-sim form, paper-notes s. 5).
+def key_of(item: Any) -> Key:
+    """The :class:`Key` of a dataclass field.
 
-    ``u = kp (e + (1/ti) integral(e) + td D)``, ``D = s / (1 + tameness td s) e``,
-    ``|u| <= voltage_limit``.
-
-    Attributes
+    Parameters
     ----------
-    kp
-        Proportional gain (V/m).
-    ti
-        Integral time (s); ``None`` disables the integral action.
-    td
-        Derivative time (s); 0 disables the derivative action.
-    tameness
-        Derivative filter factor (dimensionless), default 0.1.
-    voltage_limit
-        Limiter on the motor voltage (V); ``None`` for no limit.
-    anti_windup
-        ``None`` (none), ``"clamping"`` or ``"back_calculation"``.
+    item
+        A field made by :func:`quantity`, :func:`choice`, :func:`text` or :func:`section`.
+
+    Returns
+    -------
+    Key
     """
-
-    kp: float
-    ti: float | None = None
-    td: float = 0.0
-    tameness: float = DEFAULT_TAMENESS
-    voltage_limit: float | None = None
-    anti_windup: str | None = None
+    return item.metadata[KEY]
 
 
-@dataclass(frozen=True)
-class ScenarioSpec:
-    """A run: start at rest at one height, follow a reference to another.
+def _path(prefix: str, name: str) -> str:
+    return f"{prefix}.{name}" if prefix else name
 
-    Attributes
+
+# ------------------------------------------------------------------ messages
+def did_you_mean(word: Any, allowed: Collection[str]) -> str | None:
+    """The allowed word closest to ``word``, or None.
+
+    Parameters
     ----------
-    initial_height
-        Platform height at t = 0 (m), in static equilibrium.
-    target_height
-        Final platform height (m).
-    reference
-        ``"step"``, ``"ramp"`` (at ``max_speed``) or ``"scurve"`` (speed and
-        acceleration limited).
-    max_speed
-        Reference speed limit (m/s) for ``ramp`` and ``scurve``, else ``None`` unless given.
-    max_acceleration
-        Reference acceleration limit (m/s^2) for ``scurve``.
-    duration
-        Simulated time (s).
-    output_step
-        Output interval (s), at most ``duration``.
-    formulation
-        Joint formulation, ``"parasitic"`` (pins with stiffness and damping) or
-        ``"exact"``.
+    word
+        What was given (any value; compared as text).
+    allowed
+        The valid words.
+
+    Returns
+    -------
+    str or None
     """
-
-    initial_height: float
-    target_height: float
-    reference: str
-    max_speed: float | None
-    max_acceleration: float | None
-    duration: float
-    output_step: float
-    formulation: str = DEFAULT_FORMULATION
+    close = difflib.get_close_matches(str(word), list(allowed), n=1)
+    return close[0] if close else None
 
 
-@dataclass(frozen=True)
-class LiftSpec:
-    """A whole lift file: the lift, its drive and controller, and one scenario.
+def _closest(key: Any, allowed: list[str]) -> str:
+    close = did_you_mean(key, allowed)
+    return f"; did you mean {close!r}?" if close else f"; allowed: {', '.join(allowed)}"
 
-    Attributes
+
+def missing_key(path: str, key: Key) -> ModelError:
+    """The error of a required leaf that is absent, with an example to add.
+
+    Parameters
     ----------
-    name
-        Name of the lift.
-    stages
-        Number of stages n (>= 1).
-    gravity
-        Gravitational acceleration g (m/s^2).
-    link, platform, slider, joints
-        The mechanism.
-    drive
-        The actuator.
-    controller
-        The height controller; required by a motor drive, ignored by a force drive.
-    scenario
-        The run.
-    description
-        Free text.
-    sources
-        Where the numbers come from.
-    application
-        ``"lifting_table"`` (default; EN 1570-1 applies), ``"mewp"`` (mobile elevating
-        work platform) or ``"other"``.
+    path
+        Full key path of the leaf.
+    key
+        Its metadata (unit and example).
+
+    Returns
+    -------
+    ModelError
     """
-
-    name: str
-    stages: int
-    gravity: float
-    link: LinkSpec
-    platform: PlatformSpec
-    slider: SliderSpec
-    joints: JointSpec
-    drive: DriveSpec
-    controller: ControllerSpec | None
-    scenario: ScenarioSpec
-    description: str = ""
-    sources: tuple[str, ...] = ()
-    application: str = DEFAULT_APPLICATION
-
-    @property
-    def max_height(self) -> float:
-        """n L (m): the platform height of the fully raised (singular) lift."""
-        return self.stages * self.link.length
-
-
-# ------------------------------------------------------------------ helpers
-def _closest(key: str, allowed) -> str:
-    close = difflib.get_close_matches(str(key), list(allowed), n=1)
-    return f"; did you mean {close[0]!r}?" if close else f"; allowed: {', '.join(allowed)}"
-
-
-def _children(prefix: str) -> list[str]:
-    """The keys directly under section ``prefix`` ("" for the top level), in file order."""
-    start = f"{prefix}." if prefix else ""
-    names: list[str] = []
-    for path in _SCHEMA:
-        if path.startswith(start):
-            name = path[len(start):].split(".", 1)[0]
-            if name not in names:
-                names.append(name)
-    return names
-
-
-def _section(data: Mapping, key: str, prefix: str, *, required: bool = True) -> dict | None:
-    """``data[key]`` as a mapping whose keys are all known, or ``None`` if absent."""
-    path = f"{prefix}.{key}" if prefix else key
-    value = data.get(key)
-    if value is None:
-        if required:
-            allowed = ", ".join(_children(path))
-            raise ModelError(f"missing section; add '{key}:' with {allowed}", path)
-        return None
-    if not isinstance(value, Mapping):
-        raise ModelError(f"expected a mapping (key: value), got {type(value).__name__} "
-                         f"{value!r}", path)
-    _check_keys(value, path)
-    return dict(value)
-
-
-def _check_keys(data: Mapping, prefix: str) -> None:
-    allowed = _children(prefix)
-    for key in data:
-        if key not in allowed:
-            path = f"{prefix}.{key}" if prefix else str(key)
-            raise ModelError(f"unknown key {key!r}{_closest(key, allowed)}", path)
-
-
-def _missing(path: str) -> ModelError:
-    unit, example = _SCHEMA[path]
-    key = path.rsplit(".", 1)[-1]
+    name = path.rsplit(".", 1)[-1]
+    unit = key.unit
     what = f" (in {unit})" if unit and unit != "dimensionless" else ""
-    return ModelError(f"missing required key{what}; add e.g. '{key}: {example}'", path)
+    return ModelError(f"missing required key{what}; add e.g. '{name}: {key.example}'", path)
 
 
-def _plain(value: Any) -> Any:
-    """Numbers of any kind (numpy included, or number text such as YAML's ``1e8``, which
-    PyYAML reads as a string) as float; everything else unchanged."""
+# ------------------------------------------------------------------ schema
+def schema(record: type, prefix: str) -> dict[str, tuple[str | None, str]]:
+    """Every leaf of ``record`` below ``prefix``: full key path -> (unit, example).
+
+    Parameters
+    ----------
+    record
+        The dataclass of the section.
+    prefix
+        The section's key path (``scissor_lift``).
+
+    Returns
+    -------
+    dict
+        In file order; a section marked ``at_root`` follows the record's own leaves,
+        under its own name.
+    """
+    leaves: dict[str, tuple[str | None, str]] = {}
+    later: dict[str, tuple[str | None, str]] = {}
+    for item in fields(record):
+        key = key_of(item)
+        if key.kind == "section":
+            assert key.record is not None
+            if key.at_root:
+                later.update(schema(key.record, item.name))
+            else:
+                leaves.update(schema(key.record, _path(prefix, item.name)))
+        else:
+            leaves[_path(prefix, item.name)] = (key.unit, key.example)
+    return {**leaves, **later}
+
+
+def child_names(record: type) -> list[str]:
+    """The keys directly in the section of ``record``, in file order.
+
+    Parameters
+    ----------
+    record
+        The dataclass of the section.
+
+    Returns
+    -------
+    list of str
+    """
+    return [item.name for item in fields(record) if not key_of(item).at_root]
+
+
+# ------------------------------------------------------------------ reading
+def plain(value: Any) -> Any:
+    """Numbers of any kind as float; everything else unchanged.
+
+    Parameters
+    ----------
+    value
+        A file value: numpy numbers and number text such as YAML's ``1e8`` (which PyYAML
+        reads as a string) become floats.
+
+    Returns
+    -------
+    object
+    """
     if isinstance(value, numbers.Real) and not isinstance(value, bool | int | float):
         return float(value)
     if isinstance(value, str):
@@ -464,478 +345,320 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def _quantity(data: Mapping, key: str, prefix: str, *, default: Any = ...,
-              check: str = "") -> Any:
-    """Read ``data[key]`` as an SI float.
-
-    ``default`` absent (``...``) makes the key required; ``check`` is ``"positive"``,
-    ``"nonnegative"`` or ``""``.
-    """
-    path = f"{prefix}.{key}"
-    value = data.get(key)
-    if value is None:
-        if default is ...:
-            raise _missing(path)
-        return default
-    unit = _SCHEMA[path][0]
-    number = to_si(_plain(value), path, unit)
-    shown = "" if unit == "dimensionless" else f" {unit}"
-    if not math.isfinite(number):
-        raise ModelError(f"must be a finite number, got {value!r}", path)
-    if check == "positive" and not number > 0:
-        raise ModelError(f"must be positive, got {number:g}{shown} (SI)", path)
-    if check == "nonnegative" and number < 0:
-        raise ModelError(f"must not be negative, got {number:g}{shown} (SI)", path)
-    return number
-
-
-def _choice(data: Mapping, key: str, prefix: str, choices, default: Any = ...) -> str:
-    path = f"{prefix}.{key}"
-    value = data.get(key)
-    if value is None:
-        if default is ...:
-            raise _missing(path)
-        return default
-    if value not in choices:
-        close = difflib.get_close_matches(str(value), list(choices), n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise ModelError(f"must be one of {' | '.join(choices)}, got {value!r}{hint}", path)
-    return str(value)
-
-
-# ------------------------------------------------------------------ parsing
-def parse_lift(text: str, source: str = "") -> LiftSpec:
-    """Parse lift-file text (see the module docstring).
+def mapping_at(data: Mapping, name: str, prefix: str, allowed: list[str], *,
+               required: bool = True) -> dict | None:
+    """``data[name]`` as a mapping whose keys are all in ``allowed``; None if absent.
 
     Parameters
     ----------
-    text
-        The YAML text.
-    source
-        File name or label; when given, it is put in front of the location of errors.
+    data
+        The enclosing mapping.
+    name
+        The section's key.
+    prefix
+        The enclosing section's key path ("" at the top).
+    allowed
+        The keys the section may have.
+    required
+        Refuse an absent section.
 
     Returns
     -------
-    LiftSpec
-        The validated lift, all numbers SI.
-
-    Raises
-    ------
-    ModelError, UnitError
-        Any problem, with ``where`` the key path (``scissor_lift.link.length``).
+    dict or None
     """
-    try:
-        try:
-            data = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
-            line = f" at line {mark.line + 1}" if mark is not None else ""
-            raise ModelError(f"not valid YAML{line}: {getattr(exc, 'problem', exc)}") from None
-        return lift_from_dict(data)
-    except BondliftError as exc:
-        if source:
-            raise exc.located(source) from None
-        raise
-
-
-def load_lift(path: str | Path) -> LiftSpec:
-    """Read a lift file.
-
-    Raises
-    ------
-    ModelError, UnitError
-        Any problem, located as ``FILE: scissor_lift.link.length: ...``.
-    """
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ModelError(f"cannot read the lift file ({exc.strerror})", str(path)) from None
-    return parse_lift(text, source=str(path))
-
-
-def lift_from_dict(data: Any) -> LiftSpec:
-    """Validate a lift-file mapping (as loaded from YAML) into a :class:`LiftSpec`."""
-    if not isinstance(data, Mapping):
-        raise ModelError("a lift file is a mapping with the sections 'scissor_lift:' and "
-                         "'scenario:'")
-    _check_keys(data, "")
-    lift = _section(data, "scissor_lift", "")
-    scenario_data = _section(data, "scenario", "")
-    assert lift is not None and scenario_data is not None
-    top = "scissor_lift"
-
-    name = lift.get("name")
-    if name is None or isinstance(name, bool) or not isinstance(name, str | numbers.Real) \
-            or not str(name).strip():
-        raise ModelError("every lift needs a name; add e.g. 'name: my-lift'", f"{top}.name")
-    description = lift.get("description") or ""
-    if not isinstance(description, str):
-        raise ModelError("must be text", f"{top}.description")
-    sources = _sources(lift.get("sources"), f"{top}.sources")
-    application = _choice(lift, "application", top, APPLICATIONS, default=DEFAULT_APPLICATION)
-    stages = _stages(lift.get("stages"), f"{top}.stages")
-    gravity = _quantity(lift, "gravity", top, default=STANDARD_GRAVITY, check="nonnegative")
-
-    link_data = _section(lift, "link", top)
-    where = f"{top}.link"
-    link = LinkSpec(_quantity(link_data, "length", where, check="positive"),
-                    _quantity(link_data, "mass", where, check="positive"),
-                    _quantity(link_data, "inertia", where, default=None, check="positive"))
-    platform_data = _section(lift, "platform", top)
-    platform = PlatformSpec(_quantity(platform_data, "mass", f"{top}.platform",
-                                      check="positive"),
-                            _load_position(platform_data, f"{top}.platform", link.length))
-    slider_data = _section(lift, "slider", top)
-    where = f"{top}.slider"
-    slider = SliderSpec(_quantity(slider_data, "mass", where, check="positive"),
-                        _quantity(slider_data, "friction", where, default=0.0,
-                                  check="nonnegative"))
-    joints_data = _section(lift, "joints", top)
-    where = f"{top}.joints"
-    joints = JointSpec(_quantity(joints_data, "stiffness", where, check="positive"),
-                       _quantity(joints_data, "damping", where, check="nonnegative"))
-    controller = _controller(_section(lift, "controller", top, required=False))
-    drive = _drive(_section(lift, "drive", top), controller)
-    scenario = _scenario(scenario_data, stages, link.length)
-    return LiftSpec(str(name).strip(), stages, gravity, link, platform, slider, joints, drive,
-                    controller, scenario, description, sources, application)
-
-
-def _load_position(data: Mapping, prefix: str, length: float) -> float | None:
-    """The platform's ``load_position`` (m), checked to lie on the platform, 0 <= a <= L."""
-    position = _quantity(data, "load_position", prefix, default=None)
-    if position is not None and not 0.0 <= position <= length:
-        raise ModelError(f"must lie in 0 m <= a <= L = {length:g} m (from the top pin "
-                         f"towards the roller; the link length), got {position:g} m",
-                         f"{prefix}.load_position")
-    return position
-
-
-def _sources(value: Any, where: str) -> tuple[str, ...]:
+    path = _path(prefix, name)
+    value = data.get(name)
     if value is None:
-        return ()
-    if isinstance(value, str):
-        return (value,)
-    if not isinstance(value, list | tuple):
-        raise ModelError("must be a list of texts saying where the numbers come from", where)
-    for index, item in enumerate(value):
-        if not isinstance(item, str):
-            raise ModelError(f"must be text, got {item!r}", f"{where}[{index}]")
-    return tuple(value)
-
-
-def _stages(value: Any, where: str) -> int:
-    if value is None:
-        raise _missing(where)
-    value = _plain(value)
-    whole = isinstance(value, int) and not isinstance(value, bool)
-    if isinstance(value, float) and value.is_integer():
-        value, whole = int(value), True
-    if not whole or value < 1:
-        raise ModelError(f"must be a whole number >= 1 (the number of stages), got {value!r}",
-                         where)
-    return int(value)
-
-
-def _drive(data: dict, controller: ControllerSpec | None) -> DriveSpec:
-    where = "scissor_lift.drive"
-    kind = _choice(data, "type", where, DRIVE_TYPES)
-    motor_data = _section(data, "motor", where, required=False)
-    motor = None
-    if motor_data is not None:
-        at = f"{where}.motor"
-        motor = MotorSpec(
-            _quantity(motor_data, "resistance", at, check="positive"),
-            _quantity(motor_data, "inductance", at, check="positive"),
-            _quantity(motor_data, "torque_constant", at, check="positive"),
-            _quantity(motor_data, "rotor_inertia", at, check="positive"),
-            _quantity(motor_data, "viscous_friction", at, default=0.0, check="nonnegative"),
-            *_motor_ratings(motor_data, at))
-    gear_ratio = _quantity(data, "gear_ratio", where, default=None, check="positive")
-    screw_lead = _quantity(data, "screw_lead", where, default=None, check="positive")
-    current_limit = _quantity(data, "current_limit", where, default=None, check="positive")
-    gear_efficiency = _efficiency(data, "gear_efficiency", where)
-    screw_efficiency = _efficiency(data, "screw_efficiency", where)
-    screw_back_efficiency = _efficiency(data, "screw_back_efficiency", where, back=True)
-    force = _force(data.get("force"), f"{where}.force")
-    if kind == "motor":
-        if motor is None:
-            raise ModelError("a motor drive needs 'motor: {resistance, inductance, "
-                             "torque_constant, rotor_inertia, viscous_friction}'",
-                             f"{where}.motor")
-        if gear_ratio is None:
-            raise _missing(f"{where}.gear_ratio")
-        if screw_lead is None:
-            raise _missing(f"{where}.screw_lead")
-        if controller is None:
-            raise ModelError("a motor drive needs a controller to follow the reference; add "
-                             "'controller: {kp: 200 V/m, ti: 5 s, td: 0.5 s, voltage_limit: "
-                             "48 V}' or use 'drive: {type: force, force: EXPRESSION}'",
-                             "scissor_lift.controller")
-    elif force is None:
-        raise ModelError("a force drive needs 'force: EXPRESSION' (N on the slider, +x away "
-                         "from the fixed pin, a function of t), e.g. force: '-2e4*step(1)'",
-                         f"{where}.force")
-    return DriveSpec(kind, motor, gear_ratio, screw_lead, force, current_limit,
-                     gear_efficiency, screw_efficiency, screw_back_efficiency)
-
-
-def _motor_ratings(data: Mapping, where: str) -> tuple[float | None, float | None,
-                                                       float | None]:
-    """The optional ``rated_torque`` (N m), ``rated_speed`` and ``max_speed`` (rad/s)."""
-    rated_torque = _quantity(data, "rated_torque", where, default=None, check="positive")
-    rated_speed = _quantity(data, "rated_speed", where, default=None, check="positive")
-    max_speed = _quantity(data, "max_speed", where, default=None, check="positive")
-    if rated_speed is not None and max_speed is not None and max_speed < rated_speed:
-        raise ModelError(f"must not be below rated_speed ({rated_speed:g} rad/s), got "
-                         f"{max_speed:g} rad/s", f"{where}.max_speed")
-    return rated_torque, rated_speed, max_speed
-
-
-def _efficiency(data: Mapping, key: str, where: str, back: bool = False) -> float | None:
-    """An efficiency in (0, 1] (``back``: a back-driving efficiency in [-1, 1]) or None."""
-    value = _quantity(data, key, where, default=None)
-    if value is None:
+        if required:
+            raise ModelError(f"missing section; add '{name}:' with {', '.join(allowed)}", path)
         return None
-    low_ok = value >= -1 if back else value > 0
-    if not (low_ok and value <= 1):
-        allowed = ("-1 <= eta <= 1 (<= 0 means self-locking)" if back
-                   else "0 < eta <= 1 (1 is lossless)")
-        raise ModelError(f"must lie in {allowed}, got {value:g}", f"{where}.{key}")
-    return value
+    if not isinstance(value, Mapping):
+        raise ModelError(f"expected a mapping (key: value), got {type(value).__name__} "
+                         f"{value!r}", path)
+    check_keys(value, path, allowed)
+    return dict(value)
 
 
-def _force(value: Any, where: str) -> str | None:
-    if value is None:
-        return None
-    value = _plain(value)
-    if isinstance(value, bool) or not isinstance(value, str | int | float):
-        raise ModelError(f"must be an expression of t in N (text), got {value!r}", where)
-    if isinstance(value, int | float):
-        value = repr(float(value))
-    elif is_quantity_text(value):
-        value = repr(to_si(value, where, "N"))
-    text = value.strip()
-    try:
-        unknown = names_in(parse_expression(text, where))
-    except BondliftError as exc:
-        raise ModelError(exc.message, where) from None
-    if unknown:
-        raise ModelError(f"the force may use only t (time, s) and numbers, not "
-                         f"{', '.join(sorted(unknown))}", where)
-    return text
-
-
-def _controller(data: dict | None) -> ControllerSpec | None:
-    if data is None:
-        return None
-    where = "scissor_lift.controller"
-    kp = _quantity(data, "kp", where, check="positive")
-    ti_value = _plain(data.get("ti"))  # "inf", .inf and null disable the integral action
-    if isinstance(ti_value, float) and math.isinf(ti_value) and ti_value > 0:
-        ti_value = None
-    if isinstance(ti_value, str) and ti_value.strip().lower() == "none":
-        ti_value = None
-    ti = _quantity({"ti": ti_value}, "ti", where, default=None, check="positive")
-    td = _quantity(data, "td", where, default=0.0, check="nonnegative")
-    tameness = _quantity(data, "tameness", where, default=DEFAULT_TAMENESS, check="positive")
-    limit = _quantity(data, "voltage_limit", where, default=None, check="positive")
-    anti_windup = data.get("anti_windup")
-    if anti_windup is False or (isinstance(anti_windup, str)
-                                and anti_windup.strip().lower() in ("false", "none")):
-        anti_windup = None
-    if anti_windup is not None:
-        anti_windup = _choice({"anti_windup": anti_windup}, "anti_windup", where,
-                              ("false",) + ANTI_WINDUP)
-    return ControllerSpec(kp, ti, td, tameness, limit, anti_windup)
-
-
-def _scenario(data: dict, stages: int, length: float) -> ScenarioSpec:
-    where = "scenario"
-    top = stages * length
-    heights = []
-    for key in ("initial_height", "target_height"):
-        height = _quantity(data, key, where)
-        if not 0 < height < top:
-            raise ModelError(f"must lie in 0 m < H < n L = {stages} x {length:g} m = {top:g} m, "
-                             f"got {height:g} m", f"{where}.{key}")
-        heights.append(height)
-    reference = _choice(data, "reference", where, REFERENCES, default="step")
-    max_speed = _quantity(data, "max_speed", where, default=None, check="positive")
-    max_acceleration = _quantity(data, "max_acceleration", where, default=None,
-                                 check="positive")
-    if reference in ("ramp", "scurve") and max_speed is None:
-        raise ModelError(f"a {reference} reference needs max_speed (m/s); add e.g. "
-                         "'max_speed: 0.1 m/s'", f"{where}.max_speed")
-    if reference == "scurve" and max_acceleration is None:
-        raise ModelError("an scurve reference needs max_acceleration (m/s^2); add e.g. "
-                         "'max_acceleration: 0.05 m/s^2'", f"{where}.max_acceleration")
-    duration = _quantity(data, "duration", where, check="positive")
-    output_step = _quantity(data, "output_step", where, default=min(0.01, duration / 100),
-                            check="positive")
-    if output_step > duration:
-        raise ModelError(f"must not exceed the duration ({duration:g} s), got "
-                         f"{output_step:g} s", f"{where}.output_step")
-    formulation = _choice(data, "formulation", where, FORMULATIONS,
-                          default=DEFAULT_FORMULATION)
-    return ScenarioSpec(heights[0], heights[1], reference, max_speed, max_acceleration,
-                        duration, output_step, formulation)
-
-
-# ------------------------------------------------------------------ writing
-def _fields(record: Any, skip_none: bool = True) -> dict[str, Any]:
-    out = {}
-    for item in fields(record):
-        value = getattr(record, item.name)
-        if value is not None or not skip_none:
-            out[item.name] = value
-    return out
-
-
-def lift_to_dict(spec: LiftSpec) -> dict[str, Any]:
-    """The lift-file mapping of ``spec`` (SI numbers); :func:`lift_from_dict` inverts it."""
-    lift: dict[str, Any] = {"name": spec.name}
-    if spec.description:
-        lift["description"] = spec.description
-    if spec.sources:
-        lift["sources"] = list(spec.sources)
-    lift["application"] = spec.application
-    lift["stages"] = int(spec.stages)
-    lift["gravity"] = spec.gravity
-    lift["link"] = _fields(spec.link)
-    lift["platform"] = _fields(spec.platform)
-    lift["slider"] = _fields(spec.slider)
-    lift["joints"] = _fields(spec.joints)
-    drive: dict[str, Any] = {"type": spec.drive.type}
-    if spec.drive.motor is not None:
-        drive["motor"] = _fields(spec.drive.motor)
-    for key in ("gear_ratio", "screw_lead", "force", "current_limit", "gear_efficiency",
-                "screw_efficiency", "screw_back_efficiency"):
-        if getattr(spec.drive, key) is not None:
-            drive[key] = getattr(spec.drive, key)
-    lift["drive"] = drive
-    if spec.controller is not None:
-        controller = _fields(spec.controller, skip_none=False)
-        controller["anti_windup"] = spec.controller.anti_windup or False
-        lift["controller"] = controller
-    return {"scissor_lift": lift, "scenario": _fields(spec.scenario)}
-
-
-def save_lift(spec: LiftSpec, path: str | Path) -> None:
-    """Write ``spec`` as a lift file (SI numbers), atomically."""
-    data = lift_to_dict(spec)
-    with atomic_write(path) as handle:
-        handle.write("# bondlift lift file; numbers in SI units (m, kg, s, N, V, A, ohm, H)\n")
-        yaml.safe_dump(data, handle, sort_keys=False, default_flow_style=False, width=100,
-                       allow_unicode=True)
-
-
-# ------------------------------------------------------------------ overrides
-def _override_keys() -> list[str]:
-    """The names :func:`with_overrides` accepts, in file order (short forms)."""
-    short = [path[len("scissor_lift."):] if path.startswith("scissor_lift.") else path
-             for path in _SCHEMA]
-    return short + [alias for alias in ALIASES if alias not in short]
-
-
-def _override_path(key: str) -> str:
-    key = str(key)
-    if key in ALIASES:
-        key = ALIASES[key]
-    for path in (key, f"scissor_lift.{key}"):
-        if path in _SCHEMA:
-            return path
-    valid = _override_keys()
-    close = difflib.get_close_matches(key, valid, n=1)
-    hint = f"; did you mean {close[0]!r}?" if close else f"; valid keys: {', '.join(valid)}"
-    raise ModelError(f"unknown parameter {key!r}{hint}", key)
-
-
-def with_overrides(spec: LiftSpec, overrides: Mapping[str, Any]) -> LiftSpec:
-    """A copy of ``spec`` with some leaves replaced, validated again.
+def check_keys(data: Mapping, prefix: str, allowed: list[str]) -> None:
+    """Refuse a key not in ``allowed``, suggesting the closest one.
 
     Parameters
     ----------
-    spec
-        The lift.
-    overrides
-        ``{key: value}``; a key is a dotted path below ``scissor_lift`` (``link.length``,
-        ``drive.motor.torque_constant``, ``controller.kp``), a path below ``scenario``
-        (``scenario.target_height``), a full path (``scissor_lift.platform.mass``) or an
-        alias of :data:`ALIASES` (``link_length``, ``link_mass``, ``platform_mass``,
-        ``stages``). Values are SI numbers or strings with units.
-
-    Raises
-    ------
-    ModelError, UnitError
-        An unknown key (with the closest valid one), or a value the lift file would reject.
-    """
-    data = copy.deepcopy(lift_to_dict(spec))
-    for key, value in overrides.items():
-        parts = _override_path(key).split(".")
-        node = data
-        for part in parts[:-1]:
-            if not isinstance(node.get(part), dict):
-                node[part] = {}
-            node = node[part]
-        node[parts[-1]] = list(value) if isinstance(value, tuple) else value
-    return lift_from_dict(data)
-
-
-# ------------------------------------------------------------------ presets
-class _PresetRegistry(Mapping[str, LiftSpec]):
-    """Lifts shipped as YAML files in ``bondlift/presets``, loaded on first use."""
-
-    def __init__(self, package: str = "bondlift.presets") -> None:
-        self._package = package
-        self._cache: dict[str, LiftSpec] = {}
-
-    def _files(self) -> dict[str, Any]:
-        folder = resources.files(self._package)
-        return {item.name[:-len(".yaml")]: item for item in folder.iterdir()
-                if item.name.endswith(".yaml")}
-
-    def __getitem__(self, name: str) -> LiftSpec:
-        if name not in self._cache:
-            files = self._files()
-            if name not in files:
-                raise KeyError(name)
-            self._cache[name] = parse_lift(files[name].read_text(encoding="utf-8"),
-                                           source=f"preset {name!r}")
-        return self._cache[name]
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(sorted(self._files()))
-
-    def __len__(self) -> int:
-        return len(self._files())
-
-    def __contains__(self, name: object) -> bool:
-        return isinstance(name, str) and name in self._files()
-
-
-PRESETS: Mapping[str, LiftSpec] = _PresetRegistry()
-"""Ready-made lifts by name (``paper-2stage``, ``simscape-3stage``, ``en1570-table``, ...)."""
-
-
-def preset_names() -> list[str]:
-    """The names of the presets, sorted."""
-    return list(PRESETS)
-
-
-def load_preset(name: str) -> LiftSpec:
-    """The preset lift ``name``.
+    data
+        A section's mapping.
+    prefix
+        Its key path.
+    allowed
+        The keys it may have.
 
     Raises
     ------
     ModelError
-        No preset of that name (the message lists the presets and the closest match).
+        ``unknown key 'lenght'; did you mean 'length'?`` at the key's full path.
     """
-    names = preset_names()
-    if name not in names:
-        close = difflib.get_close_matches(str(name), names, n=1)
-        hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise ModelError(f"unknown preset {name!r}{hint} (presets: {', '.join(names)})",
-                         "preset")
-    return PRESETS[name]
+    for name in data:
+        if name not in allowed:
+            raise ModelError(f"unknown key {name!r}{_closest(name, allowed)}",
+                             _path(prefix, str(name)))
+
+
+def read_quantity(value: Any, path: str, key: Key) -> float:
+    """A file value as an SI float, checked against the bounds of ``key``.
+
+    Parameters
+    ----------
+    value
+        A number (SI) or a string with units.
+    path
+        The leaf's full key path, for messages.
+    key
+        Its metadata: unit and bounds.
+
+    Returns
+    -------
+    float
+    """
+    unit = key.unit
+    number = to_si(plain(value), path, unit)
+    shown = "" if unit == "dimensionless" else f" {unit}"
+    if not math.isfinite(number):
+        raise ModelError(f"must be a finite number, got {value!r}", path)
+    low, high = key.minimum, key.maximum
+    if high is not None:
+        below = low is not None and (number <= low if key.strict else number < low)
+        if below or number > high:
+            relation = "<" if key.strict else "<="
+            raise ModelError(f"must lie in {low:g} {relation} {key.symbol or path} <= "
+                             f"{high:g}{key.note}, got {number:g}", path)
+    elif low is not None:
+        if key.strict and not number > low:
+            what = "positive" if low == 0 else f"above {low:g}{shown}"
+            raise ModelError(f"must be {what}, got {number:g}{shown} (SI)", path)
+        if not key.strict and number < low:
+            what = "not be negative" if low == 0 else f"be at least {low:g}{shown}"
+            raise ModelError(f"must {what}, got {number:g}{shown} (SI)", path)
+    return number
+
+
+def read_choice(value: Any, path: str, key: Key) -> str:
+    """A file value that must be one of ``key.choices``.
+
+    Parameters
+    ----------
+    value
+        The file value.
+    path
+        The leaf's full key path, for messages.
+    key
+        Its metadata: the choices.
+
+    Returns
+    -------
+    str
+    """
+    if value not in key.choices:
+        close = did_you_mean(value, key.choices)
+        hint = f" (did you mean {close!r}?)" if close else ""
+        raise ModelError(f"must be one of {' | '.join(key.choices)}, got {value!r}{hint}",
+                         path)
+    return str(value)
+
+
+def _leaf(item: Any, data: Mapping, path: str, values: Mapping[str, Any]) -> Any:
+    key = key_of(item)
+    value = data.get(item.name)
+    if key.prepare is not None:
+        value = key.prepare(value)
+    if key.kind == "text":
+        assert key.read is not None
+        value = key.read(value, path)
+        return item.default if value is None and item.default is not MISSING else value
+    if value is None:
+        if key.default_from is not None:
+            return key.default_from(values)
+        if item.default is MISSING:
+            raise missing_key(path, key)
+        return item.default
+    if key.kind == "choice":
+        return read_choice(value, path, key)
+    return read_quantity(value, path, key)
+
+
+def read_record(record: type, data: Mapping, prefix: str, **given: Any) -> Any:
+    """The record ``record`` from the file mapping ``data`` of its section at ``prefix``.
+
+    Parameters
+    ----------
+    record
+        The section's dataclass.
+    data
+        Its mapping, keys already checked (:func:`mapping_at`).
+    prefix
+        Its key path.
+    **given
+        Fields read elsewhere (the ``at_root`` sections).
+
+    Returns
+    -------
+    object
+        The record. Nested sections are read from their own mappings, in field order;
+        after construction the record's own ``check(where)`` method, if it has one,
+        checks what involves several fields.
+
+    Raises
+    ------
+    ModelError, UnitError
+        With ``where`` the full key path of the offending leaf.
+    """
+    values: dict[str, Any] = {}
+    for item in fields(record):
+        key = key_of(item)
+        if item.name in given:
+            values[item.name] = given[item.name]
+        elif key.kind == "section":
+            assert key.record is not None
+            inner = mapping_at(data, item.name, prefix, child_names(key.record),
+                               required=item.default is MISSING)
+            values[item.name] = (item.default if inner is None else
+                                 read_record(key.record, inner, _path(prefix, item.name)))
+        else:
+            values[item.name] = _leaf(item, data, _path(prefix, item.name), values)
+    made = record(**values)
+    check = getattr(made, "check", None)
+    if check is not None:
+        check(prefix)
+    return made
+
+
+# ------------------------------------------------------------------ writing
+def record_to_dict(record: Any, keep_none: bool = False) -> dict[str, Any]:
+    """The file mapping of ``record`` (SI numbers), without its ``at_root`` sections.
+
+    Parameters
+    ----------
+    record
+        A record read by :func:`read_record` (or made directly).
+    keep_none
+        Write None leaves too; otherwise absent leaves (None, empty text or list) are
+        left out.
+
+    Returns
+    -------
+    dict
+    """
+    out: dict[str, Any] = {}
+    for item in fields(record):
+        key = key_of(item)
+        value = getattr(record, item.name)
+        if key.at_root:
+            continue
+        if key.kind == "section":
+            if value is not None:
+                out[item.name] = record_to_dict(value, key.keep_none)
+            continue
+        if key.write is not None:
+            value = key.write(value)
+        if (value is None and not keep_none) or (isinstance(value, str | tuple)
+                                                 and not value):
+            continue
+        out[item.name] = list(value) if isinstance(value, tuple) else value
+    return out
+
+
+def record_parameters(record: Any, root: Any) -> dict[str, float]:
+    """The compiled-model parameters that ``record`` sets, in field order.
+
+    Parameters
+    ----------
+    record
+        A record, or a section of ``root``.
+    root
+        The whole record, given to :attr:`Key.when` and :attr:`Key.fallback`.
+
+    Returns
+    -------
+    dict
+        Every field with a :attr:`Key.parameter` whose :attr:`Key.when` holds for
+        ``root``: its value (SI) or, for None, its :attr:`Key.fallback`.
+    """
+    parameters: dict[str, float] = {}
+    for item in fields(record):
+        key = key_of(item)
+        value = getattr(record, item.name)
+        if key.kind == "section":
+            if value is not None and (key.when is None or key.when(root)):
+                parameters.update(record_parameters(value, root))
+            continue
+        if key.parameter is None:
+            continue
+        wanted = key.when(root) if key.when is not None else value is not None
+        if wanted:
+            parameters[key.parameter] = float(key.fallback(root) if value is None
+                                              and key.fallback is not None else value)
+    return parameters
+
+
+def record_fields(record: type, prefix: str = "") -> Iterator[tuple[str, Any]]:
+    """(full key path, dataclass field) of every leaf of ``record``, in file order.
+
+    Parameters
+    ----------
+    record
+        The dataclass of the section.
+    prefix
+        Its key path.
+
+    Yields
+    ------
+    tuple
+    """
+    for item in fields(record):
+        key = key_of(item)
+        if key.kind == "section" and key.record is not None:
+            yield from record_fields(key.record, item.name if key.at_root
+                                     else _path(prefix, item.name))
+        else:
+            yield _path(prefix, item.name), item
+
+
+def load_yaml(text: str) -> Any:
+    """YAML text as Python data.
+
+    Parameters
+    ----------
+    text
+        The YAML.
+
+    Returns
+    -------
+    object
+
+    Raises
+    ------
+    ModelError
+        A syntax error, with its line.
+    """
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = f" at line {mark.line + 1}" if mark is not None else ""
+        raise ModelError(f"not valid YAML{line}: {getattr(exc, 'problem', exc)}") from None
+
+
+# ------------------------------------------------------------------ old imports
+_MOVED = {name: "bondlift.scissor.spec" for name in (
+    "DEFAULT_FORMULATION", "FORMULATIONS", "REFERENCES", "DRIVE_TYPES", "APPLICATIONS",
+    "DEFAULT_APPLICATION", "ANTI_WINDUP", "DEFAULT_TAMENESS", "ALIASES", "_SCHEMA",
+    "LinkSpec", "PlatformSpec", "SliderSpec", "JointSpec", "MotorSpec", "DriveSpec",
+    "ControllerSpec", "ScenarioSpec", "LiftSpec", "parse_lift", "load_lift",
+    "lift_from_dict", "lift_to_dict", "save_lift", "with_overrides")}
+_MOVED.update({name: "bondlift.scissor.presets"
+               for name in ("PRESETS", "preset_names", "load_preset")})
+
+
+def __getattr__(name: str) -> Any:
+    """The lift-file names that moved to the scissor layer, for old imports."""
+    if name in _MOVED:
+        return getattr(importlib.import_module(_MOVED[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -8,6 +8,7 @@ torque and voltage raise the platform.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,17 +24,22 @@ from bondlift.library.drive import (
     voltage_source,
 )
 from bondlift.library.planar import applied_effort
+from bondlift.scissor.model import bound_values
+from bondlift.scissor.spec import (
+    CURRENT_LIMIT_SMOOTHING,
+    CURRENT_LOOP_TIME,
+    DEFAULT_FRICTION_SPEED,
+    DEFAULT_TAMENESS,
+    LiftSpec,
+)
 
-DEFAULT_FRICTION_SPEED = 0.1
-"""Motor speed (rad/s) over which lossy transmissions switch regime (see
-:attr:`MotorDrive.friction_speed`): small against working speeds (tens to hundreds of
-rad/s), large enough for the solver; a self-locking screw without current creeps at
-about this motor speed."""
+__all__ = ["DEFAULT_FRICTION_SPEED", "MotorDrive", "add_force_drive", "add_motor_drive",
+           "holding_voltage_expression", "motor_drive_of"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class MotorDrive:
-    """Motor, transmission and controller numbers (SI).
+    """Motor, transmission and controller numbers (SI), by keyword (:func:`motor_drive_of`).
 
     Attributes
     ----------
@@ -81,12 +87,12 @@ class MotorDrive:
     kp: float
     ti: float | None
     td: float
-    tameness: float = 0.1
+    tameness: float = DEFAULT_TAMENESS
     voltage_limit: float | None = None
     anti_windup: str | None = None
     current_limit: float | None = None
-    current_loop_time: float = 1e-3
-    current_limit_smoothing: float = 0.1
+    current_loop_time: float = CURRENT_LOOP_TIME
+    current_limit_smoothing: float = CURRENT_LIMIT_SMOOTHING
     gear_efficiency: float | None = None
     screw_efficiency: float | None = None
     screw_back_efficiency: float | None = None
@@ -127,71 +133,59 @@ def add_force_drive(lift: BondGraph, force: str | float) -> None:
     lift.signal("drive_force", "drive.source.e")
 
 
-MOTOR_PARAMETERS = ("motor_resistance", "motor_inductance", "motor_torque_constant",
-                    "motor_rotor_inertia", "motor_viscous_friction", "gear_ratio", "screw_lead")
+def motor_drive_of(spec: LiftSpec) -> MotorDrive:
+    """The motor, transmission and controller numbers of a motor-driven lift.
 
+    Parameters
+    ----------
+    spec
+        A lift whose drive is a motor (``spec.drive.type == "motor"``).
 
-def motor_parameters(drive: MotorDrive) -> dict[str, float]:
-    """The top-level parameters of :func:`add_motor_drive` for ``drive`` (SI).
-
-    ``motor_resistance`` (ohm), ``motor_inductance`` (H), ``motor_torque_constant``
-    (N m/A), ``motor_rotor_inertia`` (kg m^2), ``motor_viscous_friction`` (N m s/rad),
-    ``gear_ratio``, ``screw_lead`` (m), ``kp`` (V/m) and, as the controller uses them,
-    ``ti`` (s), ``td`` (s), ``tameness`` and ``voltage_limit`` (V); with a current limit
-    ``current_limit`` (A), ``current_loop_time`` (s) and ``current_limit_smoothing`` (V);
-    with losses ``gear_efficiency``, ``screw_efficiency``, ``screw_back_efficiency`` (as
-    present), ``friction_speed`` (rad/s) and ``friction_load_time`` (s).
+    Returns
+    -------
+    MotorDrive
+        Its numbers, by keyword from ``spec``'s drive, motor and controller.
     """
-    values = (drive.resistance, drive.inductance, drive.torque_constant, drive.rotor_inertia,
-              drive.viscous_friction, drive.gear_ratio, drive.screw_lead)
-    parameters = {name: float(value) for name, value in zip(MOTOR_PARAMETERS, values,
-                                                             strict=True)}
-    parameters["kp"] = float(drive.kp)
-    if drive.ti is not None:
-        parameters["ti"] = float(drive.ti)
-    if drive.td > 0:
-        parameters["td"] = float(drive.td)
-        parameters["tameness"] = float(drive.tameness)
-    if drive.voltage_limit is not None:
-        parameters["voltage_limit"] = float(drive.voltage_limit)
-    if drive.current_limit is not None:
-        parameters["current_limit"] = float(drive.current_limit)
-        parameters["current_loop_time"] = float(drive.current_loop_time)
-        parameters["current_limit_smoothing"] = float(drive.current_limit_smoothing)
-    if drive.lossy_gearbox:
-        parameters["gear_efficiency"] = float(drive.gear_efficiency)
-    if drive.lossy_screw:
-        forward, back = drive.screw_efficiency, drive.screw_back_efficiency
-        parameters["screw_efficiency"] = 1.0 if forward is None else float(forward)
-        parameters["screw_back_efficiency"] = 1.0 if back is None else float(back)
-    if drive.lossy_gearbox or drive.lossy_screw:
-        parameters["friction_speed"] = float(drive.friction_speed)
-        parameters["friction_load_time"] = float(drive.friction_load_time)
-    return parameters
+    drive, motor, controller = spec.drive, spec.drive.motor, spec.controller
+    assert motor is not None and controller is not None, "a motor drive has both"
+    assert drive.gear_ratio is not None and drive.screw_lead is not None
+    ti = controller.ti if controller.ti is not None and math.isfinite(controller.ti) else None
+    return MotorDrive(
+        resistance=motor.resistance, inductance=motor.inductance,
+        torque_constant=motor.torque_constant, rotor_inertia=motor.rotor_inertia,
+        viscous_friction=motor.viscous_friction, gear_ratio=drive.gear_ratio,
+        screw_lead=drive.screw_lead, kp=controller.kp, ti=ti, td=controller.td,
+        tameness=controller.tameness, voltage_limit=controller.voltage_limit,
+        anti_windup=controller.anti_windup, current_limit=drive.current_limit,
+        gear_efficiency=drive.gear_efficiency, screw_efficiency=drive.screw_efficiency,
+        screw_back_efficiency=drive.screw_back_efficiency, rated_torque=motor.rated_torque,
+        rated_speed=motor.rated_speed, max_speed=motor.max_speed)
 
 
 def holding_voltage_expression(slider_force: str) -> str:
     """Terminal voltage at rest (V) for a slider force expression (N), in the parameters
-    of :func:`motor_parameters`: ``R_a tau_hold / K``, ``tau_hold = F ds/dtheta_m``."""
+    of the motor drive (:func:`~bondlift.scissor.spec.design_parameters`):
+    ``R_a tau_hold / K``, ``tau_hold = F ds/dtheta_m``."""
     return (f"motor_resistance*({slider_force})*(-screw_lead/(2*pi*gear_ratio))"
             "/motor_torque_constant")
 
 
-def add_motor_drive(lift: BondGraph, drive: MotorDrive, reference: str,
+def add_motor_drive(lift: BondGraph, spec: LiftSpec, reference: str,
                     holding_voltage: float | str, *,
                     holding_force: float | str = 0.0) -> None:
     """Add supply, PID, motor, gearbox and left-hand lead screw to the slider.
 
-    The drive's numbers become the top-level parameters of :func:`motor_parameters`
-    (the components bind theirs to them), so a compiled lift serves other motors,
-    transmissions and gains by its parameter vector.
+    ``lift`` already declares the drive's top-level parameters (those of
+    :func:`~bondlift.scissor.spec.design_parameters` of ``spec``); the components bind
+    theirs to them, so a compiled lift serves other motors, transmissions and gains by its
+    parameter vector.
 
     Parameters
     ----------
     lift
-        The mechanism from :func:`~bondlift.scissor.model.build_mechanism`.
-    drive
-        Motor, transmission and controller numbers.
+        The mechanism from :func:`~bondlift.scissor.model.mechanism_graph`.
+    spec
+        A motor-driven lift: which controller actions, current limit and losses it has.
     reference
         Reference height expression (m), e.g. ``"5 + 1*step(0)"``.
     holding_voltage
@@ -203,35 +197,25 @@ def add_motor_drive(lift: BondGraph, drive: MotorDrive, reference: str,
 
     Notes
     -----
-    With ``drive.current_limit`` the PID output is the command of a current-limited
-    amplifier whose output feeds the voltage source; the signal ``motor_voltage`` is
-    the applied voltage, ``amplifier_command`` the command. With losses the gearbox and
-    screw are lossy transformers (:func:`~bondlift.library.drive.lossy_transformer`);
-    at rest their friction vanishes, so :func:`holding_voltage_expression` still holds
-    the lift.
+    With a current limit the PID output is the command of a current-limited amplifier
+    whose output feeds the voltage source; the signal ``motor_voltage`` is the applied
+    voltage, ``amplifier_command`` the command. With losses the gearbox and screw are
+    lossy transformers (:func:`~bondlift.library.drive.lossy_transformer`); at rest their
+    friction vanishes, so :func:`holding_voltage_expression` still holds the lift.
     """
-    for name, value in motor_parameters(drive).items():
-        lift.parameter(name, value)
+    assert spec.controller is not None, "a motor drive has a controller"
     lift.signal("reference_height", reference)
-    controller = pid(drive.kp, drive.ti, drive.td, drive.tameness, drive.anti_windup,
-                     drive.voltage_limit)
-    gains = {"kp": "kp", "ti": "ti", "td": "td", "tameness": "tameness",
-             "limit": "voltage_limit", "integral0": holding_voltage,
-             # Astrom and Hagglund's default, as pid() computes it
-             "tracking_time": "sqrt(ti*td)" if drive.td > 0 else "ti"}
-    lift.instantiate("controller", controller,
-                     parameters={k: v for k, v in gains.items() if k in controller.parameters},
-                     inputs={"error": "reference_height - platform_height"})
-    lift.instantiate("motor", dc_motor(drive.resistance, drive.inductance,
-                                       drive.torque_constant, drive.rotor_inertia,
-                                       drive.viscous_friction),
-                     parameters={"resistance": "motor_resistance",
-                                 "inductance": "motor_inductance",
-                                 "torque_constant": "motor_torque_constant",
-                                 "rotor_inertia": "motor_rotor_inertia",
-                                 "viscous_friction": "motor_viscous_friction"})
-    _add_supply(lift, drive)
-    _add_transmission(lift, drive, holding_force)
+    _add_controller(lift, spec, holding_voltage)
+    bound: dict[str, str | float] = {
+        "resistance": "motor_resistance", "inductance": "motor_inductance",
+        "torque_constant": "motor_torque_constant", "rotor_inertia": "motor_rotor_inertia",
+        "viscous_friction": "motor_viscous_friction"}
+    value = bound_values(lift, bound)
+    lift.instantiate("motor", dc_motor(value["resistance"], value["inductance"],
+                                       value["torque_constant"], value["rotor_inertia"],
+                                       value["viscous_friction"]), parameters=bound)
+    _add_supply(lift, spec)
+    _add_transmission(lift, spec, holding_force)
     lift.connect("supply.electrical", "motor.electrical")
     lift.connect("motor.shaft", "gearbox.input")
     lift.connect("gearbox.output", "screw.shaft")
@@ -243,49 +227,71 @@ def add_motor_drive(lift: BondGraph, drive: MotorDrive, reference: str,
     lift.signal("electrical_power", "supply.power")
 
 
-def _add_supply(lift: BondGraph, drive: MotorDrive) -> None:
+def _add_controller(lift: BondGraph, spec: LiftSpec, holding_voltage: float | str) -> None:
+    """The PID on the height error, with the actions ``spec``'s controller has."""
+    controller = spec.controller
+    assert controller is not None
+    declared = lift.parameters
+    gains: dict[str, str | float] = {"kp": "kp", "ti": "ti", "td": "td",
+                                     "tameness": "tameness", "limit": "voltage_limit"}
+    value = bound_values(lift, {k: v for k, v in gains.items() if v in declared})
+    block = pid(value["kp"], value.get("ti"), value.get("td", 0.0),
+                value.get("tameness", controller.tameness), controller.anti_windup,
+                value.get("limit"))
+    # Astrom and Hagglund's default tracking time, as pid() computes it
+    gains.update(integral0=holding_voltage,
+                 tracking_time="sqrt(ti*td)" if "td" in declared else "ti")
+    lift.instantiate("controller", block,
+                     parameters={k: v for k, v in gains.items() if k in block.parameters},
+                     inputs={"error": "reference_height - platform_height"})
+
+
+def _add_supply(lift: BondGraph, spec: LiftSpec) -> None:
     """The voltage source, fed by the PID directly or through the current limiter."""
-    if drive.current_limit is None:
+    if spec.drive.current_limit is None:
         lift.instantiate("supply", voltage_source(), inputs={"u": "controller.output"})
         return
-    amplifier = current_limiter(drive.current_limit, drive.resistance, drive.inductance,
-                                drive.current_loop_time, drive.current_limit_smoothing)
-    lift.instantiate("amplifier", amplifier,
-                     parameters={"current_limit": "current_limit",
-                                 "resistance": "motor_resistance",
-                                 "inductance": "motor_inductance",
-                                 "loop_time": "current_loop_time",
-                                 "smoothing": "current_limit_smoothing"},
+    bound: dict[str, str | float] = {
+        "current_limit": "current_limit", "resistance": "motor_resistance",
+        "inductance": "motor_inductance", "loop_time": "current_loop_time",
+        "smoothing": "current_limit_smoothing"}
+    value = bound_values(lift, bound)
+    amplifier = current_limiter(value["current_limit"], value["resistance"],
+                                value["inductance"], value["loop_time"], value["smoothing"])
+    lift.instantiate("amplifier", amplifier, parameters=bound,
                      inputs={"command": "controller.output", "current": "motor.current",
                              "back_emf": "motor.back_emf"})
     lift.instantiate("supply", voltage_source(), inputs={"u": "amplifier.output"})
     lift.signal("amplifier_command", "controller.output")
 
 
-def _add_transmission(lift: BondGraph, drive: MotorDrive, holding_force: float | str) -> None:
+def _add_transmission(lift: BondGraph, spec: LiftSpec, holding_force: float | str) -> None:
     """The gearbox and the left-hand lead screw, ideal or lossy."""
-    gear_bindings = {"ratio": "gear_ratio"}
-    screw_bindings = {"lead": "screw_lead"}
+    drive = spec.drive
+    gear_bindings: dict[str, str | float] = {"ratio": "gear_ratio"}
+    screw_bindings: dict[str, str | float] = {"lead": "screw_lead"}
     gear_losses = screw_losses = None
     if drive.lossy_gearbox:
-        gear_losses = Efficiency(drive.gear_efficiency, drive.gear_efficiency,
-                                 drive.friction_speed, drive.friction_load_time)
         # the gearbox's output torque at rest: the ideal screw torque of the holding force
         gear_bindings.update(forward_efficiency="gear_efficiency",
                              back_efficiency="gear_efficiency",
                              transition_flow="friction_speed",
                              load_time="friction_load_time",
                              load0=f"-screw_lead/(2*pi)*({holding_force})")
+        value = bound_values(lift, gear_bindings)
+        gear_losses = Efficiency(value["forward_efficiency"], value["back_efficiency"],
+                                 value["transition_flow"], value["load_time"])
     if drive.lossy_screw:
-        forward = 1.0 if drive.screw_efficiency is None else drive.screw_efficiency
-        back = 1.0 if drive.screw_back_efficiency is None else drive.screw_back_efficiency
-        screw_losses = Efficiency(forward, back, drive.friction_speed / drive.gear_ratio,
-                                  drive.friction_load_time)
         screw_bindings.update(forward_efficiency="screw_efficiency",
                               back_efficiency="screw_back_efficiency",
                               transition_flow="friction_speed/gear_ratio",
                               load_time="friction_load_time", load0=f"{holding_force}")
-    lift.instantiate("gearbox", gearbox(drive.gear_ratio, efficiency=gear_losses),
+        value = bound_values(lift, screw_bindings)
+        screw_losses = Efficiency(value["forward_efficiency"], value["back_efficiency"],
+                                  value["transition_flow"], value["load_time"])
+    lift.instantiate("gearbox", gearbox(bound_values(lift, {"ratio": "gear_ratio"})["ratio"],
+                                        efficiency=gear_losses),
                      parameters=gear_bindings)
-    lift.instantiate("screw", lead_screw(drive.screw_lead, hand="left", efficiency=screw_losses),
+    lift.instantiate("screw", lead_screw(bound_values(lift, {"lead": "screw_lead"})["lead"],
+                                         hand="left", efficiency=screw_losses),
                      parameters=screw_bindings)

@@ -19,6 +19,7 @@ from bondlift.numerics.compiled import compile_system
 from bondlift.numerics.simulate import simulate
 from bondlift.scissor.model import build_mechanism
 from bondlift.scissor.simulation import design_of
+from bondlift.scissor.spec import LiftSpec
 
 
 @dataclass
@@ -44,7 +45,7 @@ class InverseRun:
                              / (self.time[-1] - self.time[0])))
 
 
-def inverse_dynamics(spec, max_speed: float, max_acceleration: float | None = None,
+def inverse_dynamics(spec: LiftSpec, max_speed: float, max_acceleration: float | None = None,
                      rtol: float = 1e-9, atol: float = 1e-11) -> InverseRun:
     """Drive effort along an S-curve (or, without ``max_acceleration``, a ramp) profile.
 

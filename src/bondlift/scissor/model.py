@@ -18,10 +18,12 @@ parasitic stiffness and damping; with ``"exact"`` every joint is ideal.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import KW_ONLY, dataclass
 
 import numpy as np
 
+from bondlift.core.expressions import parse_expression, symbol
 from bondlift.core.graph import BondGraph
 from bondlift.errors import ModelError
 from bondlift.library.mechanisms import pin, roller_contact
@@ -38,7 +40,12 @@ from bondlift.scissor.geometry import angle_at_height
 
 @dataclass(frozen=True)
 class LiftDesign:
-    """The numbers of a scissor lift (SI).
+    """The numbers of a bare scissor mechanism (SI), for building it without a lift file.
+
+    A lift file's lift (:class:`~bondlift.scissor.spec.LiftSpec`) is built from its own
+    parameters (:func:`~bondlift.scissor.spec.design_parameters`); this record gives the
+    same parameters for a mechanism alone (:func:`mechanism_parameters`). Everything after
+    ``slider_mass`` is keyword-only.
 
     Attributes
     ----------
@@ -71,6 +78,7 @@ class LiftDesign:
     link_mass: float
     platform_mass: float
     slider_mass: float
+    _: KW_ONLY
     slider_friction: float = 0.0
     joint_stiffness: float = 1e8
     joint_damping: float = 5e4
@@ -231,15 +239,71 @@ def mechanism_parameters(design: LiftDesign, initial_height: float,
 
 def build_mechanism(design: LiftDesign, initial_height: float,
                     formulation: str = "parasitic") -> BondGraph:
-    """The lift mechanism (links, slider, platform, joints) at ``initial_height`` (m).
+    """The lift mechanism (links, slider, platform, joints) of ``design``.
 
-    ``formulation`` is ``"parasitic"`` (the paper's: every pin a stiff spring-damper)
-    or ``"exact"`` (ideal pins held by Lagrange multipliers the compiler solves for).
+    Parameters
+    ----------
+    design
+        The mechanism's numbers.
+    initial_height
+        Platform height H (m) at t = 0, in 0 < H < n L.
+    formulation
+        ``"parasitic"`` (the paper's: every pin a stiff spring-damper) or ``"exact"``
+        (ideal pins held by Lagrange multipliers the compiler solves for).
 
-    The graph declares the top-level parameters of :func:`mechanism_parameters`; every
-    component parameter (port coordinates, masses, inertias, initial poses) is bound to
-    an expression of them, so that changing the parameter vector of the compiled model
-    changes the design.
+    Returns
+    -------
+    BondGraph
+        :func:`mechanism_graph` with the parameters :func:`mechanism_parameters`.
+    """
+    return mechanism_graph(design.stages,
+                           mechanism_parameters(design, initial_height, formulation),
+                           formulation)
+
+
+def bound_values(graph: BondGraph, bindings: Mapping[str, str | float]) -> dict[str, float]:
+    """The numbers (SI) of parameter bindings, evaluated at ``graph``'s parameter values.
+
+    A component factory checks and records numbers; its instance binds the same
+    parameters to expressions of the graph's. Taking the numbers from the bindings keeps
+    one source for both.
+
+    Parameters
+    ----------
+    graph
+        The graph whose top-level parameters (SI values) the bindings use.
+    bindings
+        Component parameter name to an expression of the graph's parameters.
+
+    Returns
+    -------
+    dict
+        Component parameter name to its value (SI).
+    """
+    values = {symbol(name): value for name, value in graph.parameters.items()}
+    return {key: float(parse_expression(expression, f"binding {key!r}").xreplace(values))
+            for key, expression in bindings.items()}
+
+
+def mechanism_graph(stages: int, parameters: Mapping[str, float],
+                    formulation: str = "parasitic") -> BondGraph:
+    """The lift mechanism (links, slider, platform, joints) on its top-level parameters.
+
+    Parameters
+    ----------
+    stages
+        Number of stages n.
+    parameters
+        The graph's top-level parameters (SI), declared in this order: at least those of
+        :func:`mechanism_parameters`; a lift's :func:`~bondlift.scissor.spec.design_parameters`
+        also declare its drive's and reference's.
+    formulation
+        ``"parasitic"`` (the paper's: every pin a stiff spring-damper) or ``"exact"``
+        (ideal pins held by Lagrange multipliers the compiler solves for).
+
+    Every component parameter (port coordinates, masses, inertias, initial poses) is bound
+    to an expression of the top-level parameters, so changing the parameter vector of the
+    compiled model changes the design; the factories get the values of those bindings.
 
     The slider's velocity port ``slider.x`` is left free for a drive.
 
@@ -262,16 +326,15 @@ def build_mechanism(design: LiftDesign, initial_height: float,
     bottom), ``top_pin`` (B_n top, platform), ``roller`` (A_n top, platform; y only).
     See ``docs/sign-conventions.md``.
     """
-    n, L = design.stages, design.length
-    theta = angle_at_height(initial_height, n, L)
-    s, h = L * np.cos(theta), L * np.sin(theta)
+    n = int(stages)
+    angle_at_height(parameters["initial_height"], n, parameters["length"])  # reachable?
     if formulation not in FORMULATIONS:
         raise ModelError(f"formulation must be one of {', '.join(FORMULATIONS)}, got "
                          f"{formulation!r}", "formulation")
     exact = formulation == "exact"
     lift = BondGraph(f"scissor{n}")
-    for name, value in mechanism_parameters(design, initial_height, formulation).items():
-        lift.parameter(name, value)
+    for name, number in parameters.items():
+        lift.parameter(name, number)
     angle = lift_angle_expression(n)
     lift.instantiate("base", ground())
     if exact:
@@ -279,33 +342,36 @@ def build_mechanism(design: LiftDesign, initial_height: float,
         # the loops cannot drift apart (velocities are held by the constraints)
         lift.integrator("lift_angle", "A1.w.f", angle)
     for i in range(1, n + 1):
-        # the factories check the numbers; the bindings make them parameters
-        centre = {"x0": s / 2, "y0": (i - 0.5) * h}
-        ports = {"A": (-L / 2, 0.0), "B": (L / 2, 0.0), "C": (0.0, 0.0)}
-        bound = {"mass": "link_mass", "inertia": "link_inertia", "gravity": "gravity",
-                 "A_a": "-length/2", "B_a": "length/2",
-                 "x0": f"length*cos({angle})/2", "y0": f"{i - 0.5}*length*sin({angle})"}
-        pose = {"x_in": "length*cos(lift_angle)/2",
-                "y_in": f"{i - 0.5}*length*sin(lift_angle)"}
-        for name, theta0, theta0_bound, angle_in in (
-                (f"A{i}", theta, angle, "lift_angle"),
-                (f"B{i}", np.pi - theta, f"pi - {angle}", "pi - lift_angle")):
-            lift.instantiate(name, rigid_link(design.link_mass, L, design.link_inertia, ports,
-                                              design.gravity, theta0, name=name,
-                                              driven_pose=exact, **centre),
-                             parameters={**bound, "theta0": theta0_bound},
+        pose: dict[str, str | float] = {"x_in": "length*cos(lift_angle)/2",
+                                         "y_in": f"{i - 0.5}*length*sin(lift_angle)"}
+        for name, theta0, angle_in in ((f"A{i}", angle, "lift_angle"),
+                                       (f"B{i}", f"pi - {angle}", "pi - lift_angle")):
+            bound: dict[str, str | float] = {
+                "mass": "link_mass", "inertia": "link_inertia", "gravity": "gravity",
+                "A_a": "-length/2", "B_a": "length/2", "theta0": theta0,
+                "x0": f"length*cos({angle})/2", "y0": f"{i - 0.5}*length*sin({angle})"}
+            value = bound_values(lift, bound)
+            ports = {"A": (value["A_a"], 0.0), "B": (value["B_a"], 0.0), "C": (0.0, 0.0)}
+            link = rigid_link(value["mass"], inertia=value["inertia"], ports=ports,
+                              gravity=value["gravity"], theta0=value["theta0"],
+                              x0=value["x0"], y0=value["y0"], name=name, driven_pose=exact)
+            lift.instantiate(name, link, parameters=bound,
                              inputs={**pose, "theta_in": angle_in} if exact else None)
-    lift.instantiate("slider", slider(design.slider_mass, design.slider_friction, s,
+    bound = {"mass": "slider_mass", "friction": "slider_friction",
+             "position0": f"length*cos({angle})"}
+    value = bound_values(lift, bound)
+    lift.instantiate("slider", slider(value["mass"], value["friction"], value["position0"],
                                       driven_pose=exact),
-                     parameters={"mass": "slider_mass", "friction": "slider_friction",
-                                 "position0": f"length*cos({angle})"},
+                     parameters=bound,
                      inputs={"position_in": "length*cos(lift_angle)"} if exact else None)
-    _add_platform(lift, design, s, n * h, exact)
-    compliance = None if exact else {"stiffness": "joint_stiffness", "damping": "joint_damping"}
-    stiffness = None if exact else design.joint_stiffness
+    _add_platform(lift, n, exact)
+    compliance: dict[str, str | float] | None = None if exact else {
+        "stiffness": "joint_stiffness", "damping": "joint_damping"}
+    value = bound_values(lift, compliance or {})
     for name, first, second in joint_connections(n):
         axes = JOINT_AXES.get(name, "xy")
-        lift.instantiate(name, revolute_joint(stiffness, design.joint_damping, axes=axes),
+        lift.instantiate(name, revolute_joint(value.get("stiffness"), value.get("damping", 0.0),
+                                              axes=axes),
                          parameters=compliance)
         if axes == "xy":
             _pin_to(lift, name, first, second)
@@ -325,8 +391,7 @@ def build_mechanism(design: LiftDesign, initial_height: float,
     return lift
 
 
-def _add_platform(lift: BondGraph, design: LiftDesign, s: float, height: float,
-                  exact: bool) -> None:
+def _add_platform(lift: BondGraph, stages: int, exact: bool) -> None:
     """The platform: a rigid body on the top pin (port ``pin``) and the roller (port
     ``roller``, sliding along it).
 
@@ -336,24 +401,25 @@ def _add_platform(lift: BondGraph, design: LiftDesign, s: float, height: float,
     modulated by the motion). With ideal pins its pose follows the lift angle (level, at
     x = a, y = n L sin(theta)) like the links'.
     """
-    n = design.stages
-    a = design.load_position
+    n = stages
     top = f"A{n}"
     along = (f"({top}.x + length*cos({top}.theta)/2 - platform.x)*cos(platform.theta)"
              f" + ({top}.y + length*sin({top}.theta)/2 - platform.y)*sin(platform.theta)")
-    inputs = {"roller_a_in": along}
+    inputs: dict[str, str | float] = {"roller_a_in": along}
     if exact:
         inputs.update(theta_in=0.0, x_in="platform_load_position",
                       y_in=f"{n}*length*sin(lift_angle)")
-    body = rigid_link(design.platform_mass, inertia=design.platform_rotational_inertia,
-                      ports={"pin": (-a, 0.0), "roller": (s - a, 0.0)},
-                      gravity=design.gravity, theta0=0.0, x0=a, y0=height,
+    bound: dict[str, str | float] = {
+        "mass": "platform_mass", "inertia": "platform_inertia", "gravity": "gravity",
+        "pin_a": "-platform_load_position", "x0": "platform_load_position",
+        "y0": "initial_height"}
+    value = bound_values(lift, {**bound, "roller_a": f"length*cos({lift_angle_expression(n)})"
+                                                     " - platform_load_position"})
+    body = rigid_link(value["mass"], inertia=value["inertia"],
+                      ports={"pin": (value["pin_a"], 0.0), "roller": (value["roller_a"], 0.0)},
+                      gravity=value["gravity"], theta0=0.0, x0=value["x0"], y0=value["y0"],
                       driven_pose=exact, sliding_ports=("roller",), name="Platform")
-    lift.instantiate("platform", body,
-                     parameters={"mass": "platform_mass", "inertia": "platform_inertia",
-                                 "gravity": "gravity", "pin_a": "-platform_load_position",
-                                 "x0": "platform_load_position", "y0": "initial_height"},
-                     inputs=inputs)
+    lift.instantiate("platform", body, parameters=bound, inputs=inputs)
 
 
 def _pin_to(lift: BondGraph, joint: str, first: str, second: str) -> None:

@@ -6,9 +6,13 @@ The bond graph model must agree with it; it must never replace the bond graph.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.integrate import solve_ivp
+
+if TYPE_CHECKING:
+    from bondlift.scissor.spec import LiftSpec
 
 
 @dataclass(frozen=True)
@@ -145,12 +149,28 @@ class ReducedClosedLoop:
         return self.body.stages * self.body.length * np.sin(solution.y[0])
 
     @classmethod
-    def of(cls, spec) -> ReducedClosedLoop:
-        """From a lift description with a motor drive and controller."""
+    def of(cls, spec: LiftSpec) -> ReducedClosedLoop:
+        """From a lift with a motor drive and controller.
+
+        Parameters
+        ----------
+        spec
+            The lift (``spec.drive.type == "motor"``).
+
+        Returns
+        -------
+        ReducedClosedLoop
+            Its numbers, by keyword.
+        """
         motor, drive, pid = spec.drive.motor, spec.drive, spec.controller
-        body = ReducedLift(spec.stages, spec.link.length, spec.link.mass, spec.platform.mass,
-                           spec.slider.mass, spec.gravity, motor.rotor_inertia,
-                           drive.gear_ratio, drive.screw_lead)
-        return cls(body, motor.resistance, motor.inductance, motor.torque_constant,
-                   motor.viscous_friction, pid.kp, pid.ti, pid.td, pid.tameness,
-                   pid.voltage_limit)
+        assert motor is not None and pid is not None, "a motor drive has both"
+        assert drive.gear_ratio is not None and drive.screw_lead is not None
+        body = ReducedLift(stages=spec.stages, length=spec.link.length,
+                           link_mass=spec.link.mass, platform_mass=spec.platform.mass,
+                           slider_mass=spec.slider.mass, gravity=spec.gravity,
+                           rotor_inertia=motor.rotor_inertia, gear_ratio=drive.gear_ratio,
+                           screw_lead=drive.screw_lead)
+        return cls(body=body, resistance=motor.resistance, inductance=motor.inductance,
+                   torque_constant=motor.torque_constant,
+                   viscous_friction=motor.viscous_friction, kp=pid.kp, ti=pid.ti, td=pid.td,
+                   tameness=pid.tameness, voltage_limit=pid.voltage_limit)

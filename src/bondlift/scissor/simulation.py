@@ -1,6 +1,6 @@
 """A lift scenario from description to time series and summary.
 
-:func:`prepare` builds the bond graph of a :class:`~bondlift.io.liftfile.LiftSpec`,
+:func:`prepare` builds the bond graph of a :class:`~bondlift.scissor.spec.LiftSpec`,
 derives and compiles it once and finds the static equilibrium it starts from;
 :func:`run` simulates it (any number of times, for any parameter overrides) and
 returns a :class:`LiftRun` with the time series and summary.
@@ -9,7 +9,6 @@ returns a :class:`LiftRun` with the time series and summary.
 from __future__ import annotations
 
 import csv
-import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,7 +19,6 @@ from bondlift.core.equations import derive_equations
 from bondlift.core.graph import BondGraph
 from bondlift.errors import ModelError, SimulationError
 from bondlift.io.files import atomic_write
-from bondlift.io.liftfile import LiftSpec
 from bondlift.library.control import setpoint_ramp, setpoint_scurve, setpoint_step
 from bondlift.numerics import native
 from bondlift.numerics.compiled import CompiledModel, StopEvent, compile_system
@@ -31,11 +29,10 @@ from bondlift.numerics.partition import CONDITION_LIMIT
 from bondlift.numerics.result import Result
 from bondlift.numerics.simulate import simulate
 from bondlift.scissor.drives import (
-    MotorDrive,
     add_force_drive,
     add_motor_drive,
     holding_voltage_expression,
-    motor_parameters,
+    motor_drive_of,
 )
 from bondlift.scissor.envelopes import StructuralLoads, structural_summary
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
@@ -43,12 +40,18 @@ from bondlift.scissor.metrics import FLOORS, MoveContext, lift_summary, monitore
 from bondlift.scissor.model import (
     JOINT_AXES,
     LiftDesign,
-    build_mechanism,
     holding_force_expression,
     joint_names,
-    mechanism_parameters,
+    mechanism_graph,
 )
 from bondlift.scissor.ratings import rating_warnings
+from bondlift.scissor.spec import LiftSpec, ScenarioSpec, design_parameters
+
+__all__ = ["MOTOR_COLUMNS", "SERIES_COLUMNS", "SINGULAR_MARGIN", "SINGULAR_STOPS",
+           "SUMMARY_COLUMNS", "DENSE_RTOL", "LiftRun", "PreparedLift", "build_lift_graph",
+           "design_of", "design_parameters", "holding_force", "lift_structure",
+           "motor_drive_of", "move_context", "pin_force_columns", "prepare", "run",
+           "starting_state", "write_timeseries"]
 
 SERIES_COLUMNS = ("time", "platform_height", "platform_velocity", "platform_acceleration",
                   "link_angle", "slider_position", "slider_velocity", "slider_acceleration",
@@ -63,28 +66,25 @@ MOTOR_COLUMNS = ("motor_speed", "motor_current", "motor_voltage", "motor_torque"
                  "reference_height")
 
 
-def design_of(spec) -> LiftDesign:
-    """The mechanism numbers of a lift description."""
-    return LiftDesign(spec.stages, spec.link.length, spec.link.mass, spec.platform.mass,
-                      spec.slider.mass, spec.slider.friction, spec.joints.stiffness,
-                      spec.joints.damping, spec.gravity, spec.link.inertia,
-                      platform_load_position=spec.platform.load_position)
+def design_of(spec: LiftSpec) -> LiftDesign:
+    """The mechanism numbers of a lift.
 
+    Parameters
+    ----------
+    spec
+        The lift.
 
-def motor_drive_of(spec) -> MotorDrive:
-    """The motor, transmission and controller numbers of a motor-driven lift."""
-    motor, controller = spec.drive.motor, spec.controller
-    ti = controller.ti if controller.ti is not None and math.isfinite(controller.ti) else None
-    drive = spec.drive
-    return MotorDrive(motor.resistance, motor.inductance, motor.torque_constant,
-                      motor.rotor_inertia, motor.viscous_friction, drive.gear_ratio,
-                      drive.screw_lead, controller.kp, ti, controller.td,
-                      controller.tameness, controller.voltage_limit, controller.anti_windup,
-                      current_limit=drive.current_limit, gear_efficiency=drive.gear_efficiency,
-                      screw_efficiency=drive.screw_efficiency,
-                      screw_back_efficiency=drive.screw_back_efficiency,
-                      rated_torque=motor.rated_torque, rated_speed=motor.rated_speed,
-                      max_speed=motor.max_speed)
+    Returns
+    -------
+    LiftDesign
+        Its mechanism, by keyword (for the closed forms of the statics and sizing).
+    """
+    return LiftDesign(
+        stages=spec.stages, length=spec.link.length, link_mass=spec.link.mass,
+        platform_mass=spec.platform.mass, slider_mass=spec.slider.mass,
+        slider_friction=spec.slider.friction, joint_stiffness=spec.joints.stiffness,
+        joint_damping=spec.joints.damping, gravity=spec.gravity,
+        link_inertia=spec.link.inertia, platform_load_position=spec.platform.load_position)
 
 
 def holding_force(design: LiftDesign, height: float) -> float:
@@ -94,64 +94,36 @@ def holding_force(design: LiftDesign, height: float) -> float:
                                      design.links_weight))
 
 
-def reference_parameters(scenario) -> dict[str, float]:
-    """The reference's top-level parameters: ``target_height`` (m) and, as the profile
-    uses them, ``max_speed`` (m/s) and ``max_acceleration`` (m/s^2)."""
-    parameters = {"target_height": float(scenario.target_height)}
-    if scenario.reference in ("ramp", "scurve"):
-        parameters["max_speed"] = float(scenario.max_speed)
-    if scenario.reference == "scurve":
-        parameters["max_acceleration"] = float(scenario.max_acceleration)
-    return parameters
+def lift_structure(spec: LiftSpec) -> tuple:
+    """What the compiled model of ``spec`` is made of, beyond its parameter values.
 
+    Two lifts with the same structure share one compiled model: the stage count, the
+    formulation, the drive type (and a force drive's expression), the reference profile,
+    which controller actions are present (integral, derivative, limiter, anti-windup),
+    and whether the drive has a current limit, a lossy gearbox and a lossy screw.
 
-def design_parameters(spec) -> dict[str, float]:
-    """The compiled lift's parameter values for the lift description ``spec`` (SI).
-
-    Any ``spec`` with the same :func:`lift_structure` maps onto the same compiled model:
-    ``prepare(base).for_design(spec)`` runs ``spec`` without deriving or compiling again,
-    with the numbers ``prepare(spec)`` would have compiled in.
+    Parameters
+    ----------
+    spec
+        The lift.
 
     Returns
     -------
-    dict
-        Top-level parameter name to value: the mechanism's
-        (:func:`~bondlift.scissor.model.mechanism_parameters`), the motor's and
-        controller's (:func:`~bondlift.scissor.drives.motor_parameters`) and the
-        reference's (:func:`reference_parameters`).
-    """
-    scenario = spec.scenario
-    parameters = mechanism_parameters(design_of(spec), scenario.initial_height,
-                                      scenario.formulation)
-    if spec.drive.type == "motor":
-        parameters.update(motor_parameters(motor_drive_of(spec)))
-        parameters.update(reference_parameters(scenario))
-    return parameters
-
-
-def lift_structure(spec) -> tuple:
-    """What the compiled model of ``spec`` is made of, beyond its parameter values.
-
-    Two descriptions with the same structure share one compiled model: the stage count,
-    the formulation, the drive type (and a force drive's expression), the reference
-    profile, which controller actions are present (integral, derivative, limiter,
-    anti-windup), and whether the drive has a current limit, a lossy gearbox and a
-    lossy screw.
+    tuple
+        Comparable and hashable: equal for lifts that share a compiled model.
     """
     scenario = spec.scenario
     structure: tuple = (spec.stages, scenario.formulation, spec.drive.type)
     if spec.drive.type == "force":
         return (*structure, spec.drive.force)
-    controller = spec.controller
-    ti = controller.ti if controller.ti is not None and math.isfinite(controller.ti) else None
-    drive = spec.drive
-    return (*structure, scenario.reference, ti is None, controller.td > 0,
+    controller, drive = spec.controller, spec.drive
+    assert controller is not None, "a motor drive has a controller"
+    return (*structure, scenario.reference, controller.ti is None, controller.td > 0,
             controller.voltage_limit is None, controller.anti_windup,
-            drive.current_limit is None, drive.gear_efficiency is None,
-            drive.screw_efficiency is None and drive.screw_back_efficiency is None)
+            drive.current_limit is None, not drive.lossy_gearbox, not drive.lossy_screw)
 
 
-def _reference(lift: BondGraph, scenario) -> None:
+def _reference(lift: BondGraph, scenario: ScenarioSpec) -> None:
     start, end = scenario.initial_height, scenario.target_height
     bound = {"initial": "initial_height", "final": "target_height"}
     if scenario.reference == "step":
@@ -165,16 +137,24 @@ def _reference(lift: BondGraph, scenario) -> None:
     lift.instantiate("reference", block, parameters=bound)
 
 
-def build_lift_graph(spec) -> BondGraph:
-    """The complete bond graph of a lift description: mechanism, drive, controller.
+def build_lift_graph(spec: LiftSpec) -> BondGraph:
+    """The complete bond graph of a lift: mechanism, drive, controller.
 
-    Its top-level parameters are :func:`design_parameters` of ``spec`` (and, for a force
-    drive, ``drive_hold``); the holding force and the PID preload are expressions of
-    them, so the start is an equilibrium for any parameter values.
+    Parameters
+    ----------
+    spec
+        The lift.
+
+    Returns
+    -------
+    BondGraph
+        Its top-level parameters are :func:`~bondlift.scissor.spec.design_parameters` of
+        ``spec`` (and, for a force drive, ``drive_hold``); the holding force and the PID
+        preload are expressions of them, so the start is an equilibrium for any
+        parameter values.
     """
-    design = design_of(spec)
     scenario = spec.scenario
-    lift = build_mechanism(design, scenario.initial_height, scenario.formulation)
+    lift = mechanism_graph(spec.stages, design_parameters(spec), scenario.formulation)
     hold = holding_force_expression(spec.stages)
     lift.signal("holding_force", hold)
     if spec.drive.type == "force":
@@ -183,11 +163,8 @@ def build_lift_graph(spec) -> BondGraph:
         lift.parameter("drive_hold", 0.0)
         add_force_drive(lift, f"drive_hold*holding_force + (1 - drive_hold)*({spec.drive.force})")
         return lift
-    drive = motor_drive_of(spec)
-    for name, value in reference_parameters(scenario).items():
-        lift.parameter(name, value)
     _reference(lift, scenario)
-    add_motor_drive(lift, drive, "reference.value", holding_voltage_expression(hold),
+    add_motor_drive(lift, spec, "reference.value", holding_voltage_expression(hold),
                     holding_force=hold)
     lift.signal("controller_unlimited", "controller.unlimited")
     return lift
@@ -212,7 +189,7 @@ class PreparedLift:
         ``spec`` when the model was compiled for another design, else empty.
     """
 
-    spec: object
+    spec: LiftSpec
     graph: BondGraph
     model: CompiledModel
     initial_state: np.ndarray
@@ -223,8 +200,18 @@ class PreparedLift:
     def motor_driven(self) -> bool:
         return self.spec.drive.type == "motor"
 
-    def for_design(self, spec) -> PreparedLift:
+    def for_design(self, spec: LiftSpec) -> PreparedLift:
         """The same compiled model set up for ``spec``: new parameters and start state.
+
+        Parameters
+        ----------
+        spec
+            A lift of the same :func:`lift_structure`.
+
+        Returns
+        -------
+        PreparedLift
+            Sharing this one's graph and compiled model.
 
         Raises
         ------
@@ -247,7 +234,8 @@ class PreparedLift:
                             parameters)
 
 
-def prepare(spec, graph: BondGraph | None = None, jit: bool | None = None) -> PreparedLift:
+def prepare(spec: LiftSpec, graph: BondGraph | None = None,
+            jit: bool | None = None) -> PreparedLift:
     """Build (or take ``graph``), derive, compile and find the starting equilibrium.
 
     ``jit``: run the right-hand side and outputs as native code (compiled once per

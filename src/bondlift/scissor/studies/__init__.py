@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from bondlift.io.liftfile import LiftSpec
+from bondlift.scissor.spec import LiftSpec
 from bondlift.scissor.studies.designs import (
     Axis,
     grid_designs,

@@ -1,7 +1,7 @@
 """The designs of a study: grids and Latin hypercube samples of lift-file keys.
 
 A *design* is a mapping ``{key: value}`` of lift-file overrides (keys as
-:func:`~bondlift.io.liftfile.with_overrides` takes them, named as the user gave
+:func:`~bondlift.scissor.spec.with_overrides` takes them, named as the user gave
 them: ``link_length``, ``platform.mass``, ``controller.kp``); the study's base lift
 with these overrides is the design's lift. Its *key* (a hash of the base lift, the
 overrides and what is asked of the run) names it in the result store, so a design is
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bondlift.errors import ModelError
-from bondlift.io.liftfile import LiftSpec, lift_to_dict, with_overrides
+from bondlift.scissor.spec import ALIASES, LiftSpec, lift_to_dict, with_overrides
 from bondlift.units import to_si
 
 Design = dict[str, float]
@@ -147,8 +147,6 @@ def check_keys(base: LiftSpec, keys: Sequence[str]) -> None:
 
 def _current(data: Mapping, key: str) -> object:
     """The base lift's value of ``key`` if it is there, else a placeholder number."""
-    from bondlift.io.liftfile import ALIASES
-
     path = ALIASES.get(key, key)
     for root in (data.get("scissor_lift", {}), data):
         node = root

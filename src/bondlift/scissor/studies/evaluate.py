@@ -17,18 +17,18 @@ from typing import Any
 import numpy as np
 
 from bondlift.errors import BondliftError, ModelError
-from bondlift.io.liftfile import LiftSpec, with_overrides
 from bondlift.numerics import native
+from bondlift.scissor.drives import motor_drive_of
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
 from bondlift.scissor.simulation import (
     LiftRun,
     PreparedLift,
     design_of,
     lift_structure,
-    motor_drive_of,
     prepare,
     run,
 )
+from bondlift.scissor.spec import LiftSpec, with_overrides
 
 SIZE_METRICS = ("peak_motor_torque", "rms_motor_torque", "peak_motor_current", "peak_power",
                 "time_to_target", "peak_platform_speed")
@@ -169,7 +169,7 @@ def evaluate(base: LiftSpec, design: Mapping[str, float], task: Mapping[str, Any
     base
         The study's lift.
     design
-        Overrides of :func:`~bondlift.io.liftfile.with_overrides`.
+        Overrides of :func:`~bondlift.scissor.spec.with_overrides`.
     task
         What is asked: ``kind`` (``"size"``, ``"sweep"`` or ``"tune"``) and the limits of
         :func:`judge`.

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from bondlift.io.files import atomic_write
-from bondlift.io.liftfile import LiftSpec
+from bondlift.scissor.spec import LiftSpec
 from bondlift.scissor.studies.designs import Design, design_key
 from bondlift.scissor.studies.evaluate import SIZE_METRICS, SUMMARY_METRICS
 from bondlift.scissor.studies.store import MemoryStore, ResultStore

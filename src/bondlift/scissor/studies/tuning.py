@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from bondlift.errors import ModelError
-from bondlift.io.liftfile import LiftSpec
+from bondlift.scissor.spec import LiftSpec
 from bondlift.scissor.studies.designs import Axis, design_key, sample_designs
 from bondlift.scissor.studies.evaluate import evaluate
 from bondlift.scissor.studies.store import MemoryStore, ResultStore

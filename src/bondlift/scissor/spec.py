@@ -1,0 +1,757 @@
+"""The lift data model: a scissor lift, its drive, its controller and a scenario.
+
+One frozen dataclass per section of the lift file; every field's metadata (a
+:class:`~bondlift.io.liftfile.Key`) carries its unit, an example, its bounds, the
+compiled-model parameter it sets and what it is. From that metadata come the lift
+file's schema (:data:`SCHEMA`), its parser (:func:`lift_from_dict`), its writer
+(:func:`lift_to_dict`), the study overrides (:func:`with_overrides`) and the compiled
+model's parameters (:func:`design_parameters`). Adding a lift parameter is one field here
+(and, if the model does not use it yet, its binding in the graph).
+
+.. code-block:: yaml
+
+    scissor_lift:
+      name: paper-2stage
+      description: free text            # optional
+      sources: [where the numbers come from]   # optional
+      application: lifting_table        # lifting_table (default) | mewp | other
+      stages: 2
+      gravity: 9.81 m/s^2               # default 9.80665
+      link: {length: 4 m, mass: 45 kg}  # inertia: default m L^2 / 12 about the centre
+      platform: {mass: 550 kg}          # platform + payload; load_position: default L/2
+      slider: {mass: 15 kg, friction: 0 N*s/m}
+      joints: {stiffness: 1e8 N/m, damping: 5e4 N*s/m}
+      drive:
+        type: motor                     # or: force (then force: "EXPRESSION of t", N)
+        motor: {resistance: 0.1 ohm, inductance: 0.5 mH, torque_constant: 0.2 N*m/A,
+                rotor_inertia: 5e-4 kg*m^2, viscous_friction: 1e-4 N*m*s/rad,
+                rated_torque: 2.9 N*m, rated_speed: 2200 rpm, max_speed: 3000 rpm}  # optional
+        gear_ratio: 10                  # motor turns per screw turn
+        screw_lead: 10 mm               # slider travel per screw turn
+        current_limit: 40 A             # optional: current-limited amplifier
+        gear_efficiency: 0.95           # optional, both ways; default 1
+        screw_efficiency: 0.4           # optional, motoring; default 1
+        screw_back_efficiency: -0.2     # optional, back-driving (<= 0 self-locking); default 1
+      controller: {kp: 200 V/m, ti: 5 s, td: 0.5 s, tameness: 0.1, voltage_limit: 48 V,
+                   anti_windup: false}  # false | clamping | back_calculation
+    scenario:
+      initial_height: 5 m
+      target_height: 6 m
+      reference: step                   # step | ramp | scurve
+      max_speed: 0.1 m/s                # ramp and scurve
+      max_acceleration: 0.05 m/s^2      # scurve
+      duration: 30 s
+      output_step: 0.01 s
+      formulation: parasitic            # parasitic | exact
+
+Every quantity is a plain number (taken as SI) or a string with units (``"0.5 mH"``);
+inside bondlift all of them are floats in SI base units. Errors name the key path
+(``scissor_lift.link.length``) and say what to write instead.
+
+Ready-made lifts are in :mod:`bondlift.scissor.presets`.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import numbers
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from bondlift.core.expressions import names_in, parse_expression
+from bondlift.errors import BondliftError, ModelError
+from bondlift.io.files import atomic_write
+from bondlift.io.liftfile import (
+    check_keys,
+    child_names,
+    choice,
+    did_you_mean,
+    key_of,
+    load_yaml,
+    mapping_at,
+    missing_key,
+    plain,
+    quantity,
+    read_record,
+    record_fields,
+    record_parameters,
+    record_to_dict,
+    schema,
+    section,
+    text,
+)
+from bondlift.library.drive import DEFAULT_LOAD_TIME
+from bondlift.units import STANDARD_GRAVITY, is_quantity_text, to_si
+
+DEFAULT_FORMULATION = "exact"
+"""Formulation of the pin joints used when a scenario does not name one."""
+
+FORMULATIONS = ("parasitic", "exact")
+REFERENCES = ("step", "ramp", "scurve")
+DRIVE_TYPES = ("motor", "force")
+APPLICATIONS = ("lifting_table", "mewp", "other")
+DEFAULT_APPLICATION = "lifting_table"
+ANTI_WINDUP = ("clamping", "back_calculation")
+DEFAULT_TAMENESS = 0.1
+
+CURRENT_LOOP_TIME = 1e-3
+"""Current-loop time constant tau_c (s) of the current-limited amplifier."""
+CURRENT_LIMIT_SMOOTHING = 0.1
+"""Width (V) of the amplifier's rounded saturation."""
+DEFAULT_FRICTION_SPEED = 0.1
+"""Motor speed (rad/s) over which lossy transmissions switch regime: small against
+working speeds (tens to hundreds of rad/s), large enough for the solver; a self-locking
+screw without current creeps at about this motor speed."""
+
+
+# ------------------------------------------------------------------ when a parameter is one
+def _motor(spec: LiftSpec) -> bool:
+    return spec.drive.type == "motor"
+
+
+def _parasitic(spec: LiftSpec) -> bool:
+    return spec.scenario.formulation == "parasitic"
+
+
+def _lossy_screw(spec: LiftSpec) -> bool:
+    return _motor(spec) and spec.drive.lossy_screw
+
+
+def _derivative(spec: LiftSpec) -> bool:
+    return spec.controller is not None and spec.controller.td > 0
+
+
+def _given(name: str):
+    """A motor drive's parameter present when its field ``name`` of the drive is given."""
+    return lambda spec: _motor(spec) and getattr(spec.drive, name) is not None
+
+
+# ------------------------------------------------------------------ special leaves
+def _name(value: Any, where: str) -> str:
+    if value is None or isinstance(value, bool) or not isinstance(value, str | numbers.Real) \
+            or not str(value).strip():
+        raise ModelError("every lift needs a name; add e.g. 'name: my-lift'", where)
+    return str(value).strip()
+
+
+def _description(value: Any, where: str) -> str:
+    value = value or ""
+    if not isinstance(value, str):
+        raise ModelError("must be text", where)
+    return value
+
+
+def _sources(value: Any, where: str) -> tuple[str, ...]:
+    if value is None:
+        return ()
+    if isinstance(value, str):
+        return (value,)
+    if not isinstance(value, list | tuple):
+        raise ModelError("must be a list of texts saying where the numbers come from", where)
+    for index, item in enumerate(value):
+        if not isinstance(item, str):
+            raise ModelError(f"must be text, got {item!r}", f"{where}[{index}]")
+    return tuple(value)
+
+
+def _stages(value: Any, where: str) -> int:
+    if value is None:
+        raise missing_key(where, key_of(_field(LiftSpec, "stages")))
+    value = plain(value)
+    whole = isinstance(value, int) and not isinstance(value, bool)
+    if isinstance(value, float) and value.is_integer():
+        value, whole = int(value), True
+    if not whole or value < 1:
+        raise ModelError(f"must be a whole number >= 1 (the number of stages), got {value!r}",
+                         where)
+    return int(value)
+
+
+def _force(value: Any, where: str) -> str | None:
+    if value is None:
+        return None
+    value = plain(value)
+    if isinstance(value, bool) or not isinstance(value, str | int | float):
+        raise ModelError(f"must be an expression of t in N (text), got {value!r}", where)
+    if isinstance(value, int | float):
+        value = repr(float(value))
+    elif is_quantity_text(value):
+        value = repr(to_si(value, where, "N"))
+    text = value.strip()
+    try:
+        unknown = names_in(parse_expression(text, where))
+    except BondliftError as exc:
+        raise ModelError(exc.message, where) from None
+    if unknown:
+        raise ModelError(f"the force may use only t (time, s) and numbers, not "
+                         f"{', '.join(sorted(unknown))}", where)
+    return text
+
+
+def _disabled_time(value: Any) -> Any:
+    """``inf``, ``.inf``, ``none`` and null disable the integral action (None)."""
+    value = plain(value)
+    if isinstance(value, float) and math.isinf(value) and value > 0:
+        return None
+    if isinstance(value, str) and value.strip().lower() == "none":
+        return None
+    return value
+
+
+def _no_anti_windup(value: Any) -> Any:
+    """``false``, ``none`` and null: no anti-windup (None)."""
+    if value is False or (isinstance(value, str) and value.strip().lower() in ("false", "none")):
+        return None
+    return value
+
+
+def _field(record: type, name: str) -> Any:
+    return next(item for item in fields(record) if item.name == name)
+
+
+# ------------------------------------------------------------------ the specification
+@dataclass(frozen=True, kw_only=True)
+class LinkSpec:
+    """One link of the scissor (all 2 n links are equal)."""
+
+    length: float = quantity(unit="m", example="4 m", minimum=0, strict=True,
+                             parameter="length", alias="link_length", doc="pin-to-pin length L (m)")
+    mass: float = quantity(unit="kg", example="45 kg", minimum=0, strict=True,
+                           parameter="link_mass", alias="link_mass", doc="mass m (kg)")
+    inertia: float | None = quantity(
+        unit="kg*m^2", example="60 kg*m^2", default=None, minimum=0, strict=True,
+        parameter="link_inertia", when=lambda spec: True,
+        # m L L / 12 in the mechanism's own rounding (not the property's m L**2 / 12)
+        fallback=lambda spec: spec.link.mass * spec.link.length * spec.link.length / 12.0,
+        doc="moment of inertia about the centre J_G (kg m^2); default m L^2 / 12")
+
+    @property
+    def centroidal_inertia(self) -> float:
+        """J_G (kg m^2): :attr:`inertia`, or m L^2 / 12 when it is not given."""
+        if self.inertia is not None:
+            return self.inertia
+        return self.mass * self.length**2 / 12.0
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlatformSpec:
+    """The platform, with its payload."""
+
+    mass: float = quantity(unit="kg", example="550 kg", minimum=0, strict=True,
+                           parameter="platform_mass", alias="platform_mass",
+                           doc="platform plus payload M_p (kg)")
+    load_position: float | None = quantity(
+        unit="m", example="2 m", default=None, parameter="platform_load_position",
+        when=lambda spec: True, fallback=lambda spec: spec.link.length / 2.0,
+        doc="horizontal distance a (m) of the centre of mass of platform plus payload "
+            "from the top pin towards the roller, fixed to the platform, 0 <= a <= L; "
+            "default L / 2")
+
+
+@dataclass(frozen=True, kw_only=True)
+class SliderSpec:
+    """The base slider (driven along x)."""
+
+    mass: float = quantity(unit="kg", example="15 kg", minimum=0, strict=True,
+                           parameter="slider_mass", doc="slider mass m_s (kg)")
+    friction: float = quantity(unit="N*s/m", example="0 N*s/m", default=0.0, minimum=0,
+                               parameter="slider_friction",
+                               doc="viscous friction on its guide (N s/m), default 0")
+
+
+@dataclass(frozen=True, kw_only=True)
+class JointSpec:
+    """Parasitic compliance closing every revolute joint, per axis (parasitic pins)."""
+
+    stiffness: float = quantity(unit="N/m", example="1e8 N/m", minimum=0, strict=True,
+                                parameter="joint_stiffness", when=_parasitic,
+                                doc="pin stiffness k (N/m)")
+    damping: float = quantity(unit="N*s/m", example="5e4 N*s/m", minimum=0,
+                              parameter="joint_damping", when=_parasitic,
+                              doc="pin damping c (N s/m)")
+
+
+@dataclass(frozen=True, kw_only=True)
+class MotorSpec:
+    """A permanent-magnet DC motor; the ratings are for the rating checks only."""
+
+    resistance: float = quantity(unit="ohm", example="0.1 ohm", minimum=0, strict=True,
+                                 parameter="motor_resistance",
+                                 doc="armature resistance R_a (ohm)")
+    inductance: float = quantity(unit="H", example="0.5 mH", minimum=0, strict=True,
+                                 parameter="motor_inductance",
+                                 doc="armature inductance L_a (H)")
+    torque_constant: float = quantity(unit="N*m/A", example="0.2 N*m/A", minimum=0,
+                                      strict=True, parameter="motor_torque_constant",
+                                      doc="torque and back-EMF constant K (N m/A = V s/rad)")
+    rotor_inertia: float = quantity(unit="kg*m^2", example="5e-4 kg*m^2", minimum=0,
+                                    strict=True, parameter="motor_rotor_inertia",
+                                    doc="rotor inertia J_m (kg m^2)")
+    viscous_friction: float = quantity(unit="N*m*s/rad", example="1e-4 N*m*s/rad",
+                                       default=0.0, minimum=0,
+                                       parameter="motor_viscous_friction",
+                                       doc="rotor viscous friction b_m (N m s/rad), default 0")
+    rated_torque: float | None = quantity(unit="N*m", example="2.9 N*m", default=None,
+                                          minimum=0, strict=True,
+                                          doc="continuous (rated) torque (N m)")
+    rated_speed: float | None = quantity(unit="rad/s", example="2200 rpm", default=None,
+                                         minimum=0, strict=True,
+                                         doc="rated speed (rad/s; the file accepts rpm)")
+    max_speed: float | None = quantity(unit="rad/s", example="3000 rpm", default=None,
+                                       minimum=0, strict=True,
+                                       doc="highest permissible speed (rad/s)")
+
+    def check(self, where: str) -> None:
+        """The speed limit is not below the rated speed."""
+        rated, top = self.rated_speed, self.max_speed
+        if rated is not None and top is not None and top < rated:
+            raise ModelError(f"must not be below rated_speed ({rated:g} rad/s), got "
+                             f"{top:g} rad/s", f"{where}.max_speed")
+
+
+@dataclass(frozen=True, kw_only=True)
+class DriveSpec:
+    """What moves the slider: a motor, gearbox and lead screw, or a prescribed force.
+
+    With both screw efficiencies None the screw is ideal; with one given the other is 1.
+    """
+
+    type: str = choice(choices=DRIVE_TYPES, example="motor",
+                       doc="'motor' (DC motor, gearbox and lead screw, driven by the "
+                           "controller) or 'force' (a prescribed force on the slider)")
+    motor: MotorSpec | None = section(MotorSpec, default=None, when=_motor,
+                                      doc="the motor (type motor)")
+    gear_ratio: float | None = quantity(unit="dimensionless", example="10", default=None,
+                                        minimum=0, strict=True, parameter="gear_ratio",
+                                        when=_given("gear_ratio"),
+                                        doc="gearbox ratio N_g, motor turns per screw turn")
+    screw_lead: float | None = quantity(unit="m", example="10 mm", default=None, minimum=0,
+                                        strict=True, parameter="screw_lead",
+                                        when=_given("screw_lead"),
+                                        doc="lead l_s, slider travel per screw turn (m)")
+    current_limit: float | None = quantity(
+        unit="A", example="40 A", default=None, minimum=0, strict=True,
+        parameter="current_limit", when=_given("current_limit"),
+        doc="armature current limit I_max (A) of a current-limited amplifier; none: no "
+            "amplifier limit")
+    gear_efficiency: float | None = quantity(
+        unit="dimensionless", example="0.95", default=None, minimum=0, maximum=1,
+        strict=True, symbol="eta", note=" (1 is lossless)", parameter="gear_efficiency",
+        when=_given("gear_efficiency"), doc="gearbox efficiency, both ways; none: ideal")
+    screw_efficiency: float | None = quantity(
+        unit="dimensionless", example="0.4", default=None, minimum=0, maximum=1,
+        strict=True, symbol="eta", note=" (1 is lossless)", parameter="screw_efficiency",
+        when=_lossy_screw, fallback=lambda spec: 1.0,
+        doc="lead screw efficiency while the motor drives the load, 0 < eta_f <= 1")
+    screw_back_efficiency: float | None = quantity(
+        unit="dimensionless", example="-0.2", default=None, minimum=-1, maximum=1,
+        symbol="eta", note=" (<= 0 means self-locking)", parameter="screw_back_efficiency",
+        when=_lossy_screw, fallback=lambda spec: 1.0,
+        doc="lead screw efficiency while the load drives the motor, -1 <= eta_b <= 1 "
+            "(<= 0: self-locking)")
+    force: str | None = text(example="'-2e4*step(1)'", read=_force, default=None,
+                             doc="force on the slider (N, +x away from the fixed pin) as "
+                                 "an expression of t (type force)")
+
+    @property
+    def lossy_gearbox(self) -> bool:
+        """Whether the gearbox has losses (a gear efficiency is given)."""
+        return self.gear_efficiency is not None
+
+    @property
+    def lossy_screw(self) -> bool:
+        """Whether the lead screw has losses (a forward or back efficiency is given)."""
+        return self.screw_efficiency is not None or self.screw_back_efficiency is not None
+
+    def check(self, where: str) -> None:
+        """A motor drive has its motor and transmission; a force drive its force."""
+        if self.type == "motor":
+            if self.motor is None:
+                raise ModelError("a motor drive needs 'motor: {resistance, inductance, "
+                                 "torque_constant, rotor_inertia, viscous_friction}'",
+                                 f"{where}.motor")
+            for name in ("gear_ratio", "screw_lead"):
+                if getattr(self, name) is None:
+                    raise missing_key(f"{where}.{name}", key_of(_field(DriveSpec, name)))
+        elif self.force is None:
+            raise ModelError("a force drive needs 'force: EXPRESSION' (N on the slider, +x "
+                             "away from the fixed pin, a function of t), e.g. force: "
+                             "'-2e4*step(1)'", f"{where}.force")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ControllerSpec:
+    """PID on the height error with a limiter (20-sim form, paper-notes s. 5).
+
+    ``u = kp (e + (1/ti) integral(e) + td D)``, ``D = s / (1 + tameness td s) e``,
+    ``|u| <= voltage_limit``.
+    """
+
+    kp: float = quantity(unit="V/m", example="200 V/m", minimum=0, strict=True,
+                         parameter="kp", doc="proportional gain (V/m)")
+    ti: float | None = quantity(unit="s", example="5 s", default=None, minimum=0, strict=True,
+                                parameter="ti", prepare=_disabled_time,
+                                doc="integral time (s); none or inf: no integral action")
+    td: float = quantity(unit="s", example="0.5 s", default=0.0, minimum=0, parameter="td",
+                         when=_derivative, doc="derivative time (s); 0: no derivative action")
+    tameness: float = quantity(unit="dimensionless", example="0.1", default=DEFAULT_TAMENESS,
+                               minimum=0, strict=True, parameter="tameness", when=_derivative,
+                               doc="derivative filter factor, default 0.1")
+    voltage_limit: float | None = quantity(unit="V", example="48 V", default=None, minimum=0,
+                                           strict=True, parameter="voltage_limit",
+                                           doc="limiter on the motor voltage (V); none: no "
+                                               "limit")
+    anti_windup: str | None = choice(choices=("false",) + ANTI_WINDUP, example="clamping",
+                                     default=None, prepare=_no_anti_windup,
+                                     write=lambda value: value or False,
+                                     doc="none (false), 'clamping' or 'back_calculation'")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ScenarioSpec:
+    """A run: start at rest at one height, follow a reference to another."""
+
+    initial_height: float = quantity(unit="m", example="5 m", parameter="initial_height",
+                                     doc="platform height at t = 0 (m), in static "
+                                         "equilibrium")
+    target_height: float = quantity(unit="m", example="6 m", parameter="target_height",
+                                    when=_motor, doc="final platform height (m)")
+    reference: str = choice(choices=REFERENCES, example="step", default="step",
+                            doc="'step', 'ramp' (at max_speed) or 'scurve' (speed and "
+                                "acceleration limited)")
+    max_speed: float | None = quantity(
+        unit="m/s", example="0.1 m/s", default=None, minimum=0, strict=True,
+        parameter="max_speed",
+        when=lambda spec: _motor(spec) and spec.scenario.reference in ("ramp", "scurve"),
+        doc="reference speed limit (m/s) for ramp and scurve")
+    max_acceleration: float | None = quantity(
+        unit="m/s^2", example="0.05 m/s^2", default=None, minimum=0, strict=True,
+        parameter="max_acceleration",
+        when=lambda spec: _motor(spec) and spec.scenario.reference == "scurve",
+        doc="reference acceleration limit (m/s^2) for scurve")
+    duration: float = quantity(unit="s", example="30 s", minimum=0, strict=True,
+                               doc="simulated time (s)")
+    output_step: float = quantity(unit="s", example="0.01 s", minimum=0, strict=True,
+                                  default_from=lambda read: min(0.01, read["duration"] / 100),
+                                  doc="output interval (s), at most the duration; default "
+                                      "min(0.01 s, duration / 100)")
+    formulation: str = choice(choices=FORMULATIONS, example=DEFAULT_FORMULATION,
+                              default=DEFAULT_FORMULATION,
+                              doc="joint formulation: 'parasitic' (pins with stiffness and "
+                                  "damping) or 'exact'")
+
+    def check(self, where: str) -> None:
+        """The reference has its limits; the output step fits in the duration."""
+        if self.reference in ("ramp", "scurve") and self.max_speed is None:
+            raise ModelError(f"a {self.reference} reference needs max_speed (m/s); add e.g. "
+                             "'max_speed: 0.1 m/s'", f"{where}.max_speed")
+        if self.reference == "scurve" and self.max_acceleration is None:
+            raise ModelError("an scurve reference needs max_acceleration (m/s^2); add e.g. "
+                             "'max_acceleration: 0.05 m/s^2'", f"{where}.max_acceleration")
+        if self.output_step > self.duration:
+            raise ModelError(f"must not exceed the duration ({self.duration:g} s), got "
+                             f"{self.output_step:g} s", f"{where}.output_step")
+
+
+@dataclass(frozen=True, kw_only=True)
+class LiftSpec:
+    """A whole lift file: the lift, its drive and controller, and one scenario.
+
+    The controller is required by a motor drive and ignored by a force drive.
+    """
+
+    name: str = text(example="my-lift", read=_name, doc="name of the lift")
+    description: str = text(example="free text", read=_description, default="",
+                            doc="free text")
+    sources: tuple[str, ...] = text(example="['data sheet X', 'assumption: ...']",
+                                    read=_sources, default=(),
+                                    doc="where the numbers come from")
+    application: str = choice(choices=APPLICATIONS, example=DEFAULT_APPLICATION,
+                              default=DEFAULT_APPLICATION,
+                              doc="'lifting_table' (EN 1570-1 applies), 'mewp' (mobile "
+                                  "elevating work platform) or 'other'")
+    stages: int = text(example="2", read=_stages, alias="stages",
+                       doc="number of stages n (>= 1)")
+    gravity: float = quantity(unit="m/s^2", example="9.81 m/s^2", default=STANDARD_GRAVITY,
+                              minimum=0, parameter="gravity",
+                              doc="gravitational acceleration g (m/s^2)")
+    link: LinkSpec = section(LinkSpec, doc="the links")
+    platform: PlatformSpec = section(PlatformSpec, doc="the platform")
+    slider: SliderSpec = section(SliderSpec, doc="the base slider")
+    joints: JointSpec = section(JointSpec, doc="the pins' parasitic compliance")
+    drive: DriveSpec = section(DriveSpec, doc="the actuator")
+    controller: ControllerSpec | None = section(ControllerSpec, default=None, keep_none=True,
+                                                when=_motor, doc="the height controller")
+    scenario: ScenarioSpec = section(ScenarioSpec, at_root=True, doc="the run")
+
+    @property
+    def max_height(self) -> float:
+        """n L (m): the platform height of the fully raised (singular) lift."""
+        return self.stages * self.link.length
+
+    def check(self, where: str) -> None:
+        """What involves several sections: the load on the platform, the controller of a
+        motor drive, the heights below n L."""
+        length, position = self.link.length, self.platform.load_position
+        if position is not None and not 0.0 <= position <= length:
+            raise ModelError(f"must lie in 0 m <= a <= L = {length:g} m (from the top pin "
+                             f"towards the roller; the link length), got {position:g} m",
+                             f"{where}.platform.load_position")
+        if self.drive.type == "motor" and self.controller is None:
+            raise ModelError("a motor drive needs a controller to follow the reference; add "
+                             "'controller: {kp: 200 V/m, ti: 5 s, td: 0.5 s, voltage_limit: "
+                             "48 V}' or use 'drive: {type: force, force: EXPRESSION}'",
+                             f"{where}.controller")
+        top = self.max_height
+        for key in ("initial_height", "target_height"):
+            height = getattr(self.scenario, key)
+            if not 0 < height < top:
+                raise ModelError(f"must lie in 0 m < H < n L = {self.stages} x {length:g} m = "
+                                 f"{top:g} m, got {height:g} m", f"scenario.{key}")
+
+
+ROOT = "scissor_lift"
+"""The top-level section of the lift file that holds :class:`LiftSpec`."""
+
+SCHEMA: dict[str, tuple[str | None, str]] = schema(LiftSpec, ROOT)
+"""Every leaf of the lift file: full key path -> (pint unit or None, example), in file
+order."""
+_SCHEMA = SCHEMA  # the old name
+
+ALIASES: dict[str, str] = {
+    key_of(item).alias: path.removeprefix(f"{ROOT}.")
+    for path, item in record_fields(LiftSpec, ROOT) if key_of(item).alias}
+"""Short override names accepted by :func:`with_overrides` (design sweeps)."""
+
+DERIVED_PARAMETERS: tuple[tuple[str, Any, Any], ...] = (
+    ("platform_inertia", lambda spec: True,
+     lambda spec: spec.platform.mass * spec.link.length**2 / 12.0),
+    ("current_loop_time", _given("current_limit"), lambda spec: CURRENT_LOOP_TIME),
+    ("current_limit_smoothing", _given("current_limit"),
+     lambda spec: CURRENT_LIMIT_SMOOTHING),
+    ("friction_speed", lambda spec: _motor(spec) and (spec.drive.lossy_gearbox
+                                                      or spec.drive.lossy_screw),
+     lambda spec: DEFAULT_FRICTION_SPEED),
+    ("friction_load_time", lambda spec: _motor(spec) and (spec.drive.lossy_gearbox
+                                                          or spec.drive.lossy_screw),
+     lambda spec: DEFAULT_LOAD_TIME),
+)
+"""Compiled-model parameters that are no key of the lift file: (name, whether the lift
+has it, its value), for a :class:`LiftSpec`: the platform's inertia about its centre of
+mass (kg m^2, M_p L^2 / 12: a uniform deck one link long; the platform stays level, so
+it sets only the frequency of its tilt mode with parasitic pins), the current-limited
+amplifier's loop time (s) and smoothing (V), and the regularisation speed (rad/s) and
+load lag (s) of lossy transmissions."""
+
+
+def design_parameters(spec: LiftSpec) -> dict[str, float]:
+    """The compiled lift's parameter values for ``spec`` (SI), from the field metadata.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+
+    Any lift with the same :func:`~bondlift.scissor.simulation.lift_structure` maps onto
+    the same compiled model: ``prepare(base).for_design(spec)`` runs ``spec`` without
+    deriving or compiling again, with the numbers ``prepare(spec)`` would have compiled in.
+
+    Returns
+    -------
+    dict
+        Parameter name to value: every field with a ``parameter`` in its metadata that
+        the lift has (the mechanism's always; the motor's, controller's and reference's
+        for a motor drive; the joints' for parasitic pins), then
+        :data:`DERIVED_PARAMETERS`.
+    """
+    parameters = record_parameters(spec, spec)
+    for name, present, value in DERIVED_PARAMETERS:
+        if present(spec):
+            parameters[name] = float(value(spec))
+    return parameters
+
+
+# ------------------------------------------------------------------ reading
+def lift_from_dict(data: Any) -> LiftSpec:
+    """Validate a lift-file mapping (as loaded from YAML) into a :class:`LiftSpec`.
+
+    Parameters
+    ----------
+    data
+        The mapping (``{"scissor_lift": ..., "scenario": ...}``).
+
+    Returns
+    -------
+    LiftSpec
+
+    Raises
+    ------
+    ModelError, UnitError
+        Any problem, with ``where`` the key path (``scissor_lift.link.length``).
+    """
+    if not isinstance(data, Mapping):
+        raise ModelError("a lift file is a mapping with the sections 'scissor_lift:' and "
+                         "'scenario:'")
+    check_keys(data, "", [ROOT, "scenario"])
+    lift = mapping_at(data, ROOT, "", child_names(LiftSpec))
+    scenario_data = mapping_at(data, "scenario", "", child_names(ScenarioSpec))
+    assert lift is not None and scenario_data is not None
+    scenario = read_record(ScenarioSpec, scenario_data, "scenario")
+    return read_record(LiftSpec, lift, ROOT, scenario=scenario)
+
+
+def parse_lift(text: str, source: str = "") -> LiftSpec:
+    """Parse lift-file text (see the module docstring).
+
+    Parameters
+    ----------
+    text
+        The YAML text.
+    source
+        File name or label; when given, it is put in front of the location of errors.
+
+    Returns
+    -------
+    LiftSpec
+        The validated lift, all numbers SI.
+
+    Raises
+    ------
+    ModelError, UnitError
+        Any problem, with ``where`` the key path (``scissor_lift.link.length``).
+    """
+    try:
+        return lift_from_dict(load_yaml(text))
+    except BondliftError as exc:
+        if source:
+            raise exc.located(source) from None
+        raise
+
+
+def load_lift(path: str | Path) -> LiftSpec:
+    """Read a lift file.
+
+    Parameters
+    ----------
+    path
+        The YAML file.
+
+    Returns
+    -------
+    LiftSpec
+
+    Raises
+    ------
+    ModelError, UnitError
+        Any problem, located as ``FILE: scissor_lift.link.length: ...``.
+    """
+    path = Path(path)
+    try:
+        content = path.read_text()
+    except OSError as exc:
+        raise ModelError(f"cannot read the lift file ({exc.strerror})", str(path)) from None
+    return parse_lift(content, source=str(path))
+
+
+# ------------------------------------------------------------------ writing
+def lift_to_dict(spec: LiftSpec) -> dict[str, Any]:
+    """The lift-file mapping of ``spec`` (SI numbers); :func:`lift_from_dict` inverts it.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+
+    Returns
+    -------
+    dict
+    """
+    return {ROOT: record_to_dict(spec), "scenario": record_to_dict(spec.scenario)}
+
+
+def save_lift(spec: LiftSpec, path: str | Path) -> None:
+    """Write ``spec`` as a lift file (SI numbers), atomically.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+    path
+        The file to write.
+    """
+    data = lift_to_dict(spec)
+    with atomic_write(path) as handle:
+        handle.write("# bondlift lift file; numbers in SI units (m, kg, s, N, V, A, ohm, H)\n")
+        yaml.safe_dump(data, handle, sort_keys=False, default_flow_style=False, width=100,
+                       allow_unicode=True)
+
+
+# ------------------------------------------------------------------ overrides
+def override_keys() -> list[str]:
+    """The names :func:`with_overrides` accepts, in file order (short forms)."""
+    short = [path.removeprefix(f"{ROOT}.") for path in SCHEMA]
+    return short + [alias for alias in ALIASES if alias not in short]
+
+
+def override_path(key: str) -> str:
+    """The full key path of an override name.
+
+    Parameters
+    ----------
+    key
+        A name :func:`with_overrides` accepts.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ModelError
+        An unknown name, with the closest valid one.
+    """
+    key = str(key)
+    key = ALIASES.get(key, key)
+    for path in (key, f"{ROOT}.{key}"):
+        if path in SCHEMA:
+            return path
+    valid = override_keys()
+    close = did_you_mean(key, valid)
+    hint = f"; did you mean {close!r}?" if close else f"; valid keys: {', '.join(valid)}"
+    raise ModelError(f"unknown parameter {key!r}{hint}", key)
+
+
+def with_overrides(spec: LiftSpec, overrides: Mapping[str, Any]) -> LiftSpec:
+    """A copy of ``spec`` with some leaves replaced, validated again.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+    overrides
+        ``{key: value}``; a key is a dotted path below ``scissor_lift`` (``link.length``,
+        ``drive.motor.torque_constant``, ``controller.kp``), a path below ``scenario``
+        (``scenario.target_height``), a full path (``scissor_lift.platform.mass``) or an
+        alias of :data:`ALIASES` (``link_length``, ``link_mass``, ``platform_mass``,
+        ``stages``). Values are SI numbers or strings with units.
+
+    Raises
+    ------
+    ModelError, UnitError
+        An unknown key (with the closest valid one), or a value the lift file would reject.
+    """
+    data = copy.deepcopy(lift_to_dict(spec))
+    for key, value in overrides.items():
+        parts = override_path(key).split(".")
+        node = data
+        for part in parts[:-1]:
+            if not isinstance(node.get(part), dict):
+                node[part] = {}
+            node = node[part]
+        node[parts[-1]] = list(value) if isinstance(value, tuple) else value
+    return lift_from_dict(data)
