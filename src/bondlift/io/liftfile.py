@@ -23,17 +23,16 @@ and :mod:`bondlift.scissor.presets`, where they live; new code imports them from
 
 from __future__ import annotations
 
-import difflib
 import importlib
 import math
 import numbers
-from collections.abc import Callable, Collection, Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import MISSING, dataclass, field, fields
 from typing import Any
 
 import yaml
 
-from bondlift.errors import ModelError
+from bondlift.errors import ModelError, closest
 from bondlift.units import to_si
 
 KEY = "bondlift.key"
@@ -231,26 +230,8 @@ def _path(prefix: str, name: str) -> str:
 
 
 # ------------------------------------------------------------------ messages
-def did_you_mean(word: Any, allowed: Collection[str]) -> str | None:
-    """The allowed word closest to ``word``, or None.
-
-    Parameters
-    ----------
-    word
-        What was given (any value; compared as text).
-    allowed
-        The valid words.
-
-    Returns
-    -------
-    str or None
-    """
-    close = difflib.get_close_matches(str(word), list(allowed), n=1)
-    return close[0] if close else None
-
-
-def _closest(key: Any, allowed: list[str]) -> str:
-    close = did_you_mean(key, allowed)
+def _hint(key: Any, allowed: list[str]) -> str:
+    close = closest(key, allowed)
     return f"; did you mean {close!r}?" if close else f"; allowed: {', '.join(allowed)}"
 
 
@@ -398,7 +379,7 @@ def check_keys(data: Mapping, prefix: str, allowed: list[str]) -> None:
     """
     for name in data:
         if name not in allowed:
-            raise ModelError(f"unknown key {name!r}{_closest(name, allowed)}",
+            raise ModelError(f"unknown key {name!r}{_hint(name, allowed)}",
                              _path(prefix, str(name)))
 
 
@@ -457,7 +438,7 @@ def read_choice(value: Any, path: str, key: Key) -> str:
     str
     """
     if value not in key.choices:
-        close = did_you_mean(value, key.choices)
+        close = closest(value, key.choices)
         hint = f" (did you mean {close!r}?)" if close else ""
         raise ModelError(f"must be one of {' | '.join(key.choices)}, got {value!r}{hint}",
                          path)

@@ -6,8 +6,7 @@ from collections.abc import Iterator, Mapping
 from importlib import resources
 from typing import Any
 
-from bondlift.errors import ModelError
-from bondlift.io.liftfile import did_you_mean
+from bondlift.errors import ModelError, closest
 from bondlift.scissor.spec import LiftSpec, parse_lift
 
 
@@ -70,7 +69,7 @@ def load_preset(name: str) -> LiftSpec:
     """
     names = preset_names()
     if name not in names:
-        close = did_you_mean(name, names)
+        close = closest(name, names)
         hint = f"; did you mean {close!r}?" if close else ""
         raise ModelError(f"unknown preset {name!r}{hint} (presets: {', '.join(names)})",
                          "preset")

@@ -64,13 +64,12 @@ from typing import Any
 import yaml
 
 from bondlift.core.expressions import names_in, parse_expression
-from bondlift.errors import BondliftError, ModelError
+from bondlift.errors import BondliftError, ModelError, closest
 from bondlift.io.files import atomic_write
 from bondlift.io.liftfile import (
     check_keys,
     child_names,
     choice,
-    did_you_mean,
     key_of,
     load_yaml,
     mapping_at,
@@ -721,7 +720,7 @@ def override_path(key: str) -> str:
         if path in SCHEMA:
             return path
     valid = override_keys()
-    close = did_you_mean(key, valid)
+    close = closest(key, valid)
     hint = f"; did you mean {close!r}?" if close else f"; valid keys: {', '.join(valid)}"
     raise ModelError(f"unknown parameter {key!r}{hint}", key)
 
