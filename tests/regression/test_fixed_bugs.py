@@ -115,3 +115,17 @@ def test_hostile_quantity_text_is_refused(text):
 
     with pytest.raises(UnitError):
         to_si(text, "scissor_lift.link.length", "m")
+
+
+def test_a_zero_inertia_is_named_not_a_compiler_error():
+    # found in 0.1.0.dev0 (issue 14): "cannot compile ComplexInfinity in zoo" named no
+    # element
+    from bondlift import BondGraph, derive_equations
+    from bondlift.errors import ModelError
+
+    bg = BondGraph("zero")
+    bg.add("force", "Se", effort=1.0)
+    bg.add("mass", "I", inertia=0)
+    bg.connect("force", "mass")
+    with pytest.raises(ModelError, match="'mass'.*division by zero"):
+        derive_equations(bg)

@@ -237,7 +237,13 @@ class _Deriver:
         return symbol(f"f_{index + 1}")
 
     def define(self, variable: sp.Symbol, expression: sp.Expr, *elements: str) -> None:
-        self.definitions[variable] = sp.sympify(expression)
+        value = sp.sympify(expression)
+        if value.has(sp.zoo, sp.oo, -sp.oo, sp.nan):
+            names = ", ".join(repr(e) for e in elements) or repr(variable.name)
+            raise ModelError(f"{variable.name} is infinite or undefined (a division by zero: "
+                             "a zero inertia, stiffness, resistance or modulus?); give the "
+                             "element a non-zero value", f"element {names}")
+        self.definitions[variable] = value
         self.origin[variable] = elements
 
     def run(self) -> EquationSystem:
