@@ -77,6 +77,35 @@ def test_exact_lift_poles_match_the_reduced_model(exact, height):
     assert system.stable
 
 
+@pytest.mark.parametrize("preset", ["simscape-3stage", "en1570-table"])
+def test_other_presets_poles_and_small_step(preset):
+    """A 3-stage lift with a ramp reference and a lifting table with an S-curve one."""
+    lift = prepare(load_preset(preset))
+    system = linearize_lift(lift)
+    height = lift.spec.scenario.initial_height
+    np.testing.assert_allclose(system.eigenvalues, reduced_poles(lift.spec, height), rtol=1e-6)
+    # the reference input shifts the whole profile: one for one, also for an S-curve
+    assert system.D[system.output_index("reference_height"),
+                    system.input_index("reference_height")] == pytest.approx(1, rel=1e-12)
+    assert step_comparison(lift, system).largest_difference < 0.01
+
+
+def test_reference_column_at_rest_is_that_of_a_zero_length_move(exact):
+    """The reference column is taken after a settled 1 um move (an S-curve's end points
+    are singular at a zero-length move); for a step reference the zero-length move is
+    regular, and the two columns agree."""
+    from bondlift.numerics.linear import LinearInput, linearize
+
+    system = linearize_lift(exact)
+    state, parameters = rest_state(exact)
+    shift = LinearInput("r", parameter=("initial_height", "target_height"))
+    direct = linearize(exact.model, state, parameters=parameters, inputs=[shift],
+                       outputs=system.outputs)
+    column = system.input_index("reference_height")
+    np.testing.assert_allclose(system.B[:, column], direct.B[:, 0], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(system.D[:, column], direct.D[:, 0], rtol=1e-12, atol=1e-12)
+
+
 def test_default_point_is_rest_at_the_initial_height(exact):
     system = linearize_lift(exact)
     assert system.operating_point.extra["platform_height"] == pytest.approx(

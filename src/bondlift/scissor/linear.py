@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -50,9 +50,12 @@ from bondlift.numerics.simulate import simulate
 
 REFERENCE_PARAMETERS = ("initial_height", "target_height")
 MOTION_OUTPUTS = ("platform_height", "platform_velocity", "slider_position")
-MOTOR_OUTPUTS = ("motor_current", "motor_torque", "motor_speed", "motor_voltage")
+MOTOR_OUTPUTS = ("motor_current", "motor_torque", "motor_speed", "motor_voltage",
+                 "reference_height")
 SINGULAR_MARGIN_DEG = 2.0  # as the simulation's stop events: no operating point closer
 STEP_AMPLITUDE = 1e-3  # m: the small reference step of the linear/nonlinear comparison
+REFERENCE_OFFSET = 1e-6  # m: the settled move the reference column at rest is taken after
+SETTLED_AFTER = 1.0  # s after the reference's start: a 1 um move has ended by then
 STEP_RTOL, STEP_ATOL = 1e-9, 1e-12  # the nonlinear runs of that comparison
 
 
@@ -227,8 +230,16 @@ def linearize_lift(prepared, *, height: float | None = None, time: float | None 
     if "slider.inertia.p" not in model.state_names:
         notes.append("the slider's momentum is recovered from the constraints (exact "
                      "formulation): no slider_force input")
-    return linearize(model, state, parameters=parameters, time=at, inputs=inputs,
-                     outputs=outputs, description=where, extra=extra, notes=notes)
+    if time is not None or not inputs or inputs[0].name != "reference_height":
+        return linearize(model, state, parameters=parameters, time=at, inputs=inputs,
+                         outputs=outputs, description=where, extra=extra, notes=notes)
+    system = linearize(model, state, parameters=parameters, time=at, inputs=inputs[1:],
+                       outputs=outputs, description=where, extra=extra, notes=notes)
+    reference = _settled_reference_column(prepared, state, parameters, inputs[0], outputs)
+    return replace(system, inputs=(inputs[0].name, *system.inputs),
+                   B=np.column_stack([reference.B, system.B]),
+                   D=np.column_stack([reference.D, system.D]),
+                   input_details=(inputs[0], *system.input_details))
 
 
 def linearize_heights(prepared, heights: ArrayLike,
@@ -338,6 +349,28 @@ def step_comparison(prepared, system: LinearSystem, *, amplitude: float = STEP_A
 
 
 # ---------------------------------------------------------------------------- helpers
+def _settled_reference_column(prepared, state: np.ndarray, parameters: Mapping[str, float],
+                              reference: LinearInput, outputs: Sequence[str]) -> LinearSystem:
+    """The reference input's column at rest, taken after a settled tiny move.
+
+    At rest the profile's two ends coincide, where an S-curve's dependence on them is
+    singular (its duration grows as the square root of the distance). After a move of
+    :data:`REFERENCE_OFFSET` has ended the profile sits at its target, whatever its
+    shape, so moving both ends shifts the reference one for one; the rates depend on the
+    reference through the (unsaturated, linear) controller only, so the column is the
+    same as for a zero-length move.
+    """
+    model = prepared.model
+    vector = model.parameter_vector(parameters)
+    shifted = dict(parameters)
+    shifted["target_height"] = float(vector[model.parameter_names.index("target_height")]) \
+        + REFERENCE_OFFSET
+    start = float(vector[model.parameter_names.index("reference.t0")]) \
+        if "reference.t0" in model.parameter_names else 0.0
+    return linearize(model, state, parameters=shifted, time=start + SETTLED_AFTER,
+                     inputs=(reference,), outputs=outputs)
+
+
 def _parameters(prepared) -> dict[str, float]:
     """The prepared lift's parameter overrides, with those that hold it (force drive)."""
     return {**getattr(prepared, "hold_parameters", {}), **dict(prepared.parameters)}
