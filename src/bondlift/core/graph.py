@@ -29,7 +29,7 @@ from bondlift.core.elements import (
     exposed_variables,
 )
 from bondlift.core.expressions import FUNCTIONS, RESERVED, TIME, names_in, parse_expression, symbol
-from bondlift.errors import ModelError
+from bondlift.errors import ModelError, did_you_mean
 from bondlift.units import is_quantity_text, to_si
 
 # Dotted names are paths into component instances, as written by a flattened netlist.
@@ -497,7 +497,4 @@ def _validate_names(flat: BondGraph) -> None:
 
 
 def _closest(name: str, candidates) -> str:
-    import difflib
-
-    match = difflib.get_close_matches(name, list(candidates), n=1)
-    return f" (did you mean {match[0]!r}?)" if match else ""
+    return did_you_mean(name, candidates)

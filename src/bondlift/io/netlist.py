@@ -25,7 +25,6 @@ overrides, ``inputs:`` its input bindings. A bond may be ``{from, to, stroke}``.
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,7 +36,7 @@ from bondlift.core.elements import LOCAL_VARIABLES, ElementType
 from bondlift.core.expressions import symbol
 from bondlift.core.graph import BondGraph, element_type_of
 from bondlift.core.printing import to_text
-from bondlift.errors import BondliftError, NetlistError
+from bondlift.errors import BondliftError, NetlistError, closest
 from bondlift.io.files import atomic_write
 from bondlift.units import to_si
 
@@ -151,8 +150,8 @@ class Netlist:
 
 
 def _unknown_key(key: str, allowed, where: str) -> NetlistError:
-    close = difflib.get_close_matches(str(key), list(allowed), n=1)
-    hint = f"; did you mean {close[0]!r}?" if close else f"; allowed: {', '.join(allowed)}"
+    match = closest(key, allowed)
+    hint = f"; did you mean {match!r}?" if match else f"; allowed: {', '.join(allowed)}"
     return NetlistError(f"unknown key {key!r}{hint}", where)
 
 
@@ -278,8 +277,8 @@ def _add_element(graph: BondGraph, name: str, spec: Any, components, library) ->
         return
     if kind not in [t.value for t in ElementType]:
         known = [t.value for t in ElementType] + sorted(components) + sorted(library)
-        close = difflib.get_close_matches(kind, known, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else f" (valid: {', '.join(known)})"
+        match = closest(kind, known)
+        hint = f" (did you mean {match!r}?)" if match else f" (valid: {', '.join(known)})"
         raise NetlistError(f"unknown element type {kind!r}{hint}", where)
     graph.add(name, element_type_of(kind, where), description, **spec)
 

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from bondlift.errors import ModelError
+from bondlift.errors import ModelError, did_you_mean
 from bondlift.io.files import atomic_write
 from bondlift.numerics.evaluation import at_points, over_points
 
@@ -103,10 +103,7 @@ class Result:
         try:
             column = self.model.output_names.index(name)
         except ValueError:
-            import difflib
-
-            close = difflib.get_close_matches(name, self.names, n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            hint = did_you_mean(name, self.names)
             raise ModelError(f"no such variable in the result{hint}; use ELEMENT.e, .f, "
                              ".power, .p (I), .q (C), a signal or an integrator",
                              f"output {name!r}") from None
