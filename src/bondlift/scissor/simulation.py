@@ -84,7 +84,8 @@ def design_of(spec: LiftSpec) -> LiftDesign:
         platform_mass=spec.platform.mass, slider_mass=spec.slider.mass,
         slider_friction=spec.slider.friction, joint_stiffness=spec.joints.stiffness,
         joint_damping=spec.joints.damping, gravity=spec.gravity,
-        link_inertia=spec.link.inertia, platform_load_position=spec.platform.load_position)
+        link_inertia=spec.link.inertia, platform_load_position=spec.platform.load_position,
+        platform_inertia=spec.platform.inertia)
 
 
 def holding_force(design: LiftDesign, height: float) -> float:

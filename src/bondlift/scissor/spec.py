@@ -18,7 +18,8 @@ model's parameters (:func:`design_parameters`). Adding a lift parameter is one f
       stages: 2
       gravity: 9.81 m/s^2               # default 9.80665
       link: {length: 4 m, mass: 45 kg}  # inertia: default m L^2 / 12 about the centre
-      platform: {mass: 550 kg}          # platform + payload; load_position: default L/2
+      platform: {mass: 550 kg}          # platform + payload; load_position: default L/2;
+                                        # inertia (about its centre of mass): M_p L^2 / 12
       slider: {mass: 15 kg, friction: 0 N*s/m}
       joints: {stiffness: 1e8 N/m, damping: 5e4 N*s/m}
       drive:
@@ -250,6 +251,14 @@ class PlatformSpec:
         doc="horizontal distance a (m) of the centre of mass of platform plus payload "
             "from the top pin towards the roller, fixed to the platform, 0 <= a <= L; "
             "default L / 2")
+    inertia: float | None = quantity(
+        unit="kg*m^2", example="700 kg*m^2", default=None, minimum=0, strict=True,
+        parameter="platform_inertia", when=lambda spec: True,
+        fallback=lambda spec: spec.platform.mass * spec.link.length**2 / 12.0,
+        doc="moment of inertia of platform plus payload about its centre of mass "
+            "(kg m^2); default M_p L^2 / 12, a uniform deck one link long. The platform "
+            "stays level, so it sets only the frequency of its tilt mode with parasitic "
+            "pins")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -528,8 +537,6 @@ ALIASES: dict[str, str] = {
 """Short override names accepted by :func:`with_overrides` (design sweeps)."""
 
 DERIVED_PARAMETERS: tuple[tuple[str, Any, Any], ...] = (
-    ("platform_inertia", lambda spec: True,
-     lambda spec: spec.platform.mass * spec.link.length**2 / 12.0),
     ("current_loop_time", _given("current_limit"), lambda spec: CURRENT_LOOP_TIME),
     ("current_limit_smoothing", _given("current_limit"),
      lambda spec: CURRENT_LIMIT_SMOOTHING),
@@ -541,11 +548,9 @@ DERIVED_PARAMETERS: tuple[tuple[str, Any, Any], ...] = (
      lambda spec: DEFAULT_LOAD_TIME),
 )
 """Compiled-model parameters that are no key of the lift file: (name, whether the lift
-has it, its value), for a :class:`LiftSpec`: the platform's inertia about its centre of
-mass (kg m^2, M_p L^2 / 12: a uniform deck one link long; the platform stays level, so
-it sets only the frequency of its tilt mode with parasitic pins), the current-limited
-amplifier's loop time (s) and smoothing (V), and the regularisation speed (rad/s) and
-load lag (s) of lossy transmissions."""
+has it, its value), for a :class:`LiftSpec`: the current-limited amplifier's loop time
+(s) and smoothing (V), and the regularisation speed (rad/s) and load lag (s) of lossy
+transmissions."""
 
 
 def design_parameters(spec: LiftSpec) -> dict[str, float]:

@@ -87,3 +87,21 @@ def test_overrides_reach_every_quantity():
         == pytest.approx(1e-3)
     assert design_parameters(with_overrides(spec, {"slider.friction": 30}))[
         "slider_friction"] == 30.0
+
+
+def test_platform_inertia_is_a_lift_parameter():
+    spec = load_preset("paper-2stage")
+    assert spec.platform.inertia is None
+    assert design_parameters(spec)["platform_inertia"] == pytest.approx(550 * 16 / 12)
+    given = with_overrides(spec, {"platform.inertia": "700 kg*m^2"})
+    assert given.platform.inertia == 700.0
+    assert design_parameters(given)["platform_inertia"] == 700.0
+    assert lift_to_dict(given)["scissor_lift"]["platform"]["inertia"] == 700.0
+    assert lift_from_dict(lift_to_dict(given)) == given
+    assert SCHEMA["scissor_lift.platform.inertia"] == ("kg*m^2", "700 kg*m^2")
+    graph = build_lift_graph(given)
+    assert graph.parameters["platform_inertia"] == 700.0
+    with pytest.raises(ModelError) as info:
+        with_overrides(spec, {"platform.inertia": 0})
+    assert info.value.where == "scissor_lift.platform.inertia"
+    assert "positive" in info.value.message
