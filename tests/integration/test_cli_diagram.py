@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from bondlift.cli import main
-from bondlift.io.liftfile import load_preset
+from bondlift.scissor.presets import load_preset
 from bondlift.scissor.simulation import build_lift_graph
 
 PRESET = "paper-2stage"

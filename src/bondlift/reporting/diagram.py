@@ -81,7 +81,7 @@ def diagram(model: Any, *, expand: bool = False, component: str | None = None,
         A :class:`~bondlift.core.graph.BondGraph`, a
         :class:`~bondlift.core.causality.CausalGraph`, a netlist
         (:class:`~bondlift.io.netlist.Netlist`), a lift description
-        (:class:`~bondlift.io.liftfile.LiftSpec`) or anything with a ``graph``
+        (:class:`~bondlift.scissor.spec.LiftSpec`) or anything with a ``graph``
         attribute that is a BondGraph (a prepared lift).
     expand
         Draw every element instead of one box per component instance.
@@ -192,7 +192,7 @@ def graph_of(model: Any) -> BondGraph | CausalGraph:
     inner = getattr(model, "graph", None)
     if isinstance(inner, BondGraph):
         return inner
-    from bondlift.io.liftfile import LiftSpec
+    from bondlift.scissor.spec import LiftSpec
 
     if isinstance(model, LiftSpec):
         from bondlift.scissor.simulation import build_lift_graph
