@@ -192,7 +192,13 @@ class _Translator:
 
 
 def excerpt(text: str) -> str:
-    """``text`` quoted, cut to :data:`EXCERPT` characters for a message."""
+    """``text`` quoted, cut to :data:`EXCERPT` characters for a message.
+
+    Parameters
+    ----------
+    text
+        The text of a bad value or expression.
+    """
     return repr(text) if len(text) <= EXCERPT else repr(text[:EXCERPT]) + \
         f"... ({len(text)} characters)"
 

@@ -11,16 +11,20 @@ from __future__ import annotations
 import itertools
 from collections.abc import Mapping, Sequence
 
-import matplotlib
-
-matplotlib.use("Agg")  # files only; no display is assumed
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
 LABELS = {"peak_motor_torque": "peak motor torque (N·m)",
           "rms_motor_torque": "RMS motor torque (N·m)",
           "link_length": "link length L (m)", "link.length": "link length L (m)"}
+
+
+def _figure(**options) -> Figure:
+    """A figure on its own Agg canvas: no pyplot state, no backend switched for anyone."""
+    figure = Figure(**options)
+    FigureCanvasAgg(figure)
+    return figure
 
 
 def _label(key: str) -> str:
@@ -56,8 +60,8 @@ def torque_against_key(designs: Sequence[Mapping[str, float]], rows: Sequence[Ma
         curves.setdefault(group, []).append(
             (design[x_key], [np.nan if values.get(m) is None else values[m] for m in metrics],
              np.nan if static is None else static))
-    figure, axes = plt.subplots(len(metrics), 1, sharex=True, squeeze=False,
-                                figsize=(7, 2.6 * len(metrics) + 0.8))
+    figure = _figure(figsize=(7, 2.6 * len(metrics) + 0.8))
+    axes = figure.subplots(len(metrics), 1, sharex=True, squeeze=False)
     for group, points in sorted(curves.items(), key=lambda item: str(item[0])):
         points.sort(key=lambda point: point[0])
         x = [p[0] for p in points]
@@ -91,7 +95,8 @@ def step_responses(series: Mapping[str, Mapping[str, np.ndarray]]) -> Figure:
     """
     panels = (("platform_height", "platform height H (m)"),
               ("motor_voltage", "motor voltage (V)"), ("motor_torque", "motor torque (N·m)"))
-    figure, axes = plt.subplots(len(panels), 1, sharex=True, figsize=(7, 7.2))
+    figure = _figure(figsize=(7, 7.2))
+    axes = figure.subplots(len(panels), 1, sharex=True)
     for label, run in series.items():
         for axis, (column, _) in zip(axes, panels, strict=True):
             axis.plot(run["time"], run[column], lw=1.4, label=label)
