@@ -127,7 +127,15 @@ class MotorDrive:
 
 
 def add_force_drive(lift: BondGraph, force: str | float) -> None:
-    """Push the slider with a prescribed force (N, +x away from the fixed pin)."""
+    """Push the slider with a prescribed force (N, +x away from the fixed pin).
+
+    Parameters
+    ----------
+    lift
+        The mechanism, its port ``slider.x`` free.
+    force
+        The force (N): a number or an expression of ``t`` and the lift's names.
+    """
     lift.instantiate("drive", applied_effort(), inputs={"value": force})
     lift.connect("drive.port", "slider.x")
     lift.signal("drive_force", "drive.source.e")
@@ -163,9 +171,19 @@ def motor_drive_of(spec: LiftSpec) -> MotorDrive:
 
 
 def holding_voltage_expression(slider_force: str) -> str:
-    """Terminal voltage at rest (V) for a slider force expression (N), in the parameters
-    of the motor drive (:func:`~bondlift.scissor.spec.design_parameters`):
-    ``R_a tau_hold / K``, ``tau_hold = F ds/dtheta_m``."""
+    """Terminal voltage at rest (V) for a slider force: ``R_a tau_hold / K``.
+
+    Parameters
+    ----------
+    slider_force
+        The slider force (N, +x), an expression.
+
+    Returns
+    -------
+    str
+        In the motor drive's parameters (:func:`~bondlift.scissor.spec.design_parameters`),
+        with ``tau_hold = F ds/dtheta_m``.
+    """
     return (f"motor_resistance*({slider_force})*(-screw_lead/(2*pi*gear_ratio))"
             "/motor_torque_constant")
 

@@ -55,6 +55,8 @@ def inverse_dynamics(spec: LiftSpec, max_speed: float, max_acceleration: float |
         The lift (its scenario's initial and target heights and duration are used).
     max_speed, max_acceleration
         Profile limits on the platform (m/s, m/s^2).
+    rtol, atol
+        Solver tolerances.
 
     Returns
     -------

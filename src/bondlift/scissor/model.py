@@ -137,6 +137,8 @@ def build_lift(design: LiftDesign, initial_height: float,
     slider_force
         Horizontal force on the slider (N, +x away from the fixed pin): an expression
         of ``t`` and the model's names.
+    formulation
+        ``"parasitic"`` or ``"exact"`` pins.
 
     Returns
     -------
@@ -160,6 +162,17 @@ def joint_names(stages: int, formulation: str = "parasitic") -> list[str]:
 
     The platform is a rigid body that can rotate, so the roller is a real constraint
     (it holds the platform's rotation) with ideal pins too, not a redundant one.
+
+    Parameters
+    ----------
+    stages
+        Number of stages n.
+    formulation
+        ``"parasitic"`` or ``"exact"`` (checked).
+
+    Returns
+    -------
+    list of str
     """
     if formulation not in FORMULATIONS:
         raise ModelError(f"formulation must be one of {', '.join(FORMULATIONS)}, got "
@@ -174,6 +187,15 @@ def joint_connections(stages: int) -> list[tuple[str, str, str]]:
     and ``<link>.B`` (top end, a = +L/2), ``base`` (ground), ``slider``,
     ``platform.pin`` and ``platform.roller``. A joint's pin force acts on the body of the
     second port, its opposite on the first's. The order is :func:`joint_names`'.
+
+    Parameters
+    ----------
+    stages
+        Number of stages n.
+
+    Returns
+    -------
+    list of tuple
     """
     n = int(stages)
     joints = [("fixed", "base", "A1.A"), ("slide", "B1.A", "slider")]
@@ -188,8 +210,18 @@ def joint_connections(stages: int) -> list[tuple[str, str, str]]:
 
 
 def lift_angle_expression(stages: int) -> str:
-    """theta at t = 0 (rad) as an expression of the parameters ``initial_height`` and
-    ``length``: ``asin(H0 / (n L))``."""
+    """theta at t = 0 (rad) as an expression of the parameters: ``asin(H0 / (n L))``.
+
+    Parameters
+    ----------
+    stages
+        Number of stages n.
+
+    Returns
+    -------
+    str
+        In ``initial_height`` (m) and ``length`` (m).
+    """
     return f"asin(initial_height/({int(stages)}*length))"
 
 
@@ -198,6 +230,15 @@ def holding_force_expression(stages: int) -> str:
 
     ``F = -n (M_p + n m) g cot(theta0)``, the closed form of
     :func:`~bondlift.scissor.geometry.static_slider_force` (W_a / 2 = n m g).
+
+    Parameters
+    ----------
+    stages
+        Number of stages n.
+
+    Returns
+    -------
+    str
     """
     n = int(stages)
     return (f"-{n}*(platform_mass + {n}*link_mass)*gravity/"
@@ -211,6 +252,15 @@ def mechanism_parameters(design: LiftDesign, initial_height: float,
     Every number of the mechanism is one of these; the components bind theirs to
     expressions of them, so one compiled lift serves any design of the same structure
     (stages and formulation) by changing the parameter vector only.
+
+    Parameters
+    ----------
+    design
+        The mechanism.
+    initial_height
+        Platform height H (m) at t = 0.
+    formulation
+        ``"parasitic"`` (with the joints' stiffness and damping) or ``"exact"``.
 
     Returns
     -------

@@ -89,7 +89,19 @@ def design_of(spec: LiftSpec) -> LiftDesign:
 
 
 def holding_force(design: LiftDesign, height: float) -> float:
-    """Slider force (N) that holds the lift still at ``height`` (m)."""
+    """Slider force (N, +x) that holds the lift still at ``height``.
+
+    Parameters
+    ----------
+    design
+        The mechanism.
+    height
+        Platform height (m).
+
+    Returns
+    -------
+    float
+    """
     theta = angle_at_height(height, design.stages, design.length)
     return float(static_slider_force(theta, design.stages, design.platform_weight,
                                      design.links_weight))
@@ -244,6 +256,19 @@ def prepare(spec: LiftSpec, graph: BondGraph | None = None,
     times faster per run); ``None`` takes the environment's choice (``BONDLIFT_JIT``, on
     by default where a C compiler is found; see :mod:`bondlift.numerics.native`). Both
     run the same expressions: the numbers are the same either way.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+    graph
+        Its bond graph, if already built (:func:`build_lift_graph`).
+    jit
+        Native code (see above).
+
+    Returns
+    -------
+    PreparedLift
     """
     graph = graph if graph is not None else build_lift_graph(spec)
     native_code = native.wanted(True) if jit is None else jit
@@ -254,7 +279,20 @@ def prepare(spec: LiftSpec, graph: BondGraph | None = None,
 
 def starting_state(model: CompiledModel, parameters: Mapping[str, float] | None = None,
                    ) -> np.ndarray:
-    """Rest at the initial height: pin gaps deflected and armature current at holding."""
+    """Rest at the initial height: pin gaps deflected and armature current at holding.
+
+    Parameters
+    ----------
+    model
+        The compiled lift.
+    parameters
+        Parameter overrides (SI) to find the equilibrium for.
+
+    Returns
+    -------
+    numpy.ndarray
+        The state vector.
+    """
     gaps = [s for s in model.state_names if s.endswith(".q")]
     momenta = [s for s in model.state_names if s.endswith(".p")]
     free = gaps + [s for s in momenta if s.startswith("motor.armature")]
@@ -305,7 +343,19 @@ class LiftRun:
 
 
 def pin_force_columns(stages: int, formulation: str = "parasitic") -> list[str]:
-    """Names of the pin-force columns (N) of a lift."""
+    """Names of the pin-force columns (N) of a lift.
+
+    Parameters
+    ----------
+    stages
+        Number of stages n.
+    formulation
+        ``"parasitic"`` or ``"exact"``.
+
+    Returns
+    -------
+    list of str
+    """
     return [f"pin_force_{joint}_{axis}" for joint in joint_names(stages, formulation)
             for axis in JOINT_AXES.get(joint, "xy")]
 
@@ -430,7 +480,15 @@ def move_context(spec: LiftSpec) -> MoveContext:
 
 
 def write_timeseries(series: Mapping[str, np.ndarray], path: str | Path) -> None:
-    """Write the time series as CSV (atomically); NaN (no motor) is written empty."""
+    """Write the time series as CSV (atomically); NaN (no motor) is written empty.
+
+    Parameters
+    ----------
+    series
+        Column name to values (SI).
+    path
+        The CSV file.
+    """
     columns = list(series)
     with atomic_write(path, newline="") as handle:
         writer = csv.writer(handle)
