@@ -48,7 +48,21 @@ __all__ = ["Axis", "DaskCluster", "LocalPool", "ResultStore", "SIZE_METRICS",
 
 
 def platform_mass_designs(spec: LiftSpec, count: int, spread: float = 0.2) -> list[dict]:
-    """``count`` designs of ``spec`` with the platform mass within +-``spread`` of its own."""
+    """``count`` designs of ``spec`` with the platform mass within +-``spread`` of its own.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+    count
+        Number of designs.
+    spread
+        Relative spread of the platform mass (-).
+
+    Returns
+    -------
+    list of dict
+    """
     masses = spec.platform.mass * np.linspace(1 - spread, 1 + spread, count)
     return [{"platform.mass": float(m)} for m in masses]
 

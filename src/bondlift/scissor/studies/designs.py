@@ -61,7 +61,19 @@ def _number(text: str, where: str) -> float:
 
 
 def parse_grid(text: str, option: str = "--grid") -> Axis:
-    """``KEY=FROM:TO:N`` (N values, ends included), ``KEY=a,b,c`` or ``KEY=v``."""
+    """``KEY=FROM:TO:N`` (N values, ends included), ``KEY=a,b,c`` or ``KEY=v``.
+
+    Parameters
+    ----------
+    text
+        The option's value.
+    option
+        The option, for messages.
+
+    Returns
+    -------
+    Axis
+    """
     key, value = _split(text, option)
     where = f"{option} {key}"
     if ":" in value:
@@ -81,7 +93,19 @@ def parse_grid(text: str, option: str = "--grid") -> Axis:
 
 
 def parse_range(text: str, option: str = "--vary") -> Axis:
-    """``KEY=FROM:TO``: a range to sample."""
+    """``KEY=FROM:TO``: a range to sample.
+
+    Parameters
+    ----------
+    text
+        The option's value.
+    option
+        The option, for messages.
+
+    Returns
+    -------
+    Axis
+    """
     key, value = _split(text, option)
     where = f"{option} {key}"
     parts = value.split(":")
@@ -95,7 +119,17 @@ def parse_range(text: str, option: str = "--vary") -> Axis:
 
 
 def grid_designs(axes: Sequence[Axis]) -> list[Design]:
-    """Every combination of the axes' values (the first axis varies slowest)."""
+    """Every combination of the axes' values (the first axis varies slowest).
+
+    Parameters
+    ----------
+    axes
+        The axes of the grid.
+
+    Returns
+    -------
+    list of dict
+    """
     _distinct(axes)
     return [dict(zip((a.key for a in axes), combination, strict=True))
             for combination in itertools.product(*(a.values for a in axes))]
@@ -107,6 +141,19 @@ def sample_designs(axes: Sequence[Axis], samples: int, seed: int = 0) -> list[De
     Reproducible: the same axes, count and ``seed`` give the same designs (so a rerun of
     an interrupted study finds its finished designs). ``stages`` is rounded to whole
     numbers.
+
+    Parameters
+    ----------
+    axes
+        The ranges.
+    samples
+        Number of designs.
+    seed
+        Seed of the sampler.
+
+    Returns
+    -------
+    list of dict
     """
     from scipy.stats import qmc
 
@@ -134,7 +181,15 @@ def _distinct(axes: Sequence[Axis]) -> None:
 
 
 def check_keys(base: LiftSpec, keys: Sequence[str]) -> None:
-    """Raise ModelError for a key the lift file does not have (with the closest one)."""
+    """Raise ModelError for a key the lift file does not have (with the closest one).
+
+    Parameters
+    ----------
+    base
+        The study's lift.
+    keys
+        The varied keys.
+    """
     data = lift_to_dict(base)
     for key in keys:
         try:
@@ -158,7 +213,21 @@ def _current(data: Mapping, key: str) -> object:
 
 
 def design_key(base: LiftSpec, design: Mapping[str, float], task: Mapping) -> str:
-    """A short hash that names a design: the base lift, its overrides and the task."""
+    """A short hash that names a design: the base lift, its overrides and the task.
+
+    Parameters
+    ----------
+    base
+        The study's lift.
+    design
+        The design's overrides.
+    task
+        What is run for it.
+
+    Returns
+    -------
+    str
+    """
     text = json.dumps({"lift": lift_to_dict(base), "design": dict(sorted(design.items())),
                        "task": dict(sorted(task.items()))}, sort_keys=True, default=repr)
     return hashlib.sha256(text.encode()).hexdigest()[:20]

@@ -46,7 +46,17 @@ _WORKER = threading.local()  # per thread: a Dask worker may run several threads
 
 
 def prepared_for(spec: LiftSpec) -> PreparedLift:
-    """This worker's compiled lift for ``spec``'s structure, set up for ``spec``."""
+    """This worker's compiled lift for ``spec``'s structure, set up for ``spec``.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+
+    Returns
+    -------
+    PreparedLift
+    """
     cache = getattr(_WORKER, "prepared", None)
     if cache is None:
         cache = _WORKER.prepared = {}
@@ -64,7 +74,18 @@ def compiled_structures() -> int:
 
 
 def warm(base: LiftSpec) -> int:
-    """Compile ``base``'s lift in this worker ahead of the designs; returns the count."""
+    """Compile ``base``'s lift in this worker ahead of the designs.
+
+    Parameters
+    ----------
+    base
+        The study's lift.
+
+    Returns
+    -------
+    int
+        How many lifts this worker has compiled.
+    """
     prepared_for(base)
     return compiled_structures()
 
@@ -75,6 +96,16 @@ def static_holding_torque(spec: LiftSpec) -> float | None:
     The closed form: :func:`~bondlift.scissor.geometry.static_slider_force` turned into
     motor torque by :meth:`~bondlift.scissor.drives.MotorDrive.holding_torque`; a lower
     bound of the peak torque of any move that starts and ends at rest there.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+
+    Returns
+    -------
+    float or None
+        None for a force drive.
     """
     if spec.drive.type != "motor":
         return None
@@ -95,6 +126,13 @@ def design_metrics(spec: LiftSpec, lift_run: LiftRun) -> dict[str, Any]:
     after which the platform stays within 2 % of the move from the target (``None`` if
     it does not get there); ``itae`` the integral of time times absolute height error
     (m s^2).
+
+    Parameters
+    ----------
+    spec
+        The lift.
+    lift_run
+        Its run.
     """
     summary = lift_run.summary
     metrics = {name: summary.get(name) for name in SUMMARY_METRICS}
@@ -113,6 +151,15 @@ def inverse_metrics(spec: LiftSpec) -> dict[str, Any]:
     The current is the torque over the torque constant and the electrical power
     ``(R i + K w) i`` (the inductance's share is neglected); ``time_to_target`` is the
     profile's own duration. Each design is derived and compiled on its own.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+
+    Returns
+    -------
+    dict
     """
     from bondlift.scissor.inverse import inverse_dynamics
 
@@ -144,6 +191,19 @@ def judge(spec: LiftSpec, metrics: Mapping[str, Any], task: Mapping[str, Any]) -
     Limits from ``task``: ``rated_torque`` (N m, against the RMS torque), ``max_torque``
     (N m, peak), ``max_current`` (A, peak), ``max_power`` (W, peak), ``max_overshoot``
     (%); for sizing the platform must also reach the target within the scenario.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+    metrics
+        Its metrics (SI).
+    task
+        The limits.
+
+    Returns
+    -------
+    str
     """
     reasons = []
     if task.get("kind") == "size" and metrics.get("time_to_target") is None:
@@ -206,5 +266,19 @@ def evaluate(base: LiftSpec, design: Mapping[str, float], task: Mapping[str, Any
 
 def evaluate_many(base: LiftSpec, designs: Sequence[tuple[str, Mapping[str, float]]],
                   task: Mapping[str, Any]) -> list[tuple[str, dict]]:
-    """:func:`evaluate` for a batch of ``(key, design)`` pairs: one round trip to a worker."""
+    """:func:`evaluate` for a batch of ``(key, design)`` pairs: one round trip to a worker.
+
+    Parameters
+    ----------
+    base
+        The study's lift.
+    designs
+        ``(key, overrides)`` pairs.
+    task
+        What is run.
+
+    Returns
+    -------
+    list of tuple
+    """
     return [(key, evaluate(base, design, task)) for key, design in designs]

@@ -41,6 +41,11 @@ class LocalPool:
     compiles a lift on its first design of that structure. A worker that dies (killed,
     out of memory) is replaced and its designs are run again; a design whose worker
     dies :data:`WORKER_DEATHS` times is recorded as failed.
+
+    Parameters
+    ----------
+    workers
+        Number of processes; None for every core.
     """
 
     def __init__(self, workers: int | None = None) -> None:
@@ -134,6 +139,23 @@ def next_batch(queue: list[str], tasks: Mapping[str, tuple], workers: int,
     Batches are small enough that every worker stays busy to the end (at most an eighth
     of what is left per worker) and at most ``largest`` long; a key in ``alone`` goes
     by itself.
+
+    Parameters
+    ----------
+    queue
+        Design keys still to run (consumed).
+    tasks
+        Key to ``(base, design, task)``.
+    workers
+        Number of workers.
+    largest
+        Longest batch.
+    alone
+        Keys that run by themselves.
+
+    Returns
+    -------
+    list of str
     """
     size = max(1, min(largest, len(queue) // (8 * max(workers, 1))))
     first = queue.pop(0)
@@ -277,7 +299,19 @@ class DaskCluster:
 
 
 def open_executor(workers: int | None = None, scheduler: Any = None):
-    """A :class:`DaskCluster` if ``scheduler`` is given, else a :class:`LocalPool`."""
+    """A :class:`DaskCluster` if ``scheduler`` is given, else a :class:`LocalPool`.
+
+    Parameters
+    ----------
+    workers
+        Local processes (LocalPool).
+    scheduler
+        A dask scheduler address or Client, or None.
+
+    Returns
+    -------
+    LocalPool or DaskCluster
+    """
     if scheduler is not None:
         return DaskCluster(scheduler)
     return LocalPool(workers)

@@ -63,7 +63,21 @@ class Study:
 
 
 def size_study(base: LiftSpec, designs: Sequence[Design], **limits: float | None) -> Study:
-    """A motor-sizing study: the :data:`SIZE_METRICS` columns and the motor's verdict."""
+    """A motor-sizing study: the :data:`SIZE_METRICS` columns and the motor's verdict.
+
+    Parameters
+    ----------
+    base
+        The lift.
+    designs
+        Its designs (overrides).
+    **limits
+        The motor's limits (see :func:`~bondlift.scissor.studies.evaluate.judge`).
+
+    Returns
+    -------
+    Study
+    """
     task = {"kind": "size", **{k: v for k, v in limits.items() if v is not None}}
     return Study(base, list(designs), task, SIZE_METRICS)
 
@@ -146,7 +160,17 @@ def run_study(study: Study, folder: str | Path | None, executor,
 
 
 def table(outcome: StudyOutcome) -> tuple[list[str], list[list[Any]]]:
-    """Header and rows of ``designs.csv``: varied keys, metrics, ``status``."""
+    """Header and rows of ``designs.csv``: varied keys, metrics, ``status``.
+
+    Parameters
+    ----------
+    outcome
+        A study's outcome.
+
+    Returns
+    -------
+    tuple
+    """
     study = outcome.study
     header = [*study.varied, *study.columns, "status"]
     rows = []
@@ -158,7 +182,19 @@ def table(outcome: StudyOutcome) -> tuple[list[str], list[list[Any]]]:
 
 
 def write_tables(outcome: StudyOutcome, folder: Path) -> list[Path]:
-    """Write ``designs.csv`` and ``designs.parquet`` atomically; return their paths."""
+    """Write ``designs.csv`` and ``designs.parquet`` atomically.
+
+    Parameters
+    ----------
+    outcome
+        A study's outcome.
+    folder
+        Where to write.
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
     header, rows = table(outcome)
     csv_path = folder / "designs.csv"
     with atomic_write(csv_path, newline="") as handle:

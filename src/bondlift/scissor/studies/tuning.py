@@ -39,8 +39,19 @@ LIMITS = {"max_overshoot": "overshoot", "max_torque": "peak_motor_torque",
 
 
 def tunable_gains(spec: LiftSpec) -> dict[str, float]:
-    """The controller's gains as lift-file keys: ``controller.kp`` and, where present,
-    ``controller.ti`` (s) and ``controller.td`` (s)."""
+    """The controller's gains as lift-file keys.
+
+    Parameters
+    ----------
+    spec
+        A motor-driven lift.
+
+    Returns
+    -------
+    dict
+        ``controller.kp`` (V/m) and, where present, ``controller.ti`` (s) and
+        ``controller.td`` (s).
+    """
     if spec.drive.type != "motor" or spec.controller is None:
         raise ModelError("tuning needs a motor drive with a controller", "scissor_lift.drive")
     controller = spec.controller
@@ -53,7 +64,19 @@ def tunable_gains(spec: LiftSpec) -> dict[str, float]:
 
 
 def objective(row: Mapping[str, Any], limits: Mapping[str, float | None]) -> float:
-    """ITAE with penalties for the limits a run exceeds; ``inf`` for a failed run."""
+    """ITAE with penalties for the limits a run exceeds; ``inf`` for a failed run.
+
+    Parameters
+    ----------
+    row
+        A design's row (metrics and status).
+    limits
+        The limits (SI).
+
+    Returns
+    -------
+    float
+    """
     metrics = row.get("metrics") or {}
     value = metrics.get("itae")
     if str(row.get("status", "")).startswith("failed") or value is None:
