@@ -30,6 +30,23 @@ from bondlift.library.control import (
     setpoint_step,
 )
 from bondlift.library.drive import dc_motor, gearbox, lead_screw, rack_and_pinion, voltage_source
+from bondlift.library.hydraulic import (
+    check_valve,
+    cylinder,
+    cylinder_chamber,
+    displacement_pump,
+    flow_control_valve,
+    flow_sensor,
+    hose,
+    leakage,
+    lowering_valve,
+    orifice,
+    piston,
+    pressure_sensor,
+    pump,
+    relief_valve,
+    tank,
+)
 from bondlift.library.planar import (
     applied_effort,
     ground,
@@ -62,5 +79,21 @@ COMPONENTS: dict[str, Callable[..., BondGraph]] = {
     "SetpointRamp": setpoint_ramp,
     "SetpointSCurve": setpoint_scurve,
     "Sensor": sensor,
+    # hydraulics
+    "Cylinder": cylinder,
+    "CylinderChamber": cylinder_chamber,
+    "Piston": piston,
+    "Orifice": orifice,
+    "LoweringValve": lowering_valve,
+    "ReliefValve": relief_valve,
+    "CheckValve": check_valve,
+    "FlowControlValve": flow_control_valve,
+    "Hose": hose,
+    "Leakage": leakage,
+    "Pump": pump,
+    "DisplacementPump": displacement_pump,
+    "Tank": tank,
+    "PressureSensor": pressure_sensor,
+    "FlowSensor": flow_sensor,
 }
 """Netlist type name to component factory."""

@@ -15,10 +15,13 @@ ports that give it (a pump's ``outlet``, a valve's ``outlet``). Drawn the other 
 a port reads the pressure with the wrong sign, so prefer :func:`join`, which draws every
 bond the right way.
 
-A port takes **exactly one bond**. Several ports meet at a **line**: a 0-junction, one
-pressure shared by everything attached, the flows adding up (:func:`line`). The one
-exception is the tank, whose ``port`` is itself a line at tank pressure: any number of
-returns may end on it.
+A port takes **exactly one bond**. A port that gives fluid may be bonded straight to
+one that takes it (``pump.outlet -> cylinder.cap``: one flow through both); everything
+else meets at a **line**: a 0-junction, one pressure shared by everything attached, the
+flows adding up (:func:`line`, :func:`join`). Two ports that both take fluid must not be
+bonded to each other (each would read the other's pressure with the opposite sign). The
+one exception is the tank, whose ``port`` is itself a line at tank pressure: any number
+of returns may end on it.
 
 Causality
 ---------

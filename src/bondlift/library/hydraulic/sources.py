@@ -7,6 +7,7 @@ draw its bond out of the port into a line. The tank's ``port`` is a line itself 
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 from bondlift.core.graph import BondGraph
@@ -65,8 +66,8 @@ def _volume_per_turn(value: float | str, where: str) -> float:
     """
     if isinstance(value, str):
         parsed: Any
-        try:
-            parsed = registry().Quantity(value.strip())
+        try:  # "rev", the usual abbreviation on pump data sheets, is not a pint unit
+            parsed = registry().Quantity(re.sub(r"\brev\b", "revolution", value.strip()))
         except Exception:
             parsed = None
         names = [str(unit) for unit in getattr(getattr(parsed, "units", None), "_units", {})]
