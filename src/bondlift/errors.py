@@ -68,11 +68,15 @@ class AlgebraicLoopError(BondliftError):
 
 
 class SimulationError(BondliftError):
-    """The numerical solver failed; the partial result is attached as ``partial``."""
+    """The numerical solver failed; the partial result is attached as ``partial``.
 
-    # a numerics Result (or an application's partial run): typed Any because errors sit
-    # below every layer that defines one
+    An application may attach its own view of it too (the lift's ``partial_run``).
+    """
+
+    # a numerics Result and an application's partial run: typed Any because errors sit
+    # below every layer that defines them
     partial: Any = None
+    partial_run: Any = None
 
 
 class NetlistError(BondliftError):
