@@ -507,8 +507,9 @@ def cylinder_chamber(area: float | str, dead_volume: float | str,
     *Limits.* beta is constant (no entrained air, no pressure dependence; real oil
     stiffens by about 1 % per 10 bar and air softens it at low pressure); the pressure is
     uniform in the chamber (no wave effects, fine below the chamber's acoustic
-    frequencies, kHz); the relative error of the linear law is of order p/beta (0.2 % at
-    250 bar is p/(2 beta) ~ 1 %). The chamber never empties: V(x) > 0 is needed
+    frequencies, kHz); against the exact constant-modulus law ``p = beta ln(1 + q/V)``
+    the linear law's relative error is about p/(2 beta): 0.3 % at 80 bar, 1 % at 250
+    bar. The chamber never empties: V(x) > 0 is needed
     (``dead_volume > 0``; the position is not limited here, end stops are the
     mechanism's). *Energy*: no linear-compressibility model with force = A p has an
     exact energy function; the work done compressing the fluid, integral of
