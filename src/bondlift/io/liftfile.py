@@ -84,6 +84,8 @@ class Key:
         The section is a top-level section of the file, not one below its record.
     alias
         A short name for the leaf in overrides (``link_length``), or "".
+    name
+        The key in the file where it is not the field's name (``from``, a Python word).
     """
 
     kind: str
@@ -107,6 +109,7 @@ class Key:
     keep_none: bool = False
     at_root: bool = False
     alias: str = ""
+    name: str = ""
 
 
 def _field(key: Key, default: Any) -> Any:
@@ -166,12 +169,13 @@ def choice(*, choices: tuple[str, ...], example: str, default: Any = MISSING,
 
 
 def text(*, example: str, read: Callable[[Any, str], Any], default: Any = MISSING,
-         doc: str = "", write: Callable[[Any], Any] | None = None, alias: str = "") -> Any:
+         doc: str = "", write: Callable[[Any], Any] | None = None, alias: str = "",
+         name: str = "") -> Any:
     """A dataclass field read by its own reader (text, lists, whole numbers...).
 
     Parameters
     ----------
-    example, read, doc, write, alias
+    example, read, doc, write, alias, name
         See :class:`Key`; ``read(value, path)`` gets None for an absent key.
     default
         The value when ``read`` returns None.
@@ -181,8 +185,8 @@ def text(*, example: str, read: Callable[[Any, str], Any], default: Any = MISSIN
     dataclasses.Field
         The field, its :class:`Key` in its metadata.
     """
-    return _field(Key("text", example=example, doc=doc, read=read, write=write, alias=alias),
-                  default)
+    return _field(Key("text", example=example, doc=doc, read=read, write=write, alias=alias,
+                      name=name), default)
 
 
 def section(record: type, *, default: Any = MISSING, doc: str = "", keep_none: bool = False,
@@ -208,6 +212,18 @@ def section(record: type, *, default: Any = MISSING, doc: str = "", keep_none: b
     """
     return _field(Key("section", doc=doc, record=record, keep_none=keep_none,
                       at_root=at_root, when=when), default)
+
+
+def file_name(item: Any) -> str:
+    """The key of the dataclass field ``item`` in the file (:attr:`Key.name` or its name).
+
+    Parameters
+    ----------
+    item
+        A dataclass field made by :func:`quantity`, :func:`choice`, :func:`text` or
+        :func:`section`.
+    """
+    return key_of(item).name or item.name
 
 
 def key_of(item: Any) -> Key:
@@ -283,7 +299,7 @@ def schema(record: type, prefix: str) -> dict[str, tuple[str | None, str]]:
             else:
                 leaves.update(schema(key.record, _path(prefix, item.name)))
         else:
-            leaves[_path(prefix, item.name)] = (key.unit, key.example)
+            leaves[_path(prefix, file_name(item))] = (key.unit, key.example)
     return {**leaves, **later}
 
 
@@ -299,7 +315,7 @@ def child_names(record: type) -> list[str]:
     -------
     list of str
     """
-    return [item.name for item in fields(record) if not key_of(item).at_root]
+    return [file_name(item) for item in fields(record) if not key_of(item).at_root]
 
 
 # ------------------------------------------------------------------ reading
@@ -447,7 +463,7 @@ def read_choice(value: Any, path: str, key: Key) -> str:
 
 def _leaf(item: Any, data: Mapping, path: str, values: Mapping[str, Any]) -> Any:
     key = key_of(item)
-    value = data.get(item.name)
+    value = data.get(file_name(item))
     if key.prepare is not None:
         value = key.prepare(value)
     if key.kind == "text":
@@ -503,7 +519,7 @@ def read_record(record: type, data: Mapping, prefix: str, **given: Any) -> Any:
             values[item.name] = (item.default if inner is None else
                                  read_record(key.record, inner, _path(prefix, item.name)))
         else:
-            values[item.name] = _leaf(item, data, _path(prefix, item.name), values)
+            values[item.name] = _leaf(item, data, _path(prefix, file_name(item)), values)
     made = record(**values)
     check = getattr(made, "check", None)
     if check is not None:
@@ -542,7 +558,7 @@ def record_to_dict(record: Any, keep_none: bool = False) -> dict[str, Any]:
         if (value is None and not keep_none) or (isinstance(value, str | tuple)
                                                  and not value):
             continue
-        out[item.name] = list(value) if isinstance(value, tuple) else value
+        out[file_name(item)] = list(value) if isinstance(value, tuple) else value
     return out
 
 
@@ -599,7 +615,7 @@ def record_fields(record: type, prefix: str = "") -> Iterator[tuple[str, Any]]:
             yield from record_fields(key.record, item.name if key.at_root
                                      else _path(prefix, item.name))
         else:
-            yield _path(prefix, item.name), item
+            yield _path(prefix, file_name(item)), item
 
 
 def load_yaml(text: str) -> Any:

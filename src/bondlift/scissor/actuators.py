@@ -21,6 +21,7 @@ has a dead point and the force grows without bound, refused by :func:`check_plac
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -115,11 +116,12 @@ def attachment_from_dict(data: Any, where: str, stages: int) -> Attachment:
         if extra:
             raise ModelError(f"unknown key {sorted(extra)[0]!r}; a link point takes link, at "
                              "and offset", where)
-        link = str(data["link"])
-        valid = {f"{side}{i}" for side in "AB" for i in range(1, stages + 1)}
-        if link not in valid:
-            raise ModelError(f"no link {link!r} in a {stages}-stage lift (links: "
-                             f"{', '.join(sorted(valid))})", f"{where}.link")
+        link = str(data.get("link"))
+        match = re.fullmatch(r"([AB])([1-9]\d*)", link)
+        if match is None or int(match.group(2)) > stages:
+            raise ModelError(f"no link {link!r} in a {stages}-stage lift (links A1..A{stages}, "
+                             f"B1..B{stages})" if stages < 10**5 else
+                             f"no link {link!r}: links are A<i> and B<i>", f"{where}.link")
         at = float(to_si(data.get("at", 0.5), f"{where}.at", "dimensionless"))
         if not 0.0 <= at <= 1.0:
             raise ModelError(f"must be a fraction of the link from 0 (its lower end) to 1, "
@@ -292,3 +294,37 @@ def add_linear_actuator(lift: Any, placement: Placement, stages: int,
     # each MTF passes on minus its end's share of the extension rate
     lift.signal(f"{name}_velocity", f"-({' + '.join(rates)})" if rates else "0")
     return line
+
+
+def _position_text(attachment: Attachment, stages: int, theta: str
+                   ) -> tuple[str, str, str, str]:
+    """``(x, z, dx/dtheta, dz/dtheta)`` of :meth:`Attachment.position` as expression texts
+    in the lift's parameters (``length``) and the angle expression ``theta``."""
+    c, s = f"cos({theta})", f"sin({theta})"
+    if attachment.kind == "ground":
+        return repr(attachment.x), repr(attachment.z), "0", "0"
+    if attachment.kind == "slider":
+        return f"(length*{c} + {attachment.x!r})", repr(attachment.z), f"(-length*{s})", "0"
+    if attachment.kind == "platform":
+        return (repr(attachment.x), f"({stages}*length*{s} + {attachment.z!r})", "0",
+                f"({stages}*length*{c})")
+    a, d = attachment.at, attachment.offset
+    level = int(attachment.link[1:]) - 1 + a
+    if attachment.link[0] == "A":
+        return (f"({a!r}*length*{c} - {d!r}*{s})", f"({level!r}*length*{s} + {d!r}*{c})",
+                f"(-{a!r}*length*{s} - {d!r}*{c})", f"({level!r}*length*{c} - {d!r}*{s})")
+    return (f"({1 - a!r}*length*{c} - {d!r}*{s})", f"({level!r}*length*{s} - {d!r}*{c})",
+            f"(-{1 - a!r}*length*{s} - {d!r}*{c})", f"({level!r}*length*{c} + {d!r}*{s})")
+
+
+def holding_force_text(placement: Placement, stages: int, theta: str) -> str:
+    """The static actuator force (N, apart) at lift angle ``theta`` as an expression of the
+    lift's parameters: :func:`static_actuator_force` written out, ``V'(theta) /
+    l'(theta)``."""
+    x0, z0, dx0, dz0 = _position_text(placement.start, stages, theta)
+    x1, z1, dx1, dz1 = _position_text(placement.end, stages, theta)
+    ex, ez = f"({x1} - {x0})", f"({z1} - {z0})"
+    rate = f"(({ex}*({dx1} - {dx0}) + {ez}*({dz1} - {dz0}))/sqrt({ex}^2 + {ez}^2))"
+    n = int(stages)
+    potential = f"(gravity*length*cos({theta})*(platform_mass*{n} + link_mass*{n * n}))"
+    return f"({potential}/{rate})"

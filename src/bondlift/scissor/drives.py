@@ -126,18 +126,21 @@ class MotorDrive:
         return self.resistance * self.holding_torque(slider_force) / self.torque_constant
 
 
-def add_force_drive(lift: BondGraph, force: str | float) -> None:
-    """Push the slider with a prescribed force (N, +x away from the fixed pin).
+def add_force_drive(lift: BondGraph, force: str | float, target: str = "slider.x") -> None:
+    """Push the slider (or an actuator line) with a prescribed force.
 
     Parameters
     ----------
     lift
-        The mechanism, its port ``slider.x`` free.
+        The mechanism, its port ``target`` free.
     force
-        The force (N): a number or an expression of ``t`` and the lift's names.
+        The force (N): a number or an expression of ``t`` and the lift's names; on the
+        slider +x away from the fixed pin, on an actuator line positive pushing apart.
+    target
+        ``slider.x``, or the line of :func:`~bondlift.scissor.actuators.add_linear_actuator`.
     """
     lift.instantiate("drive", applied_effort(), inputs={"value": force})
-    lift.connect("drive.port", "slider.x")
+    lift.connect("drive.port", target)
     lift.signal("drive_force", "drive.source.e")
 
 

@@ -51,6 +51,17 @@ COLUMNS: dict[str, tuple[str, str]] = {
                             "platform); empty for a force drive"),
     "reference_height": ("m", "desired platform height given to the controller; empty "
                               "for a force drive"),
+    "slider_drive_force": ("N", "force of the drive on the base slider, along the base "
+                                "(positive away from the fixed pin); 0 when the drive acts "
+                                "along an actuator line not on the slider"),
+    "guide_reaction": ("N", "vertical force of the slider's guide on the slider (positive "
+                            "up), its weight included"),
+    "actuator_length": ("m", "length of the actuator line between its attachment points "
+                             "(drive.from to drive.to)"),
+    "actuator_velocity": ("m/s", "extension rate of the actuator line (positive "
+                                 "lengthening)"),
+    "actuator_force": ("N", "force of the actuator along its line (positive pushing its "
+                            "ends apart)"),
 }
 """Unit and meaning of the time-series columns other than the pin forces."""
 

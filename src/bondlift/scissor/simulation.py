@@ -28,6 +28,7 @@ from bondlift.numerics.evaluation import at_points
 from bondlift.numerics.partition import CONDITION_LIMIT
 from bondlift.numerics.result import Result
 from bondlift.numerics.simulate import simulate
+from bondlift.scissor.actuators import add_linear_actuator, holding_force_text
 from bondlift.scissor.drives import (
     add_force_drive,
     add_motor_drive,
@@ -42,6 +43,7 @@ from bondlift.scissor.model import (
     LiftDesign,
     holding_force_expression,
     joint_names,
+    lift_angle_expression,
     mechanism_graph,
 )
 from bondlift.scissor.ratings import rating_warnings
@@ -56,7 +58,9 @@ __all__ = ["MOTOR_COLUMNS", "SERIES_COLUMNS", "SINGULAR_MARGIN", "SINGULAR_STOPS
 SERIES_COLUMNS = ("time", "platform_height", "platform_velocity", "platform_acceleration",
                   "link_angle", "slider_position", "slider_velocity", "slider_acceleration",
                   "motor_speed", "motor_current", "motor_voltage", "motor_torque",
-                  "reference_height")
+                  "reference_height", "slider_drive_force", "guide_reaction")
+ACTUATOR_COLUMNS = ("actuator_length", "actuator_velocity", "actuator_force")
+"""Columns of a drive along an actuator line (``drive.from``/``drive.to``)."""
 SINGULAR_MARGIN = 2.0  # deg from flat or vertical where a run is stopped
 SINGULAR_STOPS = (
     StopEvent("flat", f"link_angle - {float(np.radians(SINGULAR_MARGIN))!r}", -1),
@@ -79,11 +83,12 @@ def design_of(spec: LiftSpec) -> LiftDesign:
     LiftDesign
         Its mechanism, by keyword (for the closed forms of the statics and sizing).
     """
+    joints = {} if spec.joints is None else {"joint_stiffness": spec.joints.stiffness,
+                                             "joint_damping": spec.joints.damping}
     return LiftDesign(
         stages=spec.stages, length=spec.link.length, link_mass=spec.link.mass,
         platform_mass=spec.platform.mass, slider_mass=spec.slider.mass,
-        slider_friction=spec.slider.friction, joint_stiffness=spec.joints.stiffness,
-        joint_damping=spec.joints.damping, gravity=spec.gravity,
+        slider_friction=spec.slider.friction, gravity=spec.gravity, **joints,
         link_inertia=spec.link.inertia, platform_load_position=spec.platform.load_position,
         platform_inertia=spec.platform.inertia)
 
@@ -168,14 +173,31 @@ def build_lift_graph(spec: LiftSpec) -> BondGraph:
     """
     scenario = spec.scenario
     lift = mechanism_graph(spec.stages, design_parameters(spec), scenario.formulation)
+    # the slider's free body: what its drive and its guide exert on it
+    lift.signal("slider_drive_force", "slider_mass*slider_acceleration + "
+                "slider_friction*slider_velocity - pin_force_slide_x")
+    lift.signal("guide_reaction", "slider.guide_force + slider_mass*gravity")
     hold = holding_force_expression(spec.stages)
     lift.signal("holding_force", hold)
+    placement = spec.drive.placement
     if spec.drive.type == "force":
         # before t = 0 the lift is held (drive_hold = 1 for the equilibrium); then the
         # prescribed force acts
         lift.parameter("drive_hold", 0.0)
+        if placement is not None:  # along the actuator line, positive pushing apart
+            line = add_linear_actuator(lift, placement, spec.stages)
+            lift.signal("actuator_hold_force", holding_force_text(
+                placement, spec.stages, lift_angle_expression(spec.stages)))
+            add_force_drive(lift, "drive_hold*actuator_hold_force + (1 - drive_hold)*"
+                            f"({spec.drive.force})", line)
+            lift.signal("actuator_force", "drive_force")
+            return lift
         add_force_drive(lift, f"drive_hold*holding_force + (1 - drive_hold)*({spec.drive.force})")
         return lift
+    if placement is not None:
+        raise ModelError("a motor drive acts on the slider only for now; give type: force "
+                         "for a linear actuator between 'from' and 'to', or remove them",
+                         "scissor_lift.drive.from")
     _reference(lift, scenario)
     add_motor_drive(lift, spec, "reference.value", holding_voltage_expression(hold),
                     holding_force=hold)
@@ -419,7 +441,8 @@ def _lift_run(prepared: PreparedLift, result: Result | None,
     motor = prepared.motor_driven
     pins = pin_force_columns(spec.stages, spec.scenario.formulation)
     extra = ["controller_unlimited"] if motor else []
-    every = [*SERIES_COLUMNS, *pins]
+    actuator = list(ACTUATOR_COLUMNS) if spec.drive.placement is not None else []
+    every = [*SERIES_COLUMNS, *actuator, *pins]
     if columns is not None:
         keep = set(columns) | set(SUMMARY_COLUMNS)
         every = [c for c in every if c in keep]

@@ -86,6 +86,7 @@ from bondlift.io.liftfile import (
     text,
 )
 from bondlift.library.drive import DEFAULT_LOAD_TIME
+from bondlift.scissor.actuators import Attachment, Placement, attachment_from_dict, check_placement
 from bondlift.units import STANDARD_GRAVITY, is_quantity_text, to_si
 
 DEFAULT_FORMULATION = "exact"
@@ -191,6 +192,21 @@ def _force(value: Any, where: str) -> str | None:
         raise ModelError(f"the force may use only t (time, s) and numbers, not "
                          f"{', '.join(sorted(unknown))}", where)
     return text
+
+
+def _attachment(value: Any, where: str) -> Attachment | None:
+    """An actuator end; the link's stage is checked against the lift's in LiftSpec."""
+    if value is None:
+        return None
+    return attachment_from_dict(plain(value), where, stages=10**6)
+
+
+def _attachment_dict(end: Attachment | None) -> dict | None:
+    if end is None:
+        return None
+    if end.kind == "link":
+        return {"link": end.link, "at": end.at, "offset": end.offset}
+    return {end.kind: [end.x, end.z]}
 
 
 def _disabled_time(value: Any) -> Any:
@@ -363,8 +379,23 @@ class DriveSpec:
         doc="lead screw efficiency while the load drives the motor, -1 <= eta_b <= 1 "
             "(<= 0: self-locking)")
     force: str | None = text(example="'-2e4*step(1)'", read=_force, default=None,
-                             doc="force on the slider (N, +x away from the fixed pin) as "
-                                 "an expression of t (type force)")
+                             doc="force (N) as an expression of t (type force): on the "
+                                 "slider, +x away from the fixed pin, or along the "
+                                 "actuator line, positive pushing its ends apart")
+    start: Attachment | None = text(
+        example="{ground: [1.5 m, 0.15 m]}", read=_attachment, write=_attachment_dict,
+        default=None, name="from",
+        doc="where a linear actuator starts: {ground: [x, z]}, {slider: [dx, dz]}, "
+            "{link: A1, at: 0.5, offset: 0 m} or {platform: [x, dz]} (m); without from "
+            "and to the drive acts on the slider horizontally")
+    end: Attachment | None = text(
+        example="{link: A1, at: 0.5}", read=_attachment, write=_attachment_dict,
+        default=None, name="to", doc="where a linear actuator ends (as from)")
+
+    @property
+    def placement(self) -> Placement | None:
+        """The actuator line (``from`` to ``to``), or None: the drive acts on the slider."""
+        return Placement(self.start, self.end) if self.start is not None else None
 
     @property
     def lossy_gearbox(self) -> bool:
@@ -390,6 +421,11 @@ class DriveSpec:
             raise ModelError("a force drive needs 'force: EXPRESSION' (N on the slider, +x "
                              "away from the fixed pin, a function of t), e.g. force: "
                              "'-2e4*step(1)'", f"{where}.force")
+        if (self.start is None) != (self.end is None):
+            missing = "to" if self.end is None else "from"
+            raise ModelError(f"a linear actuator needs both ends; add '{missing}:' (e.g. "
+                             "{link: A1, at: 0.5}) or remove the other for the horizontal "
+                             "slider drive", f"{where}.{missing}")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -491,7 +527,9 @@ class LiftSpec:
     link: LinkSpec = section(LinkSpec, doc="the links")
     platform: PlatformSpec = section(PlatformSpec, doc="the platform")
     slider: SliderSpec = section(SliderSpec, doc="the base slider")
-    joints: JointSpec = section(JointSpec, doc="the pins' parasitic compliance")
+    joints: JointSpec | None = section(JointSpec, default=None,
+                                       doc="the pins' parasitic compliance (parasitic pins "
+                                           "only; optional with exact pins)")
     drive: DriveSpec = section(DriveSpec, doc="the actuator")
     controller: ControllerSpec | None = section(ControllerSpec, default=None, keep_none=True,
                                                 when=_motor, doc="the height controller")
@@ -515,12 +553,26 @@ class LiftSpec:
                              "'controller: {kp: 200 V/m, ti: 5 s, td: 0.5 s, voltage_limit: "
                              "48 V}' or use 'drive: {type: force, force: EXPRESSION}'",
                              f"{where}.controller")
+        if self.joints is None and self.scenario.formulation == "parasitic":
+            raise ModelError("parasitic pins need their compliance; add 'joints: {stiffness: "
+                             "1e9 N/m, damping: 2e5 N*s/m}' or use 'formulation: exact'",
+                             f"{where}.joints")
         top = self.max_height
         for key in ("initial_height", "target_height"):
             height = getattr(self.scenario, key)
             if not 0 < height < top:
                 raise ModelError(f"must lie in 0 m < H < n L = {self.stages} x {length:g} m = "
                                  f"{top:g} m, got {height:g} m", f"scenario.{key}")
+        placement = self.drive.placement
+        if placement is not None:
+            for name, end in (("from", placement.start), ("to", placement.end)):
+                if end.kind == "link" and int(end.link[1:]) > self.stages:
+                    raise ModelError(f"no link {end.link!r} in a {self.stages}-stage lift",
+                                     f"{where}.drive.{name}.link")
+            scenario = self.scenario
+            heights = sorted((scenario.initial_height, scenario.target_height))
+            check_placement(placement, self.stages, length, heights[0], heights[1],
+                            where=f"{where}.drive")
 
 
 ROOT = "scissor_lift"
