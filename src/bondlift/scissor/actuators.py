@@ -328,3 +328,11 @@ def holding_force_text(placement: Placement, stages: int, theta: str) -> str:
     n = int(stages)
     potential = f"(gravity*length*cos({theta})*(platform_mass*{n} + link_mass*{n * n}))"
     return f"({potential}/{rate})"
+
+
+def length_text(placement: Placement, stages: int, theta: str) -> str:
+    """The actuator length (m) at lift angle ``theta`` as an expression of the lift's
+    parameters (:func:`actuator_length` written out)."""
+    x0, z0, _, _ = _position_text(placement.start, stages, theta)
+    x1, z1, _, _ = _position_text(placement.end, stages, theta)
+    return f"sqrt(({x1} - {x0})^2 + ({z1} - {z0})^2)"

@@ -31,11 +31,16 @@ MOTOR_QUANTITIES = {
     "controller_unlimited": "controller_unlimited",
     "time_weighted_error": "t*abs(reference_height - platform_height)"}
 """The quantities a lift's summary monitors between output points (expression texts)."""
+HYDRAULIC_QUANTITIES = {
+    "cylinder_pressure": "cylinder_pressure", "actuator_force": "actuator_force",
+    "pump_power": "pump_power"}
+"""The hydraulic drive's monitored quantities."""
 
 FLOORS = {"platform_height": 1e-6, "platform_velocity": 1e-5, "link_angle": 1e-6,
           "motor_torque": 1e-3, "motor_current": 1e-3, "motor_voltage": 1e-3,
           "motor_speed": 1e-3, "electrical_power": 1e-2, "controller_unlimited": 1e-3,
-          "time_weighted_error": 1e-6}
+          "time_weighted_error": 1e-6, "cylinder_pressure": 1e3, "actuator_force": 1.0,
+          "pump_power": 1e-1}
 """Magnitudes (SI) below which a monitored quantity counts as zero for its tolerance."""
 
 
@@ -56,6 +61,8 @@ class MoveContext:
     application
         ``"lifting_table"`` (EN 1570-1 applies), ``"mewp"`` (EN 280 / ISO 16368) or
         ``"other"``.
+    rupture_time
+        When the pressure line of a hydraulic drive bursts (s), or ``None``.
     """
 
     initial_height: float
@@ -64,11 +71,21 @@ class MoveContext:
     reference: str | None = None
     kp: float | None = None
     application: str = "lifting_table"
+    rupture_time: float | None = None
 
 
-def monitored_quantities(motor_driven: bool) -> dict[str, str]:
-    """Name to expression text of what :func:`lift_summary` reads from the solution."""
-    return {**MECHANISM_QUANTITIES, **(MOTOR_QUANTITIES if motor_driven else {})}
+def monitored_quantities(motor_driven: bool, hydraulic: bool = False) -> dict[str, str]:
+    """Name to expression text of what :func:`lift_summary` reads from the solution.
+
+    Parameters
+    ----------
+    motor_driven
+        The lift has a DC motor (its torque, current, voltage...).
+    hydraulic
+        The lift has a hydraulic drive (cylinder pressure and force, pump power).
+    """
+    return {**MECHANISM_QUANTITIES, **(MOTOR_QUANTITIES if motor_driven else {}),
+            **(HYDRAULIC_QUANTITIES if hydraulic else {})}
 
 
 def _peak(dense: DenseSolution, name: str) -> tuple[float | None, float | None]:
@@ -130,7 +147,25 @@ def lift_summary(series: Mapping[str, np.ndarray], dense: DenseSolution,
         final_error=float(context.target_height - np.asarray(series["platform_height"])[-1]),
         energy_drawn=dense.integral("electrical_power") if motor else None,
         itae=dense.integral("time_weighted_error") if motor else None)
+    if "cylinder_pressure" in dense.names:
+        summary.update(_hydraulic_summary(dense, context))
     summary["warnings"] = lift_warnings(dense, summary, context)
+    return summary
+
+
+def _hydraulic_summary(dense: DenseSolution, context: MoveContext) -> dict:
+    """Peak cylinder pressure and force, peak pump power, descent speeds (hydraulic)."""
+    pressure, force = dense.peak("cylinder_pressure"), dense.peak("actuator_force")
+    descent = dense.minimum("platform_velocity")
+    summary = {"peak_cylinder_pressure": pressure.value,
+               "time_of_peak_cylinder_pressure": pressure.time,
+               "peak_cylinder_force": force.value, "time_of_peak_cylinder_force": force.time,
+               "peak_pump_power": dense.peak("pump_power").value,
+               "peak_descent_speed": max(-descent.value, 0.0)}
+    if context.rupture_time is not None and context.rupture_time < float(dense.time[-1]):
+        after = dense.time >= context.rupture_time
+        speeds = -dense.values[after, dense.names.index("platform_velocity")]
+        summary["descent_speed_after_rupture"] = float(max(speeds.max(initial=0.0), 0.0))
     return summary
 
 
@@ -142,6 +177,11 @@ def lift_warnings(dense: DenseSolution, summary: Mapping, context: MoveContext) 
         warnings.append(f"platform speed reaches {peak:.3g} m/s at t = "
                         f"{summary['time_of_peak_platform_speed']:.3g} s, above "
                         f"{EN1570_SPEED} m/s: outside the scope of EN 1570-1 (lifting tables)")
+    after = summary.get("descent_speed_after_rupture")
+    if after is not None and after > EN1570_SPEED:
+        warnings.append(f"after the hose rupture at t = {context.rupture_time:g} s the "
+                        f"platform descends at up to {after:.3g} m/s, above {EN1570_SPEED} "
+                        "m/s: fit a hose-rupture valve or a smaller line")
     if context.target_height < context.initial_height:
         lowering = dense.spans_below("platform_velocity", -LOWERING_SPEED)
         if lowering:

@@ -62,6 +62,11 @@ COLUMNS: dict[str, tuple[str, str]] = {
                                  "lengthening)"),
     "actuator_force": ("N", "force of the actuator along its line (positive pushing its "
                             "ends apart)"),
+    "cylinder_pressure": ("Pa", "gauge pressure in the cylinder's cap chamber"),
+    "cylinder_stroke": ("m", "piston position from fully retracted"),
+    "pump_flow": ("m^3/s", "flow delivered by the pump (0 once the level switch stops it)"),
+    "valve_flow": ("m^3/s", "flow through the lowering valve to the tank"),
+    "pump_power": ("W", "hydraulic power delivered by the pump, p Q"),
 }
 """Unit and meaning of the time-series columns other than the pin forces."""
 

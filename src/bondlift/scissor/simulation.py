@@ -37,6 +37,7 @@ from bondlift.scissor.drives import (
 )
 from bondlift.scissor.envelopes import StructuralLoads, structural_summary
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
+from bondlift.scissor.hydraulic_drive import add_hydraulic_drive
 from bondlift.scissor.metrics import FLOORS, MoveContext, lift_summary, monitored_quantities
 from bondlift.scissor.model import (
     JOINT_AXES,
@@ -61,6 +62,9 @@ SERIES_COLUMNS = ("time", "platform_height", "platform_velocity", "platform_acce
                   "reference_height", "slider_drive_force", "guide_reaction")
 ACTUATOR_COLUMNS = ("actuator_length", "actuator_velocity", "actuator_force")
 """Columns of a drive along an actuator line (``drive.from``/``drive.to``)."""
+HYDRAULIC_COLUMNS = ("cylinder_pressure", "cylinder_stroke", "pump_flow", "valve_flow",
+                     "pump_power")
+"""Columns of a hydraulic drive."""
 SINGULAR_MARGIN = 2.0  # deg from flat or vertical where a run is stopped
 SINGULAR_STOPS = (
     StopEvent("flat", f"link_angle - {float(np.radians(SINGULAR_MARGIN))!r}", -1),
@@ -194,6 +198,14 @@ def build_lift_graph(spec: LiftSpec) -> BondGraph:
             return lift
         add_force_drive(lift, f"drive_hold*holding_force + (1 - drive_hold)*({spec.drive.force})")
         return lift
+    if spec.drive.type == "hydraulic":
+        assert placement is not None
+        line = add_linear_actuator(lift, placement, spec.stages)
+        angle0 = lift_angle_expression(spec.stages)
+        lift.signal("actuator_hold_force", holding_force_text(placement, spec.stages, angle0))
+        add_hydraulic_drive(lift, spec, line, angle0)
+        lift.signal("actuator_force", "cylinder.force")
+        return lift
     if placement is not None:
         raise ModelError("a motor drive acts on the slider only for now; give type: force "
                          "for a linear actuator between 'from' and 'to', or remove them",
@@ -315,10 +327,12 @@ def starting_state(model: CompiledModel, parameters: Mapping[str, float] | None 
     numpy.ndarray
         The state vector.
     """
+    # displacements of compliances: pin gaps, and the oil of a hydraulic drive, whose
+    # rates must vanish too (at rest a gap's rate is zero anyway)
     gaps = [s for s in model.state_names if s.endswith(".q")]
     momenta = [s for s in model.state_names if s.endswith(".p")]
     free = gaps + [s for s in momenta if s.startswith("motor.armature")]
-    return equilibrium(model, model.initial_state(parameters), free, momenta,
+    return equilibrium(model, model.initial_state(parameters), free, momenta + gaps,
                        parameters=parameters, t=-1.0)
 
 
@@ -442,6 +456,8 @@ def _lift_run(prepared: PreparedLift, result: Result | None,
     pins = pin_force_columns(spec.stages, spec.scenario.formulation)
     extra = ["controller_unlimited"] if motor else []
     actuator = list(ACTUATOR_COLUMNS) if spec.drive.placement is not None else []
+    if spec.drive.type == "hydraulic":
+        actuator += HYDRAULIC_COLUMNS
     every = [*SERIES_COLUMNS, *actuator, *pins]
     if columns is not None:
         keep = set(columns) | set(SUMMARY_COLUMNS)
@@ -457,7 +473,8 @@ def _lift_run(prepared: PreparedLift, result: Result | None,
     try:
         if len(result.time) >= 2:
             dense = dense_solution(result.model, result.time, result.states,
-                                   result.parameters, monitored_quantities(motor),
+                                   result.parameters,
+                                   monitored_quantities(motor, spec.drive.type == "hydraulic"),
                                    floors=FLOORS, **tolerances)
             summary = lift_summary(series, dense, move_context(spec))
             summary["warnings"] += rating_warnings(summary, spec)
@@ -498,8 +515,8 @@ def move_context(spec: LiftSpec) -> MoveContext:
     return MoveContext(scenario.initial_height, scenario.target_height,
                        controller.voltage_limit if motor else None,
                        scenario.reference if motor else None,
-                       controller.kp if motor else None,
-                       getattr(spec, "application", "lifting_table"))
+                       controller.kp if motor else None, spec.application,
+                       spec.drive.hose_rupture.at if spec.drive.hose_rupture else None)
 
 
 def write_timeseries(series: Mapping[str, np.ndarray], path: str | Path) -> None:

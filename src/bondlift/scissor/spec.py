@@ -94,7 +94,7 @@ DEFAULT_FORMULATION = "exact"
 
 FORMULATIONS = ("parasitic", "exact")
 REFERENCES = ("step", "ramp", "scurve")
-DRIVE_TYPES = ("motor", "force")
+DRIVE_TYPES = ("motor", "force", "hydraulic")
 APPLICATIONS = ("lifting_table", "mewp", "other")
 DEFAULT_APPLICATION = "lifting_table"
 ANTI_WINDUP = ("clamping", "back_calculation")
@@ -338,6 +338,105 @@ class MotorSpec:
                              f"{top:g} rad/s", f"{where}.max_speed")
 
 
+def _hydraulic(spec: LiftSpec) -> bool:
+    return spec.drive.type == "hydraulic"
+
+
+def _rupture(spec: LiftSpec) -> bool:
+    return _hydraulic(spec) and spec.drive.hose_rupture is not None
+
+
+@dataclass(frozen=True, kw_only=True)
+class CylinderSpec:
+    """A hydraulic cylinder along the actuator line (single acting: rod side vented)."""
+
+    bore: float = quantity(unit="m", example="63 mm", minimum=0, strict=True,
+                           parameter="cylinder_bore", doc="bore diameter D (m)")
+    rod: float | None = quantity(unit="m", example="35 mm", default=None, minimum=0,
+                                 strict=True, doc="rod diameter d (m), for the record "
+                                 "(a single-acting cylinder's rod side is vented)")
+    closed_length: float = quantity(unit="m", example="0.45 m", minimum=0, strict=True,
+                                    parameter="cylinder_closed_length",
+                                    doc="pin-to-pin length fully retracted (m)")
+    stroke: float = quantity(unit="m", example="0.85 m", minimum=0, strict=True,
+                             doc="stroke (m): the pin-to-pin length reaches "
+                                 "closed_length + stroke")
+    dead_volume: float = quantity(unit="m^3", example="0.1 L", default=1e-4, minimum=0,
+                                  strict=True, parameter="cylinder_dead_volume",
+                                  doc="cap-side volume fully retracted (m^3), default 0.1 L")
+    friction: float = quantity(unit="N*s/m", example="200 N*s/m", default=0.0, minimum=0,
+                               parameter="cylinder_friction",
+                               doc="viscous friction of the seals (N s/m), default 0")
+    acting: str = choice(choices=("single", "double"), example="single", default="single",
+                         doc="'single' (rod side vented); 'double' is not built yet")
+
+    def check(self, where: str) -> None:
+        """A single-acting cylinder, its rod thinner than its bore."""
+        if self.acting == "double":
+            raise ModelError("double-acting cylinders are not built yet in lifts; use "
+                             "acting: single (the rod side vented)", f"{where}.acting")
+        if self.rod is not None and not self.rod < self.bore:
+            raise ModelError(f"must be thinner than the bore ({self.bore:g} m), got "
+                             f"{self.rod:g} m", f"{where}.rod")
+
+
+@dataclass(frozen=True, kw_only=True)
+class FluidSpec:
+    """The hydraulic oil."""
+
+    bulk_modulus: float = quantity(unit="Pa", example="1.2 GPa", default=1.2e9, minimum=0,
+                                   strict=True, parameter="bulk_modulus",
+                                   doc="effective bulk modulus beta (Pa), default 1.2 GPa")
+    density: float = quantity(unit="kg/m^3", example="870 kg/m^3", default=870.0, minimum=0,
+                              strict=True, parameter="fluid_density",
+                              doc="density rho (kg/m^3), default 870")
+
+
+@dataclass(frozen=True, kw_only=True)
+class HoseSpec:
+    """The pressure line between the check valve and the cylinder."""
+
+    volume: float = quantity(unit="m^3", example="0.3 L", default=0.0, minimum=0,
+                             parameter="hose_volume",
+                             doc="oil volume of the line (m^3), adds its compliance to "
+                                 "the cylinder's (one pressure)")
+
+
+@dataclass(frozen=True, kw_only=True)
+class PumpSpec:
+    """A fixed-flow pump with its relief valve; a level switch stops it at the target."""
+
+    flow: float = quantity(unit="m^3/s", example="6 L/min", minimum=0, strict=True,
+                           parameter="pump_delivery", doc="delivery (m^3/s)")
+    relief_pressure: float = quantity(unit="Pa", example="250 bar", minimum=0, strict=True,
+                                      parameter="relief_pressure",
+                                      doc="cracking pressure of the relief valve (Pa)")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ValveSpec:
+    """The lowering valve, a sharp-edged orifice opened until the target height."""
+
+    area: float = quantity(unit="m^2", example="2 mm^2", minimum=0, strict=True,
+                           parameter="lowering_valve_area", doc="open area (m^2)")
+    discharge_coefficient: float = quantity(unit="dimensionless", example="0.62",
+                                            default=0.62, minimum=0, maximum=1, strict=True,
+                                            parameter="discharge_coefficient",
+                                            doc="discharge coefficient Cd, default 0.62")
+
+
+@dataclass(frozen=True, kw_only=True)
+class RuptureSpec:
+    """A burst of the pressure line at a time (the EN 1570-1 hose-rupture case)."""
+
+    at: float = quantity(unit="s", example="5 s", minimum=0, parameter="rupture_time",
+                         doc="when the line bursts (s)")
+    area: float = quantity(unit="m^2", example="50 mm^2", default=5e-5, minimum=0,
+                           strict=True, parameter="rupture_area",
+                           doc="open area of the burst line (m^2), default 50 mm^2 (an "
+                               "8 mm bore)")
+
+
 @dataclass(frozen=True, kw_only=True)
 class DriveSpec:
     """What moves the slider: a motor, gearbox and lead screw, or a prescribed force.
@@ -382,6 +481,18 @@ class DriveSpec:
                              doc="force (N) as an expression of t (type force): on the "
                                  "slider, +x away from the fixed pin, or along the "
                                  "actuator line, positive pushing its ends apart")
+    cylinder: CylinderSpec | None = section(CylinderSpec, default=None, when=_hydraulic,
+                                            doc="the cylinder (type hydraulic)")
+    fluid: FluidSpec | None = section(FluidSpec, default=None, when=_hydraulic,
+                                      doc="the oil (type hydraulic; defaults without it)")
+    hose: HoseSpec | None = section(HoseSpec, default=None, when=_hydraulic,
+                                    doc="the pressure line (type hydraulic)")
+    pump: PumpSpec | None = section(PumpSpec, default=None, when=_hydraulic,
+                                    doc="the pump and its relief valve (type hydraulic)")
+    lowering_valve: ValveSpec | None = section(ValveSpec, default=None, when=_hydraulic,
+                                               doc="the lowering valve (type hydraulic)")
+    hose_rupture: RuptureSpec | None = section(RuptureSpec, default=None, when=_rupture,
+                                               doc="a burst of the pressure line (optional)")
     start: Attachment | None = text(
         example="{ground: [1.5 m, 0.15 m]}", read=_attachment, write=_attachment_dict,
         default=None, name="from",
@@ -417,6 +528,18 @@ class DriveSpec:
             for name in ("gear_ratio", "screw_lead"):
                 if getattr(self, name) is None:
                     raise missing_key(f"{where}.{name}", key_of(_field(DriveSpec, name)))
+        elif self.type == "hydraulic":
+            for name in ("cylinder", "pump", "lowering_valve"):
+                if getattr(self, name) is None:
+                    example = {"cylinder": "{bore: 63 mm, closed_length: 0.45 m, stroke: "
+                               "0.85 m}", "pump": "{flow: 6 L/min, relief_pressure: 250 bar}",
+                               "lowering_valve": "{area: 2 mm^2}"}[name]
+                    raise ModelError(f"a hydraulic drive needs '{name}: {example}'",
+                                     f"{where}.{name}")
+            if self.start is None:
+                raise ModelError("a hydraulic cylinder needs its attachment points; add "
+                                 "'from: {ground: [1.5 m, 0.15 m]}' and 'to: {link: A1, at: "
+                                 "0.5}'", f"{where}.from")
         elif self.force is None:
             raise ModelError("a force drive needs 'force: EXPRESSION' (N on the slider, +x "
                              "away from the fixed pin, a function of t), e.g. force: "
@@ -464,7 +587,8 @@ class ScenarioSpec:
                                      doc="platform height at t = 0 (m), in static "
                                          "equilibrium")
     target_height: float = quantity(unit="m", example="6 m", parameter="target_height",
-                                    when=_motor, doc="final platform height (m)")
+                                    when=lambda spec: _motor(spec) or _hydraulic(spec),
+                                    doc="final platform height (m)")
     reference: str = choice(choices=REFERENCES, example="step", default="step",
                             doc="'step', 'ramp' (at max_speed) or 'scurve' (speed and "
                                 "acceleration limited)")
@@ -571,8 +695,11 @@ class LiftSpec:
                                      f"{where}.drive.{name}.link")
             scenario = self.scenario
             heights = sorted((scenario.initial_height, scenario.target_height))
+            cylinder = self.drive.cylinder if self.drive.type == "hydraulic" else None
+            stroke = None if cylinder is None else (
+                cylinder.closed_length, cylinder.closed_length + cylinder.stroke)
             check_placement(placement, self.stages, length, heights[0], heights[1],
-                            where=f"{where}.drive")
+                            where=f"{where}.drive", stroke=stroke)
 
 
 ROOT = "scissor_lift"

@@ -1,0 +1,130 @@
+"""The hydraulic lifting table (issue 13): a cylinder on an actuator line, pump, valves.
+
+References: the static actuator force by virtual work (scissor/actuators.py, checked in
+tests/unit/scissor/test_actuators.py) for the holding pressure; the quasi-static orifice
+descent, solved here from ``Q = Cd A_v sqrt(2 p / rho)`` and the cylinder's force balance
+``p A = F_static(theta) + c v`` (friction c, rod velocity v < 0), for the lowering speed.
+"""
+
+import numpy as np
+import pytest
+
+from bondlift.errors import ModelError
+from bondlift.scissor.actuators import actuator_length, static_actuator_force
+from bondlift.scissor.presets import load_preset
+from bondlift.scissor.simulation import prepare, run
+from bondlift.scissor.spec import lift_to_dict, parse_lift, with_overrides
+
+
+def table(**scenario):
+    spec = load_preset("hydraulic-table")
+    return with_overrides(spec, {f"scenario.{k}": v for k, v in scenario.items()})
+
+
+def static_force(spec, theta):
+    return static_actuator_force(spec.drive.placement, spec.stages, spec.link.length,
+                                 spec.link.mass, spec.platform.mass, spec.gravity, theta)
+
+
+def area(spec):
+    return np.pi * spec.drive.cylinder.bore**2 / 4
+
+
+def test_the_table_starts_with_the_pressure_that_holds_it():
+    spec = table(target_height=1.5, duration=0.5)
+    series = run(prepare(spec)).series
+    theta0 = np.arcsin(1.5 / spec.max_height)
+    expected = static_force(spec, theta0) / area(spec)
+    assert series["cylinder_pressure"][0] == pytest.approx(expected, rel=1e-9)
+    assert np.abs(series["platform_height"] - 1.5).max() < 1e-6  # held: pump off, valves shut
+
+
+def test_raising_stops_at_the_target_and_the_check_valve_holds():
+    spec = table()
+    lift_run = run(prepare(spec))
+    series = lift_run.series
+    assert abs(series["platform_height"][-1] - 2.5) < 0.01
+    assert series["pump_flow"][-1] < 1e-2 * spec.drive.pump.flow  # the switch's smooth tail
+    theta = series["link_angle"][-1]
+    assert series["cylinder_pressure"][-1] == pytest.approx(
+        static_force(spec, theta) / area(spec), rel=0.01)
+    length, _ = actuator_length(spec.drive.placement, 2, 2.0, series["link_angle"])
+    assert np.allclose(series["cylinder_stroke"],
+                       length - spec.drive.cylinder.closed_length, atol=1e-9)
+    summary = lift_run.summary
+    assert summary["peak_cylinder_pressure"] >= series["cylinder_pressure"].max()
+    # the start-up surge is capped by the relief valve: p_c + s/2 + Q/G (smoothing 1 bar,
+    # gradient 1e-10 m^3/s/Pa, the library's defaults)
+    relief = spec.drive.pump.relief_pressure + 0.5e5 + spec.drive.pump.flow / 1e-10
+    assert summary["peak_cylinder_pressure"] < relief
+
+
+def quasi_static_descent(spec, theta):
+    """Platform speed (m/s, down positive) of the orifice descent at lift angle theta."""
+    drive = spec.drive
+    valve, rho, c = drive.lowering_valve, drive.fluid.density, drive.cylinder.friction
+    a = area(spec)
+    _, dl = actuator_length(drive.placement, spec.stages, spec.link.length, theta)
+    dl_dh = dl / (spec.stages * spec.link.length * np.cos(theta))
+    rod = 0.0
+    for _ in range(200):  # fixed point: rod speed <-> pressure
+        pressure = (static_force(spec, theta) + c * rod) / a
+        rod = -valve.discharge_coefficient * valve.area * np.sqrt(2 * pressure / rho) / a
+    return -rod / dl_dh
+
+
+def test_an_orifice_descent_follows_the_quasi_static_closed_form():
+    spec = table(initial_height=2.5, target_height=1.5, duration=30)
+    series = run(prepare(spec)).series
+    middle = np.argmin(np.abs(series["platform_height"] - 2.0))
+    expected = quasi_static_descent(spec, series["link_angle"][middle])
+    # 2 %: the quasi-static form leaves out the oil's compression (V/beta dp/dt, about
+    # 0.8 % of the flow here) and the platform's changing speed
+    assert -series["platform_velocity"][middle] == pytest.approx(expected, rel=0.02)
+    assert abs(series["platform_height"][-1] - 1.5) < 0.02
+    assert series["valve_flow"][middle] > 0
+
+
+def test_a_hose_rupture_is_reported_with_the_descent_after_it():
+    text = lift_to_dict(table(initial_height=2.0, target_height=2.0, duration=3))
+    text["scissor_lift"]["drive"]["hose_rupture"] = {"at": 1.0}
+    from bondlift.errors import SimulationError
+    from bondlift.scissor.spec import lift_from_dict
+
+    with pytest.raises(SimulationError, match="singular flat") as error:
+        run(prepare(lift_from_dict(text)))  # no rupture valve: it falls to the stop
+    lift_run = error.value.partial_run
+    summary = lift_run.summary
+    assert summary["descent_speed_after_rupture"] > 0.15
+    assert any("hose rupture at t = 1 s" in w for w in summary["warnings"])
+    before = lift_run.series["time"] < 1.0
+    assert np.abs(lift_run.series["platform_height"][before] - 2.0).max() < 1e-6
+
+
+@pytest.mark.parametrize("change, match", [
+    ({"cylinder": None}, "needs 'cylinder:"),
+    ({"cylinder": {"bore": "63 mm", "closed_length": "0.9 m", "stroke": "0.1 m"}},
+     "cylinder.stroke.*needs"),
+    ({"cylinder": {"bore": "63 mm", "closed_length": "0.9 m", "stroke": "0.85 m",
+                   "acting": "double"}}, "double-acting"),
+])
+def test_bad_hydraulic_drives_are_refused_naming_the_key(change, match):
+    data = lift_to_dict(load_preset("hydraulic-table"))
+    drive = data["scissor_lift"]["drive"]
+    for key, value in change.items():
+        if value is None:
+            drive.pop(key)
+        else:
+            drive[key] = value
+    from bondlift.scissor.spec import lift_from_dict
+
+    with pytest.raises(ModelError, match=match):
+        lift_from_dict(data)
+
+
+def test_parse_of_the_issue_example_keys():
+    spec = load_preset("hydraulic-table")
+    assert spec.drive.cylinder.bore == pytest.approx(0.063)
+    assert spec.drive.pump.flow == pytest.approx(1e-4)
+    assert spec.drive.pump.relief_pressure == pytest.approx(250e5)
+    assert parse_lift  # the file format is the one the issue shows (presets/hydraulic-table)
