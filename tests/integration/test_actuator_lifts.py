@@ -105,3 +105,18 @@ def test_the_command_line_runs_an_actuator_lift(tmp_path, capsys):
     assert {"actuator_length", "actuator_velocity", "actuator_force"} <= set(header)
     assert main(["simulate", str(path).replace("lift.yaml", "missing.yaml")]) == 2
     assert "missing.yaml" in capsys.readouterr().err
+
+
+def test_kinematics_adds_the_actuator_columns(capsys):
+    from bondlift.scissor.kinematics import kinematics_table
+
+    spec = load_preset("hydraulic-table")
+    assert main(["kinematics", "--preset", "hydraulic-table", "--heights", "1.5:2.5:5"]) == 0
+    header = capsys.readouterr().out.splitlines()[0]
+    for column in ("actuator_length (m)", "dlength_dH (-)", "static_actuator_force (N)",
+                   "static_pressure (Pa)"):
+        assert column in header
+    table = kinematics_table(spec, np.array([1.5, 2.0]))
+    start = run(prepare(spec)).series["cylinder_pressure"][0]
+    assert table["static_pressure"][0] == pytest.approx(start, rel=1e-9)
+    assert np.isnan(table["static_slider_force"]).all()  # no drive on the slider

@@ -20,23 +20,12 @@ from bondlift.errors import ModelError
 from bondlift.io.files import atomic_write
 from bondlift.io.liftfile import LiftSpec, load_lift, load_preset, preset_names
 from bondlift.io.netlist import SimulationOptions, netlist_dict
-from bondlift.scissor.geometry import (
-    angle_at_height,
-    height_per_slider_travel,
-    slider_position,
-    static_slider_force,
-)
 from bondlift.scissor.simulation import (
     LiftRun,
     PreparedLift,
-    design_of,
-    motor_drive_of,
     prepare,
     write_timeseries,
 )
-
-KINEMATICS_COLUMNS = ("platform_height", "link_angle", "slider_position", "dH_ds",
-                      "static_slider_force", "static_motor_torque")
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -180,20 +169,6 @@ def parse_heights(text: str) -> np.ndarray:
     return values
 
 
-def kinematics_table(spec: LiftSpec, heights: np.ndarray) -> dict[str, np.ndarray]:
-    """The closed-form table of ``bondlift kinematics``, SI units."""
-    design = design_of(spec)
-    angles = np.array([angle_at_height(h, design.stages, design.length) for h in heights])
-    force = static_slider_force(angles, design.stages, design.platform_weight,
-                                design.links_weight)
-    torque = (motor_drive_of(spec).holding_torque(force) if spec.drive.type == "motor"
-              else np.full(len(heights), np.nan))
-    return {"platform_height": heights, "link_angle": angles,
-            "slider_position": slider_position(angles, design.length),
-            "dH_ds": height_per_slider_travel(angles, design.stages),
-            "static_slider_force": force, "static_motor_torque": torque}
-
-
 def kinematics_command(arguments: argparse.Namespace) -> int:
     spec, label = lift_source(arguments)
     if arguments.heights is None:
@@ -201,10 +176,12 @@ def kinematics_command(arguments: argparse.Namespace) -> int:
         heights = np.linspace(low, high, 11) if high > low else np.array([low])
     else:
         heights = parse_heights(arguments.heights)
+    from bondlift.scissor.kinematics import columns, kinematics_table
+
     table = located(label, lambda: kinematics_table(spec, heights))
-    units = ("m", "rad", "m", "-", "N", "N*m")
-    print("  ".join(f"{c} ({u})" for c, u in zip(KINEMATICS_COLUMNS, units, strict=True)))
-    for row in np.column_stack([table[c] for c in KINEMATICS_COLUMNS]):
+    units = columns(spec)
+    print("  ".join(f"{c} ({u})" for c, u in units.items()))
+    for row in np.column_stack([table[c] for c in units]):
         print("  ".join("" if not np.isfinite(v) else f"{v:.6g}" for v in row))
     if arguments.out is not None:
         write_timeseries(table, arguments.out)
