@@ -129,3 +129,35 @@ def test_a_zero_inertia_is_named_not_a_compiler_error():
     bg.connect("force", "mass")
     with pytest.raises(ModelError, match="'mass'.*division by zero"):
         derive_equations(bg)
+
+
+def test_simulate_honours_or_refuses_every_option_for_lifts(tmp_path, capsys):
+    # found in 0.1.0.dev0 (issue 14): simulate FILE --preset NAME ran the preset and
+    # ignored the file; --t-end/--dt-out/--rtol/--atol were silently ignored for lifts;
+    # --rtol -1 reached CVODES; anti_windup: true was refused
+    import json
+
+    from bondlift.cli import main
+    from bondlift.scissor.presets import load_preset
+    from bondlift.scissor.spec import lift_to_dict, save_lift
+
+    path = tmp_path / "lift.yaml"
+    save_lift(load_preset("paper-2stage"), path)
+    assert main(["simulate", str(path), "--preset", "paper-2stage"]) == 2
+    assert "not both" in capsys.readouterr().err
+    assert main(["simulate", str(path), "--method", "RK45"]) == 2
+    assert "--method" in capsys.readouterr().err
+    assert main(["simulate", str(path), "--rtol", "-1"]) == 2
+    assert "scenario.rtol" in capsys.readouterr().err
+    out = tmp_path / "out"
+    assert main(["simulate", str(path), "--t-end", "0.5", "--dt-out", "0.05", "--rtol",
+                 "1e-8", "--out", str(out), "--quiet", "--no-animation"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["solver"]["rtol"] == 1e-8
+    lines = (out / "timeseries.csv").read_text().splitlines()
+    assert len(lines) == 1 + 11 and lines[-1].startswith("0.5")
+    data = lift_to_dict(load_preset("paper-2stage"))
+    data["scissor_lift"]["controller"]["anti_windup"] = True
+    from bondlift.scissor.spec import lift_from_dict
+
+    assert lift_from_dict(data).controller.anti_windup == "back_calculation"

@@ -18,14 +18,15 @@ from bondlift.cli.graph_commands import located
 from bondlift.cli.progress import SimulationProgress
 from bondlift.errors import ModelError
 from bondlift.io.files import atomic_write
-from bondlift.io.liftfile import LiftSpec, load_lift, load_preset, preset_names
 from bondlift.io.netlist import SimulationOptions, netlist_dict
+from bondlift.scissor.presets import load_preset, preset_names
 from bondlift.scissor.simulation import (
     LiftRun,
     PreparedLift,
     prepare,
     write_timeseries,
 )
+from bondlift.scissor.spec import LiftSpec, load_lift, with_overrides
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -63,8 +64,10 @@ def _add_lift_source(parser: argparse.ArgumentParser) -> None:
 def lift_source(arguments: argparse.Namespace) -> tuple[LiftSpec, str]:
     """The lift description named on the command line, and a label for messages."""
     if getattr(arguments, "preset", None):
-        if getattr(arguments, "lift", None) is not None:
-            raise ModelError("give a lift file or --preset, not both", "command line")
+        given = getattr(arguments, "lift", None) or getattr(arguments, "file", None)
+        if given is not None:
+            raise ModelError(f"give a lift file ({given}) or --preset "
+                             f"{arguments.preset}, not both", "command line")
         return load_preset(arguments.preset), f"preset {arguments.preset!r}"
     path = getattr(arguments, "lift", None) or getattr(arguments, "file", None)
     if path is None:
@@ -85,6 +88,7 @@ def is_lift_file(path: Path) -> bool:
 def simulate_command(arguments: argparse.Namespace) -> int:
     """``bondlift simulate`` of a lift file or preset: outputs and report.html."""
     spec, label = lift_source(arguments)
+    spec = located(label, lambda: with_command_line(spec, arguments))
     out = arguments.out or Path("bondlift-out") / spec.name
     lift_run, artifacts = simulate_lift(spec, label, out, quiet=arguments.quiet,
                                         animation=not arguments.no_animation)
@@ -92,6 +96,30 @@ def simulate_command(arguments: argparse.Namespace) -> int:
     if not arguments.quiet:
         print_summary(spec.name, lift_run, report)
     return 0
+
+
+SCENARIO_OPTIONS = {"t_end": "scenario.duration", "dt_out": "scenario.output_step",
+                    "rtol": "scenario.rtol", "atol": "scenario.atol"}
+"""Command-line options of ``simulate`` and the lift-file keys they set."""
+
+
+def with_command_line(spec: LiftSpec, arguments: argparse.Namespace) -> LiftSpec:
+    """``spec`` with ``--t-end``, ``--dt-out``, ``--rtol`` and ``--atol`` applied, checked
+    as the lift file's values are; ``--method`` is refused (lifts run CVODES BDF).
+
+    Parameters
+    ----------
+    spec
+        The lift file's or preset's lift.
+    arguments
+        The parsed command line of ``bondlift simulate``.
+    """
+    if getattr(arguments, "method", None) is not None:
+        raise ModelError("lift runs use CVODES BDF, tuned for them; --method applies to "
+                         "netlists only (set --rtol/--atol instead)", "--method")
+    overrides = {key: getattr(arguments, option) for option, key in SCENARIO_OPTIONS.items()
+                 if getattr(arguments, option, None) is not None}
+    return with_overrides(spec, overrides) if overrides else spec
 
 
 def simulate_lift(spec: LiftSpec, label: str, out: Path, *, quiet: bool,

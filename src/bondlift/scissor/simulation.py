@@ -397,8 +397,8 @@ def pin_force_columns(stages: int, formulation: str = "parasitic") -> list[str]:
 
 
 def run(prepared: PreparedLift, parameters: Mapping[str, float] | None = None,
-        progress: Callable[[float], None] | None = None, rtol: float = 1e-6,
-        atol: float = 1e-8, columns: Sequence[str] | None = None) -> LiftRun:
+        progress: Callable[[float], None] | None = None, rtol: float | None = None,
+        atol: float | None = None, columns: Sequence[str] | None = None) -> LiftRun:
     """Simulate the scenario; on solver failure the partial run is attached to the error.
 
     Parameters
@@ -410,12 +410,14 @@ def run(prepared: PreparedLift, parameters: Mapping[str, float] | None = None,
     progress
         Called with the simulated time reached (s).
     rtol, atol
-        Solver tolerances.
+        Solver tolerances; default the scenario's (``scenario.rtol``, ``scenario.atol``).
     columns
         Only these time series (besides those the summary needs): a study that keeps the
         summary only skips evaluating the pin forces. Default: all.
     """
     scenario = prepared.spec.scenario
+    rtol = scenario.rtol if rtol is None else rtol
+    atol = scenario.atol if atol is None else atol
     extra = dict(parameters or {})
     values = {**prepared.parameters, **extra}
     initial = prepared.initial_state if not extra else \

@@ -220,9 +220,11 @@ def _disabled_time(value: Any) -> Any:
 
 
 def _no_anti_windup(value: Any) -> Any:
-    """``false``, ``none`` and null: no anti-windup (None)."""
+    """``false``, ``none`` and null: no anti-windup (None); ``true``: back-calculation."""
     if value is False or (isinstance(value, str) and value.strip().lower() in ("false", "none")):
         return None
+    if value is True or (isinstance(value, str) and value.strip().lower() == "true"):
+        return "back_calculation"
     return value
 
 
@@ -576,7 +578,8 @@ class ControllerSpec:
     anti_windup: str | None = choice(choices=("false",) + ANTI_WINDUP, example="clamping",
                                      default=None, prepare=_no_anti_windup,
                                      write=lambda value: value or False,
-                                     doc="none (false), 'clamping' or 'back_calculation'")
+                                     doc="none (false), 'clamping' or 'back_calculation' "
+                                         "(true)")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -612,6 +615,12 @@ class ScenarioSpec:
                               default=DEFAULT_FORMULATION,
                               doc="joint formulation: 'parasitic' (pins with stiffness and "
                                   "damping) or 'exact'")
+    rtol: float = quantity(unit="dimensionless", example="1e-6", default=1e-6, minimum=0,
+                           maximum=0.1, strict=True, symbol="rtol",
+                           doc="the solver's relative tolerance, default 1e-6")
+    atol: float = quantity(unit="dimensionless", example="1e-8", default=1e-8, minimum=0,
+                           strict=True, doc="the solver's absolute tolerance (in the "
+                           "states' SI units), default 1e-8")
 
     def check(self, where: str) -> None:
         """The reference has its limits; the output step fits in the duration."""

@@ -313,8 +313,9 @@ def test_reference_choices_and_limits():
 
 
 def test_drive_type_and_requirements():
-    error = fails(edited("scissor_lift.drive.type", "hydraulic"), where="scissor_lift.drive.type")
-    assert "motor | force" in error.message
+    # hydraulic became a drive type (issue 13): an unknown one is still named
+    error = fails(edited("scissor_lift.drive.type", "pneumatic"), where="scissor_lift.drive.type")
+    assert "motor | force | hydraulic" in error.message
     for key in ("motor", "gear_ratio", "screw_lead"):
         fails(edited(f"scissor_lift.drive.{key}", delete=True), where=f"scissor_lift.drive.{key}")
     fails(edited("scissor_lift.controller", delete=True), where="scissor_lift.controller",
@@ -331,8 +332,9 @@ def test_anti_windup_choices():
     error = fails(edited("scissor_lift.controller.anti_windup", "clamp"),
                   where="scissor_lift.controller.anti_windup")
     assert "clamping" in error.message and "back_calculation" in error.message
-    fails(edited("scissor_lift.controller.anti_windup", True),
-          where="scissor_lift.controller.anti_windup")
+    # true means back-calculation (issue 14: it was refused with a confusing message)
+    assert lift_from_dict(edited("scissor_lift.controller.anti_windup", True)) \
+        .controller.anti_windup == "back_calculation"
 
 
 def test_formulation_choices():

@@ -41,7 +41,7 @@ def test_the_schema_is_the_leaves_in_file_order():
     assert SCHEMA["scissor_lift.link.length"] == ("m", "4 m")
     assert SCHEMA["scissor_lift.drive.motor.rated_speed"] == ("rad/s", "2200 rpm")
     assert SCHEMA["scenario.formulation"] == (None, "exact")
-    assert list(SCHEMA)[-1] == "scenario.formulation"
+    assert list(SCHEMA)[-3:] == ["scenario.formulation", "scenario.rtol", "scenario.atol"]
 
 
 def test_parameter_names_are_unique_and_derived_ones_are_no_leaves():
