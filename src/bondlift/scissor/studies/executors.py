@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import re
 import signal
 import time
 import uuid
@@ -227,9 +228,15 @@ class DaskCluster:
                                 "(pip install 'dask[distributed]')", "--scheduler") from None
         self._own = not isinstance(scheduler, Client)
         if self._own:
+            address = str(scheduler)
+            if not re.fullmatch(r"(tcp|tls|ws|wss)://[^\s:/]+:\d{1,5}", address):
+                # a malformed address made Client raise ValueError, then hang in __del__
+                raise ExecutorError(f"not a scheduler address: {address[:80]!r}; give "
+                                    "tcp://HOST:PORT (what 'dask scheduler' prints)",
+                                    "--scheduler")
             try:
-                self.client = Client(str(scheduler), timeout="10s", set_as_default=False)
-            except (OSError, TimeoutError) as exc:
+                self.client = Client(address, timeout="10s", set_as_default=False)
+            except (OSError, TimeoutError, ValueError) as exc:
                 raise ExecutorError(f"cannot reach the Dask scheduler ({exc}); start one "
                                     "with 'dask scheduler' and workers with 'dask worker "
                                     "ADDRESS'", str(scheduler)) from None
@@ -275,7 +282,9 @@ class DaskCluster:
         queue = list(tasks)
         while queue:
             submit(next_batch(queue, tasks, self.workers, MAX_DASK_BATCH))
-        completed = as_completed(list(futures))
+        # this client's loop: it is not the default client (as_completed would look for
+        # one and fail with "No clients found" on a scheduler started by hand)
+        completed = as_completed(list(futures), loop=self.client.loop)
         try:
             for future in completed:
                 keys = futures.pop(future)
