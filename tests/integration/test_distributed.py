@@ -33,10 +33,10 @@ def scheduler(tmp_path_factory):
     port = free_port()
     address = f"tcp://127.0.0.1:{port}"
     logs = tmp_path_factory.mktemp("dask")
+    files = [open(logs / "scheduler.log", "w"), open(logs / "worker.log", "w")]  # noqa: SIM115
     processes = [subprocess.Popen([command, "scheduler", "--host", "127.0.0.1", "--port",
                                    str(port), "--no-dashboard"],
-                                  stdout=open(logs / "scheduler.log", "w"),
-                                  stderr=subprocess.STDOUT)]
+                                  stdout=files[0], stderr=subprocess.STDOUT)]
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:  # wait until it listens
         with socket.socket() as probe:
@@ -45,8 +45,7 @@ def scheduler(tmp_path_factory):
         time.sleep(0.2)
     processes.append(subprocess.Popen([command, "worker", address, "--nworkers", "1",
                                        "--nthreads", "1", "--no-dashboard"],
-                                      stdout=open(logs / "worker.log", "w"),
-                                      stderr=subprocess.STDOUT))
+                                      stdout=files[1], stderr=subprocess.STDOUT))
     yield address
     for process in reversed(processes):
         process.terminate()
@@ -54,6 +53,8 @@ def scheduler(tmp_path_factory):
             process.wait(timeout=20)
         except subprocess.TimeoutExpired:
             process.kill()
+    for file in files:
+        file.close()
 
 
 def test_a_study_on_a_scheduler_started_by_hand_gives_the_local_numbers(scheduler, tmp_path):
