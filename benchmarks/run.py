@@ -17,6 +17,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from benchmarks import (  # noqa: E402
+    hydraulic_raise,
     paper_scenario,
     passive_lift,
     scaling,
@@ -27,6 +28,7 @@ from benchmarks.timing import peak_rss_mb  # noqa: E402
 
 WORKLOADS = {
     passive_lift.WORKLOAD: passive_lift.measure,
+    hydraulic_raise.WORKLOAD: hydraulic_raise.measure,
     paper_scenario.WORKLOAD: paper_scenario.measure,
     scaling.WORKLOAD: scaling.measure,
     stiff_chain.WORKLOAD: stiff_chain.measure,
