@@ -43,10 +43,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from bondlift.errors import ModelError, SimulationError
-from bondlift.numerics.equilibrium import equilibrium
 from bondlift.numerics.linear import LinearInput, LinearSystem, linearize
 from bondlift.numerics.partition import CONDITION_LIMIT
 from bondlift.numerics.simulate import simulate
+from bondlift.scissor.simulation import starting_state
 
 REFERENCE_PARAMETERS = ("initial_height", "target_height")
 MOTION_OUTPUTS = ("platform_height", "platform_velocity", "slider_position")
@@ -146,13 +146,8 @@ def rest_state(prepared, height: float | None = None) -> tuple[np.ndarray, dict[
         raise ModelError(f"the exact formulation's coordinate partition is ill-conditioned "
                          f"there (condition number {condition:.3g}); prepare the lift with "
                          "its initial height nearer this one", f"height {height!r} m")
-    # as the scenario's start: gaps and the armature current free, every momentum at rest
-    gaps = [s for s in model.state_names if s.endswith(".q")]
-    momenta = [s for s in model.state_names if s.endswith(".p")]
-    free = gaps + [s for s in momenta if s.startswith("motor.armature")]
-    state = equilibrium(model, model.initial_state(parameters), free, momenta,
-                        parameters=parameters, t=-1.0)
-    return state, parameters
+    # as the scenario's start (the same equilibrium)
+    return starting_state(model, parameters), parameters
 
 
 def state_at(prepared, time: float) -> np.ndarray:
