@@ -39,6 +39,7 @@ MAX_LEVELS = 24  # interval halvings at most (a 10 ms output step down to 0.6 ns
 MAX_NODES = 100_000  # nodes at most, whatever the tolerance asks
 SUBSAMPLES = 32  # samples of the interpolant per interval, for extremes
 QUARTERS = (0.25, 0.5, 0.75)  # where an interval between output points is split
+MAX_RUN = 64  # neighbouring intervals integrated in one call at the most
 STRIDE = 4  # the first nodes: every STRIDE-th output point (the others join where needed)
 
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(5)
@@ -328,6 +329,35 @@ def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
             out[i] = np.array(result["xf"]).T
         return out
 
+    def quartered(time: np.ndarray, states: np.ndarray, between: np.ndarray,
+                  widths: np.ndarray) -> np.ndarray:
+        """The states at the quarter points of the intervals ``between`` (shape (n, 3,
+        states)): a run of neighbouring intervals of one width is integrated in one call
+        from its left end (no solver restart at each interval, a tenfold saving in a
+        start-up transient); a lone interval in one call of its own."""
+        out = np.empty((len(between), len(QUARTERS), states.shape[1]))
+        start = 0
+        while start < len(between):
+            stop = start + 1
+            while stop < len(between) and between[stop] == between[stop - 1] + 1 and \
+                    abs(widths[stop] - widths[start]) <= 1e-9 * widths[start] and \
+                    stop - start < MAX_RUN:
+                stop += 1
+            count = stop - start
+            if count == 1:
+                out[start] = advance(time[between[start:stop]], states[between[start:stop]],
+                                     widths[start:stop])[0]
+            else:
+                steps = len(QUARTERS) + 1
+                fractions = tuple((k + 1) / (steps * count) for k in range(steps * count - 1))
+                run = advance(time[between[start:start + 1]], states[between[start:start + 1]],
+                              np.array([widths[start] * count]), fractions)[0]
+                # every steps-th row is a (known) node between two intervals: skipped
+                padded = np.vstack([run, run[-1:]]).reshape(count, steps, -1)
+                out[start:stop] = padded[:, :steps - 1]
+            start = stop
+        return out
+
     # the nodes start at every STRIDE-th output point; a split interval takes the output
     # point at its middle while it spans several (its state is known), and integrates its
     # midpoint once it lies between two neighbouring output points
@@ -378,7 +408,7 @@ def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
         added_times = np.concatenate([grid[middle_index],
                                       (time[between, None] + widths[:, None] * quarters).ravel()])
         added_states = np.vstack([grid_states[middle_index],
-                                  advance(time[between], states[between], widths).reshape(
+                                  quartered(time, states, between, widths).reshape(
                                       -1, states.shape[1])])
         position = np.concatenate([spanning + 1, np.repeat(between + 1, len(quarters))])
         order = np.argsort(position, kind="stable")
