@@ -161,3 +161,38 @@ def test_simulate_honours_or_refuses_every_option_for_lifts(tmp_path, capsys):
     from bondlift.scissor.spec import lift_from_dict
 
     assert lift_from_dict(data).controller.anti_windup == "back_calculation"
+
+
+def _alias_bomb(levels: int = 9) -> str:
+    lines = ['a0: &a0 ["x", "x", "x", "x", "x", "x", "x", "x", "x"]']
+    for level in range(1, levels + 1):
+        lines.append(f"a{level}: &a{level} [" + ", ".join([f"*a{level - 1}"] * 9) + "]")
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize("content, match", [
+    (_alias_bomb(12).encode(), "YAML aliases"),  # 9^13 strings if expanded
+    (b"scissor_lift:\n  name: a\n  name: b\n", "duplicate key 'name' at line 3"),
+    (("x: " + "[" * 20000 + "]" * 20000).encode(), "nested more than"),
+    (bytes(range(256)) * 4, "not UTF-8"),
+    (b"scissor_lift: {name: a\x00}\n", "NUL"),
+])
+def test_hostile_yaml_files_are_refused_in_one_line(content, match, tmp_path, capsys):
+    # found in 0.1.0.dev0 (issue 14): alias bombs expanded in messages, deep nesting was
+    # a RecursionError, binary files a UnicodeDecodeError, duplicate keys kept the last
+    from bondlift.cli import main
+
+    path = tmp_path / "hostile.yaml"
+    path.write_bytes(content)
+    assert main(["simulate", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert match in err and len(err.strip().splitlines()) == 1 and len(err) < 400
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_device_or_folder_is_not_read(tmp_path, capsys):
+    from bondlift.cli import main
+
+    for target in ("/dev/zero", str(tmp_path)):
+        assert main(["simulate", target]) == 2
+        assert "not a regular file" in capsys.readouterr().err

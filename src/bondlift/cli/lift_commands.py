@@ -16,9 +16,10 @@ import yaml
 
 from bondlift.cli.graph_commands import located
 from bondlift.cli.progress import SimulationProgress
-from bondlift.errors import ModelError
+from bondlift.errors import BondliftError, ModelError
 from bondlift.io.files import atomic_write
 from bondlift.io.netlist import SimulationOptions, netlist_dict
+from bondlift.io.yamlfile import load_yaml, read_text
 from bondlift.scissor.presets import load_preset, preset_names
 from bondlift.scissor.simulation import (
     LiftRun,
@@ -78,8 +79,8 @@ def lift_source(arguments: argparse.Namespace) -> tuple[LiftSpec, str]:
 def is_lift_file(path: Path) -> bool:
     """True if ``path`` is a YAML mapping with a top-level ``scissor_lift`` key."""
     try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError):
+        data = load_yaml(read_text(path))
+    except BondliftError:
         return False
     return isinstance(data, dict) and "scissor_lift" in data
 

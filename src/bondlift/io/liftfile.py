@@ -30,9 +30,8 @@ from collections.abc import Callable, Iterator, Mapping
 from dataclasses import MISSING, dataclass, field, fields
 from typing import Any
 
-import yaml
-
 from bondlift.errors import ModelError, closest
+from bondlift.io import yamlfile
 from bondlift.units import to_si
 
 KEY = "bondlift.key"
@@ -619,7 +618,8 @@ def record_fields(record: type, prefix: str = "") -> Iterator[tuple[str, Any]]:
 
 
 def load_yaml(text: str) -> Any:
-    """YAML text as Python data.
+    """YAML text as Python data (:func:`bondlift.io.yamlfile.load_yaml`: duplicate keys,
+    alias floods and deep nesting refused).
 
     Parameters
     ----------
@@ -633,14 +633,9 @@ def load_yaml(text: str) -> Any:
     Raises
     ------
     ModelError
-        A syntax error, with its line.
+        A syntax error, with its line, or input the strict loader refuses.
     """
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = f" at line {mark.line + 1}" if mark is not None else ""
-        raise ModelError(f"not valid YAML{line}: {getattr(exc, 'problem', exc)}") from None
+    return yamlfile.load_yaml(text)
 
 
 # ------------------------------------------------------------------ old imports

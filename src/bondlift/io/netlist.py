@@ -38,6 +38,7 @@ from bondlift.core.graph import BondGraph, element_type_of
 from bondlift.core.printing import to_text
 from bondlift.errors import BondliftError, NetlistError, closest
 from bondlift.io.files import atomic_write
+from bondlift.io.yamlfile import load_yaml, read_text
 from bondlift.units import to_si
 
 TOP_KEYS = ("bondgraph", "parameters", "components", "elements", "bonds", "signals",
@@ -180,10 +181,7 @@ def load_netlist(path: str | Path,
         Any problem, located as ``FILE: element 'x': ...``.
     """
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise NetlistError(f"cannot read the file ({exc.strerror})", str(path)) from None
+    text = read_text(path)
     try:
         return parse_netlist(text, library, source=str(path))
     except BondliftError as exc:
@@ -204,11 +202,9 @@ def parse_netlist(text: str, library: Mapping[str, ComponentFactory] | None = No
         Where the text came from (a file name), for messages.
     """
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = f" at line {mark.line + 1}" if mark is not None else ""
-        raise NetlistError(f"not valid YAML{line}: {getattr(exc, 'problem', exc)}") from None
+        data = load_yaml(text)
+    except BondliftError as exc:
+        raise NetlistError(exc.message) from None
     if not isinstance(data, Mapping) or "bondgraph" not in data:
         raise NetlistError("a netlist is a mapping that starts with 'bondgraph: NAME'")
     for key in data:

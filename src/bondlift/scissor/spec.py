@@ -85,6 +85,7 @@ from bondlift.io.liftfile import (
     section,
     text,
 )
+from bondlift.io.yamlfile import read_text
 from bondlift.library.drive import DEFAULT_LOAD_TIME
 from bondlift.scissor.actuators import Attachment, Placement, attachment_from_dict, check_placement
 from bondlift.units import STANDARD_GRAVITY, is_quantity_text, to_si
@@ -843,11 +844,7 @@ def load_lift(path: str | Path) -> LiftSpec:
         Any problem, located as ``FILE: scissor_lift.link.length: ...``.
     """
     path = Path(path)
-    try:
-        content = path.read_text()
-    except OSError as exc:
-        raise ModelError(f"cannot read the lift file ({exc.strerror})", str(path)) from None
-    return parse_lift(content, source=str(path))
+    return parse_lift(read_text(path), source=str(path))
 
 
 # ------------------------------------------------------------------ writing
