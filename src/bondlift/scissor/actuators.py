@@ -97,6 +97,16 @@ class Placement:
 def attachment_from_dict(data: Any, where: str, stages: int) -> Attachment:
     """An :class:`Attachment` from its lift-file mapping (``{ground: [1.5 m, 0.15 m]}``...).
 
+    Parameters
+    ----------
+    data
+        The mapping: one of ``ground``, ``slider``, ``platform`` with ``[x, z]`` (m), or
+        ``link`` with ``at`` (fraction) and ``offset`` (m).
+    where
+        Its key path, for messages.
+    stages
+        The lift's number of stages (links A1..An, B1..Bn).
+
     Raises
     ------
     ModelError
@@ -140,7 +150,17 @@ def attachment_from_dict(data: Any, where: str, stages: int) -> Attachment:
 
 def actuator_length(placement: Placement, stages: int, length: float,
                     theta: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
-    """Actuator length l (m) and ``dl/dtheta`` (m/rad) at lift angle ``theta`` (rad)."""
+    """Actuator length l (m) and ``dl/dtheta`` (m/rad) at lift angle ``theta`` (rad).
+
+    Parameters
+    ----------
+    placement
+        The actuator line.
+    stages, length
+        n and the link length L (m).
+    theta
+        Lift angle(s) (rad).
+    """
     x0, z0, dx0, dz0 = placement.start.position(stages, length, theta)
     x1, z1, dx1, dz1 = placement.end.position(stages, length, theta)
     ex, ez = x1 - x0, z1 - z0
@@ -151,9 +171,18 @@ def actuator_length(placement: Placement, stages: int, length: float,
 
 def potential_rate(stages: int, length: float, link_mass: float, platform_mass: float,
                    gravity: float, theta: np.ndarray | float) -> np.ndarray:
-    """``dV/dtheta`` (N m/rad) of the lift's weight, ``g L cos(theta) (M_p n + m n^2)``:
-    the platform and payload at height ``n L sin(theta)``, 2n links with their centres at
-    ``(i - 1/2) L sin(theta)``."""
+    """``dV/dtheta`` (N m/rad) of the lift's weight, ``g L cos(theta) (M_p n + m n^2)``.
+
+    The platform and payload at height ``n L sin(theta)``, 2n links with their centres at
+    ``(i - 1/2) L sin(theta)``.
+
+    Parameters
+    ----------
+    stages, length, link_mass, platform_mass, gravity
+        n, L (m), m (kg), M_p (kg), g (m/s^2).
+    theta
+        Lift angle(s) (rad).
+    """
     n = int(stages)
     return gravity * length * np.cos(theta) * (platform_mass * n + link_mass * n * n)
 
@@ -165,6 +194,15 @@ def static_actuator_force(placement: Placement, stages: int, length: float,
 
     Virtual work: ``F dl = dV``, so ``F = V'(theta) / l'(theta)``; infinite at a dead
     point (``l' = 0``).
+
+    Parameters
+    ----------
+    placement
+        The actuator line.
+    stages, length, link_mass, platform_mass, gravity
+        n, L (m), m (kg), M_p (kg), g (m/s^2).
+    theta
+        Lift angle(s) (rad).
     """
     _, rate = actuator_length(placement, stages, length, theta)
     return potential_rate(stages, length, link_mass, platform_mass, gravity, theta) / rate
@@ -173,8 +211,7 @@ def static_actuator_force(placement: Placement, stages: int, length: float,
 def check_placement(placement: Placement, stages: int, length: float, low: float,
                     high: float, *, where: str = "scissor_lift.drive",
                     stroke: tuple[float, float] | None = None, samples: int = 401) -> None:
-    """Refuse a placement that cannot lift the platform between heights ``low`` and
-    ``high`` (m).
+    """Refuse a placement that cannot lift the platform between two heights.
 
     Parameters
     ----------
@@ -184,8 +221,12 @@ def check_placement(placement: Placement, stages: int, length: float, low: float
         n and the link length L (m).
     low, high
         The platform heights the scenario visits (m).
+    where
+        The key path of the drive, for messages.
     stroke
         ``(closed_length, closed_length + stroke)`` of a cylinder (m), if it has one.
+    samples
+        Heights checked between ``low`` and ``high``.
 
     Raises
     ------
@@ -264,7 +305,23 @@ def add_linear_actuator(lift: Any, placement: Placement, stages: int,
     ``x`` and ``y`` ports likewise (the guide takes the vertical part).
 
     Adds the signals ``<name>_length`` (m), ``<name>_direction_x``/``_z`` and
-    ``<name>_velocity`` (m/s, extension rate). Returns the line junction's name.
+    ``<name>_velocity`` (m/s, extension rate).
+
+    Parameters
+    ----------
+    lift
+        The lift's bond graph (changed in place).
+    placement
+        The actuator line.
+    stages
+        n.
+    name
+        Prefix of the added elements and signals.
+
+    Returns
+    -------
+    str
+        The line junction's name.
     """
     start, end = (_point_expressions(p, stages) for p in (placement.start, placement.end))
     line = f"{name}_line"
@@ -318,9 +375,19 @@ def _position_text(attachment: Attachment, stages: int, theta: str
 
 
 def holding_force_text(placement: Placement, stages: int, theta: str) -> str:
-    """The static actuator force (N, apart) at lift angle ``theta`` as an expression of the
-    lift's parameters: :func:`static_actuator_force` written out, ``V'(theta) /
-    l'(theta)``."""
+    """The static actuator force (N, apart) as an expression of the lift's parameters.
+
+    :func:`static_actuator_force` written out, ``V'(theta) / l'(theta)``.
+
+    Parameters
+    ----------
+    placement
+        The actuator line.
+    stages
+        n.
+    theta
+        The lift angle (rad) as expression text (e.g. the angle at the start).
+    """
     x0, z0, dx0, dz0 = _position_text(placement.start, stages, theta)
     x1, z1, dx1, dz1 = _position_text(placement.end, stages, theta)
     ex, ez = f"({x1} - {x0})", f"({z1} - {z0})"
@@ -331,8 +398,19 @@ def holding_force_text(placement: Placement, stages: int, theta: str) -> str:
 
 
 def length_text(placement: Placement, stages: int, theta: str) -> str:
-    """The actuator length (m) at lift angle ``theta`` as an expression of the lift's
-    parameters (:func:`actuator_length` written out)."""
+    """The actuator length (m) as an expression of the lift's parameters.
+
+    :func:`actuator_length` written out.
+
+    Parameters
+    ----------
+    placement
+        The actuator line.
+    stages
+        n.
+    theta
+        The lift angle (rad) as expression text.
+    """
     x0, z0, _, _ = _position_text(placement.start, stages, theta)
     x1, z1, _, _ = _position_text(placement.end, stages, theta)
     return f"sqrt(({x1} - {x0})^2 + ({z1} - {z0})^2)"

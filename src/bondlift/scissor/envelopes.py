@@ -27,7 +27,15 @@ LOAD_COLUMNS = ("link_angle", "platform_height", "platform_velocity", "platform_
 
 
 def pin_resultants(stages: int, formulation: str) -> dict[str, str]:
-    """Monitored quantity name ``pin_force_<joint>`` to the resultant's expression (N)."""
+    """Monitored quantity name ``pin_force_<joint>`` to the resultant's expression (N).
+
+    Parameters
+    ----------
+    stages
+        n.
+    formulation
+        ``"exact"`` or ``"parasitic"`` (which joints there are).
+    """
     quantities = {}
     for joint in joint_names(stages, formulation):
         axes = JOINT_AXES.get(joint, "xy")

@@ -170,7 +170,17 @@ def _hydraulic_summary(dense: DenseSolution, context: MoveContext) -> dict:
 
 
 def lift_warnings(dense: DenseSolution, summary: Mapping, context: MoveContext) -> list[str]:
-    """Sentences for speeds outside the standards, saturation and singular approach."""
+    """Sentences for speeds outside the standards, saturation and singular approach.
+
+    Parameters
+    ----------
+    dense
+        The run's continuous solution.
+    summary
+        Its metrics (:func:`lift_summary`).
+    context
+        The move and the drive's limits.
+    """
     warnings = []
     peak = summary.get("peak_platform_speed") or 0.0
     if context.application == "lifting_table" and peak > EN1570_SPEED:

@@ -511,7 +511,13 @@ def _resolved_series(result: Result, columns: list[str], dense: DenseSolution,
 
 
 def move_context(spec: LiftSpec) -> MoveContext:
-    """The move, the drive's limits and the application of ``spec``, for its summary."""
+    """The move, the drive's limits and the application of ``spec``, for its summary.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+    """
     scenario, controller = spec.scenario, spec.controller
     motor = spec.drive.type == "motor" and controller is not None
     return MoveContext(scenario.initial_height, scenario.target_height,
