@@ -23,7 +23,9 @@ def test_simulate_writes_exactly_the_library_outputs(tmp_path):
     assert main(["simulate", str(lift), "--out", str(out), "--quiet", "--no-animation"]) == 0
     expected = {"timeseries.csv", "summary.json", "columns.json", "report.html",
                 "stale.png"}
-    expected |= {f"{role}.{ext}" for role in FIGURES for ext in ("png", "svg")}
+    # a motor lift: every figure but the hydraulic drive's
+    expected |= {f"{role}.{ext}" for role in FIGURES if role != "hydraulics"
+                 for ext in ("png", "svg")}
     assert {path.name for path in out.iterdir()} == expected
     assert "left over" not in (out / "report.html").read_text()
 

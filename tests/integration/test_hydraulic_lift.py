@@ -125,6 +125,6 @@ def test_bad_hydraulic_drives_are_refused_naming_the_key(change, match):
 def test_parse_of_the_issue_example_keys():
     spec = load_preset("hydraulic-table")
     assert spec.drive.cylinder.bore == pytest.approx(0.063)
-    assert spec.drive.pump.flow == pytest.approx(1e-4)
+    assert spec.drive.pump.flow == pytest.approx(5e-3 / 60)  # 5 L/min
     assert spec.drive.pump.relief_pressure == pytest.approx(250e5)
     assert parse_lift  # the file format is the one the issue shows (presets/hydraulic-table)

@@ -6,7 +6,7 @@ scissor_lift:
   name: hydraulic-table
   description: >-
     A 2-stage hydraulic lifting table raised from 1.5 m to 2.5 m by a single-acting
-    cylinder between the base and link A1 (issue 13's example), pump 6 L/min, relief at
+    cylinder between the base and link A1 (issue 13's example), pump 5 L/min, relief at
     250 bar, lowering through a 0.5 mm^2 valve.
   sources:
     - "stages = 2, link.length = 2 m (n L = 4 m), link.mass = 30 kg: assumption (a steel double-scissor table of 1.5-2.5 m working range)"
@@ -15,7 +15,7 @@ scissor_lift:
     - "cylinder bore 63 mm, rod 35 mm, closed length 0.9 m, stroke 0.85 m, dead volume 0.1 L: a standard 63/35 cylinder (assumption); the table needs 1.14-1.42 m"
     - "cylinder.friction = 1.6e5 N*s/m: assumed lumped viscous seal and valve damping, giving the oil-spring mode (about 3 Hz) a damping ratio near 0.2; with the seals' 200 N*s/m alone the platform rings for tens of seconds"
     - "fluid: bulk modulus 1.2 GPa (mineral oil with little air), density 870 kg/m^3"
-    - "hose.volume = 0.3 L, pump 6 L/min, relief 250 bar, lowering valve 0.5 mm^2 with Cd 0.62: assumptions (a small power pack)"
+    - "hose.volume = 0.3 L, pump 5 L/min (the platform rises at about 0.13 m/s, below EN 1570-1's 0.15 m/s), relief 250 bar, lowering valve 0.5 mm^2 with Cd 0.62: assumptions (a small power pack)"
   stages: 2
   link: {length: 2 m, mass: 30 kg}
   platform: {mass: 1500 kg}
@@ -28,7 +28,7 @@ scissor_lift:
                dead_volume: 0.1 L, friction: 1.6e5 N*s/m}
     fluid: {bulk_modulus: 1.2 GPa, density: 870 kg/m^3}
     hose: {volume: 0.3 L}
-    pump: {flow: 6 L/min, relief_pressure: 250 bar}
+    pump: {flow: 5 L/min, relief_pressure: 250 bar}
     lowering_valve: {area: 0.5 mm^2, discharge_coefficient: 0.62}
 scenario:
   initial_height: 1.5 m

@@ -246,3 +246,45 @@ def plot_energy(series: Series, title: str | None = "Power and energy") -> Figur
     figure.align_ylabels([power, energy])
     figure.tight_layout()
     return figure
+
+
+def plot_hydraulics(series: Series, relief_pressure: float | None = None,
+                    title: str | None = "Hydraulic drive") -> Figure | None:
+    """Cylinder pressure, pump and lowering-valve flows and the cylinder force over time.
+
+    Parameters
+    ----------
+    series
+        A hydraulic lift's columns (``cylinder_pressure`` Pa, ``pump_flow`` and
+        ``valve_flow`` m^3/s, ``actuator_force`` N).
+    relief_pressure
+        The relief valve's cracking pressure (Pa), drawn as a line.
+    title
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure or None
+        Three axes (bar, L/min, kN); ``None`` without a hydraulic drive.
+    """
+    if "cylinder_pressure" not in series:
+        return None
+    time = np.asarray(series["time"], float)
+    figure, axes = panels(3, title, height=2.0)
+    axes[0].plot(time, np.asarray(series["cylinder_pressure"]) / 1e5, lw=1.3,
+                 label="cylinder (cap side)")
+    if relief_pressure is not None:
+        axes[0].axhline(relief_pressure / 1e5, color="#c22", ls=":", lw=1.0,
+                        label=f"relief {relief_pressure / 1e5:g} bar")
+    axes[0].set_ylabel("pressure (bar)")
+    axes[0].legend(loc="best", fontsize="small")
+    for column, label in (("pump_flow", "pump"), ("valve_flow", "lowering valve")):
+        axes[1].plot(time, np.asarray(series[column]) * 6e4, lw=1.3, label=label)
+    axes[1].set_ylabel("flow (L/min)")
+    axes[1].legend(loc="best", fontsize="small")
+    axes[2].plot(time, np.asarray(series["actuator_force"]) / 1e3, lw=1.3)
+    axes[2].set_ylabel("cylinder force (kN)")
+    axes[2].set_xlabel("time (s)")
+    figure.align_ylabels(axes)
+    figure.tight_layout()
+    return figure

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from matplotlib import colormaps
@@ -526,7 +527,7 @@ def _port_position(port: str, stages: int, length: float, angle: float) -> tuple
 
 def plot_schematic(stages: int, length: float, height: float,
                    joints: Sequence[tuple[str, str, str]], *,
-                   load_position: float | None = None,
+                   load_position: float | None = None, actuator: Any = None,
                    title: str | None = "The lift and its pins") -> Figure:
     """The lift drawn at platform height ``height`` (m), every joint labelled with the
     name its ``pin_force_<joint>_x``/``_y`` columns carry.
@@ -542,6 +543,10 @@ def plot_schematic(stages: int, length: float, height: float,
         (:func:`~bondlift.scissor.model.joint_connections`).
     load_position
         Where the platform's load acts (m from the top pin), marked with an arrow.
+    actuator
+        A :class:`~bondlift.scissor.actuators.Placement`: its line is drawn.
+    title
+        Figure title.
 
     Returns
     -------
@@ -569,6 +574,14 @@ def plot_schematic(stages: int, length: float, height: float,
         axis.annotate("load", (load_position, top), (load_position, top + 0.18 * length),
                       ha="center", fontsize=8,
                       arrowprops={"arrowstyle": "-|>", "color": "#a60"})
+    if actuator is not None:
+        ends = [end.position(stages, length, angle)[:2] for end in (actuator.start,
+                                                                    actuator.end)]
+        (x0, z0), (x1, z1) = ((float(x), float(z)) for x, z in ends)
+        axis.plot([x0, x1], [z0, z1], color="#1f77b4", lw=6, alpha=0.7,
+                  solid_capstyle="round", zorder=2.5)
+        axis.annotate("actuator", ((x0 + x1) / 2, (z0 + z1) / 2), color="#1f77b4",
+                      fontsize=8, xytext=(6, -10), textcoords="offset points")
     for name, first, _ in joints:
         x, y = _port_position(first, stages, length, angle)
         axis.plot([x], [y], "o", color="white", mec="#c22", mew=1.5, ms=7, zorder=3)

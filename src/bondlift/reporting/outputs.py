@@ -73,7 +73,8 @@ def _schematic(series: Series, spec: LiftSpec, summary: Mapping) -> Figure:
     return lift_plots.plot_schematic(
         spec.stages, spec.link.length, spec.scenario.initial_height,
         joint_connections(spec.stages),
-        load_position=load if load is not None else spec.link.length / 2)
+        load_position=load if load is not None else spec.link.length / 2,
+        actuator=spec.drive.placement)
 
 
 FIGURES: dict[str, tuple[str, FigureMaker]] = {
@@ -91,6 +92,10 @@ FIGURES: dict[str, tuple[str, FigureMaker]] = {
     "motor": ("motor torque, current, voltage and speed with their limits",
               lambda series, spec, summary: drive_plots.plot_motor(series,
                                                                    motor_limits(spec))),
+    "hydraulics": ("cylinder pressure, pump and lowering-valve flows, cylinder force",
+                   lambda series, spec, summary: drive_plots.plot_hydraulics(
+                       series, spec.drive.pump.relief_pressure
+                       if spec.drive.pump is not None else None)),
     "torque_speed": ("operating points on the motor's torque-speed plane",
                      lambda series, spec, summary: drive_plots.plot_torque_speed(
                          series, motor_limits(spec), envelope=_envelope(spec),

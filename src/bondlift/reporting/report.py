@@ -33,6 +33,11 @@ METRICS: dict[str, tuple[str, str]] = {
     "final_error": ("final height error", "m"),
     "energy_drawn": ("energy drawn from the supply", "J"),
     "itae": ("ITAE, integral of t |height error|", "m·s²"),
+    "peak_cylinder_pressure": ("peak cylinder pressure", "Pa"),
+    "peak_cylinder_force": ("peak cylinder force along its line", "N"),
+    "peak_pump_power": ("peak hydraulic pump power p Q", "W"),
+    "peak_descent_speed": ("peak descent speed of the platform", "m/s"),
+    "descent_speed_after_rupture": ("peak descent speed after the hose rupture", "m/s"),
 }
 # keys of a summary that are not metrics (shown elsewhere)
 _NOT_METRICS = {"warnings", "status", "scenario", "lift", "formulation", "application",
@@ -181,10 +186,13 @@ def metrics_table(summary: Mapping[str, Any], exclude: Iterable[str] = ()) -> st
 def _metrics_table(summary: Mapping[str, Any]) -> str:
     # the known metrics first, in order, with units; then anything else (e.g. the solver
     # statistics, a nested dict shown as solver.steps, ...) without units
-    entries = [(name, summary[name]) for name in METRICS if name in summary]
+    # a metric that does not apply (None: a motor's torque on a hydraulic lift) is left out
+    entries = [(name, summary[name]) for name in METRICS
+               if name in summary and summary[name] is not None]
     times = {f"time_of_{name}" for name in METRICS}
     extra = {k: v for k, v in summary.items()
-             if k not in METRICS and k not in _NOT_METRICS and k not in times}
+             if k not in METRICS and k not in _NOT_METRICS and k not in times
+             and not k.startswith("time_of_")}
     entries += flatten(extra)
     if not entries:
         return ""

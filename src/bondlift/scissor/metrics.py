@@ -161,7 +161,7 @@ def _hydraulic_summary(dense: DenseSolution, context: MoveContext) -> dict:
                "time_of_peak_cylinder_pressure": pressure.time,
                "peak_cylinder_force": force.value, "time_of_peak_cylinder_force": force.time,
                "peak_pump_power": dense.peak("pump_power").value,
-               "peak_descent_speed": max(-descent.value, 0.0)}
+               "peak_descent_speed": max(-descent.value, 0.0) + 0.0}  # no -0.0
     if context.rupture_time is not None and context.rupture_time < float(dense.time[-1]):
         after = dense.time >= context.rupture_time
         speeds = -dense.values[after, dense.names.index("platform_velocity")]

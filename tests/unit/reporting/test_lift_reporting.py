@@ -260,9 +260,11 @@ def test_report_is_self_contained_and_escaped(series, tmp_path):
     }, parameters, images=[comparison.with_suffix(".png")])
     assert result == path
     text = path.read_text(encoding="utf-8")
-    for name in METRICS.keys() & _summary(warning).keys():  # METRICS has grown beyond
-        assert name in text                                  # this summary's
-    for unit in ("N·m", ">A<", ">W<", "m/s", ">%<", ">s<", ">m<", ">J<"):
+    given = {name for name, value in _summary(warning).items() if value is not None}
+    for name in METRICS.keys() & given:  # METRICS has grown beyond this summary's
+        assert name in text
+    assert "energy_drawn" not in text  # a metric that does not apply (None) is left out
+    for unit in ("N·m", ">A<", ">W<", "m/s", ">%<", ">s<", ">m<"):
         assert unit in text, unit
     assert "slider force &lt;limit&gt; &amp; &quot;speed&quot; &gt; 0.15 m/s" in text
     assert warning not in text

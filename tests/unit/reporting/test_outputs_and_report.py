@@ -63,8 +63,8 @@ def test_a_stale_png_in_the_folder_stays_out_of_the_report(spec, tmp_path):
     (tmp_path / "old_plot.png").write_bytes(stale)  # left over: must not be shown
     (tmp_path / "up_height.png").write_bytes(stale)
     artifacts = write_outputs(motion(spec), spec, tmp_path, animation=False)
-    # a synthetic run has no structural summary: no link-load figure, every other one
-    assert set(artifacts.figures) == set(FIGURES) - {"link_loads"}
+    # a synthetic motor run has no structural summary and no cylinder: every other figure
+    assert set(artifacts.figures) == set(FIGURES) - {"link_loads", "hydraulics"}
     assert artifacts.figures["motor"] == tmp_path / "motor.png"
     report = write_lift_report(tmp_path / "report.html", spec, {"run": artifacts},
                                metadata=RunMetadata("9.9", "2026-01-01T00:00:00+00:00",
