@@ -120,3 +120,20 @@ def test_kinematics_adds_the_actuator_columns(capsys):
     start = run(prepare(spec)).series["cylinder_pressure"][0]
     assert table["static_pressure"][0] == pytest.approx(start, rel=1e-9)
     assert np.isnan(table["static_slider_force"]).all()  # no drive on the slider
+
+
+def test_an_electric_linear_actuator_starts_at_rest_and_follows_the_ramp():
+    spec = load_preset("electric-actuator")
+    lift_run = run(prepare(spec))
+    series, summary = lift_run.series, lift_run.summary
+    theta0 = np.arcsin(spec.scenario.initial_height / spec.max_height)
+    force = static_actuator_force(spec.drive.placement, spec.stages, spec.link.length,
+                                  spec.link.mass, spec.platform.mass, spec.gravity, theta0)
+    assert series["actuator_force"][0] == pytest.approx(force, rel=1e-9)
+    # the holding current of a right-hand screw jack: F lead / (2 pi N K)
+    motor, drive = spec.drive.motor, spec.drive
+    holding = force * drive.screw_lead / (2 * np.pi * drive.gear_ratio * motor.torque_constant)
+    assert series["motor_current"][0] == pytest.approx(holding, rel=1e-9)
+    assert series["motor_speed"][series["time"] < 5].max() > 0  # positive speed raises
+    assert summary["settling_time_2pct"] is not None
+    assert abs(summary["final_error"]) < 0.01

@@ -187,13 +187,35 @@ def holding_voltage_expression(slider_force: str) -> str:
         In the motor drive's parameters (:func:`~bondlift.scissor.spec.design_parameters`),
         with ``tau_hold = F ds/dtheta_m``.
     """
-    return (f"motor_resistance*({slider_force})*(-screw_lead/(2*pi*gear_ratio))"
+    return holding_voltage_text(slider_force, "left")
+
+
+def holding_voltage_text(force: str, hand: str) -> str:
+    """Terminal voltage at rest (V) for a force on the nut: ``R_a tau_hold / K``.
+
+    Parameters
+    ----------
+    force
+        The force on the nut (N) along its travel (+x on the slider; pushing apart on an
+        actuator line), an expression.
+    hand
+        ``"left"`` (the slider drive: positive motor speed moves the nut towards the fixed
+        pin) or ``"right"`` (an actuator that lengthens as the platform rises).
+
+    Returns
+    -------
+    str
+        In the motor drive's parameters.
+    """
+    sign = "-" if hand == "left" else ""
+    return (f"motor_resistance*({force})*({sign}screw_lead/(2*pi*gear_ratio))"
             "/motor_torque_constant")
 
 
 def add_motor_drive(lift: BondGraph, spec: LiftSpec, reference: str,
                     holding_voltage: float | str, *,
-                    holding_force: float | str = 0.0) -> None:
+                    holding_force: float | str = 0.0, target: str = "slider.x",
+                    hand: str = "left") -> None:
     """Add supply, PID, motor, gearbox and left-hand lead screw to the slider.
 
     ``lift`` already declares the drive's top-level parameters (those of
@@ -215,6 +237,13 @@ def add_motor_drive(lift: BondGraph, spec: LiftSpec, reference: str,
     holding_force
         The static slider force (N, +x) at the start, a number or an expression: the
         initial load of lossy transmissions (their friction lag then starts at rest).
+    target
+        The port the nut drives: ``slider.x``, or an actuator line (an electric linear
+        actuator, :func:`~bondlift.scissor.actuators.add_linear_actuator`).
+    hand
+        The screw's hand: ``"left"`` for the slider (positive motor speed raises the
+        platform by pulling the slider in), ``"right"`` for a line that lengthens as the
+        platform rises.
 
     Notes
     -----
@@ -236,11 +265,11 @@ def add_motor_drive(lift: BondGraph, spec: LiftSpec, reference: str,
                                        value["torque_constant"], value["rotor_inertia"],
                                        value["viscous_friction"]), parameters=bound)
     _add_supply(lift, spec)
-    _add_transmission(lift, spec, holding_force)
+    _add_transmission(lift, spec, holding_force, hand)
     lift.connect("supply.electrical", "motor.electrical")
     lift.connect("motor.shaft", "gearbox.input")
     lift.connect("gearbox.output", "screw.shaft")
-    lift.connect("screw.nut", "slider.x")
+    lift.connect("screw.nut", target)
     lift.signal("motor_speed", "motor.speed")
     lift.signal("motor_current", "motor.current")
     lift.signal("motor_voltage", "supply.voltage")
@@ -286,8 +315,10 @@ def _add_supply(lift: BondGraph, spec: LiftSpec) -> None:
     lift.signal("amplifier_command", "controller.output")
 
 
-def _add_transmission(lift: BondGraph, spec: LiftSpec, holding_force: float | str) -> None:
-    """The gearbox and the left-hand lead screw, ideal or lossy."""
+def _add_transmission(lift: BondGraph, spec: LiftSpec, holding_force: float | str,
+                      hand: str = "left") -> None:
+    """The gearbox and the lead screw (of ``hand``), ideal or lossy."""
+    sign = "-" if hand == "left" else ""
     drive = spec.drive
     gear_bindings: dict[str, str | float] = {"ratio": "gear_ratio"}
     screw_bindings: dict[str, str | float] = {"lead": "screw_lead"}
@@ -298,7 +329,7 @@ def _add_transmission(lift: BondGraph, spec: LiftSpec, holding_force: float | st
                              back_efficiency="gear_efficiency",
                              transition_flow="friction_speed",
                              load_time="friction_load_time",
-                             load0=f"-screw_lead/(2*pi)*({holding_force})")
+                             load0=f"{sign}screw_lead/(2*pi)*({holding_force})")
         value = bound_values(lift, gear_bindings)
         gear_losses = Efficiency(value["forward_efficiency"], value["back_efficiency"],
                                  value["transition_flow"], value["load_time"])
@@ -314,5 +345,5 @@ def _add_transmission(lift: BondGraph, spec: LiftSpec, holding_force: float | st
                                         efficiency=gear_losses),
                      parameters=gear_bindings)
     lift.instantiate("screw", lead_screw(bound_values(lift, {"lead": "screw_lead"})["lead"],
-                                         hand="left", efficiency=screw_losses),
+                                         hand=hand, efficiency=screw_losses),
                      parameters=screw_bindings)

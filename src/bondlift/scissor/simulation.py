@@ -28,11 +28,12 @@ from bondlift.numerics.evaluation import at_points
 from bondlift.numerics.partition import CONDITION_LIMIT
 from bondlift.numerics.result import Result
 from bondlift.numerics.simulate import simulate
-from bondlift.scissor.actuators import add_linear_actuator, holding_force_text
+from bondlift.scissor.actuators import actuator_length, add_linear_actuator, holding_force_text
 from bondlift.scissor.drives import (
     add_force_drive,
     add_motor_drive,
     holding_voltage_expression,
+    holding_voltage_text,
     motor_drive_of,
 )
 from bondlift.scissor.envelopes import StructuralLoads, structural_summary
@@ -135,9 +136,15 @@ def lift_structure(spec: LiftSpec) -> tuple:
         Comparable and hashable: equal for lifts that share a compiled model.
     """
     scenario = spec.scenario
-    structure: tuple = (spec.stages, scenario.formulation, spec.drive.type)
+    # the attachment points are numbers in the graph (a Placement is hashable)
+    structure: tuple = (spec.stages, scenario.formulation, spec.drive.type,
+                        spec.drive.placement)
     if spec.drive.type == "force":
         return (*structure, spec.drive.force)
+    if spec.drive.type == "hydraulic":
+        move = float(np.sign(scenario.target_height - scenario.initial_height))
+        return (*structure, move, spec.drive.hose_rupture is None, spec.drive.fluid is None,
+                spec.drive.hose is None)
     controller, drive = spec.controller, spec.drive
     assert controller is not None, "a motor drive has a controller"
     return (*structure, scenario.reference, controller.ti is None, controller.td > 0,
@@ -206,13 +213,22 @@ def build_lift_graph(spec: LiftSpec) -> BondGraph:
         add_hydraulic_drive(lift, spec, line, angle0)
         lift.signal("actuator_force", "cylinder.force")
         return lift
-    if placement is not None:
-        raise ModelError("a motor drive acts on the slider only for now; give type: force "
-                         "for a linear actuator between 'from' and 'to', or remove them",
-                         "scissor_lift.drive.from")
     _reference(lift, scenario)
-    add_motor_drive(lift, spec, "reference.value", holding_voltage_expression(hold),
-                    holding_force=hold)
+    if placement is not None:  # an electric linear actuator: motor, gearbox, screw jack
+        line = add_linear_actuator(lift, placement, spec.stages)
+        angle0 = lift_angle_expression(spec.stages)
+        theta0 = float(np.arcsin(scenario.initial_height / spec.max_height))
+        _, rate = actuator_length(placement, spec.stages, spec.link.length, theta0)
+        # positive motor speed raises the platform: the screw's hand follows dl/dH
+        hand = "right" if rate > 0 else "left"
+        force = holding_force_text(placement, spec.stages, angle0)
+        lift.signal("actuator_hold_force", force)
+        add_motor_drive(lift, spec, "reference.value", holding_voltage_text(force, hand),
+                        holding_force=force, target=line, hand=hand)
+        lift.signal("actuator_force", "actuator_line.e")
+    else:
+        add_motor_drive(lift, spec, "reference.value", holding_voltage_expression(hold),
+                        holding_force=hold)
     lift.signal("controller_unlimited", "controller.unlimited")
     return lift
 
