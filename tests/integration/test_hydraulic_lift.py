@@ -128,3 +128,21 @@ def test_parse_of_the_issue_example_keys():
     assert spec.drive.pump.flow == pytest.approx(5e-3 / 60)  # 5 L/min
     assert spec.drive.pump.relief_pressure == pytest.approx(250e5)
     assert parse_lift  # the file format is the one the issue shows (presets/hydraulic-table)
+
+
+def test_sizing_a_cylinder_reports_pressure_and_refuses_bores_the_relief_cannot_hold(
+        tmp_path):
+    from bondlift.cli import main
+
+    out = tmp_path / "size"
+    assert main(["size", "--preset", "hydraulic-table", "--vary",
+                 "drive.cylinder.bore=0.05:0.08:2", "--workers", "1", "--quiet", "--out",
+                 str(out)]) == 0
+    header, small, large = (out / "designs.csv").read_text().splitlines()
+    assert header.startswith("drive.cylinder.bore,peak_cylinder_pressure,peak_cylinder_force")
+    assert "the load needs 375.6 bar" in small  # 50 mm: above the 250 bar relief
+    pressure = float(large.split(",")[1])
+    spec = with_overrides(load_preset("hydraulic-table"), {"drive.cylinder.bore": 0.08})
+    theta0 = np.arcsin(1.5 / spec.max_height)
+    assert pressure >= static_force(spec, theta0) / area(spec)  # at least the holding value
+    assert (out / "pressure_vs_drive_cylinder_bore.png").exists()

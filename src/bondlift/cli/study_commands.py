@@ -240,9 +240,13 @@ def _stem(key: str) -> str:
 def size_command(arguments: argparse.Namespace) -> int:
     spec, label = lift_source(arguments)
     base = located(label, lambda: study_base(spec, arguments))
-    if base.drive.type != "motor":
-        raise ModelError("motor sizing needs a motor drive ('drive: {type: motor, ...}')",
-                         f"{label}: scissor_lift.drive.type")
+    if base.drive.type == "force":
+        raise ModelError("sizing needs a motor or hydraulic drive ('drive: {type: motor, "
+                         "...}' or '{type: hydraulic, ...}'); a prescribed force has nothing "
+                         "to size", f"{label}: scissor_lift.drive.type")
+    if base.drive.type == "hydraulic" and arguments.inverse:
+        raise ModelError("inverse dynamics sizes a motor drive; a hydraulic lift is sized "
+                         "by its closed-loop runs", f"{label}: --inverse")
     if arguments.inverse and (base.scenario.reference == "step"
                               or base.scenario.max_speed is None):
         raise ModelError("inverse dynamics follows a motion profile: add --profile ramp or "
@@ -267,6 +271,10 @@ def write_size_plots(outcome: StudyOutcome, out: Path) -> list[Path]:
     varied = outcome.study.varied
     x_key = next((k for k in ("link_length", "link.length", "scissor_lift.link.length")
                   if k in varied), varied[0])
+    if outcome.study.base.drive.type == "hydraulic":
+        figure = torque_against_key(outcome.study.designs, outcome.rows, x_key,
+                                    ("peak_cylinder_pressure", "peak_cylinder_force"))
+        return save_figure(figure, out / f"pressure_vs_{_stem(x_key)}")
     figure = torque_against_key(outcome.study.designs, outcome.rows, x_key)
     return save_figure(figure, out / f"torque_vs_{_stem(x_key)}")
 

@@ -87,7 +87,13 @@ from bondlift.io.liftfile import (
 )
 from bondlift.io.yamlfile import read_text
 from bondlift.library.drive import DEFAULT_LOAD_TIME
-from bondlift.scissor.actuators import Attachment, Placement, attachment_from_dict, check_placement
+from bondlift.scissor.actuators import (
+    Attachment,
+    Placement,
+    attachment_from_dict,
+    check_placement,
+    static_actuator_force,
+)
 from bondlift.units import STANDARD_GRAVITY, is_quantity_text, to_si
 
 DEFAULT_FORMULATION = "exact"
@@ -710,6 +716,27 @@ class LiftSpec:
                 cylinder.closed_length, cylinder.closed_length + cylinder.stroke)
             check_placement(placement, self.stages, length, heights[0], heights[1],
                             where=f"{where}.drive", stroke=stroke)
+            if cylinder is not None and self.drive.pump is not None:
+                self._check_holding_pressure(where, heights)
+
+    def _check_holding_pressure(self, where: str, heights: list[float]) -> None:
+        """The cylinder can hold the load below the relief valve's pressure."""
+        drive = self.drive
+        assert drive.cylinder is not None and drive.pump is not None
+        assert drive.placement is not None
+        area = math.pi * drive.cylinder.bore**2 / 4
+        for height in heights:
+            theta = math.asin(height / self.max_height)
+            force = float(static_actuator_force(drive.placement, self.stages, self.link.length,
+                                                self.link.mass, self.platform.mass,
+                                                self.gravity, theta))
+            pressure = force / area
+            if pressure >= drive.pump.relief_pressure:
+                raise ModelError(f"the load needs {pressure / 1e5:.4g} bar at H = {height:g} m, "
+                                 f"at or above the relief valve's "
+                                 f"{drive.pump.relief_pressure / 1e5:g} bar: give a larger "
+                                 "bore, a higher relief pressure or other attachment points",
+                                 f"{where}.drive.cylinder.bore")
 
 
 ROOT = "scissor_lift"

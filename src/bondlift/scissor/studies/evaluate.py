@@ -39,7 +39,13 @@ SUMMARY_METRICS = ("peak_motor_torque", "rms_motor_torque", "peak_motor_current"
                    "settling_time_2pct", "final_error", "energy_drawn")
 EXTRA_METRICS = ("peak_power", "time_to_target", "peak_motor_voltage", "itae",
                  "static_holding_torque")
-ALL_METRICS = SUMMARY_METRICS + EXTRA_METRICS
+HYDRAULIC_METRICS = ("peak_cylinder_pressure", "peak_cylinder_force", "peak_pump_power",
+                     "peak_descent_speed")
+"""A hydraulic drive's metrics (SI: Pa, N, W, m/s)."""
+HYDRAULIC_SIZE_METRICS = ("peak_cylinder_pressure", "peak_cylinder_force",
+                          "peak_pump_power", "peak_platform_speed", "time_to_target")
+"""The columns of ``bondlift size`` for a hydraulic drive (SI): Pa, N, W, m/s, s."""
+ALL_METRICS = SUMMARY_METRICS + EXTRA_METRICS + HYDRAULIC_METRICS
 """Every metric a design's row holds (see :func:`design_metrics`)."""
 
 _WORKER = threading.local()  # per thread: a Dask worker may run several threads
@@ -107,8 +113,8 @@ def static_holding_torque(spec: LiftSpec) -> float | None:
     float or None
         None for a force drive.
     """
-    if spec.drive.type != "motor":
-        return None
+    if spec.drive.type != "motor" or spec.drive.placement is not None:
+        return None  # the closed form is the slider drive's
     design, drive = design_of(spec), motor_drive_of(spec)
     torques = []
     for height in (spec.scenario.initial_height, spec.scenario.target_height):
@@ -141,7 +147,8 @@ def design_metrics(spec: LiftSpec, lift_run: LiftRun) -> dict[str, Any]:
         time_to_target=summary.get("settling_time_2pct"),
         peak_motor_voltage=summary.get("peak_motor_voltage"),
         itae=summary.get("itae"),
-        static_holding_torque=static_holding_torque(spec))
+        static_holding_torque=static_holding_torque(spec),
+        **{name: summary.get(name) for name in HYDRAULIC_METRICS})
     return metrics
 
 
@@ -209,7 +216,8 @@ def judge(spec: LiftSpec, metrics: Mapping[str, Any], task: Mapping[str, Any]) -
     if task.get("kind") == "size" and metrics.get("time_to_target") is None:
         reasons.append(f"the platform does not settle at {spec.scenario.target_height:g} m "
                        f"within {spec.scenario.duration:g} s")
-    checks = (("rated_torque", "rms_motor_torque", "RMS torque", "N*m"),
+    checks = (("max_pressure", "peak_cylinder_pressure", "peak pressure", "Pa"),
+              ("rated_torque", "rms_motor_torque", "RMS torque", "N*m"),
               ("max_torque", "peak_motor_torque", "peak torque", "N*m"),
               ("max_current", "peak_motor_current", "peak current", "A"),
               ("max_power", "peak_power", "peak power", "W"),

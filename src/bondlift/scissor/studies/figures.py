@@ -17,7 +17,10 @@ from matplotlib.figure import Figure
 
 LABELS = {"peak_motor_torque": "peak motor torque (N·m)",
           "rms_motor_torque": "RMS motor torque (N·m)",
-          "link_length": "link length L (m)", "link.length": "link length L (m)"}
+          "link_length": "link length L (m)", "link.length": "link length L (m)",
+          "peak_cylinder_pressure": "peak cylinder pressure (Pa)",
+          "peak_cylinder_force": "peak cylinder force (N)",
+          "drive.cylinder.bore": "cylinder bore (m)"}
 
 
 def _figure(**options) -> Figure:
@@ -78,8 +81,11 @@ def torque_against_key(designs: Sequence[Mapping[str, float]], rows: Sequence[Ma
     if "peak_motor_torque" in metrics:
         axes[0, 0].plot([], [], ls="--", lw=1.0, color="0.4",
                         label="static holding torque (closed form)")
-    axes[0, 0].legend(fontsize=7.5, loc="best")
-    figure.suptitle(f"motor torque against {_label(x_key)}")
+    if axes[0, 0].get_legend_handles_labels()[1]:  # no empty legend for a single curve
+        axes[0, 0].legend(fontsize=7.5, loc="best")
+    what = "motor torque" if any("torque" in m for m in metrics) else \
+        " and ".join(_label(m).split(" (")[0] for m in metrics)
+    figure.suptitle(f"{what} against {_label(x_key)}")
     figure.tight_layout()
     return figure
 

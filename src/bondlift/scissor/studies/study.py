@@ -19,7 +19,11 @@ from typing import Any
 from bondlift.io.files import atomic_write
 from bondlift.scissor.spec import LiftSpec
 from bondlift.scissor.studies.designs import Design, design_key
-from bondlift.scissor.studies.evaluate import SIZE_METRICS, SUMMARY_METRICS
+from bondlift.scissor.studies.evaluate import (
+    HYDRAULIC_SIZE_METRICS,
+    SIZE_METRICS,
+    SUMMARY_METRICS,
+)
 from bondlift.scissor.studies.store import MemoryStore, ResultStore
 
 SWEEP_METRICS = (*SUMMARY_METRICS, "peak_power", "time_to_target", "peak_motor_voltage",
@@ -79,6 +83,11 @@ def size_study(base: LiftSpec, designs: Sequence[Design], **limits: float | None
     Study
     """
     task = {"kind": "size", **{k: v for k, v in limits.items() if v is not None}}
+    if base.drive.type == "hydraulic":
+        # a cylinder is sized by its pressure: the relief valve's setting unless given
+        assert base.drive.pump is not None
+        task.setdefault("max_pressure", base.drive.pump.relief_pressure)
+        return Study(base, list(designs), task, HYDRAULIC_SIZE_METRICS)
     return Study(base, list(designs), task, SIZE_METRICS)
 
 
