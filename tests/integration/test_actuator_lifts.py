@@ -137,3 +137,16 @@ def test_an_electric_linear_actuator_starts_at_rest_and_follows_the_ramp():
     assert series["motor_speed"][series["time"] < 5].max() > 0  # positive speed raises
     assert summary["settling_time_2pct"] is not None
     assert abs(summary["final_error"]) < 0.01
+
+
+def test_studies_can_vary_the_attachment_points():
+    from bondlift.scissor.spec import with_overrides
+
+    spec = load_preset("hydraulic-table")
+    moved = with_overrides(spec, {"drive.from.x": 2.3, "drive.to.at": 0.55})
+    assert moved.drive.start.x == 2.3 and moved.drive.start.z == pytest.approx(0.1)
+    assert moved.drive.end.at == 0.55
+    with pytest.raises(ModelError, match="ground point: vary its x or z"):
+        with_overrides(spec, {"drive.from.at": 0.5})
+    with pytest.raises(ModelError, match="link point: vary its at or offset"):
+        with_overrides(spec, {"drive.to.x": 1.0})

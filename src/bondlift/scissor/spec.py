@@ -934,12 +934,44 @@ def override_path(key: str) -> str:
     key = str(key)
     key = ALIASES.get(key, key)
     for path in (key, f"{ROOT}.{key}"):
-        if path in SCHEMA:
+        if path in SCHEMA or _attachment_leaf(path) is not None:
             return path
     valid = override_keys()
     close = closest(key, valid)
     hint = f"; did you mean {close!r}?" if close else f"; valid keys: {', '.join(valid)}"
     raise ModelError(f"unknown parameter {key!r}{hint}", key)
+
+
+ATTACHMENT_LEAVES = ("x", "z", "at", "offset")
+"""What a study may vary of an actuator end: ``drive.from.x`` (the ground, slider or
+platform point's first coordinate, m), ``.z`` (its second), ``.at`` and ``.offset`` (a
+link point's)."""
+
+
+def _attachment_leaf(path: str) -> tuple[str, str] | None:
+    """``("from" | "to", leaf)`` for ``scissor_lift.drive.from.x`` and the like, else None."""
+    parts = path.split(".")
+    if len(parts) == 4 and parts[:2] == [ROOT, "drive"] and parts[2] in ("from", "to") \
+            and parts[3] in ATTACHMENT_LEAVES:
+        return parts[2], parts[3]
+    return None
+
+
+def _set_attachment(data: dict, end: str, leaf: str, value: Any, path: str) -> None:
+    point = data.get(ROOT, {}).get("drive", {}).get(end)
+    if not isinstance(point, dict):
+        raise ModelError(f"the lift has no drive.{end} to vary", path)
+    kind = next((k for k in ("ground", "slider", "platform") if k in point), None)
+    if leaf in ("x", "z"):
+        if kind is None:
+            raise ModelError(f"drive.{end} is a link point: vary its at or offset", path)
+        coordinates = list(point[kind])
+        coordinates[0 if leaf == "x" else 1] = value
+        point[kind] = coordinates
+    elif kind is not None:
+        raise ModelError(f"drive.{end} is a {kind} point: vary its x or z", path)
+    else:
+        point[leaf] = value
 
 
 def with_overrides(spec: LiftSpec, overrides: Mapping[str, Any]) -> LiftSpec:
@@ -963,7 +995,12 @@ def with_overrides(spec: LiftSpec, overrides: Mapping[str, Any]) -> LiftSpec:
     """
     data = copy.deepcopy(lift_to_dict(spec))
     for key, value in overrides.items():
-        parts = override_path(key).split(".")
+        path = override_path(key)
+        attachment = _attachment_leaf(path)
+        if attachment is not None:
+            _set_attachment(data, *attachment, value, path)
+            continue
+        parts = path.split(".")
         node = data
         for part in parts[:-1]:
             if not isinstance(node.get(part), dict):
