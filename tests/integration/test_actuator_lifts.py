@@ -143,9 +143,9 @@ def test_studies_can_vary_the_attachment_points():
     from bondlift.scissor.spec import with_overrides
 
     spec = load_preset("hydraulic-table")
-    moved = with_overrides(spec, {"drive.from.x": 2.3, "drive.to.at": 0.55})
+    moved = with_overrides(spec, {"drive.from.x": 2.3, "drive.to.at": 0.65})
     assert moved.drive.start.x == 2.3 and moved.drive.start.z == pytest.approx(0.1)
-    assert moved.drive.end.at == 0.55
+    assert moved.drive.end.at == 0.65
     with pytest.raises(ModelError, match="ground point: vary its x or z"):
         with_overrides(spec, {"drive.from.at": 0.5})
     with pytest.raises(ModelError, match="link point: vary its at or offset"):
