@@ -196,3 +196,26 @@ def test_a_device_or_folder_is_not_read(tmp_path, capsys):
     for target in ("/dev/zero", str(tmp_path)):
         assert main(["simulate", target]) == 2
         assert "not a regular file" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name", ["../../escape", "/tmp/absolute", "..", "a/b\\\\c"])
+def test_a_model_name_never_takes_a_command_outside_its_output_folder(name, tmp_path,
+                                                                       monkeypatch):
+    # found in 0.1.0.dev0 (issue 14): a lift named ../../x without --out wrote outside
+    # the working folder
+    from dataclasses import replace
+
+    from bondlift.cli import main
+    from bondlift.scissor.presets import load_preset
+    from bondlift.scissor.spec import lift_to_dict, save_lift
+
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    spec = load_preset("paper-2stage")
+    spec = replace(spec, name=name, scenario=replace(spec.scenario, duration=0.2))
+    save_lift(spec, work / "lift.yaml")
+    assert lift_to_dict(spec)["scissor_lift"]["name"] == name
+    assert main(["simulate", "lift.yaml", "--quiet", "--no-animation"]) == 0
+    written = [p for p in tmp_path.rglob("*") if p.is_file() and p.name != "lift.yaml"]
+    assert written and all(work / "bondlift-out" in p.parents for p in written)

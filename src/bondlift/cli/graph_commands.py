@@ -13,7 +13,7 @@ from bondlift.cli.progress import SimulationProgress
 from bondlift.core.causality import assign_causality
 from bondlift.core.equations import derive_equations
 from bondlift.errors import BondliftError, ModelError, SimulationError, closest
-from bondlift.io.files import atomic_write
+from bondlift.io.files import atomic_write, default_output
 from bondlift.io.netlist import METHODS, Netlist, load_netlist
 from bondlift.numerics.compiled import CompiledModel, StopEvent, compile_system
 from bondlift.numerics.result import Result
@@ -21,7 +21,13 @@ from bondlift.numerics.simulate import simulate
 
 
 def register(commands: argparse._SubParsersAction) -> None:
-    """Add the netlist commands to the ``bondlift`` parser."""
+    """Add the netlist commands to the ``bondlift`` parser.
+
+    Parameters
+    ----------
+    commands
+        The subcommands of the ``bondlift`` parser.
+    """
     run = commands.add_parser("simulate", help="simulate a lift file or a bond graph netlist",
                               description="Simulate a lift file (or --preset) or a netlist; "
                               "write timeseries.csv, summary.json, plots (and for a lift an "
@@ -60,11 +66,26 @@ def component_library() -> dict:
 
 
 def read(path: Path) -> Netlist:
+    """The netlist at ``path``, with the component library.
+
+    Parameters
+    ----------
+    path
+        A netlist file (YAML).
+    """
     return load_netlist(path, component_library())
 
 
 def located(path: Path | str, action):
-    """Run ``action()``; prefix any bondlift error with the file name."""
+    """Run ``action()``; prefix any bondlift error with the file name.
+
+    Parameters
+    ----------
+    path
+        The file being worked on, named in the message.
+    action
+        A function of no arguments.
+    """
     try:
         return action()
     except BondliftError as exc:
@@ -72,9 +93,16 @@ def located(path: Path | str, action):
 
 
 def graph_of(arguments: argparse.Namespace):
-    """The bond graph named on the command line (netlist, lift file or preset), a label.
+    """The bond graph named on the command line, a label and the preferred states.
+
+    The bond graph named on the command line (netlist, lift file or preset), a label.
 
     Also the states the netlist prefers to keep independent (none for a lift).
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line.
     """
     from bondlift.cli import lift_commands
     from bondlift.scissor.simulation import build_lift_graph
@@ -90,6 +118,13 @@ def graph_of(arguments: argparse.Namespace):
 
 
 def causality_command(arguments: argparse.Namespace) -> int:
+    """``bondlift causality``: the causal assignment and what is eliminated.
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line.
+    """
     graph, label, prefer = graph_of(arguments)
     causal = located(label, lambda: assign_causality(graph))
     print(causal.describe())
@@ -114,6 +149,13 @@ def causality_command(arguments: argparse.Namespace) -> int:
 
 
 def equations_command(arguments: argparse.Namespace) -> int:
+    """``bondlift equations``: the state equations as text or LaTeX.
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line.
+    """
     graph, label, _ = graph_of(arguments)
     system = located(label, lambda: derive_equations(graph))
     print(system.to_latex() if arguments.latex else system.to_text())
@@ -121,7 +163,15 @@ def equations_command(arguments: argparse.Namespace) -> int:
 
 
 def check_outputs(model: CompiledModel, outputs: list[str]) -> None:
-    """Raise ModelError for an output name the model does not have."""
+    """Raise ModelError for an output name the model does not have.
+
+    Parameters
+    ----------
+    model
+        The compiled model.
+    outputs
+        Output names asked for.
+    """
     known = set(model.output_names) | set(model.state_names)
     for name in outputs:
         if name not in known:
@@ -132,6 +182,13 @@ def check_outputs(model: CompiledModel, outputs: list[str]) -> None:
 
 
 def simulate_command(arguments: argparse.Namespace) -> int:
+    """``bondlift simulate`` of a netlist (a lift file goes to the lift command).
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line.
+    """
     from bondlift.cli import lift_commands
 
     if arguments.preset or (arguments.file is not None and lift_commands.is_lift_file(
@@ -151,7 +208,7 @@ def simulate_command(arguments: argparse.Namespace) -> int:
     located(arguments.file, lambda: check_outputs(model, outputs))
     events = [StopEvent(name, expression, direction)
               for name, expression, direction in options.stop_when]
-    out = arguments.out or Path("bondlift-out") / netlist.graph.name
+    out = arguments.out or default_output(netlist.graph.name)
     with SimulationProgress(f"simulating {netlist.graph.name}", options.t_end,
                             arguments.quiet) as progress:
         try:
@@ -172,7 +229,21 @@ def simulate_command(arguments: argparse.Namespace) -> int:
 
 def write_outputs(out: Path, result: Result | None, outputs: list[str], partial: bool,
                   plot: bool = False) -> None:
-    """Write the CSV and summary; a failed run's files are named and marked partial."""
+    """Write the CSV and summary; a failed run's files are named and marked partial.
+
+    Parameters
+    ----------
+    out
+        The output folder (made if missing).
+    result
+        The run's result, or ``None`` where it failed before any output.
+    outputs
+        The columns to write.
+    partial
+        The run failed: write ``*.partial.csv`` and mark the summary.
+    plot
+        Also plot the outputs.
+    """
     out.mkdir(parents=True, exist_ok=True)
     if partial:
         (out / "timeseries.csv").unlink(missing_ok=True)  # never leave a stale complete file
@@ -186,6 +257,7 @@ def write_outputs(out: Path, result: Result | None, outputs: list[str], partial:
             json.dump(summary, handle, indent=2)
         return
     (out / "timeseries.partial.csv").unlink(missing_ok=True)
+    assert result is not None  # only a failed (partial) run may have none
     result.to_csv(out / "timeseries.csv", outputs)
     result.write_summary(out / "summary.json", outputs)
     if plot:

@@ -17,7 +17,7 @@ import yaml
 from bondlift.cli.graph_commands import located
 from bondlift.cli.progress import SimulationProgress
 from bondlift.errors import BondliftError, ModelError
-from bondlift.io.files import atomic_write
+from bondlift.io.files import atomic_write, default_output
 from bondlift.io.netlist import SimulationOptions, netlist_dict
 from bondlift.io.yamlfile import load_yaml, read_text
 from bondlift.scissor.presets import load_preset, preset_names
@@ -31,7 +31,13 @@ from bondlift.scissor.spec import LiftSpec, load_lift, with_overrides
 
 
 def register(commands: argparse._SubParsersAction) -> None:
-    """Add the lift commands to the ``bondlift`` parser."""
+    """Add the lift commands to the ``bondlift`` parser.
+
+    Parameters
+    ----------
+    commands
+        The subcommands of the ``bondlift`` parser.
+    """
     kinematics = commands.add_parser("kinematics", help="closed-form kinematics and statics "
                                      "of a lift over a range of heights")
     _add_lift_source(kinematics)
@@ -63,7 +69,13 @@ def _add_lift_source(parser: argparse.ArgumentParser) -> None:
 
 
 def lift_source(arguments: argparse.Namespace) -> tuple[LiftSpec, str]:
-    """The lift description named on the command line, and a label for messages."""
+    """The lift description named on the command line, and a label for messages.
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line.
+    """
     if getattr(arguments, "preset", None):
         given = getattr(arguments, "lift", None) or getattr(arguments, "file", None)
         if given is not None:
@@ -77,7 +89,13 @@ def lift_source(arguments: argparse.Namespace) -> tuple[LiftSpec, str]:
 
 
 def is_lift_file(path: Path) -> bool:
-    """True if ``path`` is a YAML mapping with a top-level ``scissor_lift`` key."""
+    """True if ``path`` is a YAML mapping with a top-level ``scissor_lift`` key.
+
+    Parameters
+    ----------
+    path
+        A YAML file.
+    """
     try:
         data = load_yaml(read_text(path))
     except BondliftError:
@@ -87,10 +105,16 @@ def is_lift_file(path: Path) -> bool:
 
 # ------------------------------------------------------------------ simulate
 def simulate_command(arguments: argparse.Namespace) -> int:
-    """``bondlift simulate`` of a lift file or preset: outputs and report.html."""
+    """``bondlift simulate`` of a lift file or preset: outputs and report.html.
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line.
+    """
     spec, label = lift_source(arguments)
     spec = located(label, lambda: with_command_line(spec, arguments))
-    out = arguments.out or Path("bondlift-out") / spec.name
+    out = arguments.out or default_output(spec.name)
     lift_run, artifacts = simulate_lift(spec, label, out, quiet=arguments.quiet,
                                         animation=not arguments.no_animation)
     report = write_report(out, spec, {"run": artifacts})
@@ -105,8 +129,10 @@ SCENARIO_OPTIONS = {"t_end": "scenario.duration", "dt_out": "scenario.output_ste
 
 
 def with_command_line(spec: LiftSpec, arguments: argparse.Namespace) -> LiftSpec:
-    """``spec`` with ``--t-end``, ``--dt-out``, ``--rtol`` and ``--atol`` applied, checked
-    as the lift file's values are; ``--method`` is refused (lifts run CVODES BDF).
+    """``spec`` with ``--t-end``, ``--dt-out``, ``--rtol`` and ``--atol`` applied.
+
+    They are checked as the lift file's values are; ``--method`` is refused (lifts run
+    CVODES BDF).
 
     Parameters
     ----------
@@ -125,8 +151,28 @@ def with_command_line(spec: LiftSpec, arguments: argparse.Namespace) -> LiftSpec
 
 def simulate_lift(spec: LiftSpec, label: str, out: Path, *, quiet: bool,
                   animation: bool = True, name: str = "", figures: bool = True):
-    """Simulate with a progress bar; the library writes the outputs (and, on failure,
-    the partial files). Returns the run and its :class:`Artifacts`."""
+    """Simulate with a progress bar; the library writes the outputs.
+
+    Simulate with a progress bar; the library writes the outputs (and, on failure, the
+    partial files). Returns the run and its :class:`Artifacts`.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+    label
+        The lift's source, for messages.
+    out
+        The output folder.
+    quiet
+        No progress bar.
+    animation
+        Also write the animation.
+    name
+        Name of the run, prefixing its files.
+    figures
+        Also write the figures.
+    """
     from bondlift.reporting.outputs import simulate_and_write
 
     prepared = located(label, lambda: prepare(spec))
@@ -138,7 +184,19 @@ def simulate_lift(spec: LiftSpec, label: str, out: Path, *, quiet: bool,
 
 
 def write_report(out: Path, spec: LiftSpec, runs: dict, **options) -> Path:
-    """report.html of ``runs`` (name -> Artifacts) in ``out``."""
+    """report.html of ``runs`` (name -> Artifacts) in ``out``.
+
+    Parameters
+    ----------
+    out
+        The output folder.
+    spec
+        The lift.
+    runs
+        Run name to its :class:`Artifacts`.
+    **options
+        Passed on to :func:`write_lift_report`.
+    """
     from bondlift.reporting.lift_report import RunMetadata, write_lift_report
 
     return write_lift_report(out / "report.html", spec, runs, metadata=RunMetadata.now(),
@@ -146,7 +204,17 @@ def write_report(out: Path, spec: LiftSpec, runs: dict, **options) -> Path:
 
 
 def print_summary(name: str, lift_run: LiftRun, report: Path) -> None:
-    """One line of the run's main numbers, then its warnings."""
+    """One line of the run's main numbers, then its warnings.
+
+    Parameters
+    ----------
+    name
+        The run's name.
+    lift_run
+        The run.
+    report
+        The report file, named in the line.
+    """
     s = lift_run.summary
 
     def show(value, unit, fmt=".3g"):
@@ -165,7 +233,13 @@ def print_summary(name: str, lift_run: LiftRun, report: Path) -> None:
 
 # ------------------------------------------------------------------ demo
 def demo_command(arguments: argparse.Namespace) -> int:
-    """``bondlift demo``: the library's demo into ``--out``; print where the report is."""
+    """``bondlift demo``: the library's demo into ``--out``; print where the report is.
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line.
+    """
     from bondlift.reporting.demo import PRESET, run_demo
 
     def progress(label: str, duration: float) -> SimulationProgress:
@@ -187,7 +261,13 @@ def demo_command(arguments: argparse.Namespace) -> int:
 
 # ------------------------------------------------------------------ kinematics
 def parse_heights(text: str) -> np.ndarray:
-    """``"4:6:21"`` -> 21 heights from 4 m to 6 m."""
+    """``"4:6:21"`` -> 21 heights from 4 m to 6 m.
+
+    Parameters
+    ----------
+    text
+        ``FROM:TO:N``, heights in m.
+    """
     try:
         start, stop, count = text.split(":")
         values = np.linspace(float(start), float(stop), int(count))
@@ -199,6 +279,13 @@ def parse_heights(text: str) -> np.ndarray:
 
 
 def kinematics_command(arguments: argparse.Namespace) -> int:
+    """``bondlift kinematics``: closed-form kinematics and statics over heights.
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line.
+    """
     spec, label = lift_source(arguments)
     if arguments.heights is None:
         low, high = sorted((spec.scenario.initial_height, spec.scenario.target_height))
@@ -218,6 +305,13 @@ def kinematics_command(arguments: argparse.Namespace) -> int:
 
 
 def presets_command(arguments: argparse.Namespace) -> int:
+    """``bondlift presets``: the presets, one line each.
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line.
+    """
     for name in preset_names():
         spec = load_preset(name)
         first = spec.description.strip().splitlines()[0] if spec.description else ""
@@ -226,6 +320,13 @@ def presets_command(arguments: argparse.Namespace) -> int:
 
 
 def export_command(arguments: argparse.Namespace) -> int:
+    """``bondlift export``: the generated bond graph as a netlist.
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line.
+    """
     spec, label = lift_source(arguments)
     prepared = located(label, lambda: prepare(spec))
     write_export(prepared, arguments.output)
@@ -235,7 +336,15 @@ def export_command(arguments: argparse.Namespace) -> int:
 
 
 def write_export(prepared: PreparedLift, path: Path) -> None:
-    """The generated graph as a netlist, starting from the same equilibrium state."""
+    """The generated graph as a netlist, starting from the same equilibrium state.
+
+    Parameters
+    ----------
+    prepared
+        The prepared lift.
+    path
+        The netlist file to write.
+    """
     from bondlift.scissor.simulation import SERIES_COLUMNS, pin_force_columns
 
     spec = prepared.spec

@@ -23,6 +23,7 @@ from rich.progress import (
     MofNCompleteColumn,
     Progress,
     ProgressColumn,
+    TaskID,
     TextColumn,
     TimeRemainingColumn,
 )
@@ -30,7 +31,7 @@ from rich.text import Text
 
 from bondlift.cli.lift_commands import lift_source, located
 from bondlift.errors import ModelError
-from bondlift.io.files import atomic_write
+from bondlift.io.files import atomic_write, default_output
 from bondlift.io.liftfile import LiftSpec, lift_to_dict, save_lift, with_overrides
 from bondlift.scissor.studies.designs import (
     check_keys,
@@ -54,7 +55,13 @@ UNITS = {"peak_motor_torque": "N*m", "rms_motor_torque": "N*m", "peak_motor_curr
 
 
 def register(commands: argparse._SubParsersAction) -> None:
-    """Add ``size``, ``sweep`` and ``tune`` to the ``bondlift`` parser."""
+    """Add ``size``, ``sweep`` and ``tune`` to the ``bondlift`` parser.
+
+    Parameters
+    ----------
+    commands
+        The subcommands of the ``bondlift`` parser.
+    """
     size = commands.add_parser(
         "size", help="motor sizing: peak/RMS torque, current, power and time to target "
         "over a grid of designs", description="Run the move for every design of a grid "
@@ -138,7 +145,15 @@ def _add_common(parser: argparse.ArgumentParser) -> None:
 
 # ------------------------------------------------------------------ shared steps
 def study_base(spec: LiftSpec, arguments: argparse.Namespace) -> LiftSpec:
-    """The lift every design starts from: ``--set``, then ``--move``/``--profile``."""
+    """The lift every design starts from: ``--set``, then ``--move``/``--profile``.
+
+    Parameters
+    ----------
+    spec
+        The lift file's lift.
+    arguments
+        The parsed command line.
+    """
     overrides: dict[str, Any] = {}
     for text in arguments.set:
         key, sep, value = text.partition("=")
@@ -174,12 +189,20 @@ class _Rate(ProgressColumn):
 
 
 class StudyProgress:
-    """A progress bar of designs finished, with their rate and the time remaining."""
+    """A progress bar of designs finished, with their rate and the time remaining.
+
+    Parameters
+    ----------
+    label
+        What is run, shown before the bar.
+    quiet
+        Show nothing.
+    """
 
     def __init__(self, label: str, quiet: bool = False) -> None:
         self.label, self.quiet = label, quiet
         self.progress: Progress | None = None
-        self.task = None
+        self.task: TaskID | None = None
         self.start = 0
 
     def __enter__(self) -> StudyProgress:
@@ -196,7 +219,8 @@ class StudyProgress:
             self.progress.start()
             self.task = self.progress.add_task(self.label, total=total, completed=done)
             return
-        self.progress.update(self.task, completed=done, total=total)
+        if self.task is not None:
+            self.progress.update(self.task, completed=done, total=total)
 
     def __exit__(self, *exc_info: object) -> None:
         if self.progress is not None:
@@ -205,7 +229,21 @@ class StudyProgress:
 
 def execute(study: Study, out: Path, arguments: argparse.Namespace, label: str,
             command: str) -> StudyOutcome:
-    """Run ``study`` into ``out`` on the executor the command line chose."""
+    """Run ``study`` into ``out`` on the executor the command line chose.
+
+    Parameters
+    ----------
+    study
+        The designs to run.
+    out
+        The study folder.
+    arguments
+        The parsed command line.
+    label
+        The lift's source, for messages.
+    command
+        The command's name, recorded in the manifest.
+    """
     manifest = {"command": command, "argv": sys.argv[1:], "lift": lift_to_dict(study.base)}
     with open_executor(arguments.workers, arguments.scheduler) as executor, \
             StudyProgress(f"{command} {study.base.name}", arguments.quiet) as progress:
@@ -238,6 +276,13 @@ def _stem(key: str) -> str:
 
 # ------------------------------------------------------------------ size
 def size_command(arguments: argparse.Namespace) -> int:
+    """``bondlift size``: motor sizing over a grid of designs.
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line.
+    """
     spec, label = lift_source(arguments)
     base = located(label, lambda: study_base(spec, arguments))
     if base.drive.type == "force":
@@ -256,7 +301,7 @@ def size_command(arguments: argparse.Namespace) -> int:
     study = size_study(base, grid_designs(axes), rated_torque=arguments.rated_torque,
                        max_torque=arguments.max_torque, max_current=arguments.max_current,
                        max_power=arguments.max_power, inverse=arguments.inverse or None)
-    out = arguments.out or Path("bondlift-out") / f"{base.name}-size"
+    out = arguments.out or default_output(base.name, "size")
     outcome = execute(study, out, arguments, label, "size")
     write_size_plots(outcome, out)
     _report_outcome(outcome, out, "size", arguments.quiet)
@@ -264,7 +309,15 @@ def size_command(arguments: argparse.Namespace) -> int:
 
 
 def write_size_plots(outcome: StudyOutcome, out: Path) -> list[Path]:
-    """Motor torque against link length (or the first varied key), one curve per other."""
+    """Motor torque against link length (or the first varied key), one curve per other.
+
+    Parameters
+    ----------
+    outcome
+        The finished study.
+    out
+        The study folder.
+    """
     from bondlift.reporting.plots import save_figure
     from bondlift.scissor.studies.figures import torque_against_key
 
@@ -281,6 +334,13 @@ def write_size_plots(outcome: StudyOutcome, out: Path) -> list[Path]:
 
 # ------------------------------------------------------------------ sweep
 def sweep_command(arguments: argparse.Namespace) -> int:
+    """``bondlift sweep``: any metrics over a grid or a sample of designs.
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line.
+    """
     spec, label = lift_source(arguments)
     base = located(label, lambda: study_base(spec, arguments))
     if arguments.samples is not None:
@@ -309,7 +369,7 @@ def sweep_command(arguments: argparse.Namespace) -> int:
                 raise ModelError(f"unknown metric {metric!r} (metrics: "
                                  f"{', '.join(ALL_METRICS)})", "--metrics")
     study = Study(base, designs, {"kind": "sweep"}, columns)
-    out = arguments.out or Path("bondlift-out") / f"{base.name}-sweep"
+    out = arguments.out or default_output(base.name, "sweep")
     outcome = execute(study, out, arguments, label, "sweep")
     _report_outcome(outcome, out, "sweep", arguments.quiet)
     return 0
@@ -317,13 +377,20 @@ def sweep_command(arguments: argparse.Namespace) -> int:
 
 # ------------------------------------------------------------------ tune
 def tune_command(arguments: argparse.Namespace) -> int:
+    """``bondlift tune``: PID gains by optimisation under overshoot, voltage and torque limits.
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line.
+    """
     from bondlift.scissor.studies.tuning import tune
 
     spec, label = lift_source(arguments)
     base = located(label, lambda: study_base(spec, arguments))
     limits = {"max_overshoot": arguments.max_overshoot, "max_torque": arguments.max_torque,
               "max_current": arguments.max_current, "max_voltage": arguments.max_voltage}
-    out = arguments.out or Path("bondlift-out") / f"{base.name}-tune"
+    out = arguments.out or default_output(base.name, "tune")
     out.mkdir(parents=True, exist_ok=True)
     with open_executor(arguments.workers, arguments.scheduler) as executor, \
             StudyProgress(f"tune {base.name}", arguments.quiet) as progress:
@@ -342,7 +409,19 @@ def tune_command(arguments: argparse.Namespace) -> int:
 
 
 def write_tuning_report(base: LiftSpec, tuned: LiftSpec, outcome, out: Path) -> None:
-    """Step responses of both gain sets, report.html, tuned.yaml and tuning.json."""
+    """Step responses of both gain sets, report.html, tuned.yaml and tuning.json.
+
+    Parameters
+    ----------
+    base
+        The lift with its original gains.
+    tuned
+        The lift with the tuned gains.
+    outcome
+        The tuning's outcome.
+    out
+        The output folder.
+    """
     from bondlift.reporting.plots import save_figure
     from bondlift.reporting.report import write_report
     from bondlift.scissor.simulation import prepare, run

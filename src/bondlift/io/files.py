@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -52,3 +53,30 @@ def atomic_write(path: str | Path, mode: str = "w", **kwargs) -> Iterator[IO]:
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
+
+
+DEFAULT_OUTPUT = Path("bondlift-out")
+"""Where a command writes when no ``--out`` is given: ``bondlift-out/NAME``."""
+
+
+def default_output(name: str, suffix: str = "") -> Path:
+    """``bondlift-out/NAME[-SUFFIX]`` with ``name`` made safe as one folder name.
+
+    A model's name comes from its file: ``../../x`` or ``/etc`` must not take a command
+    outside the working folder. Anything but letters, digits, ``.``, ``_`` and ``-``
+    becomes ``_``, and leading dots are dropped.
+
+    Parameters
+    ----------
+    name
+        The lift's or netlist's name.
+    suffix
+        A suffix such as ``size`` (a study's kind).
+
+    Returns
+    -------
+    Path
+        Below :data:`DEFAULT_OUTPUT`.
+    """
+    safe = re.sub(r"[^A-Za-z0-9._-]+", "_", str(name)).lstrip(".")[:80] or "model"
+    return DEFAULT_OUTPUT / (f"{safe}-{suffix}" if suffix else safe)
