@@ -128,9 +128,7 @@ OBJECTS = public_objects()
 # pipeline out of the command line) and whose docstrings are fixed with it: their
 # problems are reported as expected failures. Take a package out once it passes.
 PENDING = {
-    "bondlift.cli": "the command line, being reduced to parsing and printing (issue 11)",
     "bondlift.io.liftfile": "lift files, generated from the lift data model (issue 11)",
-    "bondlift.reporting": "reporting, being finished with the pipeline (issue 11)",
     "bondlift.scissor": "the lift application, being redesigned (issue 11)",
 }
 

@@ -9,12 +9,13 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from bondlift.errors import BondliftError, SimulationError
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # one line, exit 2 (argparse prints usage too)
+    def error(self, message: str) -> NoReturn:  # one line, exit 2 (argparse prints usage too)
         sys.stderr.write(f"bondlift: error: {message} (see bondlift {self._subcommand()}--help)\n")
         raise SystemExit(2)
 
@@ -24,6 +25,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``bondlift`` argument parser with every command registered."""
     from bondlift import __version__
     from bondlift.cli import (
         diagram_commands,
@@ -46,7 +48,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; return the exit code."""
+    """Run the command line; return the exit code.
+
+    Parameters
+    ----------
+    argv
+        The arguments, without the program name; default ``sys.argv[1:]``.
+    """
     parser = build_parser()
     arguments = parser.parse_args(argv)
     if arguments.command is None:

@@ -7,7 +7,7 @@ import time
 from types import TracebackType
 
 from rich.console import Console
-from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+from rich.progress import BarColumn, Progress, TaskID, TextColumn, TimeRemainingColumn
 
 
 class SimulationProgress:
@@ -29,7 +29,7 @@ class SimulationProgress:
         self.label, self.total, self.quiet, self.delay = label, total, quiet, delay
         self.started = time.perf_counter()
         self.progress: Progress | None = None
-        self.task = None
+        self.task: TaskID | None = None
 
     def __enter__(self) -> SimulationProgress:
         return self
@@ -46,7 +46,8 @@ class SimulationProgress:
                                      console=Console(file=sys.stderr), transient=True)
             self.progress.start()
             self.task = self.progress.add_task(self.label, total=self.total)
-        self.progress.update(self.task, completed=reached)
+        if self.task is not None:
+            self.progress.update(self.task, completed=reached)
 
     def __exit__(self, kind: type[BaseException] | None, value: BaseException | None,
                  traceback: TracebackType | None) -> None:

@@ -13,9 +13,11 @@ import os
 import tempfile
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 from matplotlib.animation import PillowWriter
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.patches import Rectangle
 from PIL import Image  # a matplotlib dependency
 
@@ -30,7 +32,15 @@ STEEL = "0.2"
 
 
 def frame_indices(count: int, max_frames: int) -> np.ndarray:
-    """``min(max_frames, count)`` distinct sample indices spread evenly from first to last."""
+    """``min(max_frames, count)`` distinct sample indices spread evenly from first to last.
+
+    Parameters
+    ----------
+    count
+        Number of samples of the series, at least 1.
+    max_frames
+        Most frames to draw, at least 1.
+    """
     if count < 1:
         raise ValueError("the series is empty")
     if max_frames < 1:
@@ -44,6 +54,15 @@ def frame_indices(count: int, max_frames: int) -> np.ndarray:
 
 def mechanism_segments(theta: float, stages: int, length: float) -> dict[str, np.ndarray]:
     """Points of the lift at link angle ``theta`` (rad).
+
+    Parameters
+    ----------
+    theta
+        Link angle to the horizontal (rad).
+    stages
+        Number of scissor stages.
+    length
+        Pin-to-pin link length L (m).
 
     Returns
     -------
@@ -137,14 +156,16 @@ class _BlitPillowWriter(PillowWriter):
     def grab_frame(self, **savefig_kwargs) -> None:
         if savefig_kwargs:
             raise TypeError("savefig keywords do not apply to blitted frames")
-        pixels = np.asarray(self.fig.canvas.buffer_rgba())[..., :3]
+        canvas = cast(FigureCanvasAgg, self.fig.canvas)  # figures here have their own Agg
+        pixels = np.asarray(canvas.buffer_rgba())[..., :3]
         frame = Image.fromarray(np.ascontiguousarray(pixels), "RGB")
         if self._palette is None:
             self._palette = frame.quantize(colors=96, method=Image.Quantize.MEDIANCUT,
                                            dither=Image.Dither.NONE)
-            self._frames.append(self._palette)
+            self._frames.append(self._palette)  # type: ignore[attr-defined]  # made in setup()
         else:
-            self._frames.append(frame.quantize(palette=self._palette,
+            self._frames.append(frame.quantize(  # type: ignore[attr-defined]  # from setup()
+                palette=self._palette,
                                                dither=Image.Dither.NONE))
 
 
@@ -186,8 +207,8 @@ class _Frame:
                         for _ in range(stages)]
         self.links_b = [ax.plot([], [], color=LINK_B, lw=3.0, solid_capstyle="round")[0]
                         for _ in range(stages)]
-        pin_style = {"ls": "none", "marker": "o", "ms": 6, "mfc": "white", "mec": STEEL,
-                     "mew": 1.5, "zorder": 5}
+        pin_style: dict[str, Any] = {"ls": "none", "marker": "o", "ms": 6, "mfc": "white",
+                                     "mec": STEEL, "mew": 1.5, "zorder": 5}
         self.pins = ax.plot([], [], **pin_style)[0]
         self.cross = ax.plot([], [], **{**pin_style, "ms": 7, "mfc": "gold"})[0]
         self.platform_length = s_max + 0.3 * L
@@ -221,13 +242,13 @@ class _Frame:
 
     def draw_background(self) -> None:
         """Draw and cache everything that does not move (axes, ticks, ground, curves)."""
-        canvas = self.figure.canvas
+        canvas = cast(FigureCanvasAgg, self.figure.canvas)  # its own Agg (new_figure)
         canvas.draw()
         self._background = canvas.copy_from_bbox(self.figure.bbox)
 
     def update(self, theta: float, index: int) -> None:
         points = mechanism_segments(theta, self.stages, self.length)
-        s, top = points["s"], points["H"]
+        s, top = float(points["s"]), float(points["H"])
         for line, (start, end) in zip(self.links_a, points["A"], strict=True):
             line.set_data([start[0], end[0]], [start[1], end[1]])
         for line, (start, end) in zip(self.links_b, points["B"], strict=True):
@@ -246,6 +267,6 @@ class _Frame:
         self.marker.set_data([t], [height])
         if self._background is None:
             self.draw_background()
-        self.figure.canvas.restore_region(self._background)
+        cast(FigureCanvasAgg, self.figure.canvas).restore_region(self._background)
         for artist in self.moving:
             self.figure.draw_artist(artist)

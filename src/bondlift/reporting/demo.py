@@ -77,7 +77,17 @@ class DemoOutcome:
 
 
 def paper_move(spec: LiftSpec, target: float, formulation: str) -> LiftSpec:
-    """``spec`` moving from 5 m to ``target`` (m) with ``formulation``."""
+    """``spec`` moving from 5 m to ``target`` (m) with ``formulation``.
+
+    Parameters
+    ----------
+    spec
+        The lift (the paper's preset).
+    target
+        Target platform height (m).
+    formulation
+        ``"exact"`` or ``"parasitic"`` pins.
+    """
     scenario = replace(spec.scenario, initial_height=INITIAL_HEIGHT, target_height=target,
                        formulation=formulation)
     return replace(spec, scenario=scenario)
@@ -89,8 +99,16 @@ def _with_length(spec: LiftSpec, length: float) -> LiftSpec:
 
 
 def pin_ringing(series: Mapping[str, np.ndarray]) -> float | None:
-    """The largest RMS (N) of a pin's resultant about its own moving average after
-    :data:`RINGING_AFTER`: oscillation faster than the motion, on the output samples."""
+    """The largest RMS (N) of a pin's resultant about its own moving average.
+
+    The largest RMS (N) of a pin's resultant about its own moving average after
+    :data:`RINGING_AFTER`: oscillation faster than the motion, on the output samples.
+
+    Parameters
+    ----------
+    series
+        The run's time series with its ``pin_force_*`` columns (N).
+    """
     time = np.asarray(series["time"], dtype=float)
     later = time >= time[0] + RINGING_AFTER
     if later.sum() <= RINGING_WINDOW:
@@ -108,7 +126,17 @@ def pin_ringing(series: Mapping[str, np.ndarray]) -> float | None:
 
 def sizing_study(spec: LiftSpec, lengths: tuple[float, ...] = LINK_LENGTHS,
                  progress: Progress | None = None) -> tuple[SizingRow, ...]:
-    """Peak and RMS motor torque of the up move for each link length (m)."""
+    """Peak and RMS motor torque of the up move for each link length (m).
+
+    Parameters
+    ----------
+    spec
+        The lift; its up move is run for each length.
+    lengths
+        Link lengths L (m).
+    progress
+        Progress display for each run, or ``None`` for none.
+    """
     base = paper_move(spec, MOVES["up"], "exact")
     prepared = prepare(base)
     rows = []
@@ -134,7 +162,13 @@ def _silent(label: str, duration: float) -> AbstractContextManager[None]:
 
 
 def plot_sizing(rows: tuple[SizingRow, ...]):
-    """Peak motor torque, and RMS and static holding torque, against link length."""
+    """Peak motor torque, and RMS and static holding torque, against link length.
+
+    Parameters
+    ----------
+    rows
+        The rows of :func:`sizing_study`.
+    """
     figure = new_figure(9.0, 3.6)
     peak_axis, rms_axis = figure.subplots(1, 2)
     lengths = [row.link_length for row in rows]

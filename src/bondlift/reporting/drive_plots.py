@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -26,8 +27,9 @@ MOTOR_PANELS = (
     ("motor_speed", "motor speed (rad/s)"),
 )
 MOTOR_COLUMNS = ("motor_speed", "motor_current", "motor_voltage", "motor_torque")
-_LIMIT = {"lw": 1.1, "ls": ":", "color": "tab:red"}
-_RATING = {"lw": 1.1, "ls": "--", "color": "tab:green"}
+# line properties for matplotlib (keyword arguments of several types)
+_LIMIT: dict[str, Any] = {"lw": 1.1, "ls": ":", "color": "tab:red"}
+_RATING: dict[str, Any] = {"lw": 1.1, "ls": "--", "color": "tab:green"}
 
 
 @dataclass(frozen=True)
@@ -64,7 +66,13 @@ def _values(series: Series, name: str) -> np.ndarray:
 
 
 def has_motor(series: Series) -> bool:
-    """Whether ``series`` carries motor data (a force drive leaves the columns NaN)."""
+    """Whether ``series`` carries motor data (a force drive leaves the columns NaN).
+
+    Parameters
+    ----------
+    series
+        The run's time series: column name to values (``timeseries.csv``'s columns).
+    """
     return any(name in series and bool(np.any(np.isfinite(np.asarray(series[name], float))))
                for name in MOTOR_COLUMNS)
 
@@ -72,6 +80,15 @@ def has_motor(series: Series) -> bool:
 def plot_motor(series: Series, limits: MotorLimits | None = None,
                title: str | None = "DC motor") -> Figure | None:
     """Motor torque, current, voltage and speed in four panels, with their limits.
+
+    Parameters
+    ----------
+    series
+        The run's time series: column name to values (``timeseries.csv``'s columns).
+    limits
+        Motor constants, limits and ratings drawn as lines; default none.
+    title
+        The figure title, or ``None`` for none.
 
     Returns
     -------
@@ -108,6 +125,15 @@ def voltage_limit_line(limits: MotorLimits, speed: np.ndarray, sign: float = 1.0
     """Steady torque reachable at the voltage limit: ``K (±V - K w) / R`` (N·m).
 
     ``None`` when the motor constants or the limit are not known.
+
+    Parameters
+    ----------
+    limits
+        Torque constant K (N m/A), armature resistance R (ohm) and voltage limit V (V).
+    speed
+        Motor speeds w (rad/s).
+    sign
+        +1 for the line at +V, -1 for -V.
     """
     k, r, v = limits.torque_constant, limits.resistance, limits.voltage_limit
     if k is None or r is None or v is None or r <= 0:
@@ -151,6 +177,20 @@ def plot_torque_speed(series: Series, limits: MotorLimits | None = None, *,
     :class:`bondlift.scissor.ratings.TorqueSpeedEnvelope`), the motor's peak and
     continuous envelopes instead. ``peak_torque`` (N·m, the summary's peak of the
     continuous solution, which the output samples may step over) is drawn as a line.
+
+    Parameters
+    ----------
+    series
+        The run's time series: column name to values (``timeseries.csv``'s columns).
+    limits
+        Motor constants, limits and ratings; default none.
+    peak_torque
+        Peak motor torque of the continuous solution (N m), drawn as a line, or ``None``.
+    envelope
+        The motor's peak and continuous torque-speed envelopes, drawn instead of the
+        voltage-limit lines, or ``None``.
+    title
+        The figure title, or ``None`` for none.
 
     Returns
     -------
@@ -222,6 +262,13 @@ def plot_energy(series: Series, title: str | None = "Power and energy") -> Figur
     The energy is the trapezoidal integral of the output samples (the summary's
     ``energy_drawn`` integrates the continuous solution); positive power flows from the
     supply into the motor, negative power is regenerated.
+
+    Parameters
+    ----------
+    series
+        The run's time series: column name to values (``timeseries.csv``'s columns).
+    title
+        The figure title, or ``None`` for none.
 
     Returns
     -------

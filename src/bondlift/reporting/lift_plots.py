@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, TypeGuard
 
 import numpy as np
 from matplotlib import colormaps
@@ -26,6 +26,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
+from matplotlib.typing import ColorType
 
 from bondlift.reporting.plots import new_figure
 
@@ -51,9 +52,10 @@ PIN_FORCE = re.compile(r"^pin_force_(?P<joint>.+)_(?P<axis>[xy])$")
 SPIKE_RATIO = 4.0
 """An acceleration peak this many times the 98th percentile of the move's is a spike."""
 
-_LINE = {"lw": 1.4}
-_REFERENCE = {"lw": 1.1, "ls": "--", "color": "0.35"}
-_LIMIT = {"lw": 1.1, "ls": ":", "color": "tab:red"}
+# line properties for matplotlib (keyword arguments of several types)
+_LINE: dict[str, Any] = {"lw": 1.4}
+_REFERENCE: dict[str, Any] = {"lw": 1.1, "ls": "--", "color": "0.35"}
+_LIMIT: dict[str, Any] = {"lw": 1.1, "ls": ":", "color": "tab:red"}
 
 
 def _column(series: Series, name: str) -> np.ndarray:
@@ -62,7 +64,7 @@ def _column(series: Series, name: str) -> np.ndarray:
     return np.asarray(series[name], dtype=float)
 
 
-def _finite(values: np.ndarray | None) -> bool:
+def _finite(values: np.ndarray | None) -> TypeGuard[np.ndarray]:
     return values is not None and bool(np.any(np.isfinite(values)))
 
 
@@ -72,7 +74,19 @@ def _optional(series: Series, name: str) -> np.ndarray | None:
 
 def panels(count: int, title: str | None, height: float = 1.9,
            width: float = 7.0) -> tuple[Figure, list[Axes]]:
-    """A figure of ``count`` panels stacked on a shared time axis, gridded."""
+    """A figure of ``count`` panels stacked on a shared time axis, gridded.
+
+    Parameters
+    ----------
+    count
+        Number of panels.
+    title
+        The figure title, or ``None`` for none.
+    height
+        Height of one panel (inches).
+    width
+        Width of the figure (inches).
+    """
     figure = new_figure(width, height * count + 0.9)
     axes = figure.subplots(count, 1, sharex=True, squeeze=False)
     column = list(axes[:, 0])
@@ -90,6 +104,17 @@ def plot_readable(axis: Axes, time: np.ndarray, values: np.ndarray, **style) -> 
     When the peak is more than :data:`SPIKE_RATIO` times the 98th percentile of
     ``|values|`` and the spike lies in the first fifth of the run, the axis is limited to
     the rest of the move and an inset shows the spike at full scale.
+
+    Parameters
+    ----------
+    axis
+        The axes to draw on.
+    time
+        Times (s).
+    values
+        Values at those times.
+    **style
+        Line properties, over the default line style.
 
     Returns
     -------
@@ -129,7 +154,8 @@ def plot_readable(axis: Axes, time: np.ndarray, values: np.ndarray, **style) -> 
 
 
 def _plot_height_on(axis: Axes, series: Series, label: str = "platform height",
-                    color: str | None = None, reference_label: str | None = "reference") -> None:
+                    color: ColorType | None = None,
+                    reference_label: str | None = "reference") -> None:
     time = _column(series, "time")
     (line,) = axis.plot(time, _column(series, "platform_height"), label=label, color=color,
                         **_LINE)
@@ -167,6 +193,13 @@ def plot_height(series: Series, title: str | None = "Platform height") -> Figure
 def plot_slider(series: Series, title: str | None = "Driving link (slider)") -> Figure:
     """Slider (driving-link) position, velocity and acceleration in three panels.
 
+    Parameters
+    ----------
+    series
+        The run's time series: column name to values (``timeseries.csv``'s columns).
+    title
+        The figure title, or ``None`` for none.
+
     Returns
     -------
     matplotlib.figure.Figure
@@ -183,7 +216,13 @@ def plot_slider(series: Series, title: str | None = "Driving link (slider)") -> 
 
 
 def move_direction(series: Series) -> str:
-    """``"up"`` or ``"down"``: where the reference (or else the platform) goes."""
+    """``"up"`` or ``"down"``: where the reference (or else the platform) goes.
+
+    Parameters
+    ----------
+    series
+        The run's time series: column name to values (``timeseries.csv``'s columns).
+    """
     reference = _optional(series, "reference_height")
     height = reference if _finite(reference) else _column(series, "platform_height")
     finite = height[np.isfinite(height)]
@@ -197,6 +236,13 @@ def plot_paper_figures(series: Series, title: str | None = None) -> Figure:
     displacement, velocity and acceleration, labelled with the paper's figure numbers
     (10-13 for a move up, 14-17 down). The acceleration is drawn with
     :func:`plot_readable`.
+
+    Parameters
+    ----------
+    series
+        The run's time series: column name to values (``timeseries.csv``'s columns).
+    title
+        The figure title; ``None`` names the paper's figures of the move.
 
     Returns
     -------
@@ -245,6 +291,8 @@ def plot_speed_limits(series: Series, *, speed_limit: float | None = None,
     peak
         (time s, speed m/s) of the peak speed of the continuous solution (the summary's),
         marked: the output samples may step over it.
+    title
+        The figure title, or ``None`` for none.
 
     Returns
     -------
@@ -283,6 +331,11 @@ def pin_force_columns(series: Series) -> dict[str, dict[str, str]]:
 
     Joints keep the order of the columns (base to platform for a lift's time series); a
     joint may have one axis only (the platform roller carries vertical force only).
+
+    Parameters
+    ----------
+    series
+        The run's time series: column name to values (``timeseries.csv``'s columns).
     """
     joints: dict[str, dict[str, str]] = {}
     for name in series:
@@ -293,13 +346,24 @@ def pin_force_columns(series: Series) -> dict[str, dict[str, str]]:
 
 
 def pin_force_magnitudes(series: Series) -> dict[str, np.ndarray]:
-    """``{joint: |F| over time}`` (N), the resultant of each joint's components."""
+    """``{joint: |F| over time}`` (N), the resultant of each joint's components.
+
+    Parameters
+    ----------
+    series
+        The run's time series: column name to values (``timeseries.csv``'s columns).
+    """
     return {joint: np.sqrt(sum(_column(series, c) ** 2 for c in axes.values()))
             for joint, axes in pin_force_columns(series).items()}
 
 
-def pin_force_envelope(series: Series) -> list[dict[str, float | str]]:
+def pin_force_envelope(series: Series) -> list[dict[str, Any]]:
     """The largest resultant force of every joint over the output samples.
+
+    Parameters
+    ----------
+    series
+        The run's time series: column name to values (``timeseries.csv``'s columns).
 
     Returns
     -------
@@ -327,6 +391,13 @@ def _joint_style(index: int) -> dict:
 
 def plot_pin_forces(series: Series, title: str | None = "Pin forces") -> Figure | None:
     """Pin (joint) forces: x components, y components and magnitude, one colour per joint.
+
+    Parameters
+    ----------
+    series
+        The run's time series: column name to values (``timeseries.csv``'s columns).
+    title
+        The figure title, or ``None`` for none.
 
     Returns
     -------
@@ -378,6 +449,8 @@ def plot_pin_force_envelope(series: Series, peaks: Mapping[str, Mapping] | None 
         ``{joint: {"max_force": N, "time": s, "platform_height": m}}``, the peaks of the
         continuous solution (the summary's ``structure.pin_forces``); default: the peaks
         of the output samples.
+    title
+        The figure title, or ``None`` for none.
 
     Returns
     -------
@@ -406,7 +479,7 @@ def plot_pin_force_envelope(series: Series, peaks: Mapping[str, Mapping] | None 
     axis.barh(positions, peaks_kn, height=0.35, color="tab:blue",
               label=f"peak resultant |F| ({source})")
     for position, row, peak in zip(positions, rows, peaks_kn, strict=True):
-        axis.text(peak, position, f" {peak:.3g} kN at t = {row['time']:.3g} s, "
+        axis.text(peak, float(position), f" {peak:.3g} kN at t = {row['time']:.3g} s, "
                   f"H = {row['height']:.3g} m", va="center", fontsize="x-small")
     axis.set_yticks(positions, [str(row["joint"]) for row in rows], fontsize="small")
     axis.set_xlim(0.0, 1.55 * float(peaks_kn.max()) if peaks_kn.max() > 0 else 1.0)
@@ -427,6 +500,8 @@ def plot_comparison(runs: Mapping[str, Series],
     ----------
     runs
         ``{label: series}``, e.g. ``{"up 5->6 m": up, "down 5->4 m": down}``.
+    title
+        The figure title, or ``None`` for none.
 
     Returns
     -------
@@ -456,7 +531,13 @@ def plot_comparison(runs: Mapping[str, Series],
 
 
 def ringing_joint(runs: Mapping[str, Series]) -> str | None:
-    """The joint whose resultant differs most between the runs (N), or ``None``."""
+    """The joint whose resultant differs most between the runs (N), or ``None``.
+
+    Parameters
+    ----------
+    runs
+        ``{label: series}`` of runs with the same joints.
+    """
     magnitudes = [pin_force_magnitudes(series) for series in runs.values()]
     common = [j for j in magnitudes[0] if all(j in m for m in magnitudes[1:])]
     if len(magnitudes) < 2 or not common:
@@ -475,6 +556,17 @@ def plot_formulations(runs: Mapping[str, Series], *, window: float = 1.0,
     (default: the one that differs most, :func:`ringing_joint`): where ideal pins give
     one smooth curve, stiff spring-damper pins ring.
 
+    Parameters
+    ----------
+    runs
+        ``{label: series}``, one run per formulation.
+    window
+        Length of the start of the move shown (s).
+    joints
+        Joints whose resultant is drawn; default the one that differs most between the runs.
+    title
+        The figure title, or ``None`` for none.
+
     Returns
     -------
     matplotlib.figure.Figure
@@ -490,8 +582,8 @@ def plot_formulations(runs: Mapping[str, Series], *, window: float = 1.0,
     for index, (label, series) in enumerate(runs.items()):
         time = _column(series, "time")
         shown = time <= time[0] + window
-        style = {"color": colours(index), "label": label, "lw": 1.3,
-                 "ls": ("-", "--", ":")[index % 3]}
+        style: dict[str, Any] = {"color": colours(index), "label": label, "lw": 1.3,
+                                 "ls": ("-", "--", ":")[index % 3]}
         axes[0].plot(time[shown], _column(series, "platform_height")[shown], **style)
         axes[1].plot(time[shown], _column(series, "slider_acceleration")[shown], **style)
         magnitudes = pin_force_magnitudes(series)
@@ -529,8 +621,10 @@ def plot_schematic(stages: int, length: float, height: float,
                    joints: Sequence[tuple[str, str, str]], *,
                    load_position: float | None = None, actuator: Any = None,
                    title: str | None = "The lift and its pins") -> Figure:
-    """The lift drawn at platform height ``height`` (m), every joint labelled with the
-    name its ``pin_force_<joint>_x``/``_y`` columns carry.
+    """The lift at platform height ``height`` (m), every joint labelled by its columns.
+
+    The lift drawn at platform height ``height`` (m), every joint labelled with the name its
+    ``pin_force_<joint>_x``/``_y`` columns carry.
 
     Parameters
     ----------
@@ -547,6 +641,8 @@ def plot_schematic(stages: int, length: float, height: float,
         A :class:`~bondlift.scissor.actuators.Placement`: its line is drawn.
     title
         Figure title.
+    title
+        The figure title, or ``None`` for none.
 
     Returns
     -------
@@ -609,8 +705,16 @@ def _slider_box(s: float, size: float) -> Rectangle:
 
 
 def plot_link_loads(links: Mapping[str, Mapping]) -> Figure | None:
-    """Axial force, shear force and bending moment along every link at the instant of its
+    """Axial force, shear force and bending moment along every link, at its worst instant.
+
+    Axial force, shear force and bending moment along every link at the instant of its
     largest bending moment (the summary's ``structure["links"][name]["at_max_bending"]``).
+
+    Parameters
+    ----------
+    links
+        The summary's ``structure["links"]``: per link, its loads ``at_max_bending`` (the
+        instant of its largest bending moment).
 
     Returns
     -------
@@ -626,8 +730,8 @@ def plot_link_loads(links: Mapping[str, Mapping]) -> Figure | None:
     colours = colormaps["tab10"]
     for index, (name, at) in enumerate(shown.items()):
         stations = np.asarray(at["stations"])
-        style = {"color": colours(index % 10), "lw": 1.4,
-                 "ls": "-" if name.startswith("A") else "--",
+        style: dict[str, Any] = {"color": colours(index % 10), "lw": 1.4,
+                                 "ls": "-" if name.startswith("A") else "--",
                  "label": f"{name} (t = {at['time']:.3g} s)"}
         for axis, key in zip(axes, ("axial_force", "shear_force", "bending_moment"),
                              strict=True):

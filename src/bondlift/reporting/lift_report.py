@@ -107,14 +107,26 @@ def _escape(text: str) -> str:
 
 
 def unit_text(unit: str | None) -> str:
-    """A schema unit as shown in the report (``m/s^2`` -> ``m/s²``, none -> ``""``)."""
+    """A schema unit as shown in the report (``m/s^2`` -> ``m/s²``, none -> ``""``).
+
+    Parameters
+    ----------
+    unit
+        A unit as the lift-file schema writes it, or ``None``.
+    """
     if unit is None:
         return ""
     return _UNIT_TEXT.get(unit, unit)
 
 
 def parameter_rows(spec: LiftSpec) -> list[tuple[str, Any, str]]:
-    """(key, value, unit) of every lift parameter, units from the lift-file schema."""
+    """(key, value, unit) of every lift parameter, units from the lift-file schema.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+    """
     rows = []
     for key, value in flatten(lift_to_dict(spec)):
         if key in _NOT_PARAMETERS:
@@ -125,7 +137,13 @@ def parameter_rows(spec: LiftSpec) -> list[tuple[str, Any, str]]:
 
 
 def read_timeseries(path: str | Path) -> dict[str, np.ndarray]:
-    """A ``timeseries.csv`` back as columns (empty cells NaN)."""
+    """A ``timeseries.csv`` back as columns (empty cells NaN).
+
+    Parameters
+    ----------
+    path
+        The ``timeseries.csv`` file.
+    """
     with open(path, newline="", encoding="utf-8") as handle:
         rows = list(csv.reader(handle))
     header, body = rows[0], rows[1:]
@@ -225,7 +243,15 @@ def _structure_html(structure: Mapping[str, Any]) -> str:
 
 
 def run_section_html(name: str, artifacts: Artifacts) -> str:
-    """The section of one run: status, warnings, metrics, pin forces, figures."""
+    """The section of one run: status, warnings, metrics, pin forces, figures.
+
+    Parameters
+    ----------
+    name
+        The run's name, its section heading.
+    artifacts
+        What the run wrote (summary, data and figure files).
+    """
     summary = artifacts.read_summary()
     parts = [f"<h2>Run: {_escape(name)}</h2>"]
     meta = []
@@ -253,7 +279,13 @@ def run_section_html(name: str, artifacts: Artifacts) -> str:
 def render_lift_report(spec: LiftSpec, runs: Mapping[str, Artifacts], *,
                        metadata: RunMetadata, title: str | None = None,
                        sections: Iterable[Section] = ()) -> str:
-    """The HTML text of :func:`write_lift_report`."""
+    """The HTML text of :func:`write_lift_report`.
+
+    Parameters
+    ----------
+    spec, runs, metadata, title, sections
+        As for :func:`write_lift_report`.
+    """
     summaries = {name: artifacts.read_summary() for name, artifacts in runs.items()}
     body = [_metadata_html(metadata, spec, summaries), _parameters_html(spec)]
     body += [section.html() for section in sections]

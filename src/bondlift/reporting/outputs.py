@@ -36,7 +36,13 @@ FigureMaker = Callable[[Series, LiftSpec, Mapping], Figure | None]
 
 
 def motor_limits(spec: LiftSpec) -> drive_plots.MotorLimits:
-    """The motor constants, limits and ratings of ``spec`` (``None`` where absent)."""
+    """The motor constants, limits and ratings of ``spec`` (``None`` where absent).
+
+    Parameters
+    ----------
+    spec
+        The lift whose drive is drawn.
+    """
     motor, drive, controller = spec.drive.motor, spec.drive, spec.controller
     if motor is None:
         return drive_plots.MotorLimits()
@@ -122,6 +128,19 @@ def write_figures(series: Series, spec: LiftSpec, folder: str | Path, *,
 
     ``summary``: the run's summary (peaks of the continuous solution drawn as lines).
 
+    Parameters
+    ----------
+    series
+        The run's time series (columns as in ``timeseries.csv``).
+    spec
+        The lift the run is of.
+    folder
+        Folder the PNG and SVG files are written to.
+    summary
+        The run's summary: peaks of the continuous solution are drawn as lines.
+    name
+        Prefix of the file names (``<name>_<role>.png``), or none.
+
     Returns
     -------
     dict
@@ -171,7 +190,13 @@ def write_outputs(run: LiftRun, spec: LiftSpec, folder: str | Path, *, name: str
 
 
 def caption(role: str) -> str:
-    """The caption of a figure role of :data:`FIGURES` (the role itself if unknown)."""
+    """The caption of a figure role of :data:`FIGURES` (the role itself if unknown).
+
+    Parameters
+    ----------
+    role
+        A figure role, a key of :data:`FIGURES`.
+    """
     return FIGURES[role][0] if role in FIGURES else role.replace("_", " ")
 
 

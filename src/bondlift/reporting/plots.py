@@ -21,7 +21,13 @@ DPI = 120
 
 
 def new_figure(width: float, height: float, **kwargs) -> Figure:
-    """An empty figure of ``width`` x ``height`` inches on its own Agg canvas."""
+    """An empty figure of ``width`` x ``height`` inches on its own Agg canvas.
+
+    Parameters
+    ----------
+    width, height
+        Size of the figure (inches).
+    """
     figure = Figure(figsize=(width, height), **kwargs)
     FigureCanvasAgg(figure)
     return figure
@@ -59,6 +65,15 @@ def plot_result(result: Result, columns: Sequence[str], title: str | None = None
 def save_figure(figure: Figure, stem: str | Path,
                 formats: Sequence[str] = ("png", "svg")) -> list[Path]:
     """Save ``figure`` as ``stem.png`` and ``stem.svg`` (atomically).
+
+    Parameters
+    ----------
+    figure
+        The figure to save.
+    stem
+        Path without extension; each format adds its own.
+    formats
+        File formats, as matplotlib names them (``png``, ``svg``, ...).
 
     Returns
     -------

@@ -76,7 +76,13 @@ def _text(value: Any) -> str:
 
 
 def format_value(value: Any) -> str:
-    """A readable, unescaped text form of a parameter or metric value."""
+    """A readable, unescaped text form of a parameter or metric value.
+
+    Parameters
+    ----------
+    value
+        A number, flag, text, list or ``None``.
+    """
     if value is None:
         return "n/a"
     if isinstance(value, bool):
@@ -93,7 +99,15 @@ def format_value(value: Any) -> str:
 
 
 def flatten(parameters: Mapping[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
-    """``[("a.b.c", value), ...]`` for a nested dict; lists of dicts get index keys."""
+    """``[("a.b.c", value), ...]`` for a nested dict; lists of dicts get index keys.
+
+    Parameters
+    ----------
+    parameters
+        A nested mapping (dicts, lists of dicts, values).
+    prefix
+        Key prefix of every row (used by the recursion).
+    """
     rows: list[tuple[str, Any]] = []
     for key, value in parameters.items():
         name = f"{prefix}{key}"
@@ -111,7 +125,13 @@ def flatten(parameters: Mapping[str, Any], prefix: str = "") -> list[tuple[str, 
 
 
 def data_uri(path: str | Path) -> str:
-    """``data:<mime>;base64,...`` of an image file (PNG, GIF, SVG, JPEG)."""
+    """``data:<mime>;base64,...`` of an image file (PNG, GIF, SVG, JPEG).
+
+    Parameters
+    ----------
+    path
+        The image file.
+    """
     file = Path(path)
     mime = MIME.get(file.suffix.lower())
     if mime is None:
@@ -120,7 +140,15 @@ def data_uri(path: str | Path) -> str:
 
 
 def figure_html(path: str | Path, caption: str | None = None) -> str:
-    """An embedded image with its caption (default: the file name in words)."""
+    """An embedded image with its caption (default: the file name in words).
+
+    Parameters
+    ----------
+    path
+        The image file, embedded as a data URI.
+    caption
+        The caption; ``None`` for the file name in words.
+    """
     path = Path(path)
     caption = caption if caption is not None else path.stem.replace("_", " ")
     return (f'<figure><img src="{data_uri(path)}" alt="{_text(caption)}">'
@@ -132,12 +160,16 @@ _figure = figure_html
 
 def table_html(header: Sequence[str] | None, rows: Iterable[Sequence[Any]],
                numeric: Sequence[bool] | None = None) -> str:
-    """An HTML table of ``rows`` (values shown with :func:`format_value`, escaped);
-    ``""`` when there are no rows, so that no empty table is ever shown.
+    """An HTML table of ``rows``; ``""`` when there are none (no empty table).
 
-    ``header``: column names, or ``None`` for a table of key-value rows without one.
-
-    ``numeric``: per column, right-align (default: columns whose first value is a number).
+    Parameters
+    ----------
+    header
+        Column names, or ``None`` for a table of key-value rows without one.
+    rows
+        The rows, values shown with :func:`format_value` (escaped).
+    numeric
+        Per column, right-align it (default: columns whose first value is a number).
     """
     rows = [list(row) for row in rows]
     if not rows:
@@ -157,8 +189,15 @@ def table_html(header: Sequence[str] | None, rows: Iterable[Sequence[Any]],
 
 def parameters_table(parameters: Mapping[str, Any],
                      units: Mapping[str, str] | None = None) -> str:
-    """The flattened parameters, ``key.path | value`` (``| unit`` when ``units`` is given,
-    looked up by the flattened key)."""
+    """The flattened parameters as a table: ``key.path | value [| unit]``.
+
+    Parameters
+    ----------
+    parameters
+        The parameters (nested, flattened with :func:`flatten`).
+    units
+        Unit by flattened key; given, a unit column is added.
+    """
     rows = flatten(parameters)
     if not rows:
         return ""
@@ -177,8 +216,15 @@ def _parameters_table(parameters: Mapping[str, Any]) -> str:
 
 
 def metrics_table(summary: Mapping[str, Any], exclude: Iterable[str] = ()) -> str:
-    """The summary's metrics (known ones first, with meaning and unit, then the rest);
-    ``""`` when there are none."""
+    """The summary's metrics, known ones first with meaning and unit; or ``""``.
+
+    Parameters
+    ----------
+    summary
+        The run's summary: metric name to value.
+    exclude
+        Metric names left out.
+    """
     skipped = set(exclude)
     return _metrics_table({k: v for k, v in summary.items() if k not in skipped})
 
@@ -209,7 +255,13 @@ def _metrics_table(summary: Mapping[str, Any]) -> str:
 
 
 def warnings_html(warnings: Iterable[Any]) -> str:
-    """The warnings as a highlighted list; ``""`` when there are none."""
+    """The warnings as a highlighted list; ``""`` when there are none.
+
+    Parameters
+    ----------
+    warnings
+        The warning texts (escaped).
+    """
     items = [f"<li>{_text(warning)}</li>" for warning in warnings]
     if not items:
         return ""
@@ -221,7 +273,13 @@ _warnings = warnings_html
 
 
 def status_html(status: Any) -> str:
-    """The run status, green when good, red otherwise."""
+    """The run status, green when good, red otherwise.
+
+    Parameters
+    ----------
+    status
+        The run status (``complete``, ``ok``, ``failed``, ...).
+    """
     status_class = "ok" if str(status).lower() in _GOOD_STATUS else "bad"
     return f'<span class="{status_class}">{_text(status)}</span>'
 
@@ -248,7 +306,15 @@ def _run_section(name: str, run: Mapping[str, Any]) -> str:
 
 
 def page_html(title: str, body: Iterable[str]) -> str:
-    """A complete HTML document: ``title`` as heading, then the non-empty ``body`` parts."""
+    """A complete HTML document: ``title`` as heading, then the non-empty ``body`` parts.
+
+    Parameters
+    ----------
+    title
+        The page title and heading.
+    body
+        HTML parts of the page; empty ones are left out.
+    """
     parts = [
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',
@@ -263,7 +329,13 @@ def page_html(title: str, body: Iterable[str]) -> str:
 
 def render_report(title: str, runs: Mapping[str, Mapping[str, Any]],
                   parameters: Mapping[str, Any], images: Iterable[Path] | None = None) -> str:
-    """The HTML text of :func:`write_report` (deterministic: no time stamp)."""
+    """The HTML text of :func:`write_report` (deterministic: no time stamp).
+
+    Parameters
+    ----------
+    title, runs, parameters, images
+        As for :func:`write_report`.
+    """
     body = ['<p class="meta">Generated by bondlift.</p>', "<h2>Parameters</h2>",
             _parameters_table(parameters)]
     images = list(images or [])
