@@ -219,3 +219,32 @@ def test_a_model_name_never_takes_a_command_outside_its_output_folder(name, tmp_
     assert main(["simulate", "lift.yaml", "--quiet", "--no-animation"]) == 0
     written = [p for p in tmp_path.rglob("*") if p.is_file() and p.name != "lift.yaml"]
     assert written and all(work / "bondlift-out" in p.parents for p in written)
+
+
+def test_huge_and_deep_hierarchies_are_refused_before_expanding():
+    # found in 0.1.0.dev0 (issue 14): components nested 2000 deep were a RecursionError,
+    # 40 levels of 2 copies (2^40 elements) hung, stages: 10000 hung
+    from bondlift import BondGraph
+    from bondlift.errors import ModelError
+    from bondlift.scissor.presets import load_preset
+    from bondlift.scissor.spec import with_overrides
+
+    leaf = BondGraph("leaf")
+    leaf.add("mass", "I", inertia=1.0)
+    deep = leaf
+    for level in range(60):
+        outer = BondGraph(f"level{level}")
+        outer.instantiate("inner", deep)
+        deep = outer
+    with pytest.raises(ModelError, match="nested more than 50"):
+        deep.flatten()
+    wide = leaf
+    for level in range(40):
+        outer = BondGraph(f"copies{level}")
+        outer.instantiate("a", wide)
+        outer.instantiate("b", wide)
+        wide = outer
+    with pytest.raises(ModelError, match="more than 200000 elements"):
+        wide.flatten()
+    with pytest.raises(ModelError, match="at most 50"):
+        with_overrides(load_preset("paper-2stage"), {"stages": 10000})

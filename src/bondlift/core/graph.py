@@ -268,7 +268,16 @@ class BondGraph:
 
     # ---------------------------------------------------------------- flattening
     def flatten(self) -> BondGraph:
-        """Return an equivalent graph with every component instance expanded in place."""
+        """Return an equivalent graph with every component instance expanded in place.
+
+        Raises
+        ------
+        ModelError
+            Components nested more than :data:`MAX_COMPONENT_DEPTH` deep, or more than
+            :data:`MAX_ELEMENTS` elements once expanded (counted before expanding).
+        """
+        if self.instances:
+            _check_size(self)
         flat = BondGraph(self.name, dict(self.parameters), dict(self.elements),
                          [], dict(self.signals), dict(self.integrators), dict(self.initial),
                          dict(self.ports), dict(self.inputs), bounds=dict(self.bounds))
@@ -309,6 +318,33 @@ class BondGraph:
             for variable in exposed_variables(element.kind):
                 names[f"{element.name}.{variable}"] = f"{element.kind.value} variable"
         return names
+
+
+MAX_COMPONENT_DEPTH = 50  # components inside components, at the most
+MAX_ELEMENTS = 200_000  # elements of one expanded model, at the most
+
+
+def _check_size(graph: BondGraph) -> None:
+    """Refuse a hierarchy too deep or too large to expand, before expanding it."""
+    counts: dict[int, int] = {}
+
+    def count(component: BondGraph, depth: int, where: str) -> int:
+        if depth > MAX_COMPONENT_DEPTH:
+            raise ModelError(f"components are nested more than {MAX_COMPONENT_DEPTH} levels "
+                             "deep; flatten the hierarchy", where)
+        key = id(component)
+        if key not in counts:
+            total = len(component.elements)
+            for name, instance in component.instances.items():
+                total += count(instance.component, depth + 1, f"{where}.{name}")
+                if total > MAX_ELEMENTS:
+                    raise ModelError(f"the model expands to more than {MAX_ELEMENTS} elements "
+                                     "(components instantiated inside components multiply); "
+                                     "give a smaller model", where)
+            counts[key] = total
+        return counts[key]
+
+    count(graph, 0, f"model {graph.name!r}")
 
 
 def check_bound(value: float, minimum: float, strict: bool, where: str) -> None:

@@ -106,6 +106,8 @@ APPLICATIONS = ("lifting_table", "mewp", "other")
 DEFAULT_APPLICATION = "lifting_table"
 ANTI_WINDUP = ("clamping", "back_calculation")
 DEFAULT_TAMENESS = 0.1
+MAX_STAGES = 50
+"""Stages of a lift at the most (a bound on the model's size; override by editing it)."""
 
 CURRENT_LOOP_TIME = 1e-3
 """Current-loop time constant tau_c (s) of the current-limited amplifier."""
@@ -175,8 +177,11 @@ def _stages(value: Any, where: str) -> int:
     if isinstance(value, float) and value.is_integer():
         value, whole = int(value), True
     if not whole or value < 1:
-        raise ModelError(f"must be a whole number >= 1 (the number of stages), got {value!r}",
-                         where)
+        raise ModelError(f"must be a whole number >= 1 (the number of stages), got "
+                         f"{str(value)[:40]!r}", where)
+    if value > MAX_STAGES:
+        raise ModelError(f"must be at most {MAX_STAGES} (a lift of {value} stages has "
+                         f"{2 * value + 2} bodies to derive and compile), got {value}", where)
     return int(value)
 
 
