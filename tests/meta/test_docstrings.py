@@ -127,10 +127,7 @@ OBJECTS = public_objects()
 # Packages whose code is being rewritten (issue 11, items 1-2: the lift data model and the
 # pipeline out of the command line) and whose docstrings are fixed with it: their
 # problems are reported as expected failures. Take a package out once it passes.
-PENDING = {
-    "bondlift.io.liftfile": "lift files, generated from the lift data model (issue 11)",
-    "bondlift.scissor": "the lift application, being redesigned (issue 11)",
-}
+PENDING: dict[str, str] = {}
 
 
 def pending(module_name: str) -> str | None:

@@ -618,8 +618,10 @@ def record_fields(record: type, prefix: str = "") -> Iterator[tuple[str, Any]]:
 
 
 def load_yaml(text: str) -> Any:
-    """YAML text as Python data (:func:`bondlift.io.yamlfile.load_yaml`: duplicate keys,
-    alias floods and deep nesting refused).
+    """YAML text as Python data, read strictly.
+
+    By :func:`bondlift.io.yamlfile.load_yaml`: duplicate keys, alias floods and deep
+    nesting are refused.
 
     Parameters
     ----------

@@ -102,7 +102,8 @@ def structural_summary(result: Result, spec: LiftSpec, *, rtol: float = 1e-4,
         height = float(dense.at("platform_height", [extreme.time])[0])
         pin_forces[name.removeprefix("pin_force_")] = {
             "max_force": extreme.value, "time": extreme.time, "platform_height": height}
-    times, states = states_at(model, dense, [e.time for e in peaks.values()], parameters,
+    peak_times = np.array([e.time for e in peaks.values()])
+    times, states = states_at(model, dense, peak_times, parameters,
                               solver_rtol=solver_rtol, solver_atol=solver_atol)
     series = _series_at(model, times, states, parameters, spec)
     computed = lift_loads(series, spec)

@@ -15,6 +15,15 @@ from bondlift.errors import ModelError
 def angle_at_height(height: float, stages: int, length: float) -> float:
     """Link angle theta (rad) that puts the platform at ``height`` (m).
 
+    Parameters
+    ----------
+    height
+        Platform height H (m).
+    stages
+        Number of stages n.
+    length
+        Link length L (m).
+
     Raises
     ------
     ModelError
@@ -28,17 +37,43 @@ def angle_at_height(height: float, stages: int, length: float) -> float:
 
 
 def platform_height(theta, stages: int, length: float):
-    """H = n L sin(theta) (m)."""
+    """H = n L sin(theta) (m).
+
+    Parameters
+    ----------
+    theta
+        Lift angle(s) theta (rad).
+    stages
+        Number of stages n.
+    length
+        Link length L (m).
+    """
     return stages * length * np.sin(theta)
 
 
 def slider_position(theta, length: float):
-    """s = L cos(theta) (m), from the fixed pin."""
+    """s = L cos(theta) (m), from the fixed pin.
+
+    Parameters
+    ----------
+    theta
+        Lift angle(s) theta (rad).
+    length
+        Link length L (m).
+    """
     return length * np.cos(theta)
 
 
 def height_per_slider_travel(theta, stages: int):
-    """dH/ds = -n cot(theta) (dimensionless)."""
+    """dH/ds = -n cot(theta) (dimensionless).
+
+    Parameters
+    ----------
+    theta
+        Lift angle(s) theta (rad).
+    stages
+        Number of stages n.
+    """
     return -stages / np.tan(theta)
 
 
@@ -47,5 +82,16 @@ def static_slider_force(theta, stages: int, platform_weight: float, links_weight
 
     ``F = -n (W + W_a/2) cot(theta)`` with W the platform + payload weight (N) and W_a
     the weight of all 2n links (N). Negative: the actuator pulls.
+
+    Parameters
+    ----------
+    theta
+        Lift angle(s) theta (rad).
+    stages
+        Number of stages n.
+    platform_weight
+        Weight W of the platform and payload (N).
+    links_weight
+        Weight W_a of all 2n links (N).
     """
     return -stages * (platform_weight + links_weight / 2.0) / np.tan(theta)

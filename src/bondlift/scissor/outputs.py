@@ -140,6 +140,13 @@ def pin_column_descriptions(stages: int, formulation: str) -> dict[str, dict[str
     global frame, in N (``build_mechanism`` in :mod:`bondlift.scissor.model`); the
     joints and their bodies come from the model, so a joint added there is documented
     here without a change.
+
+    Parameters
+    ----------
+    stages
+        Number of stages n.
+    formulation
+        ``"exact"`` or ``"parasitic"`` pins (which joints exist).
     """
     bodies = {name: (first, second) for name, first, second in joint_connections(stages)}
     entries = {}
@@ -161,6 +168,13 @@ def column_descriptions(spec: LiftSpec, columns: Iterable[str]) -> dict[str, dic
 
     A column bondlift does not know gets the meaning :data:`UNDOCUMENTED` (and no unit)
     rather than an error: the data files are written whatever the model adds.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+    columns
+        The column names, in their order.
     """
     pins = pin_column_descriptions(spec.stages, spec.scenario.formulation)
     entries = {}
@@ -176,7 +190,13 @@ def column_descriptions(spec: LiftSpec, columns: Iterable[str]) -> dict[str, dic
 
 
 def jsonable(value: Any) -> Any:
-    """``value`` with numpy scalars as Python numbers and non-finite floats as ``None``."""
+    """``value`` with numpy scalars as Python numbers and non-finite floats as ``None``.
+
+    Parameters
+    ----------
+    value
+        A value, mappings and sequences converted throughout.
+    """
     if isinstance(value, Mapping):
         return {str(k): jsonable(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
@@ -189,14 +209,28 @@ def jsonable(value: Any) -> Any:
 
 
 def scenario_label(spec: LiftSpec) -> str:
-    """``"step 5 m -> 6 m, exact"``: the move, its reference and the formulation."""
+    """``"step 5 m -> 6 m, exact"``: the move, its reference and the formulation.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+    """
     scenario = spec.scenario
     return (f"{scenario.reference} {scenario.initial_height:g} m -> "
             f"{scenario.target_height:g} m, {scenario.formulation}")
 
 
 def summary_document(summary: Mapping[str, Any], spec: LiftSpec) -> dict[str, Any]:
-    """The content of ``summary.json``: the lift, its scenario, then ``summary``."""
+    """The content of ``summary.json``: the lift, its scenario, then ``summary``.
+
+    Parameters
+    ----------
+    summary
+        The run's summary.
+    spec
+        The lift.
+    """
     return jsonable({"lift": spec.name, "scenario": scenario_label(spec),
                      "formulation": spec.scenario.formulation,
                      "application": getattr(spec, "application", "lifting_table"),
@@ -255,6 +289,17 @@ def write_partial_run(partial: LiftRun | None, spec: LiftSpec, folder: str | Pat
     ``timeseries.partial.csv`` (when there is a partial run) and a ``summary.json`` with
     ``"status": "failed"`` and ``"partial": true``; a ``timeseries.csv`` of an earlier
     run in the folder is removed, so no complete-looking file is left beside them.
+
+    Parameters
+    ----------
+    partial
+        What the failed run computed, or ``None``.
+    spec
+        The lift.
+    folder
+        The output folder (made if missing).
+    name
+        Prefix of the file names, or none.
 
     Returns
     -------

@@ -14,7 +14,7 @@ import re
 import signal
 import time
 import uuid
-from collections.abc import Iterator, Mapping
+from collections.abc import Collection, Iterator, Mapping
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
@@ -134,7 +134,7 @@ MAX_DASK_BATCH = 32  # per Dask task: each task also costs the scheduler some wo
 
 
 def next_batch(queue: list[str], tasks: Mapping[str, tuple], workers: int,
-               largest: int = MAX_BATCH, alone: set[str] = frozenset()) -> list[str]:
+               largest: int = MAX_BATCH, alone: Collection[str] = frozenset()) -> list[str]:
     """Take the next batch of keys off ``queue``: designs of one lift and one task.
 
     Batches are small enough that every worker stays busy to the end (at most an eighth

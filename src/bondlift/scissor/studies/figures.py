@@ -55,7 +55,7 @@ def torque_against_key(designs: Sequence[Mapping[str, float]], rows: Sequence[Ma
         One panel per metric.
     """
     others = [k for k in dict.fromkeys(itertools.chain.from_iterable(designs)) if k != x_key]
-    curves: dict[tuple, list[tuple[float, list[float]]]] = {}
+    curves: dict[tuple, list[tuple[float, list[float], float]]] = {}
     for design, row in zip(designs, rows, strict=True):
         values = row.get("metrics") or {}
         group = tuple(design.get(k) for k in others)
