@@ -7,6 +7,7 @@ exits 1 after writing what was computed to files marked partial.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from typing import NoReturn
@@ -71,6 +72,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write("bondlift: interrupted\n")
         return 130
+    except OSError as exc:  # a path the user named: missing, a folder, read-only, disk full
+        if os.environ.get("BONDLIFT_DEBUG"):
+            raise
+        sys.stderr.write(f"bondlift: error: {_os_error_text(exc)}\n")
+        return 2
+    except Exception as exc:  # a bug of ours: one line, the traceback on request
+        if os.environ.get("BONDLIFT_DEBUG"):
+            raise
+        message = " ".join(str(exc).split())[:300]
+        sys.stderr.write(f"bondlift: internal error: {type(exc).__name__}: {message} "
+                         "(re-run with BONDLIFT_DEBUG=1 for the traceback, and please "
+                         "report it)\n")
+        return 1
+
+
+def _os_error_text(exc: OSError) -> str:
+    """``PATH: what went wrong`` of an operating-system error, on one line."""
+    reason = exc.strerror or " ".join(str(exc).split())
+    names = [str(n) for n in (exc.filename, exc.filename2) if n is not None]
+    return f"{' -> '.join(names)}: {reason}" if names else reason
 
 
 if __name__ == "__main__":  # pragma: no cover
