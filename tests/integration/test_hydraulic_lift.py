@@ -107,6 +107,9 @@ def test_a_hose_rupture_is_reported_with_the_descent_after_it():
      "cylinder.stroke.*needs"),
     ({"cylinder": {"bore": "63 mm", "closed_length": "0.9 m", "stroke": "0.85 m",
                    "acting": "double"}}, "double-acting"),
+    # behind the fixed pin the cylinder shortens as the table rises: it would pull
+    ({"from": {"ground": ["-0.3 m", "0.1 m"]}}, r"drive: the actuator's ends are on the "
+     r"wrong side: .*dl/dH = -[\d.]+ at H = 1\.5 m, -[\d.]+ at H = 2\.5 m"),
 ])
 def test_bad_hydraulic_drives_are_refused_naming_the_key(change, match):
     data = lift_to_dict(load_preset("hydraulic-table"))

@@ -210,8 +210,24 @@ def static_actuator_force(placement: Placement, stages: int, length: float,
 
 def check_placement(placement: Placement, stages: int, length: float, low: float,
                     high: float, *, where: str = "scissor_lift.drive",
-                    stroke: tuple[float, float] | None = None, samples: int = 401) -> None:
+                    stroke: tuple[float, float] | None = None, pushes_only: bool = False,
+                    samples: int = 401) -> None:
     """Refuse a placement that cannot lift the platform between two heights.
+
+    Checked at ``samples`` heights from ``low`` to ``high``, in this order:
+
+    1. *coincident ends*: the two points closer than 1 micrometre;
+    2. *a dead point*: ``dl/dH`` changes sign or falls below :data:`DEAD_POINT_RATIO` of
+       its largest magnitude (the static force ``V'/l'`` infinite there). The message
+       says which: at a least length the *ends cross* (the moving end passes beside or
+       through the other, the line swinging over, with the angle it turns through); at a
+       greatest length the line is stretched through its dead centre;
+    3. *ends on the wrong side* (``pushes_only``): ``dl/dH < 0``, the actuator shortens as
+       the platform rises. The static force ``F = V'(theta)/l'(theta)`` has the sign of
+       ``l'`` (``V' > 0`` for 0 < theta < 90 deg), so such an actuator must *pull* to
+       hold the lift and pushing lowers it: the line passes on the wrong side of the
+       pin it turns the lift about. A cylinder only pushes;
+    4. *the stroke*: the lengths needed outside ``stroke``.
 
     Parameters
     ----------
@@ -225,6 +241,9 @@ def check_placement(placement: Placement, stages: int, length: float, low: float
         The key path of the drive, for messages.
     stroke
         ``(closed_length, closed_length + stroke)`` of a cylinder (m), if it has one.
+    pushes_only
+        The actuator can only push its ends apart (a hydraulic cylinder, its pump on the
+        cap side): refuse a placement whose static force would be a pull.
     samples
         Heights checked between ``low`` and ``high``.
 
@@ -232,8 +251,9 @@ def check_placement(placement: Placement, stages: int, length: float, low: float
     ------
     ModelError
         Coincident ends; a dead point inside the range (``dl/dH`` changes sign or
-        vanishes: the force is infinite there), with the heights; lengths outside the
-        stroke, with the lengths needed and the heights the stroke reaches.
+        vanishes: the force is infinite there; crossing ends are one); ends on the wrong
+        side; each with the heights concerned; lengths outside the stroke, with the lengths needed
+        and the heights the stroke reaches.
     """
     heights = np.linspace(low, high, samples)
     theta = np.arcsin(heights / (stages * length))
@@ -247,11 +267,24 @@ def check_placement(placement: Placement, stages: int, length: float, low: float
     dead = np.abs(per_height) < DEAD_POINT_RATIO * scale
     flips = np.nonzero(np.sign(per_height[1:]) != np.sign(per_height[:-1]))[0]
     if dead.any() or len(flips):
-        at = heights[flips[0]] if len(flips) else heights[np.argmax(dead)]
-        raise ModelError(f"the actuator has a dead point at H = {at:.3g} m (its length is "
-                         f"stationary there, dl/dH = 0, and the force it needs infinite), "
-                         f"inside the heights {low:.3g}-{high:.3g} m: move an attachment "
-                         "point", where)
+        index = int(flips[0]) if len(flips) else int(np.argmax(dead))
+        kind = _dead_point_kind(placement, stages, length, heights, theta, per_height, index)
+        at = heights[index]
+        if len(flips):  # where dl/dH crosses zero between the two samples
+            a, b = per_height[index], per_height[index + 1]
+            at = at + (heights[index + 1] - at) * a / (a - b)
+        raise ModelError(f"the actuator has a dead point at H = {at:.3g} m (its "
+                         f"length is stationary there, dl/dH = 0, and the force it needs "
+                         f"infinite{kind}), inside the heights {low:.3g}-{high:.3g} m: move "
+                         "an attachment point", where)
+    if pushes_only and per_height[0] < 0:
+        raise ModelError(f"the actuator's ends are on the wrong side: it shortens as the "
+                         f"platform rises (dl/dH = {per_height[0]:.3g} at H = {low:.3g} m, "
+                         f"{per_height[-1]:.3g} at H = {high:.3g} m), so it would have to "
+                         f"pull to hold the lift ({_force_range(placement, stages, length, theta)}"
+                         ") and pushing lowers it; a cylinder only pushes: move 'from' or "
+                         "'to' to the other side of the pin the link turns about, so that "
+                         "the cylinder extends while the platform rises", where)
     if stroke is not None:
         shortest, longest = stroke
         needed = (float(span.min()), float(span.max()))
@@ -263,6 +296,33 @@ def check_placement(placement: Placement, stages: int, length: float, low: float
                              f"{longest:.3g} m but H = {low:.3g}-{high:.3g} m needs "
                              f"{needed[0]:.3g}-{needed[1]:.3g} m ({reach}): change stroke, "
                              "closed_length or the attachment points", f"{where}.cylinder.stroke")
+
+
+def _dead_point_kind(placement: Placement, stages: int, length: float, heights: np.ndarray,
+                     theta: np.ndarray, per_height: np.ndarray, index: int) -> str:
+    """What happens at a dead point (sample ``index``), as message text: the ends crossing
+    (a least length) or the line stretched through its dead centre (a greatest length)."""
+    x0, z0, _, _ = placement.start.position(stages, length, theta)
+    x1, z1, _, _ = placement.end.position(stages, length, theta)
+    angle = np.unwrap(np.arctan2(z1 - z0, x1 - x0))
+    turned = float(np.degrees(angle.max() - angle.min()))
+    before = per_height[max(index - 1, 0)]
+    after = per_height[min(index + 2, len(per_height) - 1)]
+    if before < 0 <= after or (before <= 0 < after):
+        return (f"; its length is least there: the ends cross, the moving end passing the "
+                f"other (the line turns through {turned:.0f} deg between H = "
+                f"{heights[0]:.3g} and {heights[-1]:.3g} m)")
+    if before > 0 >= after or (before >= 0 > after):
+        return ("; its length is greatest there: the line is stretched through its dead "
+                "centre (in line with the link it acts on)")
+    return ""
+
+
+def _force_range(placement: Placement, stages: int, length: float, theta: np.ndarray) -> str:
+    """The static force over the range per unit platform weight, as message text."""
+    force = static_actuator_force(placement, stages, length, 0.0, 1.0, 1.0, theta)
+    return (f"{force.min():.3g} to {force.max():.3g} times the platform's weight, "
+            "negative: a pull")
 
 
 # ------------------------------------------------------------------ in the bond graph

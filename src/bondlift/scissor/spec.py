@@ -720,7 +720,8 @@ class LiftSpec:
             stroke = None if cylinder is None else (
                 cylinder.closed_length, cylinder.closed_length + cylinder.stroke)
             check_placement(placement, self.stages, length, heights[0], heights[1],
-                            where=f"{where}.drive", stroke=stroke)
+                            where=f"{where}.drive", stroke=stroke,
+                            pushes_only=cylinder is not None)
             if cylinder is not None and self.drive.pump is not None:
                 self._check_holding_pressure(where, heights)
 

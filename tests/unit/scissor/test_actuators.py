@@ -189,3 +189,48 @@ def test_a_fall_under_a_constant_inclined_force_matches_the_reduced_model(start,
     theta_rate = np.gradient(result["link_angle"], result.time)
     assert np.allclose(result["actuator_velocity"][5:-5], (rate * theta_rate)[5:-5],
                        rtol=1e-3, atol=1e-5)
+
+
+# ------------------------------------------------------------ ends on the wrong side
+def test_a_cylinder_that_would_have_to_pull_is_refused_with_the_heights():
+    # the middle of A1, (L/2 cos, L/2 sin), and a base point (a, b): the length's rate
+    # is L/2 (a sin(theta) - b cos(theta)) / l, negative for a point behind the fixed
+    # pin (a < 0): the cylinder shortens as the lift rises, its force a pull
+    behind = Placement(attachment_from_dict({"ground": [-0.5, 0.1]}, "from", N),
+                       attachment_from_dict({"link": "A1", "at": 0.5}, "to", N))
+    theta = np.arcsin(np.array([2.0, 6.0]) / (N * L))
+    assert np.all(static_actuator_force(behind, N, L, M_LINK, M_PLATFORM, G, theta) < 0)
+    with pytest.raises(ModelError, match=r"wrong side.*dl/dH = -[\d.]+ at H = 2 m.*"
+                                         r"at H = 6 m.*pull"):
+        check_placement(behind, N, L, 2.0, 6.0, pushes_only=True)
+    check_placement(behind, N, L, 2.0, 6.0)  # a force or a screw jack may pull: fine
+    ahead = Placement(attachment_from_dict({"ground": [1.5, 0.15]}, "from", N),
+                      attachment_from_dict({"link": "A1", "at": 0.5}, "to", N))
+    check_placement(ahead, N, L, 2.0, 6.0, pushes_only=True)  # pushes: fine
+
+
+def test_ends_that_cross_are_a_dead_point_named_as_such():
+    # a base point just inside the circle the middle of A1 moves on (radius L/2), at
+    # 45 deg: between theta = 20 and 70 deg the link point passes beside it, the length
+    # least at 45 deg (H = n L sin 45 deg = 5.657 m) and the line turning through about
+    # 180 deg
+    near = 0.95 * L / 2 * np.array([np.cos(np.pi / 4), np.sin(np.pi / 4)])
+    placement = Placement(attachment_from_dict({"ground": list(near)}, "from", N),
+                          attachment_from_dict({"link": "A1", "at": 0.5}, "to", N))
+    low, high = N * L * np.sin(np.radians([20.0, 70.0]))
+    with pytest.raises(ModelError, match=r"dead point at H = 5\.6[56] m.*least there: the "
+                                         r"ends cross.*turns through 1[5-9]\d deg between "
+                                         r"H = 2\.74 and 7\.52 m"):
+        check_placement(placement, N, L, low, high)
+    # a short range before the pass is fine
+    check_placement(placement, N, L, low, N * L * np.sin(np.radians(40.0)))
+
+
+def test_a_line_stretched_through_its_dead_centre_is_named_as_such():
+    # a base point on the far side of the pin, (-1, -1): the distance to the middle of
+    # A1 is greatest where A1 points away from it, theta = 45 deg
+    placement = Placement(attachment_from_dict({"ground": [-1.0, -1.0]}, "from", N),
+                          attachment_from_dict({"link": "A1", "at": 0.5}, "to", N))
+    with pytest.raises(ModelError, match=r"dead point at H = 5\.6[56] m.*greatest there: "
+                                         r"the line is stretched"):
+        check_placement(placement, N, L, 2.0, 7.5)
