@@ -14,7 +14,7 @@ import numpy as np
 from benchmarks.peers import chain5
 from benchmarks.timing import Measurement, median_time
 from bondlift import compile_system, derive_equations, simulate
-from bondlift.library.mechanisms import pendulum_chain
+from bondlift.library.planar import pendulum_chain
 
 WORKLOAD = "stiff_chain"
 

@@ -3,8 +3,7 @@
 from dataclasses import replace
 
 from bondlift.io.liftfile import load_preset
-from bondlift.library.mechanisms import slider_crank
-from bondlift.library.planar import applied_effort
+from bondlift.library.planar import applied_effort, slider_crank
 
 
 def scenario(stages, up, duration):

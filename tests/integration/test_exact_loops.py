@@ -11,8 +11,7 @@ import pytest
 from loop_cases import exact_slider_crank, scenario
 
 from bondlift import BondGraph, compile_system, derive_equations, simulate
-from bondlift.library.mechanisms import pin
-from bondlift.library.planar import applied_effort, ground, revolute_joint, rigid_link
+from bondlift.library.planar import applied_effort, ground, pin, revolute_joint, rigid_link
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
 from bondlift.scissor.model import LiftDesign, build_lift
 from bondlift.scissor.reduced import ReducedClosedLoop

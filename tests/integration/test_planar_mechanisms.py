@@ -30,15 +30,8 @@ from scipy.optimize import brentq
 
 from bondlift import BondGraph, compile_system, derive_equations, simulate
 from bondlift.errors import ModelError
-from bondlift.library.mechanisms import pin
-from bondlift.library.planar import (
-    STANDARD_GRAVITY,
-    applied_effort,
-    ground,
-    revolute_joint,
-    rigid_link,
-    slider,
-)
+from bondlift.library.planar import applied_effort, ground, pin, revolute_joint, rigid_link, slider
+from bondlift.units import STANDARD_GRAVITY
 
 RTOL, ATOL = 1e-8, 1e-10
 STIFFNESS = 1e8  # N/m, every pin

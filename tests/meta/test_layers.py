@@ -8,8 +8,8 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[2] / "src" / "bondlift"
 RANK = {"errors": 0, "units": 0, "core": 1, "io": 1.5, "numerics": 2, "library": 3,
-        "scissor": 4, "reporting": 5, "fmu": 5, "explorer": 5.5, "cli": 6, "examples": 0, "presets": 0, "__init__": 7,
-        "__main__": 7}
+        "scissor": 4, "reporting": 5, "fmu": 5, "explorer": 5.5, "cli": 6, "examples": 0,
+        "presets": 0, "__init__": 7, "__main__": 7}
 
 
 def layer(module: Path) -> str:

@@ -29,7 +29,7 @@ from bondlift.library.control import (
     setpoint_scurve,
     setpoint_step,
 )
-from bondlift.library.drive import dc_motor, gearbox, lead_screw, rack_and_pinion, voltage_source
+from bondlift.library.electrical import dc_motor, voltage_source
 from bondlift.library.hydraulic import (
     check_valve,
     cylinder,
@@ -49,13 +49,16 @@ from bondlift.library.hydraulic import (
 )
 from bondlift.library.planar import (
     applied_effort,
+    displacement_sensor,
     ground,
     guide,
     point_mass,
     revolute_joint,
     rigid_link,
     slider,
+    velocity_sensor,
 )
+from bondlift.library.rotational import gearbox, lead_screw, rack_and_pinion
 
 COMPONENTS: dict[str, Callable[..., BondGraph]] = {
     # planar mechanics
@@ -66,6 +69,8 @@ COMPONENTS: dict[str, Callable[..., BondGraph]] = {
     "Guide": guide,
     "PointMass": point_mass,
     "AppliedForce": applied_effort,
+    "VelocitySensor": velocity_sensor,
+    "DisplacementSensor": displacement_sensor,
     # drive
     "DCMotor": dc_motor,
     "VoltageSource": voltage_source,

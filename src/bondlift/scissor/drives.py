@@ -15,15 +15,9 @@ import numpy as np
 
 from bondlift.core.graph import BondGraph
 from bondlift.library.control import current_limiter, pid
-from bondlift.library.drive import (
-    DEFAULT_LOAD_TIME,
-    Efficiency,
-    dc_motor,
-    gearbox,
-    lead_screw,
-    voltage_source,
-)
+from bondlift.library.electrical import dc_motor, voltage_source
 from bondlift.library.planar import applied_effort
+from bondlift.library.rotational import DEFAULT_LOAD_TIME, Efficiency, gearbox, lead_screw
 from bondlift.scissor.model import bound_values
 from bondlift.scissor.spec import (
     CURRENT_LIMIT_SMOOTHING,
@@ -250,7 +244,7 @@ def add_motor_drive(lift: BondGraph, spec: LiftSpec, reference: str,
     With a current limit the PID output is the command of a current-limited amplifier
     whose output feeds the voltage source; the signal ``motor_voltage`` is the applied
     voltage, ``amplifier_command`` the command. With losses the gearbox and screw are
-    lossy transformers (:func:`~bondlift.library.drive.lossy_transformer`); at rest their
+    lossy transformers (:func:`~bondlift.library.rotational.lossy_transformer`); at rest their
     friction vanishes, so :func:`holding_voltage_expression` still holds the lift.
     """
     assert spec.controller is not None, "a motor drive has a controller"

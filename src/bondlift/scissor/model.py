@@ -26,16 +26,17 @@ import numpy as np
 from bondlift.core.expressions import parse_expression, symbol
 from bondlift.core.graph import BondGraph
 from bondlift.errors import ModelError
-from bondlift.library.mechanisms import pin, roller_contact
 from bondlift.library.planar import (
-    STANDARD_GRAVITY,
     applied_effort,
     ground,
+    pin,
     revolute_joint,
     rigid_link,
+    roller_contact,
     slider,
 )
 from bondlift.scissor.geometry import angle_at_height
+from bondlift.units import STANDARD_GRAVITY
 
 
 @dataclass(frozen=True)
@@ -390,7 +391,7 @@ def mechanism_graph(stages: int, parameters: Mapping[str, float],
     if exact:
         # ideal pins keep every link at the one lift angle: the poses follow from it, so
         # the loops cannot drift apart (velocities are held by the constraints)
-        lift.integrator("lift_angle", "A1.w.f", angle)
+        lift.integrator("lift_angle", "A1.omega", angle)
     for i in range(1, n + 1):
         pose: dict[str, str | float] = {"x_in": "length*cos(lift_angle)/2",
                                          "y_in": f"{i - 0.5}*length*sin(lift_angle)"}
@@ -424,17 +425,17 @@ def mechanism_graph(stages: int, parameters: Mapping[str, float],
                                               axes=axes),
                          parameters=compliance)
         if axes == "xy":
-            _pin_to(lift, name, first, second)
+            pin(lift, name, first, second)
         else:
             roller_contact(lift, name, first, second, axis=axes)
     lift.signal("platform_height", "platform.y")
-    lift.signal("platform_velocity", "platform.vy.f")
-    lift.signal("platform_acceleration", "platform.py.e/platform_mass")
+    lift.signal("platform_velocity", "platform.y_velocity")
+    lift.signal("platform_acceleration", "platform.y_acceleration")
     lift.signal("platform_tilt", "platform.theta")
     lift.signal("link_angle", "A1.theta")
     lift.signal("slider_position", "slider.position")
-    lift.signal("slider_velocity", "slider.x.f")
-    lift.signal("slider_acceleration", "slider.inertia.e/slider_mass")
+    lift.signal("slider_velocity", "slider.velocity")
+    lift.signal("slider_acceleration", "slider.acceleration")
     for joint in joint_names(n, formulation):
         for axis in JOINT_AXES.get(joint, "xy"):
             lift.signal(f"pin_force_{joint}_{axis}", f"{joint}.force_{axis}")
@@ -471,11 +472,3 @@ def _add_platform(lift: BondGraph, stages: int, exact: bool) -> None:
                       driven_pose=exact, sliding_ports=("roller",), name="Platform")
     lift.instantiate("platform", body, parameters=bound, inputs=inputs)
 
-
-def _pin_to(lift: BondGraph, joint: str, first: str, second: str) -> None:
-    if second == "slider":
-        for axis in ("x", "y"):
-            lift.connect(f"{first}_{axis}", f"{joint}.first_{axis}")
-            lift.connect(f"{joint}.second_{axis}", f"{second}.{axis}")
-        return
-    pin(lift, joint, first, second)

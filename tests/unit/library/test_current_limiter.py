@@ -15,7 +15,7 @@ import pytest
 from bondlift import BondGraph, compile_system, derive_equations, simulate
 from bondlift.errors import ModelError
 from bondlift.library.control import current_limiter, soft_maximum, soft_minimum
-from bondlift.library.drive import dc_motor, voltage_source
+from bondlift.library.electrical import dc_motor, voltage_source
 
 R, L, K, J_LOCKED = 0.1, 0.5e-3, 0.2, 1e9
 I_MAX, TAU_C = 40.0, 1e-3

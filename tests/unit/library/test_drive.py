@@ -14,13 +14,8 @@ from scipy.linalg import expm
 
 from bondlift import BondGraph, compile_system, derive_equations, simulate
 from bondlift.errors import ModelError, UnitError
-from bondlift.library.drive import (
-    dc_motor,
-    gearbox,
-    lead_screw,
-    rack_and_pinion,
-    voltage_source,
-)
+from bondlift.library.electrical import dc_motor, voltage_source
+from bondlift.library.rotational import gearbox, lead_screw, rack_and_pinion
 
 RTOL, ATOL = 1e-10, 1e-12
 

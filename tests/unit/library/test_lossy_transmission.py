@@ -17,7 +17,7 @@ import pytest
 
 from bondlift import BondGraph, compile_system, derive_equations, simulate
 from bondlift.errors import ModelError
-from bondlift.library.drive import Efficiency, gearbox, lead_screw, lossy_transformer
+from bondlift.library.rotational import Efficiency, gearbox, lead_screw, lossy_transformer
 
 LEAD, LOAD = 0.01, 2000.0  # m per turn, N pushing the nut towards -x
 M = LEAD / (2 * np.pi)

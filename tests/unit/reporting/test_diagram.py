@@ -15,7 +15,7 @@ import pytest
 
 from bondlift import BondGraph, assign_causality, diagram
 from bondlift.errors import ModelError
-from bondlift.library.mechanisms import pendulum_chain
+from bondlift.library.planar import pendulum_chain
 from bondlift.reporting.diagram import DiagramSVG, write_diagram
 from bondlift.reporting.diagram_model import CONSTRAINT, DERIVATIVE
 

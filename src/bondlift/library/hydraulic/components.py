@@ -18,8 +18,8 @@ from __future__ import annotations
 
 from bondlift.core.graph import BondGraph
 from bondlift.errors import ModelError
-from bondlift.library.drive import quantity
 from bondlift.library.hydraulic.ports import hydraulic_port
+from bondlift.library.parameters import quantity
 from bondlift.library.planar import pose_variable
 
 DEFAULT_BULK_MODULUS = 1.2e9
@@ -154,8 +154,12 @@ def orifice(area: float | str, discharge_coefficient: float | str = DEFAULT_DISC
 def lowering_valve(discharge_coefficient: float | str = DEFAULT_DISCHARGE_COEFFICIENT,
                    density: float | str = DEFAULT_DENSITY,
                    transition_pressure: float | str = DEFAULT_TRANSITION_PRESSURE,
+                   set_flow: float | str | None = None,
                    name: str = "LoweringValve") -> BondGraph:
     """A lowering valve: a sharp-edged orifice whose area is the input ``area``.
+
+    With ``set_flow`` it is *pressure compensated* (a lowering valve with a flow
+    control): the flow is the orifice's, limited smoothly to the set flow.
 
     Parameters
     ----------
@@ -165,6 +169,9 @@ def lowering_valve(discharge_coefficient: float | str = DEFAULT_DISCHARGE_COEFFI
         Oil density rho (kg/m^3), positive.
     transition_pressure
         dp_t (Pa), 0 < dp_t <= 1 bar (see :func:`orifice`).
+    set_flow
+        Q_set (m^3/s), positive, or ``None`` (a plain orifice): the flow the pressure
+        compensator regulates to (e.g. ``"10 L/min"``).
     name
         Component name.
 
@@ -173,7 +180,8 @@ def lowering_valve(discharge_coefficient: float | str = DEFAULT_DISCHARGE_COEFFI
     BondGraph
         A component with the declared input ``area`` (m^2; default 0, closed; negative
         values count as 0), bound by the parent, e.g.
-        ``inputs={"area": "2e-6*clip(t - 5, 0, 1)"}``.
+        ``inputs={"area": "2e-6*clip(t - 5, 0, 1)"}``, and the parameters
+        ``discharge_coefficient``, ``density``, ``transition_pressure`` (and ``set_flow``).
 
     Ports
     -----
@@ -186,13 +194,109 @@ def lowering_valve(discharge_coefficient: float | str = DEFAULT_DISCHARGE_COEFFI
 
     Notes
     -----
-    The law is that of :func:`orifice` with ``A = max(area, 0)``.
+    The law is that of :func:`orifice` with ``A = max(area, 0)``, ``Q_o(dp)``; with a set
+    flow, ``Q = Q_set tanh(Q_o(dp) / Q_set)``: the orifice's flow while it is well below
+    the set flow (at ``Q_o = Q_set / 4`` 0.5 % less), within 1 % of Q_set whatever the
+    load once the orifice alone would pass ``2.65 Q_set``, and 0 when the valve is
+    closed. It models the valve's metering orifice and its compensator (a spool keeping
+    the drop across the orifice constant) as one restriction, so no algebraic loop
+    arises between them; the flow is odd in dp (it regulates both ways).
     """
-    valve = _restriction(name, orifice_law("opening"), "lowering valve (variable orifice)")
+    law = orifice_law("opening")
+    if set_flow is not None:
+        law = f"set_flow*tanh(({law})/set_flow)"
+    valve = _restriction(name, law, "lowering valve (variable orifice)" if set_flow is None
+                         else "pressure-compensated lowering valve")
     _fluid_parameters(valve, discharge_coefficient, density, transition_pressure)
+    if set_flow is not None:
+        valve.parameter("set_flow", quantity(set_flow, f"{name}: set_flow", "m^3/s",
+                                             positive=True), minimum=0)
     valve.declare_input("area", 0.0)
     valve.signal("opening", "max(area, 0)")
     return valve
+
+
+def rupture_valve(closing_flow: float | str, area: float | str,
+                  closing_band: float | str = 0.2, leakage: float | str = 1.0e-14,
+                  discharge_coefficient: float | str = DEFAULT_DISCHARGE_COEFFICIENT,
+                  density: float | str = DEFAULT_DENSITY,
+                  transition_pressure: float | str = DEFAULT_TRANSITION_PRESSURE,
+                  name: str = "RuptureValve") -> BondGraph:
+    """A hose-rupture valve (pipe-break valve): it shuts when the flow out of the
+    cylinder exceeds its closing flow.
+
+    Screwed into the cylinder's port: flow *into* the cylinder passes freely, flow *out*
+    passes freely up to the closing flow; beyond it the pressure drop across the valve
+    snaps its poppet shut against its spring, and it then holds the load (up to its leak)
+    for as long as the line stays below the cylinder's pressure, as after a burst.
+
+    Parameters
+    ----------
+    closing_flow
+        Q_c (m^3/s), positive: the outflow at which the valve starts to close (e.g.
+        ``"15 L/min"``), above the lift's largest lowering flow.
+    area
+        Flow area when open A (m^2), positive.
+    closing_band
+        b (-), positive: the valve closes over the reverse drops from ``dp_c`` to
+        ``(1 + b) dp_c`` (default 0.2).
+    leakage
+        G_l (m^3/s/Pa), non-negative: the leak through the shut seat (default 1e-14).
+    discharge_coefficient
+        Cd (-), 0 < Cd <= 1.
+    density
+        Oil density rho (kg/m^3), positive.
+    transition_pressure
+        dp_t (Pa), 0 < dp_t <= 1 bar (see :func:`orifice`).
+    name
+        Component name.
+
+    Returns
+    -------
+    BondGraph
+        A component with parameters ``closing_flow``, ``area``, ``closing_band``,
+        ``leakage``, ``discharge_coefficient``, ``density``, ``transition_pressure``.
+
+    Ports
+    -----
+    ``inlet``: hydraulic port on the line's side; ``outlet``: on the cylinder's side
+    (draw its bond into the cylinder's ``cap``). Q (m^3/s) positive from the line into
+    the cylinder, ``dp = p_line - p_cylinder`` (Pa); the outflow it guards is Q < 0.
+
+    Signals
+    -------
+    ``flow`` (m^3/s, into the cylinder), ``pressure_drop`` (Pa), ``power`` (W,
+    dissipated), ``opening`` (-, 1 open to 0 shut), ``closing_pressure`` dp_c (Pa).
+
+    Notes
+    -----
+    With the orifice law ``Q_o(dp)`` of :func:`orifice` for the area A, the reverse drop
+    at which the open valve passes the closing flow is ``dp_c = rho/2 (Q_c/(Cd A))^2``
+    (above 1 bar for any practical valve, where the orifice law is exact). With
+    ``u = clip((-dp - dp_c)/(b dp_c), 0, 1)`` the opening is ``a = 1 - u^2 (3 - 2u)``
+    and ``Q = a Q_o(dp) + G_l dp``: open in both directions up to ``-dp = dp_c`` (the
+    outflow reaches Q_c), shut (the leak alone) beyond ``(1 + b) dp_c``; smooth (C1). The
+    law is static: the valve stays shut as long as the drop stays above ``(1 + b)
+    dp_c``, which a burst line ensures, and reopens when the pressures equalise, as a
+    real valve's spring reopens it. The poppet's own dynamics (ms) are left out.
+    """
+    closing = "density/2*(closing_flow/(discharge_coefficient*area))^2"
+    u = f"clip((-e - ({closing}))/(closing_band*({closing})), 0, 1)"
+    law = f"(1 - {u}^2*(3 - 2*{u}))*{orifice_law('area')} + leakage*e"
+    component = _restriction(name, law, "hose-rupture valve")
+    _fluid_parameters(component, discharge_coefficient, density, transition_pressure)
+    component.parameter("closing_flow", quantity(closing_flow, f"{name}: closing_flow",
+                                                 "m^3/s", positive=True), minimum=0)
+    component.parameter("area", quantity(area, f"{name}: area", "m^2", positive=True),
+                        minimum=0)
+    component.parameter("closing_band", quantity(closing_band, f"{name}: closing_band", "",
+                                                 positive=True), minimum=0)
+    component.parameter("leakage", quantity(leakage, f"{name}: leakage", "m^3/s/Pa",
+                                            non_negative=True), minimum=0, strict=False)
+    opened = u.replace("(-e ", "(-restriction.e ")
+    component.signal("opening", f"1 - {opened}^2*(3 - 2*{opened})")
+    component.signal("closing_pressure", closing)
+    return component
 
 
 def relief_valve(cracking_pressure: float | str, flow_gradient: float | str = 1.0e-10,

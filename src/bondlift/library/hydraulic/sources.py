@@ -12,8 +12,8 @@ from typing import Any
 
 from bondlift.core.graph import BondGraph
 from bondlift.errors import UnitError
-from bondlift.library.drive import quantity
 from bondlift.library.hydraulic.ports import hydraulic_port
+from bondlift.library.parameters import quantity
 from bondlift.units import registry
 
 _ANGLE_UNITS = ("radian", "revolution", "turn", "degree")
@@ -120,7 +120,7 @@ def displacement_pump(displacement: float | str, leakage: float | str = 0.0,
     ``shaft -> TF(D/(2 pi)) -> delivery (0) -> outlet``, the leak an R from the delivery
     node: ``omega`` sets the displaced flow, the line sets the pressure. The
     displacement is lossless in torque (no mechanical losses; add a gearbox with an
-    :class:`~bondlift.library.drive.Efficiency` or a friction for them).
+    :class:`~bondlift.library.rotational.Efficiency` or a friction for them).
     """
     component = BondGraph(name)
     component.parameter("displacement", _volume_per_turn(displacement,
