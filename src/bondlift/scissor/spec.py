@@ -86,7 +86,7 @@ from bondlift.io.liftfile import (
     text,
 )
 from bondlift.io.yamlfile import read_text
-from bondlift.library.drive import DEFAULT_LOAD_TIME
+from bondlift.library.rotational import DEFAULT_LOAD_TIME
 from bondlift.scissor.actuators import (
     Attachment,
     Placement,
