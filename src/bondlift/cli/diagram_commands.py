@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 from bondlift.cli.graph_commands import graph_of, located
+from bondlift.io.files import output_file
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -52,6 +53,7 @@ def diagram_command(arguments: argparse.Namespace) -> int:
 
     if arguments.output is not None:
         check_suffix(arguments.output)  # before the model is built
+        output_file(arguments.output)
     graph, label, _ = graph_of(arguments)
     options = dict(expand=arguments.expand, component=arguments.component,
                    direction=arguments.direction)

@@ -13,7 +13,7 @@ from bondlift.cli.progress import SimulationProgress
 from bondlift.core.causality import assign_causality
 from bondlift.core.equations import derive_equations
 from bondlift.errors import BondliftError, ModelError, SimulationError, closest
-from bondlift.io.files import atomic_write, default_output
+from bondlift.io.files import atomic_write, default_output, output_folder
 from bondlift.io.netlist import METHODS, Netlist, load_netlist
 from bondlift.numerics.compiled import CompiledModel, StopEvent, compile_system
 from bondlift.numerics.result import Result
@@ -197,6 +197,7 @@ def simulate_command(arguments: argparse.Namespace) -> int:
     if arguments.file is None:
         raise ModelError("give a lift file, a netlist or --preset NAME", "command line")
     netlist = read(arguments.file)
+    out = output_folder(arguments.out or default_output(netlist.graph.name))
     options = netlist.simulation
     for key in ("t_end", "dt_out", "method", "rtol", "atol"):
         value = getattr(arguments, key)
@@ -208,7 +209,6 @@ def simulate_command(arguments: argparse.Namespace) -> int:
     located(arguments.file, lambda: check_outputs(model, outputs))
     events = [StopEvent(name, expression, direction)
               for name, expression, direction in options.stop_when]
-    out = arguments.out or default_output(netlist.graph.name)
     with SimulationProgress(f"simulating {netlist.graph.name}", options.t_end,
                             arguments.quiet) as progress:
         try:

@@ -17,7 +17,7 @@ import yaml
 from bondlift.cli.graph_commands import located
 from bondlift.cli.progress import SimulationProgress
 from bondlift.errors import BondliftError, ModelError
-from bondlift.io.files import atomic_write, default_output
+from bondlift.io.files import atomic_write, default_output, output_file, output_folder
 from bondlift.io.netlist import SimulationOptions, netlist_dict
 from bondlift.io.yamlfile import load_yaml, read_text
 from bondlift.scissor.presets import load_preset, preset_names
@@ -114,7 +114,7 @@ def simulate_command(arguments: argparse.Namespace) -> int:
     """
     spec, label = lift_source(arguments)
     spec = located(label, lambda: with_command_line(spec, arguments))
-    out = arguments.out or default_output(spec.name)
+    out = output_folder(arguments.out or default_output(spec.name))
     lift_run, artifacts = simulate_lift(spec, label, out, quiet=arguments.quiet,
                                         animation=not arguments.no_animation)
     report = write_report(out, spec, {"run": artifacts})
@@ -245,6 +245,7 @@ def demo_command(arguments: argparse.Namespace) -> int:
     def progress(label: str, duration: float) -> SimulationProgress:
         return SimulationProgress(label, duration, arguments.quiet)
 
+    output_folder(arguments.out)
     outcome = located(f"preset {PRESET!r}", lambda: run_demo(arguments.out, progress=progress))
     if not arguments.quiet:
         for name, summary in outcome.summaries.items():
@@ -292,6 +293,8 @@ def kinematics_command(arguments: argparse.Namespace) -> int:
         heights = np.linspace(low, high, 11) if high > low else np.array([low])
     else:
         heights = parse_heights(arguments.heights)
+    if arguments.out is not None:
+        output_file(arguments.out)  # before the table is computed and printed
     from bondlift.scissor.kinematics import columns, kinematics_table
 
     table = located(label, lambda: kinematics_table(spec, heights))
@@ -327,6 +330,7 @@ def export_command(arguments: argparse.Namespace) -> int:
     arguments
         The parsed command line.
     """
+    output_file(arguments.output)  # before the lift is built
     spec, label = lift_source(arguments)
     prepared = located(label, lambda: prepare(spec))
     write_export(prepared, arguments.output)

@@ -12,6 +12,7 @@ import math
 from pathlib import Path
 
 from bondlift.errors import ModelError
+from bondlift.io.files import default_output, output_folder
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -97,7 +98,7 @@ def _lift_command(arguments: argparse.Namespace) -> int:
         raise ModelError("a lift is linearised at rest unless --time is given; --rest is for "
                          "netlists", "--rest")
     spec, label = lift_source(arguments)
-    out = arguments.out or Path("bondlift-linear") / spec.name
+    out = output_folder(arguments.out or default_output(spec.name, root="bondlift-linear"))
     outputs = arguments.output or None
     prepared = located(label, lambda: prepare(spec))
     heights = parse_heights(arguments.heights) if arguments.heights else None
@@ -135,6 +136,8 @@ def _netlist_command(arguments: argparse.Namespace) -> int:
         if getattr(arguments, option) is not None:
             raise ModelError("only for a lift file or preset", f"--{option}")
     netlist = located(path, lambda: read(path))
+    out = output_folder(arguments.out or default_output(netlist.graph.name,
+                                                        root="bondlift-linear"))
     model = located(path, lambda: compile_system(
         derive_equations(netlist.graph), prefer=netlist.simulation.prefer_states))
     inputs = [located(path, lambda text=text: LinearInput.parse(text))
@@ -146,8 +149,7 @@ def _netlist_command(arguments: argparse.Namespace) -> int:
              "state of the run") + f" at t = {time:g} s"
     system = located(path, lambda: linearize(model, state, time=time, inputs=inputs,
                                              outputs=outputs, description=where))
-    written = write_linear_analysis(arguments.out or Path("bondlift-linear") / netlist.graph.name,
-                                    [system], name=netlist.graph.name,
+    written = write_linear_analysis(out, [system], name=netlist.graph.name,
                                     figures=not arguments.no_plots)
     _print_poles(system)
     print(f"wrote {', '.join(str(p) for p in written)}")

@@ -31,7 +31,7 @@ from rich.text import Text
 
 from bondlift.cli.lift_commands import lift_source, located
 from bondlift.errors import ModelError
-from bondlift.io.files import atomic_write, default_output
+from bondlift.io.files import atomic_write, default_output, output_folder
 from bondlift.io.liftfile import LiftSpec, lift_to_dict, save_lift, with_overrides
 from bondlift.scissor.studies.designs import (
     check_keys,
@@ -301,7 +301,7 @@ def size_command(arguments: argparse.Namespace) -> int:
     study = size_study(base, grid_designs(axes), rated_torque=arguments.rated_torque,
                        max_torque=arguments.max_torque, max_current=arguments.max_current,
                        max_power=arguments.max_power, inverse=arguments.inverse or None)
-    out = arguments.out or default_output(base.name, "size")
+    out = output_folder(arguments.out or default_output(base.name, "size"))
     outcome = execute(study, out, arguments, label, "size")
     write_size_plots(outcome, out)
     _report_outcome(outcome, out, "size", arguments.quiet)
@@ -369,7 +369,7 @@ def sweep_command(arguments: argparse.Namespace) -> int:
                 raise ModelError(f"unknown metric {metric!r} (metrics: "
                                  f"{', '.join(ALL_METRICS)})", "--metrics")
     study = Study(base, designs, {"kind": "sweep"}, columns)
-    out = arguments.out or default_output(base.name, "sweep")
+    out = output_folder(arguments.out or default_output(base.name, "sweep"))
     outcome = execute(study, out, arguments, label, "sweep")
     _report_outcome(outcome, out, "sweep", arguments.quiet)
     return 0
@@ -390,8 +390,7 @@ def tune_command(arguments: argparse.Namespace) -> int:
     base = located(label, lambda: study_base(spec, arguments))
     limits = {"max_overshoot": arguments.max_overshoot, "max_torque": arguments.max_torque,
               "max_current": arguments.max_current, "max_voltage": arguments.max_voltage}
-    out = arguments.out or default_output(base.name, "tune")
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(arguments.out or default_output(base.name, "tune"))
     with open_executor(arguments.workers, arguments.scheduler) as executor, \
             StudyProgress(f"tune {base.name}", arguments.quiet) as progress:
         try:

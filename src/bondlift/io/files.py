@@ -10,6 +10,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import IO
 
+from bondlift.errors import BondliftError
+
 
 def _process_umask() -> int:
     # os.umask can only be read by setting it; done once, at import, before any threads
@@ -38,28 +40,110 @@ def atomic_write(path: str | Path, mode: str = "w", **kwargs) -> Iterator[IO]:
         Final file name.
     mode
         ``"w"`` (text) or ``"wb"`` (binary).
+
+    Raises
+    ------
+    OutputError
+        ``path`` is a folder, or its folder cannot be made or written into (checked
+        before anything is written).
     """
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    descriptor, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part",
-                                             dir=target.parent)
+    folder = output_file(target).parent
+    try:
+        descriptor, temporary = tempfile.mkstemp(prefix=f".{target.name[:100]}.",
+                                                 suffix=".part", dir=folder)
+    except OSError as exc:
+        raise _output_error(exc, folder) from None
     try:
         with os.fdopen(descriptor, mode, **kwargs) as handle:
             os.fchmod(handle.fileno(), FILE_MODE)
             yield handle
             handle.flush()
             os.fsync(handle.fileno())
-        os.replace(temporary, target)
+        try:
+            os.replace(temporary, target)
+        except OSError as exc:
+            raise _output_error(exc, target) from None
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
+
+
+class OutputError(BondliftError):
+    """An output path cannot be written: a file where a folder goes, read-only, full disk."""
+
+
+def output_folder(path: str | Path) -> Path:
+    """Make sure ``path`` is a folder this process can write into (made if missing).
+
+    Checked before a command computes anything, so a bad ``--out`` costs nothing.
+
+    Parameters
+    ----------
+    path
+        The output folder.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    OutputError
+        ``path`` (or a parent) is a file, cannot be created, or is not writable.
+    """
+    folder = Path(path)
+    for parent in (folder, *folder.parents):
+        if parent.exists() and not parent.is_dir():
+            raise OutputError("is a file, not a folder; give a folder for the outputs "
+                              "(a new or an existing one)", str(parent))
+        if parent.exists():
+            break
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise _output_error(exc, folder) from None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OutputError("is not writable; give another folder (--out DIR)", str(folder))
+    return folder
+
+
+def output_file(path: str | Path) -> Path:
+    """Make sure ``path`` can be written as a file (its folder made if missing).
+
+    Parameters
+    ----------
+    path
+        The file a command is asked to write (``export -o``, ``diagram -o``).
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    OutputError
+        ``path`` is a folder, or its folder cannot be made or written into.
+    """
+    target = Path(path)
+    if target.is_dir():
+        raise OutputError("is a folder; give a file name to write", str(target))
+    output_folder(target.parent)
+    return target
+
+
+def _output_error(exc: OSError, path: Path) -> OutputError:
+    reason = exc.strerror or type(exc).__name__
+    return OutputError(f"cannot write here ({reason}); give another path", str(path))
 
 
 DEFAULT_OUTPUT = Path("bondlift-out")
 """Where a command writes when no ``--out`` is given: ``bondlift-out/NAME``."""
 
 
-def default_output(name: str, suffix: str = "") -> Path:
+def default_output(name: str, suffix: str = "", root: str | Path = DEFAULT_OUTPUT) -> Path:
     """``bondlift-out/NAME[-SUFFIX]`` with ``name`` made safe as one folder name.
 
     A model's name comes from its file: ``../../x`` or ``/etc`` must not take a command
@@ -72,11 +156,13 @@ def default_output(name: str, suffix: str = "") -> Path:
         The lift's or netlist's name.
     suffix
         A suffix such as ``size`` (a study's kind).
+    root
+        The folder the outputs go below (``bondlift-linear`` for ``linearize``).
 
     Returns
     -------
     Path
-        Below :data:`DEFAULT_OUTPUT`.
+        Below ``root`` (:data:`DEFAULT_OUTPUT` by default).
     """
     safe = re.sub(r"[^A-Za-z0-9._-]+", "_", str(name)).lstrip(".")[:80] or "model"
-    return DEFAULT_OUTPUT / (f"{safe}-{suffix}" if suffix else safe)
+    return Path(root) / (f"{safe}-{suffix}" if suffix else safe)
