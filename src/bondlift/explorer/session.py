@@ -1,0 +1,368 @@
+"""One explorer session: the base lift, the designs asked for and the API's answers.
+
+A design is the base lift with overrides (keys and values as a study's ``--set``:
+:func:`~bondlift.scissor.spec.with_overrides`), checked as the command line checks them;
+its run comes from the :class:`~bondlift.explorer.worker.SimulationWorker`. The
+answers are plain data (JSON-ready): the series and summary of ``timeseries.csv`` and
+``summary.json`` of ``bondlift simulate``, optionally thinned to every k-th output
+point for drawing.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections import OrderedDict
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import yaml
+
+from bondlift.errors import BondliftError, ModelError
+from bondlift.explorer.controls import controls
+from bondlift.explorer.worker import SimulationWorker
+from bondlift.scissor.spec import LiftSpec, lift_to_dict, parse_lift, with_overrides
+
+MAX_OVERRIDES = 200
+"""Overrides one request may give."""
+MAX_TEXT = 200
+"""Characters of one override key or value."""
+CACHED_RUNS = 64
+"""Designs whose runs are kept, so going back to one answers at once."""
+SIZING_POINTS = 9
+"""Link lengths of the sizing curve by default."""
+MAX_SIZING_POINTS = 41
+"""Link lengths one sizing request may ask for."""
+HEADER = "# bondlift lift file; numbers in SI units (m, kg, s, N, V, A, ohm, H)\n"
+"""First line of a lift file the explorer writes (as :func:`~bondlift.scissor.spec.save_lift`)."""
+
+
+def lift_text(spec: LiftSpec) -> str:
+    """The lift file of ``spec`` as text, as :func:`~bondlift.scissor.spec.save_lift` writes it.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+
+    Returns
+    -------
+    str
+        YAML (SI numbers) that :func:`~bondlift.scissor.spec.parse_lift` reads back to
+        ``spec``.
+    """
+    body = yaml.safe_dump(lift_to_dict(spec), sort_keys=False, default_flow_style=False,
+                          width=100, allow_unicode=True)
+    return HEADER + body
+
+
+def checked_overrides(overrides: Any) -> dict[str, Any]:
+    """The overrides of a request, as a mapping of key to number or text.
+
+    Parameters
+    ----------
+    overrides
+        The request's ``overrides`` (``None`` for none).
+
+    Raises
+    ------
+    ModelError
+        Not a mapping of short keys to numbers, text or booleans.
+    """
+    if overrides is None:
+        return {}
+    if not isinstance(overrides, Mapping):
+        raise ModelError('give the overrides as an object, e.g. {"link.length": "4.3 m"}',
+                         "overrides")
+    if len(overrides) > MAX_OVERRIDES:
+        raise ModelError(f"{len(overrides)} overrides, more than the limit of "
+                         f"{MAX_OVERRIDES}", "overrides")
+    checked: dict[str, Any] = {}
+    for key, value in overrides.items():
+        if not isinstance(key, str) or len(key) > MAX_TEXT:
+            raise ModelError(f"a key is a lift-file key of at most {MAX_TEXT} characters "
+                             "(e.g. link.length)", "overrides")
+        ok = value is None or isinstance(value, bool | int | float) or \
+            (isinstance(value, str) and len(value) <= MAX_TEXT)
+        if not ok:
+            raise ModelError(f"give a number or a quantity text (e.g. '4.3 m'), got "
+                             f"{type(value).__name__}", key)
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ModelError(f"must be a finite number, got {value!r}", key)
+        checked[key] = value
+    return checked
+
+
+def thinned(series: Mapping[str, np.ndarray], max_points: int | None) -> tuple[dict, int]:
+    """Every k-th row of ``series`` (first and last kept) so at most ``max_points`` remain.
+
+    The rows kept are rows of ``timeseries.csv`` unchanged; NaN (no motor) becomes
+    ``None``.
+
+    Parameters
+    ----------
+    series
+        Column -> values on the output grid.
+    max_points
+        Most rows to keep (at least 2), or ``None`` for all.
+
+    Returns
+    -------
+    tuple
+        ``({column: list}, k)``.
+    """
+    count = len(next(iter(series.values()))) if series else 0
+    stride = 1
+    if max_points is not None and count > max_points:
+        stride = math.ceil((count - 1) / (max_points - 1))
+    rows = np.arange(0, count, stride)
+    if count and rows[-1] != count - 1:
+        rows = np.append(rows, count - 1)
+    lists = {}
+    for name, values in series.items():
+        picked = np.asarray(values, float)[rows] if stride > 1 else np.asarray(values, float)
+        if np.isfinite(picked).all():
+            lists[name] = picked.tolist()
+        else:
+            lists[name] = [v if math.isfinite(v) else None for v in picked.tolist()]
+    return lists, stride
+
+
+def mechanism(spec: LiftSpec, series: Mapping[str, list]) -> dict[str, Any]:
+    """What the page needs to draw the lift at each sent row.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+    series
+        The sent rows (``link_angle`` among them).
+
+    Returns
+    -------
+    dict
+        ``stages``, ``link_length`` (m), ``max_height`` (m), ``load_position`` (m), and for
+        an actuator line ``actuator``: ``[[x...], [z...]]`` of each end (m) per row.
+    """
+    drawing: dict[str, Any] = {"stages": spec.stages, "link_length": spec.link.length,
+                               "max_height": spec.max_height,
+                               "load_position": spec.platform.load_position
+                               if spec.platform.load_position is not None
+                               else spec.link.length / 2}
+    placement = spec.drive.placement
+    angles = series.get("link_angle")
+    if placement is not None and angles is not None:
+        theta = np.array([np.nan if v is None else v for v in angles], float)
+        ends = []
+        for point in (placement.start, placement.end):
+            x, z, _, _ = point.position(spec.stages, spec.link.length, theta)
+            ends.append([np.round(x, 6).tolist(), np.round(z, 6).tolist()])
+        drawing["actuator"] = ends
+    return drawing
+
+
+class ExplorerSession:
+    """The base lift of ``bondlift explore``, its designs and their runs.
+
+    Parameters
+    ----------
+    base
+        The lift the explorer starts from.
+    label
+        Its source (``preset 'paper-2stage'``, a file name), put in front of error
+        locations as the command line does.
+    worker
+        The simulation process (default: one for ``base``, started now).
+    """
+
+    def __init__(self, base: LiftSpec, label: str, worker: SimulationWorker | None = None,
+                 ) -> None:
+        self.base = base
+        self.label = label
+        self.worker = worker if worker is not None else SimulationWorker(base)
+        if not self.worker.alive:
+            self.worker.start()
+        self.current = base
+        self._runs: OrderedDict[LiftSpec, dict[str, Any]] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def close(self) -> None:
+        """End the simulation process."""
+        self.worker.close()
+
+    # ------------------------------------------------------------ designs
+    def design(self, overrides: Any) -> LiftSpec:
+        """The base lift with ``overrides``, validated as the lift file is.
+
+        Parameters
+        ----------
+        overrides
+            ``{key: value}`` as :func:`checked_overrides` takes it.
+
+        Raises
+        ------
+        BondliftError
+            An unknown key or a value the lift file would reject, located after
+            :attr:`label` as the command line's message is.
+        """
+        try:
+            given = checked_overrides(overrides)
+            return with_overrides(self.base, given) if given else self.base
+        except BondliftError as exc:
+            raise exc.located(self.label) from None
+
+    def lift_file(self, overrides: Any = None) -> str:
+        """The lift file of a design (default: the last one simulated) as YAML text.
+
+        Parameters
+        ----------
+        overrides
+            The design's overrides, or ``None`` for :attr:`current`.
+        """
+        spec = self.current if overrides is None else self.design(overrides)
+        text = lift_text(spec)
+        assert parse_lift(text) == spec, "the written lift file reads back to the design"
+        return text
+
+    def controls(self) -> list[dict[str, Any]]:
+        """The controls of the base lift (:func:`~bondlift.explorer.controls.controls`)."""
+        return controls(self.base)
+
+    # ------------------------------------------------------------ runs
+    def run(self, spec: LiftSpec) -> dict[str, Any]:
+        """The worker's answer for ``spec`` (kept for :data:`CACHED_RUNS` designs).
+
+        Parameters
+        ----------
+        spec
+            The design.
+        """
+        with self._lock:
+            if spec in self._runs:
+                self._runs.move_to_end(spec)
+                return self._runs[spec]
+        answer = self.worker.simulate(spec)
+        with self._lock:
+            self._runs[spec] = answer
+            while len(self._runs) > CACHED_RUNS:
+                self._runs.popitem(last=False)
+        return answer
+
+    def simulate(self, overrides: Any, max_points: Any = None) -> dict[str, Any]:
+        """The answer of ``POST /api/simulate``.
+
+        Parameters
+        ----------
+        overrides
+            The design's overrides.
+        max_points
+            Most rows of the series to send (every k-th output point, the last kept);
+            ``None`` sends every row of ``timeseries.csv``.
+
+        Returns
+        -------
+        dict
+            ``series`` (column -> list, SI, ``None`` for an empty CSV cell), ``summary``
+            (``summary.json``), ``warnings`` (the summary's), ``columns`` (unit and
+            meaning), ``rows`` (``total``, ``sent``, ``stride``), ``mechanism``
+            (:func:`mechanism`), ``seconds`` (time to answer, s).
+
+        Raises
+        ------
+        BondliftError
+            A bad design (:meth:`design`); ``SimulationError`` for a failed run (its
+            ``partial_run`` holds what was computed), ``TimeLimitError`` for one stopped
+            by the time limit.
+        """
+        started = time.perf_counter()
+        limit = _max_points(max_points)
+        spec = self.design(overrides)
+        try:
+            answer = self.run(spec)
+        except BondliftError as exc:
+            partial = getattr(exc, "partial_run", None)
+            located = exc.located(self.label)
+            if partial is not None:
+                located.partial_run = self.document(spec, partial, limit,  # type: ignore[attr-defined]
+                                                    started)
+            raise located from None
+        self.current = spec
+        return self.document(spec, answer, limit, started)
+
+    def document(self, spec: LiftSpec, answer: Mapping[str, Any], max_points: int | None,
+                 started: float) -> dict[str, Any]:
+        """The JSON-ready answer of one run (see :meth:`simulate`).
+
+        Parameters
+        ----------
+        spec
+            The design.
+        answer
+            The worker's answer (:func:`~bondlift.explorer.worker.run_answer`).
+        max_points
+            Most rows to send, or ``None``.
+        started
+            When the request arrived (``time.perf_counter``, s).
+        """
+        series, stride = thinned(answer["series"], max_points)
+        total = len(next(iter(answer["series"].values()))) if answer["series"] else 0
+        summary = answer["summary"]
+        return {"lift": spec.name, "series": series, "summary": summary,
+                "warnings": list(summary.get("warnings", [])), "columns": answer["columns"],
+                "rows": {"total": total, "sent": len(series.get("time", [])),
+                         "stride": stride},
+                "mechanism": mechanism(spec, series),
+                "seconds": time.perf_counter() - started}
+
+    def sizing(self, overrides: Any, lengths: Any = None) -> dict[str, Any]:
+        """The sizing curve: peak and RMS motor torque against link length.
+
+        Parameters
+        ----------
+        overrides
+            The design's overrides.
+        lengths
+            Link lengths (m, numbers); default :data:`SIZING_POINTS` from the shortest
+            that reaches the higher of the two heights (with 5 % to spare) to 1.6 times
+            the design's.
+
+        Returns
+        -------
+        dict
+            ``rows`` (:meth:`SimulationWorker.sizing`), ``link_length`` (the design's, m).
+        """
+        spec = self.design(overrides)
+        if spec.drive.type != "motor":
+            raise ModelError("the sizing curve is of motor torque: this lift has a "
+                             f"{spec.drive.type} drive", f"{self.label}: drive.type")
+        chosen = _lengths(spec, lengths)
+        try:
+            rows = self.worker.sizing(spec, chosen)
+        except BondliftError as exc:
+            raise exc.located(self.label) from None
+        return {"rows": rows, "link_length": spec.link.length}
+
+
+def _max_points(value: Any) -> int | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int) or value < 2:
+        raise ModelError(f"must be a whole number of at least 2, got {value!r}", "max_points")
+    return value
+
+
+def _lengths(spec: LiftSpec, lengths: Any) -> list[float]:
+    if lengths is None:
+        top = max(spec.scenario.initial_height, spec.scenario.target_height)
+        low = 1.05 * top / spec.stages
+        high = max(1.6 * spec.link.length, 1.5 * low)
+        return [float(v) for v in np.linspace(low, high, SIZING_POINTS)]
+    ok = isinstance(lengths, list) and 1 <= len(lengths) <= MAX_SIZING_POINTS and all(
+        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) and v > 0
+        for v in lengths)
+    if not ok:
+        raise ModelError(f"give 1 to {MAX_SIZING_POINTS} positive link lengths in m, e.g. "
+                         "[3, 3.5, 4]", "lengths")
+    return [float(v) for v in lengths]
