@@ -14,10 +14,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from bondlift.core.graph import BondGraph
-from bondlift.library.control import current_limiter, pid
+from bondlift.library.control import (
+    current_limiter,
+    feedforward_pid,
+    pid,
+    scheduled_pid,
+    state_feedback,
+)
 from bondlift.library.electrical import dc_motor, voltage_source
 from bondlift.library.planar import applied_effort
 from bondlift.library.rotational import DEFAULT_LOAD_TIME, Efficiency, gearbox, lead_screw
+from bondlift.scissor.feedforward import feedforward_terms, holding_voltage_of_height
 from bondlift.scissor.model import bound_values
 from bondlift.scissor.spec import (
     CURRENT_LIMIT_SMOOTHING,
@@ -272,22 +279,52 @@ def add_motor_drive(lift: BondGraph, spec: LiftSpec, reference: str,
 
 
 def _add_controller(lift: BondGraph, spec: LiftSpec, holding_voltage: float | str) -> None:
-    """The PID on the height error, with the actions ``spec``'s controller has."""
+    """The controller of ``spec`` on the height error, with the actions it has.
+
+    Its integral starts at what holds the lift at rest (the holding voltage; less the
+    feedforward's, plus the current feedback's share), so the loop starts in equilibrium.
+    """
     controller = spec.controller
     assert controller is not None
     declared = lift.parameters
     gains: dict[str, str | float] = {"kp": "kp", "ti": "ti", "td": "td",
                                      "tameness": "tameness", "limit": "voltage_limit"}
     value = bound_values(lift, {k: v for k, v in gains.items() if v in declared})
-    block = pid(value["kp"], value.get("ti"), value.get("td", 0.0),
-                value.get("tameness", controller.tameness), controller.anti_windup,
-                value.get("limit"))
+    inputs: dict[str, str | float] = {"error": "reference_height - platform_height"}
     # Astrom and Hagglund's default tracking time, as pid() computes it
     gains.update(integral0=holding_voltage,
                  tracking_time="sqrt(ti*td)" if "td" in declared else "ti")
+    if controller.type == "state_feedback":
+        gains.update(velocity_gain="velocity_gain", current_gain="current_gain",
+                     integral0=f"({holding_voltage})*(1 + current_gain/motor_resistance)")
+        feedback = bound_values(lift, {"velocity": "velocity_gain", "current": "current_gain"})
+        block = state_feedback(value["kp"], feedback, value.get("ti"), controller.anti_windup,
+                               value.get("limit"))
+        inputs.update(velocity="platform_velocity", current="motor.current")
+    elif controller.type == "scheduled_pid":
+        table = controller.schedule
+        assert table is not None, "a scheduled_pid has a schedule (checked by the spec)"
+        block = scheduled_pid(table.heights, table.kp, table.ti or None, table.td or None,
+                              value.get("tameness", controller.tameness),
+                              controller.anti_windup, value.get("limit"))
+        inputs["scheduling"] = "platform_height"
+    elif controller.type == "feedforward_pid":
+        terms = feedforward_terms(spec)
+        for name in ("torque", "voltage"):
+            lift.signal(f"feedforward_{name}", terms[name])
+        gains["integral0"] = (f"({holding_voltage}) - "
+                              f"{holding_voltage_of_height(spec.stages, 'initial_height')}")
+        block = feedforward_pid(value["kp"], value.get("ti"), value.get("td", 0.0),
+                                value.get("tameness", controller.tameness),
+                                controller.anti_windup, value.get("limit"))
+        inputs["feedforward"] = "feedforward_voltage"
+    else:
+        block = pid(value["kp"], value.get("ti"), value.get("td", 0.0),
+                    value.get("tameness", controller.tameness), controller.anti_windup,
+                    value.get("limit"))
     lift.instantiate("controller", block,
                      parameters={k: v for k, v in gains.items() if k in block.parameters},
-                     inputs={"error": "reference_height - platform_height"})
+                     inputs=inputs)
 
 
 def _add_supply(lift: BondGraph, spec: LiftSpec) -> None:

@@ -122,7 +122,8 @@ def lift_structure(spec: LiftSpec) -> tuple:
 
     Two lifts with the same structure share one compiled model: the stage count, the
     formulation, the drive type (and a force drive's expression), the reference profile,
-    which controller actions are present (integral, derivative, limiter, anti-windup),
+    the controller's type (and a scheduled PID's gain table), which controller actions are
+    present (integral, derivative, limiter, anti-windup),
     and whether the drive has a current limit, a lossy gearbox and a lossy screw.
 
     Parameters
@@ -147,7 +148,8 @@ def lift_structure(spec: LiftSpec) -> tuple:
                 spec.drive.hose is None)
     controller, drive = spec.controller, spec.drive
     assert controller is not None, "a motor drive has a controller"
-    return (*structure, scenario.reference, controller.ti is None, controller.td > 0,
+    return (*structure, scenario.reference, controller.type, controller.schedule,
+            controller.ti is None, controller.td > 0,
             controller.voltage_limit is None, controller.anti_windup,
             drive.current_limit is None, not drive.lossy_gearbox, not drive.lossy_screw)
 

@@ -35,6 +35,8 @@ model's parameters (:func:`design_parameters`). Adding a lift parameter is one f
         screw_back_efficiency: -0.2     # optional, back-driving (<= 0 self-locking); default 1
       controller: {kp: 200 V/m, ti: 5 s, td: 0.5 s, tameness: 0.1, voltage_limit: 48 V,
                    anti_windup: false}  # false | clamping | back_calculation
+      # type: pid (default) | feedforward_pid | scheduled_pid (with schedule: {heights,
+      # kp, ti, td}) | state_feedback (with velocity_gain, current_gain); docs/control.md
     scenario:
       initial_height: 5 m
       target_height: 6 m
@@ -565,16 +567,103 @@ class DriveSpec:
                              "slider drive", f"{where}.{missing}")
 
 
-@dataclass(frozen=True, kw_only=True)
-class ControllerSpec:
-    """PID on the height error with a limiter (20-sim form, paper-notes s. 5).
+CONTROLLER_TYPES = ("pid", "scheduled_pid", "feedforward_pid", "state_feedback")
+"""The controllers a motor-driven lift may have (``controller.type``); ``pid`` (the paper's)
+is the default."""
 
-    ``u = kp (e + (1/ti) integral(e) + td D)``, ``D = s / (1 + tameness td s) e``,
-    ``|u| <= voltage_limit``.
+
+def _feedback(spec: LiftSpec) -> bool:
+    return spec.controller is not None and spec.controller.type == "state_feedback"
+
+
+@dataclass(frozen=True)
+class GainSchedule:
+    """The gains of a scheduled PID at platform heights (SI): linear in between.
+
+    Attributes
+    ----------
+    heights
+        Platform heights H_j (m), increasing.
+    kp, ti, td
+        kp (V/m), ti (s) and td (s) at each height; ``ti`` and ``td`` empty where the
+        controller has no integral or derivative action.
     """
 
+    heights: tuple[float, ...]
+    kp: tuple[float, ...]
+    ti: tuple[float, ...] = ()
+    td: tuple[float, ...] = ()
+
+    def as_dict(self) -> dict[str, list[float]]:
+        """The lift file's mapping (SI numbers)."""
+        out = {"heights": list(self.heights), "kp": list(self.kp)}
+        if self.ti:
+            out["ti"] = list(self.ti)
+        if self.td:
+            out["td"] = list(self.td)
+        return out
+
+
+SCHEDULE_UNITS = {"heights": "m", "kp": "V/m", "ti": "s", "td": "s"}
+
+
+def _schedule(value: Any, where: str) -> GainSchedule | None:
+    """``{heights: [m...], kp: [V/m...], ti: [s...], td: [s...]}`` -> :class:`GainSchedule`."""
+    value = plain(value)
+    if value is None:
+        return None
+    if not isinstance(value, Mapping):
+        raise ModelError("must be a mapping {heights: [...], kp: [...], ti: [...], td: [...]} "
+                         "(compute one with 'bondlift tune FILE --method poles --schedule')",
+                         where)
+    check_keys(value, where, list(SCHEDULE_UNITS))
+    tables: dict[str, tuple[float, ...]] = {}
+    for key, unit in SCHEDULE_UNITS.items():
+        items = plain(value.get(key))
+        if items is None:
+            if key in ("heights", "kp"):
+                raise ModelError(f"missing key {key!r}; add e.g. '{key}: [...]'", where)
+            continue
+        if not isinstance(items, list | tuple) or not items:
+            raise ModelError("must be a non-empty list", f"{where}.{key}")
+        numbers_read = []
+        for index, item in enumerate(items):
+            number = to_si(plain(item), f"{where}.{key}[{index}]", unit)
+            if not math.isfinite(number) or not number > 0:
+                raise ModelError(f"must be a positive number, got {number!r}",
+                                 f"{where}.{key}[{index}]")
+            numbers_read.append(float(number))
+        tables[key] = tuple(numbers_read)
+    count = len(tables["heights"])
+    if any(not b > a for a, b in zip(tables["heights"], tables["heights"][1:], strict=False)):
+        raise ModelError("must increase", f"{where}.heights")
+    for key, items in tables.items():
+        if len(items) != count:
+            raise ModelError(f"needs one value per height ({count}), got {len(items)}",
+                             f"{where}.{key}")
+    return GainSchedule(**tables)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ControllerSpec:
+    """The height controller: the paper's PID (20-sim form, paper-notes s. 5) or another.
+
+    ``u = kp (e + (1/ti) integral(e) + td D)``, ``D = s / (1 + tameness td s) e``,
+    ``|u| <= voltage_limit``. ``type`` selects (:data:`CONTROLLER_TYPES`): ``pid``;
+    ``feedforward_pid`` (the PID plus the voltage that moves the lift along the reference,
+    :mod:`bondlift.scissor.feedforward`); ``scheduled_pid`` (kp, ti, td interpolated over
+    the platform height in ``schedule``); ``state_feedback`` (``u = integral + kp e -
+    velocity_gain v - current_gain i``, integral gain kp/ti, no derivative action).
+    Gains are designed from the linearisations by :mod:`bondlift.scissor.controllers`.
+    """
+
+    type: str = choice(choices=CONTROLLER_TYPES, example="pid", default="pid",
+                       write=lambda value: None if value == "pid" else value,
+                       doc="'pid' (default), 'feedforward_pid', 'scheduled_pid' or "
+                           "'state_feedback'")
     kp: float = quantity(unit="V/m", example="200 V/m", minimum=0, strict=True,
-                         parameter="kp", doc="proportional gain (V/m)")
+                         parameter="kp", doc="proportional gain (V/m); the height gain of "
+                                             "state_feedback")
     ti: float | None = quantity(unit="s", example="5 s", default=None, minimum=0, strict=True,
                                 parameter="ti", prepare=_disabled_time,
                                 doc="integral time (s); none or inf: no integral action")
@@ -592,6 +681,44 @@ class ControllerSpec:
                                      write=lambda value: value or False,
                                      doc="none (false), 'clamping' or 'back_calculation' "
                                          "(true)")
+    velocity_gain: float | None = quantity(
+        unit="V*s/m", example="500 V*s/m", default=None, parameter="velocity_gain",
+        when=_feedback, fallback=lambda spec: 0.0,
+        doc="state_feedback: gain on the platform velocity (V s/m), default 0")
+    current_gain: float | None = quantity(
+        unit="V/A", example="0.1 V/A", default=None, parameter="current_gain",
+        when=_feedback, fallback=lambda spec: 0.0,
+        doc="state_feedback: gain on the motor current (V/A), default 0")
+    schedule: GainSchedule | None = text(
+        example="{heights: [3, 5, 7], kp: [300, 400, 600], ti: [5, 5, 5], td: [0.1, 0.1, 0.1]}",
+        read=_schedule, default=None,
+        write=lambda value: None if value is None else value.as_dict(),
+        doc="scheduled_pid: kp (V/m), ti (s), td (s) at platform heights (m)")
+
+    def check(self, where: str) -> None:
+        """The keys of one controller type are not given to another."""
+        if self.type == "scheduled_pid" and self.schedule is None:
+            raise ModelError("a scheduled_pid needs its gain table; add 'schedule: {heights: "
+                             "[...], kp: [...], ti: [...], td: [...]}' (compute one with "
+                             "'bondlift tune FILE --method poles --schedule')",
+                             f"{where}.schedule")
+        if self.schedule is not None:
+            if self.type != "scheduled_pid":
+                raise ModelError("only a scheduled_pid has a schedule; add 'type: "
+                                 "scheduled_pid' or remove it", f"{where}.schedule")
+            for key, present in (("ti", self.ti is not None), ("td", self.td > 0)):
+                if bool(getattr(self.schedule, key)) != present:
+                    raise ModelError(f"give {key} in the schedule exactly when the controller "
+                                     f"has {key} (the actions it schedules)",
+                                     f"{where}.schedule.{key}")
+        if self.type != "state_feedback":
+            for key in ("velocity_gain", "current_gain"):
+                if getattr(self, key) is not None:
+                    raise ModelError(f"{key} belongs to a state_feedback controller; add "
+                                     "'type: state_feedback' or remove it", f"{where}.{key}")
+        elif self.td > 0:
+            raise ModelError("a state_feedback controller has no derivative action (its "
+                             "velocity_gain takes that place); remove td", f"{where}.td")
 
 
 @dataclass(frozen=True, kw_only=True)

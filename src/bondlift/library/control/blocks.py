@@ -124,6 +124,15 @@ def pid(kp: float | str, ti: float | str | None = None, td: float | str = 0.0,
     error it settles at exactly ``L - kp e (1 - T_t/ti)`` (sign mirrored when
     saturated low).
     """
+    return _pid(kp, ti, td, tameness, anti_windup, limit, tracking_time, integral0, filter0,
+                name)
+
+
+def _pid(kp: float | str, ti: float | str | None, td: float | str, tameness: float | str,
+         anti_windup: str | None, limit: float | str | None,
+         tracking_time: float | str | None, integral0: float | str, filter0: float | str,
+         name: str, extra: str = "", inputs: tuple[str, ...] = ()) -> BondGraph:
+    """:func:`pid` with ``extra`` added before the limit and more declared ``inputs``."""
     where = f"{name}"
     gain = quantity(kp, f"{where}: kp")
     if gain == 0:
@@ -147,32 +156,65 @@ def pid(kp: float | str, ti: float | str | None = None, td: float | str = 0.0,
 
     block = BondGraph(name)
     block.declare_input("error")
+    for extra_input in inputs:
+        block.declare_input(extra_input)
     block.parameter("kp", gain)
     block.parameter("integral0", quantity(integral0, f"{where}: integral0"))
     block.parameter("filter0", quantity(filter0, f"{where}: filter0"))
-    block.signal("proportional", "kp*error")
-
     if derivative_time > 0:
-        beta = quantity(tameness, f"{where}: tameness", "", positive=True)
         block.parameter("td", derivative_time, minimum=0)
-        block.parameter("tameness", beta, minimum=0)
+        block.parameter("tameness", quantity(tameness, f"{where}: tameness", "", positive=True),
+                        minimum=0)
+    if bound is not None:
+        block.parameter("limit", bound, minimum=0)
+    tracking = None
+    if integral_time is not None:
+        block.parameter("ti", integral_time, minimum=0)
+        if anti_windup == "back_calculation":
+            if tracking_time is None:
+                tracking = (math.sqrt(integral_time * derivative_time) if derivative_time > 0
+                            else integral_time)
+            else:
+                tracking = quantity(tracking_time, f"{where}: tracking_time", "s",
+                                    positive=True)
+            block.parameter("tracking_time", tracking, minimum=0)
+    add_pid_actions(block, integral=integral_time is not None, derivative=derivative_time > 0,
+                    limited=bound is not None, anti_windup=anti_windup, extra=extra)
+    return block
+
+
+def add_pid_actions(block: BondGraph, *, integral: bool, derivative: bool, limited: bool,
+                    anti_windup: str | None, extra: str = "") -> None:
+    """The 20-sim PID's actions in ``block``, on names the block already defines.
+
+    ``block`` declares the input ``error`` and defines ``kp``, ``integral0``, ``filter0``
+    and, as enabled, ``ti``, ``td``, ``tameness``, ``limit``, ``tracking_time`` (as
+    parameters or as signals, e.g. gains scheduled on a measurement); this adds the
+    signals and states of :func:`pid`.
+
+    Parameters
+    ----------
+    block
+        The block being built.
+    integral, derivative, limited
+        Whether it has an integral action, a derivative action, an output limit.
+    anti_windup
+        ``None``, ``"clamping"`` or ``"back_calculation"`` (which uses ``tracking_time``).
+    extra
+        An expression added to the sum of the actions before the limit (output units),
+        e.g. ``" + feedforward"`` or ``" - feedback"``; empty for none.
+    """
+    block.signal("proportional", "kp*error")
+    if derivative:
         block.integrator("filtered_error", "(error - filtered_error)/(tameness*td)", "filter0")
         block.signal("derivative", "kp*(error - filtered_error)/tameness")
     else:
         block.signal("derivative", 0.0)
-
-    if bound is None:
-        block.signal("unlimited", "proportional + integral + derivative")
-        block.signal("output", "unlimited")
-    else:
-        block.parameter("limit", bound, minimum=0)
-        block.signal("unlimited", "proportional + integral + derivative")
-        block.signal("output", "clip(unlimited, -limit, limit)")
-
-    if integral_time is None:
+    block.signal("unlimited", f"proportional + integral + derivative{extra}")
+    block.signal("output", "clip(unlimited, -limit, limit)" if limited else "unlimited")
+    if not integral:
         block.signal("integral", "integral0")
-        return block
-    block.parameter("ti", integral_time, minimum=0)
+        return
     block.signal("integral_rate", "kp/ti*error")
     if anti_windup is None:
         rate = "integral_rate"
@@ -181,16 +223,8 @@ def pid(kp: float | str, ti: float | str | None = None, td: float | str = 0.0,
                                " + max(sign(-limit - unlimited), 0)*max(sign(-integral_rate), 0)")
         rate = "integral_rate*(1 - frozen)"
     else:
-        if tracking_time is None:
-            default = (math.sqrt(integral_time * derivative_time) if derivative_time > 0
-                       else integral_time)
-            tracking = default
-        else:
-            tracking = quantity(tracking_time, f"{where}: tracking_time", "s", positive=True)
-        block.parameter("tracking_time", tracking, minimum=0)
         rate = "integral_rate + (output - unlimited)/tracking_time"
     block.integrator("integral", rate, "integral0")
-    return block
 
 
 # ------------------------------------------------------------------- limiter
