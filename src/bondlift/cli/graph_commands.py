@@ -8,16 +8,16 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from bondlift.cli.progress import SimulationProgress
-from bondlift.core.causality import assign_causality
-from bondlift.core.equations import derive_equations
 from bondlift.errors import BondliftError, ModelError, SimulationError, closest
 from bondlift.io.files import atomic_write, default_output, output_folder
-from bondlift.io.netlist import METHODS, Netlist, load_netlist
-from bondlift.numerics.compiled import CompiledModel, StopEvent, compile_system
-from bondlift.numerics.result import Result
-from bondlift.numerics.simulate import simulate
+from bondlift.numerics.methods import METHODS
+
+if TYPE_CHECKING:  # heavy modules (sympy, casadi, pint) load in the commands that use them
+    from bondlift.io.netlist import Netlist
+    from bondlift.numerics.compiled import CompiledModel
+    from bondlift.numerics.result import Result
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -73,6 +73,8 @@ def read(path: Path) -> Netlist:
     path
         A netlist file (YAML).
     """
+    from bondlift.io.netlist import load_netlist
+
     return load_netlist(path, component_library())
 
 
@@ -125,6 +127,10 @@ def causality_command(arguments: argparse.Namespace) -> int:
     arguments
         The parsed command line.
     """
+    from bondlift.core.causality import assign_causality
+    from bondlift.core.equations import derive_equations
+    from bondlift.numerics.compiled import compile_system
+
     graph, label, prefer = graph_of(arguments)
     causal = located(label, lambda: assign_causality(graph))
     print(causal.describe())
@@ -156,6 +162,8 @@ def equations_command(arguments: argparse.Namespace) -> int:
     arguments
         The parsed command line.
     """
+    from bondlift.core.equations import derive_equations
+
     graph, label, _ = graph_of(arguments)
     system = located(label, lambda: derive_equations(graph))
     print(system.to_latex() if arguments.latex else system.to_text())
@@ -194,6 +202,11 @@ def simulate_command(arguments: argparse.Namespace) -> int:
     if arguments.preset or (arguments.file is not None and lift_commands.is_lift_file(
             arguments.file)):
         return lift_commands.simulate_command(arguments)
+    from bondlift.cli.progress import SimulationProgress
+    from bondlift.core.equations import derive_equations
+    from bondlift.numerics.compiled import StopEvent, compile_system
+    from bondlift.numerics.simulate import simulate
+
     if arguments.file is None:
         raise ModelError("give a lift file, a netlist or --preset NAME", "command line")
     netlist = read(arguments.file)

@@ -15,40 +15,17 @@ import math
 import re
 import sys
 from pathlib import Path
-from typing import Any
-
-from rich.console import Console
-from rich.progress import (
-    BarColumn,
-    MofNCompleteColumn,
-    Progress,
-    ProgressColumn,
-    TaskID,
-    TextColumn,
-    TimeRemainingColumn,
-)
-from rich.text import Text
+from typing import TYPE_CHECKING, Any
 
 from bondlift.cli.lift_commands import lift_source, located
 from bondlift.errors import ModelError
 from bondlift.io.files import atomic_write, default_output, output_folder
-from bondlift.io.liftfile import LiftSpec, lift_to_dict, save_lift, with_overrides
-from bondlift.scissor.studies.designs import (
-    check_keys,
-    grid_designs,
-    parse_grid,
-    parse_range,
-    sample_designs,
-)
-from bondlift.scissor.studies.evaluate import ALL_METRICS
-from bondlift.scissor.studies.executors import open_executor
-from bondlift.scissor.studies.study import (
-    SWEEP_METRICS,
-    Study,
-    StudyOutcome,
-    run_study,
-    size_study,
-)
+
+if TYPE_CHECKING:  # the studies load numpy, sympy, casadi, pint and dask: see each command
+    from rich.progress import Progress, TaskID
+
+    from bondlift.scissor.spec import LiftSpec
+    from bondlift.scissor.studies.study import Study, StudyOutcome
 
 UNITS = {"peak_motor_torque": "N*m", "rms_motor_torque": "N*m", "peak_motor_current": "A",
          "peak_power": "W", "time_to_target": "s", "peak_platform_speed": "m/s"}
@@ -94,7 +71,8 @@ def register(commands: argparse._SubParsersAction) -> None:
         "sweep", help="any lift-file keys over a grid or a Latin hypercube sample; every "
         "summary metric out", description="A full grid (--grid KEY=FROM:TO:N ...) or a "
         "Latin hypercube sample (--samples N --vary KEY=FROM:TO ...) of designs; writes "
-        "DIR/designs.csv and .parquet with the summary metrics of each.")
+        "DIR/designs.csv and .parquet with the summary metrics of each.",
+        formatter_class=_MetricsHelp)
     _add_common(sweep)
     sweep.add_argument("--grid", action="append", metavar="KEY=FROM:TO:N",
                        help="grid values of a key (FROM:TO:N or a,b,c); repeat for more")
@@ -103,7 +81,7 @@ def register(commands: argparse._SubParsersAction) -> None:
                        help="with --samples: the range of a key; repeat for more")
     sweep.add_argument("--seed", type=int, default=0, help="sample seed (default 0)")
     sweep.add_argument("--metrics", help="comma-separated metric columns (default: all: "
-                       f"{', '.join(SWEEP_METRICS)})")
+                       f"{_SWEEP_METRICS})")
     sweep.set_defaults(run=sweep_command)
 
     tune = commands.add_parser(
@@ -128,6 +106,21 @@ def register(commands: argparse._SubParsersAction) -> None:
     tune.set_defaults(run=tune_command)
 
 
+_SWEEP_METRICS = "{sweep_metrics}"  # placeholder: the names load the studies (numpy, casadi)
+
+
+class _MetricsHelp(argparse.HelpFormatter):
+    """Help that names the sweep metrics, imported only when help is printed."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        text = super()._get_help_string(action)
+        if text is not None and _SWEEP_METRICS in text:
+            from bondlift.scissor.studies.study import SWEEP_METRICS
+
+            text = text.replace(_SWEEP_METRICS, ", ".join(SWEEP_METRICS))
+        return text
+
+
 def _add_common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("lift", type=Path, nargs="?", help="lift file (.yaml)")
     parser.add_argument("--preset", help="a preset instead of a file (see 'bondlift presets')")
@@ -141,6 +134,48 @@ def _add_common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                         help="run on this Dask distributed scheduler instead")
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no table")
+    parser.add_argument("--max-designs", type=int, metavar="N",
+                        help="refuse a study of more than N designs (default 100000, or "
+                        "BONDLIFT_MAX_DESIGNS; see docs/limits.md)")
+
+
+def design_limit_of(arguments: argparse.Namespace) -> int:
+    """The most designs the command may run (``--max-designs``, else the default).
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line.
+    """
+    from bondlift.scissor.studies.designs import design_limit
+
+    return design_limit(getattr(arguments, "max_designs", None))
+
+
+def check_numbers(arguments: argparse.Namespace, positive: tuple[str, ...] = (),
+                  at_least_zero: tuple[str, ...] = ()) -> None:
+    """Refuse a numeric option that is not finite, or outside its range.
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line.
+    positive
+        Options (attribute names) that must be > 0 where given.
+    at_least_zero
+        Options that must be >= 0 where given.
+    """
+    for name in (*positive, *at_least_zero):
+        value = getattr(arguments, name, None)
+        if value is None:
+            continue
+        option = "--" + name.replace("_", "-")
+        if not math.isfinite(value):
+            raise ModelError(f"must be a finite number, got {value}", option)
+        if name in positive and not value > 0:
+            raise ModelError(f"must be positive, got {value:g}", option)
+        if not value >= 0:
+            raise ModelError(f"must be zero or more, got {value:g}", option)
 
 
 # ------------------------------------------------------------------ shared steps
@@ -154,6 +189,8 @@ def study_base(spec: LiftSpec, arguments: argparse.Namespace) -> LiftSpec:
     arguments
         The parsed command line.
     """
+    from bondlift.scissor.spec import with_overrides
+
     overrides: dict[str, Any] = {}
     for text in arguments.set:
         key, sep, value = text.partition("=")
@@ -182,10 +219,16 @@ def study_base(spec: LiftSpec, arguments: argparse.Namespace) -> LiftSpec:
     return with_overrides(spec, overrides) if overrides else spec
 
 
-class _Rate(ProgressColumn):
-    def render(self, task) -> Text:
-        speed = task.finished_speed or task.speed
-        return Text("" if speed is None else f"{speed:.3g} designs/s")
+def _rate_column():
+    from rich.progress import ProgressColumn
+    from rich.text import Text
+
+    class _Rate(ProgressColumn):
+        def render(self, task) -> Text:
+            speed = task.finished_speed or task.speed
+            return Text("" if speed is None else f"{speed:.3g} designs/s")
+
+    return _Rate()
 
 
 class StudyProgress:
@@ -212,9 +255,18 @@ class StudyProgress:
         if self.quiet:
             return
         if self.progress is None:
+            from rich.console import Console
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeRemainingColumn,
+            )
+
             self.start = done
             self.progress = Progress(TextColumn("{task.description}"), BarColumn(),
-                                     MofNCompleteColumn(), _Rate(), TimeRemainingColumn(),
+                                     MofNCompleteColumn(), _rate_column(), TimeRemainingColumn(),
                                      console=Console(file=sys.stderr), transient=True)
             self.progress.start()
             self.task = self.progress.add_task(self.label, total=total, completed=done)
@@ -244,6 +296,10 @@ def execute(study: Study, out: Path, arguments: argparse.Namespace, label: str,
     command
         The command's name, recorded in the manifest.
     """
+    from bondlift.scissor.spec import lift_to_dict
+    from bondlift.scissor.studies.executors import open_executor
+    from bondlift.scissor.studies.study import run_study
+
     manifest = {"command": command, "argv": sys.argv[1:], "lift": lift_to_dict(study.base)}
     with open_executor(arguments.workers, arguments.scheduler) as executor, \
             StudyProgress(f"{command} {study.base.name}", arguments.quiet) as progress:
@@ -283,6 +339,12 @@ def size_command(arguments: argparse.Namespace) -> int:
     arguments
         The parsed command line.
     """
+    check_numbers(arguments, positive=("rated_torque", "max_torque", "max_current",
+                                       "max_power"))
+    limit = design_limit_of(arguments)
+    from bondlift.scissor.studies.designs import check_keys, grid_designs, parse_grid
+    from bondlift.scissor.studies.study import size_study
+
     spec, label = lift_source(arguments)
     base = located(label, lambda: study_base(spec, arguments))
     if base.drive.type == "force":
@@ -296,9 +358,10 @@ def size_command(arguments: argparse.Namespace) -> int:
                               or base.scenario.max_speed is None):
         raise ModelError("inverse dynamics follows a motion profile: add --profile ramp or "
                          "--profile scurve with --max-speed", f"{label}: --inverse")
-    axes = located(label, lambda: [parse_grid(text, "--vary") for text in arguments.vary])
+    axes = located(label, lambda: [parse_grid(text, "--vary", limit)
+                                       for text in arguments.vary])
     located(label, lambda: check_keys(base, [a.key for a in axes]))
-    study = size_study(base, grid_designs(axes), rated_torque=arguments.rated_torque,
+    study = size_study(base, grid_designs(axes, limit), rated_torque=arguments.rated_torque,
                        max_torque=arguments.max_torque, max_current=arguments.max_current,
                        max_power=arguments.max_power, inverse=arguments.inverse or None)
     out = output_folder(arguments.out or default_output(base.name, "size"))
@@ -341,6 +404,17 @@ def sweep_command(arguments: argparse.Namespace) -> int:
     arguments
         The parsed command line.
     """
+    limit = design_limit_of(arguments)
+    from bondlift.scissor.studies.designs import (
+        check_keys,
+        grid_designs,
+        parse_grid,
+        parse_range,
+        sample_designs,
+    )
+    from bondlift.scissor.studies.evaluate import ALL_METRICS
+    from bondlift.scissor.studies.study import SWEEP_METRICS, Study
+
     spec, label = lift_source(arguments)
     base = located(label, lambda: study_base(spec, arguments))
     if arguments.samples is not None:
@@ -350,7 +424,7 @@ def sweep_command(arguments: argparse.Namespace) -> int:
             raise ModelError("--samples needs the ranges: --vary KEY=FROM:TO ...", "--samples")
         axes = located(label, lambda: [parse_range(t, "--vary") for t in arguments.vary])
         designs = located(label, lambda: sample_designs(axes, arguments.samples,
-                                                        arguments.seed))
+                                                        arguments.seed, limit))
     else:
         if not arguments.grid:
             raise ModelError("give --grid KEY=FROM:TO:N ..., or --samples N --vary "
@@ -358,8 +432,9 @@ def sweep_command(arguments: argparse.Namespace) -> int:
         if arguments.vary:
             raise ModelError("--vary goes with --samples; a grid is --grid KEY=FROM:TO:N",
                              "--vary")
-        axes = located(label, lambda: [parse_grid(t, "--grid") for t in arguments.grid])
-        designs = grid_designs(axes)
+        axes = located(label, lambda: [parse_grid(t, "--grid", limit)
+                                       for t in arguments.grid])
+        designs = located(label, lambda: grid_designs(axes, limit))
     located(label, lambda: check_keys(base, [a.key for a in axes]))
     columns = SWEEP_METRICS
     if arguments.metrics:
@@ -384,6 +459,17 @@ def tune_command(arguments: argparse.Namespace) -> int:
     arguments
         The parsed command line.
     """
+    check_numbers(arguments, positive=("max_torque", "max_current", "max_voltage", "span"),
+                  at_least_zero=("max_overshoot", "samples", "iterations"))
+    if not 0 <= arguments.seed < 2**32:
+        raise ModelError(f"must be a whole number from 0 to 2**32 - 1, got {arguments.seed}",
+                         "--seed")
+    from bondlift.scissor.studies.designs import check_design_count
+
+    check_design_count(1 + arguments.samples + arguments.iterations,
+                       design_limit_of(arguments), "--samples + --iterations")
+    from bondlift.scissor.spec import with_overrides
+    from bondlift.scissor.studies.executors import open_executor
     from bondlift.scissor.studies.tuning import tune
 
     spec, label = lift_source(arguments)
@@ -424,6 +510,7 @@ def write_tuning_report(base: LiftSpec, tuned: LiftSpec, outcome, out: Path) -> 
     from bondlift.reporting.plots import save_figure
     from bondlift.reporting.report import write_report
     from bondlift.scissor.simulation import prepare, run
+    from bondlift.scissor.spec import lift_to_dict, save_lift
     from bondlift.scissor.studies.evaluate import design_metrics
     from bondlift.scissor.studies.figures import step_responses
 

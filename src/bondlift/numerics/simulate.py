@@ -23,11 +23,9 @@ import numpy as np
 from bondlift.errors import ModelError, SimulationError
 from bondlift.numerics.compiled import CompiledModel, StopEvent
 from bondlift.numerics.evaluation import at_points
+from bondlift.numerics.methods import CASADI_METHODS, METHODS
 from bondlift.numerics.result import Result
 
-CASADI_METHODS = ("cvodes", "adams")
-SCIPY_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
-METHODS = CASADI_METHODS + SCIPY_METHODS
 MAX_OUTPUT_POINTS = 10_000_000  # output times of one run at the most (memory)
 CHUNK = 5000  # output intervals per integrator call (progress and events are checked between)
 
