@@ -19,8 +19,8 @@ from dataclasses import replace
 import numpy as np
 
 from benchmarks.timing import Measurement, median_time
-from bondlift.io.liftfile import load_preset
 from bondlift.scissor.geometry import angle_at_height
+from bondlift.scissor.presets import load_preset
 from bondlift.scissor.reduced import ReducedClosedLoop
 from bondlift.scissor.simulation import prepare, run
 

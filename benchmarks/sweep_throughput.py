@@ -13,7 +13,7 @@ from dataclasses import replace
 import numpy as np
 
 from benchmarks.timing import Measurement
-from bondlift.io.liftfile import load_preset
+from bondlift.scissor.presets import load_preset
 from bondlift.scissor.studies import throughput
 
 WORKLOAD = "sweep_throughput"

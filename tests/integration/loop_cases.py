@@ -2,8 +2,8 @@
 
 from dataclasses import replace
 
-from bondlift.io.liftfile import load_preset
 from bondlift.library.planar import applied_effort, slider_crank
+from bondlift.scissor.presets import load_preset
 
 
 def scenario(stages, up, duration):

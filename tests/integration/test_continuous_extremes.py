@@ -12,11 +12,12 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp, trapezoid
 
-from bondlift.io.liftfile import load_preset, parse_lift
 from bondlift.numerics.dense import dense_solution
 from bondlift.scissor.geometry import angle_at_height
+from bondlift.scissor.presets import load_preset
 from bondlift.scissor.reduced import ReducedClosedLoop
 from bondlift.scissor.simulation import prepare, run
+from bondlift.scissor.spec import parse_lift
 
 SAMPLE = 20e-6  # s: the reference's sampling interval
 

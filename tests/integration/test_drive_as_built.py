@@ -18,8 +18,9 @@ import numpy as np
 import pytest
 from scipy.integrate import trapezoid
 
-from bondlift.io.liftfile import load_preset, with_overrides
+from bondlift.scissor.presets import load_preset
 from bondlift.scissor.simulation import prepare, run
+from bondlift.scissor.spec import with_overrides
 
 N, L, M_LINK, M_P, G = 2, 4.0, 45.0, 550.0, 9.80665
 K, B_M, R_A, N_G, LEAD = 0.2, 1e-4, 0.1, 10.0, 0.01

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from bondlift import BondGraph, compile_system, derive_equations, simulate
-from bondlift.io.liftfile import load_preset
 from bondlift.library.control import setpoint_scurve
 from bondlift.scissor.inverse import inverse_dynamics
+from bondlift.scissor.presets import load_preset
 from bondlift.scissor.reduced import ReducedLift
 
 

@@ -19,7 +19,7 @@ import pytest
 from scipy.integrate import cumulative_trapezoid
 
 from bondlift.core.elements import ElementType
-from bondlift.io.liftfile import load_preset
+from bondlift.scissor.presets import load_preset
 from bondlift.scissor.simulation import prepare, run
 
 TOLERANCE = 1e-3  # of the drive's work

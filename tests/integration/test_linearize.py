@@ -21,15 +21,16 @@ import numpy as np
 import pytest
 
 from bondlift.cli import main
-from bondlift.io.liftfile import load_preset, parse_lift
 from bondlift.scissor.linear import (
     linearize_heights,
     linearize_lift,
     rest_state,
     step_comparison,
 )
+from bondlift.scissor.presets import load_preset
 from bondlift.scissor.reduced import ReducedClosedLoop
 from bondlift.scissor.simulation import prepare
+from bondlift.scissor.spec import parse_lift
 
 PRESET = "paper-2stage"
 DOCUMENTED_KEYS = ("states", "inputs", "outputs", "A", "B", "C", "D", "eigenvalues",

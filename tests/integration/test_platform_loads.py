@@ -28,11 +28,11 @@ import numpy as np
 import pytest
 
 from bondlift.errors import ModelError
-from bondlift.io.liftfile import lift_to_dict, parse_lift, with_overrides
 from bondlift.scissor.geometry import static_slider_force
 from bondlift.scissor.loads import lift_loads
 from bondlift.scissor.model import LiftDesign, joint_names
 from bondlift.scissor.simulation import pin_force_columns, prepare, run
+from bondlift.scissor.spec import lift_to_dict, parse_lift, with_overrides
 
 LIFT = """\
 scissor_lift:

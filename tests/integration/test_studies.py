@@ -15,9 +15,10 @@ import pytest
 from lift_cases import motor_lift_text
 
 from bondlift.cli import main
-from bondlift.io.liftfile import load_lift, load_preset, save_lift, with_overrides
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
+from bondlift.scissor.presets import load_preset
 from bondlift.scissor.simulation import design_of, motor_drive_of
+from bondlift.scissor.spec import load_lift, save_lift, with_overrides
 from bondlift.scissor.studies import LocalPool, throughput, tune
 from bondlift.scissor.studies.study import SWEEP_METRICS
 
@@ -103,7 +104,7 @@ def test_peak_torque_is_at_least_the_static_holding_torque(sized):
 
 
 def load_lift_text():
-    from bondlift.io.liftfile import parse_lift
+    from bondlift.scissor.spec import parse_lift
 
     return parse_lift(LIFT)
 

@@ -15,15 +15,14 @@ sets and a doc string. Everything else is generated from those keys:
 Every quantity is a plain number (taken as SI) or a string with units (``"0.5 mH"``);
 the records hold floats in SI base units.
 
-This module knows nothing of scissor lifts, so it sits beside ``core`` in the layers.
-For old imports it still answers the lift-file names (``parse_lift``, ``load_preset``,
-``LiftSpec``, ...) by forwarding them, on first use, to :mod:`bondlift.scissor.spec`
-and :mod:`bondlift.scissor.presets`, where they live; new code imports them from there.
+This module knows nothing of scissor lifts, so it sits beside ``core`` in the layers;
+the lift's records, parser and writer (``LiftSpec``, ``parse_lift``, ``load_lift``,
+``save_lift``, ...) live in :mod:`bondlift.scissor.spec`, the presets in
+:mod:`bondlift.scissor.presets`.
 """
 
 from __future__ import annotations
 
-import importlib
 import math
 import numbers
 from collections.abc import Callable, Iterator, Mapping
@@ -638,21 +637,3 @@ def load_yaml(text: str) -> Any:
         A syntax error, with its line, or input the strict loader refuses.
     """
     return yamlfile.load_yaml(text)
-
-
-# ------------------------------------------------------------------ old imports
-_MOVED = {name: "bondlift.scissor.spec" for name in (
-    "DEFAULT_FORMULATION", "FORMULATIONS", "REFERENCES", "DRIVE_TYPES", "APPLICATIONS",
-    "DEFAULT_APPLICATION", "ANTI_WINDUP", "DEFAULT_TAMENESS", "ALIASES", "_SCHEMA",
-    "LinkSpec", "PlatformSpec", "SliderSpec", "JointSpec", "MotorSpec", "DriveSpec",
-    "ControllerSpec", "ScenarioSpec", "LiftSpec", "parse_lift", "load_lift",
-    "lift_from_dict", "lift_to_dict", "save_lift", "with_overrides")}
-_MOVED.update({name: "bondlift.scissor.presets"
-               for name in ("PRESETS", "preset_names", "load_preset")})
-
-
-def __getattr__(name: str) -> Any:
-    """The lift-file names that moved to the scissor layer, for old imports."""
-    if name in _MOVED:
-        return getattr(importlib.import_module(_MOVED[name]), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

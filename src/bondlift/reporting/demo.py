@@ -18,13 +18,14 @@ from typing import Any
 
 import numpy as np
 
-from bondlift.io.liftfile import LiftSpec, load_preset
 from bondlift.reporting.lift_plots import pin_force_magnitudes, plot_formulations, ringing_joint
 from bondlift.reporting.lift_report import RunMetadata, Section, write_lift_report
 from bondlift.reporting.plots import new_figure, save_figure
 from bondlift.reporting.report import format_value, table_html
 from bondlift.scissor.outputs import Artifacts
+from bondlift.scissor.presets import load_preset
 from bondlift.scissor.simulation import LiftRun, prepare, run
+from bondlift.scissor.spec import LiftSpec
 from bondlift.scissor.studies.evaluate import static_holding_torque
 
 PRESET = "paper-2stage"

@@ -23,7 +23,6 @@ from typing import Any
 import numpy as np
 
 from bondlift.io.files import atomic_write
-from bondlift.io.liftfile import _SCHEMA, LiftSpec, lift_to_dict
 from bondlift.reporting.lift_plots import pin_force_envelope
 from bondlift.reporting.outputs import caption
 from bondlift.reporting.report import (
@@ -36,6 +35,7 @@ from bondlift.reporting.report import (
     warnings_html,
 )
 from bondlift.scissor.outputs import Artifacts
+from bondlift.scissor.spec import _SCHEMA, LiftSpec, lift_to_dict
 
 _UNIT_TEXT = {"dimensionless": "–", "m/s^2": "m/s²", "kg*m^2": "kg·m²", "N*m": "N·m",
               "N*m/A": "N·m/A", "N*s/m": "N·s/m", "N*m*s/rad": "N·m·s/rad", "ohm": "Ω"}

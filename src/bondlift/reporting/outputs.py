@@ -20,7 +20,6 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from bondlift.errors import SimulationError
-from bondlift.io.liftfile import LiftSpec
 from bondlift.reporting import drive_plots, lift_plots
 from bondlift.reporting.animation import animate_lift
 from bondlift.reporting.diagram import diagram_figure
@@ -30,6 +29,7 @@ from bondlift.scissor.model import joint_connections
 from bondlift.scissor.outputs import Artifacts, write_partial_run, write_run_data
 from bondlift.scissor.ratings import torque_speed_envelope
 from bondlift.scissor.simulation import LiftRun, PreparedLift, prepare, run
+from bondlift.scissor.spec import LiftSpec
 
 Series = Mapping[str, np.ndarray]
 FigureMaker = Callable[[Series, LiftSpec, Mapping], Figure | None]

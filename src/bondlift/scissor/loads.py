@@ -317,7 +317,7 @@ def lift_loads(series: Mapping[str, np.ndarray], spec, *, stations: int = 21,
         ``pin_force_<joint>_<axis>`` (N, on the joint's second body) and, for
         ``inertia``, ``platform_velocity`` (m/s) and ``platform_acceleration`` (m/s^2).
     spec
-        The lift (:class:`~bondlift.io.liftfile.LiftSpec`): stages, link length and
+        The lift (:class:`~bondlift.scissor.spec.LiftSpec`): stages, link length and
         mass, gravity.
     stations
         Number of equally spaced cuts along each link, ends included (odd, so that the

@@ -23,9 +23,9 @@ from typing import Any
 import numpy as np
 
 from bondlift.io.files import atomic_write
-from bondlift.io.liftfile import LiftSpec
 from bondlift.scissor.model import joint_connections
 from bondlift.scissor.simulation import LiftRun, pin_force_columns, write_timeseries
+from bondlift.scissor.spec import LiftSpec
 
 FRAME = "global: x along the base away from the fixed pin, y up (docs/sign-conventions.md)"
 

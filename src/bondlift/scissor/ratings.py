@@ -69,7 +69,7 @@ def torque_speed_envelope(spec, points: int = 101) -> TorqueSpeedEnvelope:
     Parameters
     ----------
     spec
-        A motor-driven :class:`~bondlift.io.liftfile.LiftSpec`.
+        A motor-driven :class:`~bondlift.scissor.spec.LiftSpec`.
     points
         Samples of the peak curve (>= 2).
 
@@ -116,7 +116,7 @@ def rating_warnings(summary: Mapping, spec) -> list[str]:
         A run's summary; reads ``rms_motor_torque`` (N m), ``peak_motor_speed`` (rad/s)
         and ``peak_motor_current`` (A) where present (missing or ``None``: not checked).
     spec
-        The :class:`~bondlift.io.liftfile.LiftSpec` of the run; a force drive, or a
+        The :class:`~bondlift.scissor.spec.LiftSpec` of the run; a force drive, or a
         motor without ratings and current limit, gives no warnings.
 
     Returns

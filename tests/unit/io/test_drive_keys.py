@@ -9,14 +9,9 @@ import pytest
 import yaml
 
 from bondlift.errors import ModelError
-from bondlift.io.liftfile import (
-    PRESETS,
-    lift_to_dict,
-    load_preset,
-    parse_lift,
-    with_overrides,
-)
+from bondlift.scissor.presets import PRESETS, load_preset
 from bondlift.scissor.simulation import design_parameters, lift_structure, motor_drive_of
+from bondlift.scissor.spec import lift_to_dict, parse_lift, with_overrides
 
 FULL = {
     "drive.current_limit": "40 A",

@@ -9,16 +9,14 @@ import pytest
 import yaml
 
 from bondlift.errors import ModelError, UnitError
-from bondlift.io.liftfile import (
+from bondlift.scissor.presets import PRESETS, load_preset, preset_names
+from bondlift.scissor.spec import (
     DEFAULT_FORMULATION,
-    PRESETS,
     LiftSpec,
     lift_from_dict,
     lift_to_dict,
     load_lift,
-    load_preset,
     parse_lift,
-    preset_names,
     save_lift,
     with_overrides,
 )

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from bondlift import BondGraph, compile_system, derive_equations, simulate
-from bondlift.io.liftfile import load_preset
 from bondlift.numerics import native
+from bondlift.scissor.presets import load_preset
 from bondlift.scissor.simulation import prepare, run
 
 needs_compiler = pytest.mark.skipif(native.compiler() is None, reason="no C compiler")

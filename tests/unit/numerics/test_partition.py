@@ -182,7 +182,7 @@ def test_choice_does_not_depend_on_the_units_of_the_momenta():
 def test_partition_records_its_configuration_and_checks_other_designs():
     # the exact lift's partition is chosen at the compiled start (5 m); the condition
     # number at another design's start grows towards the singular fully raised lift
-    from bondlift.io.liftfile import load_preset
+    from bondlift.scissor.presets import load_preset
     from bondlift.scissor.simulation import prepare
 
     prepared = prepare(load_preset("paper-2stage"))

@@ -10,9 +10,9 @@ import pytest
 
 from bondlift import __version__
 from bondlift.io.files import FILE_MODE
-from bondlift.io.liftfile import load_preset
 from bondlift.reporting.lift_report import RunMetadata, write_lift_report
 from bondlift.reporting.outputs import FIGURES, write_outputs
+from bondlift.scissor.presets import load_preset
 from bondlift.scissor.simulation import LiftRun, pin_force_columns
 
 PNG = bytes.fromhex("89504e470d0a1a0a")

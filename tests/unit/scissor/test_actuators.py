@@ -165,9 +165,9 @@ def reduced_fall(placement, force, theta0, times):
 @pytest.mark.parametrize("start, end", [PLACEMENTS[0], PLACEMENTS[2], PLACEMENTS[5]])
 def test_a_fall_under_a_constant_inclined_force_matches_the_reduced_model(start, end):
     from bondlift import compile_system, derive_equations, simulate
-    from bondlift.io.liftfile import parse_lift
     from bondlift.scissor.model import build_mechanism
     from bondlift.scissor.simulation import design_of
+    from bondlift.scissor.spec import parse_lift
 
     spec = parse_lift(FALL_LIFT)
     placement = Placement(attachment_from_dict(start, "from", N),

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from bondlift.errors import ModelError
-from bondlift.io.liftfile import load_preset, with_overrides
+from bondlift.scissor.presets import load_preset
 from bondlift.scissor.simulation import (
     build_lift_graph,
     design_parameters,
@@ -14,6 +14,7 @@ from bondlift.scissor.simulation import (
     prepare,
     run,
 )
+from bondlift.scissor.spec import with_overrides
 
 PAPER = load_preset("paper-2stage")
 SHORT = with_overrides(PAPER, {"scenario.duration": 3.0, "scenario.output_step": 0.02,

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from bondlift.io.files import FILE_MODE
-from bondlift.io.liftfile import load_preset
 from bondlift.scissor.model import joint_connections, joint_names
 from bondlift.scissor.outputs import (
     UNDOCUMENTED,
@@ -16,6 +15,7 @@ from bondlift.scissor.outputs import (
     write_partial_run,
     write_run_data,
 )
+from bondlift.scissor.presets import load_preset
 from bondlift.scissor.simulation import SERIES_COLUMNS, LiftRun, pin_force_columns
 
 

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from bondlift.errors import ModelError
-from bondlift.io.liftfile import load_preset, with_overrides
+from bondlift.scissor.presets import load_preset
 from bondlift.scissor.ratings import rating_warnings, torque_speed_envelope
+from bondlift.scissor.spec import with_overrides
 
 # paper-2stage motor: R = 0.1 ohm, K = 0.2 N m/A, voltage limit 48 V
 RATED = {"drive.motor.rated_torque": 2.0, "drive.motor.rated_speed": 200.0,

@@ -5,7 +5,7 @@ import json
 import pytest
 
 from bondlift.errors import ModelError
-from bondlift.io.liftfile import load_preset
+from bondlift.scissor.presets import load_preset
 from bondlift.scissor.studies.designs import (
     check_keys,
     design_key,
