@@ -30,6 +30,7 @@ def build_parser() -> argparse.ArgumentParser:
     from bondlift import __version__
     from bondlift.cli import (
         diagram_commands,
+        explore_commands,
         graph_commands,
         lift_commands,
         linear_commands,
@@ -45,6 +46,7 @@ def build_parser() -> argparse.ArgumentParser:
     study_commands.register(commands)
     diagram_commands.register(commands)
     linear_commands.register(commands)
+    explore_commands.register(commands)
     return parser
 
 

@@ -181,7 +181,11 @@ def create_app(session: ExplorerSession) -> Starlette:
         return await api(request, lambda data: _JSON(session.sizing(
             data.get("overrides"), data.get("lengths"))))
 
-    routes = [Route("/", page), Route("/static/plotly.min.js", plotly),
+    def icon(request: Request) -> Response:
+        return Response(status_code=204)
+
+    routes = [Route("/", page), Route("/favicon.ico", icon),
+              Route("/static/plotly.min.js", plotly),
               *[Route(f"/static/{name}", static(name, kind)) for name, kind in STATIC.items()],
               Route("/api/controls", controls),
               Route("/api/lift", lift, methods=["GET", "POST"]),

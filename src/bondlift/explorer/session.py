@@ -163,6 +163,36 @@ def mechanism(spec: LiftSpec, series: Mapping[str, list]) -> dict[str, Any]:
     return drawing
 
 
+def motor_limits(spec: LiftSpec) -> dict[str, Any]:
+    """The motor's envelopes for the torque-speed plane (empty without a motor drive).
+
+    Parameters
+    ----------
+    spec
+        The lift.
+
+    Returns
+    -------
+    dict
+        ``rated_torque`` (N m) and, where the lift has them, ``peak`` and ``continuous``:
+        ``{"speed": [...] (rad/s), "torque": [...] (N m)}``
+        (:func:`~bondlift.scissor.ratings.torque_speed_envelope`).
+    """
+    from bondlift.scissor.ratings import torque_speed_envelope
+
+    if spec.drive.type != "motor" or spec.drive.motor is None or spec.controller is None:
+        return {}
+    envelope = torque_speed_envelope(spec)
+    limits: dict[str, Any] = {"rated_torque": spec.drive.motor.rated_torque}
+    for name, speed, torque in (("peak", envelope.peak_speed, envelope.peak_torque),
+                                ("continuous", envelope.continuous_speed,
+                                 envelope.continuous_torque)):
+        if speed is not None and torque is not None:
+            finite = np.isfinite(torque)
+            limits[name] = {"speed": speed[finite].tolist(), "torque": torque[finite].tolist()}
+    return limits
+
+
 class ExplorerSession:
     """The base lift of ``bondlift explore``, its designs and their runs.
 
@@ -267,7 +297,8 @@ class ExplorerSession:
             ``series`` (column -> list, SI, ``None`` for an empty CSV cell), ``summary``
             (``summary.json``), ``warnings`` (the summary's), ``columns`` (unit and
             meaning), ``rows`` (``total``, ``sent``, ``stride``), ``mechanism``
-            (:func:`mechanism`), ``seconds`` (time to answer, s).
+            (:func:`mechanism`), ``limits`` (:func:`motor_limits`), ``seconds`` (time to
+            answer, s).
 
         Raises
         ------
@@ -313,7 +344,7 @@ class ExplorerSession:
                 "warnings": list(summary.get("warnings", [])), "columns": answer["columns"],
                 "rows": {"total": total, "sent": len(series.get("time", [])),
                          "stride": stride},
-                "mechanism": mechanism(spec, series),
+                "mechanism": mechanism(spec, series), "limits": motor_limits(spec),
                 "seconds": time.perf_counter() - started}
 
     def sizing(self, overrides: Any, lengths: Any = None) -> dict[str, Any]:

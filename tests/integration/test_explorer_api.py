@@ -1,0 +1,158 @@
+"""The explorer's JSON API through Starlette's TestClient, with its real worker process.
+
+The numbers are checked against the files ``bondlift simulate`` writes for the lift file
+the API hands out (its "download lift file"), read back from disk: the same design run
+by the command line is the independent reference here.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import pytest
+from starlette.testclient import TestClient
+
+from bondlift.cli import main
+from bondlift.explorer.app import create_app
+from bondlift.explorer.session import ExplorerSession
+from bondlift.explorer.worker import SimulationWorker
+from bondlift.scissor.presets import load_preset
+
+LABEL = "preset 'paper-2stage'"
+DESIGN = {"link.length": "4.3 m", "scenario.duration": "3 s"}  # 3 s keeps the CLI run short
+
+
+@pytest.fixture(scope="module")
+def session():
+    base = load_preset("paper-2stage")
+    worker = SimulationWorker(base, time_limit=120.0)
+    explorer = ExplorerSession(base, LABEL, worker)
+    yield explorer
+    explorer.close()
+
+
+@pytest.fixture(scope="module")
+def client(session):
+    return TestClient(create_app(session), base_url="http://127.0.0.1")
+
+
+def _csv_columns(path):
+    with open(path, newline="") as handle:
+        rows = list(csv.reader(handle))
+    header, body = rows[0], rows[1:]
+    return {name: [None if row[i] == "" else float(row[i]) for row in body]
+            for i, name in enumerate(header)}
+
+
+def _without_wall_time(summary):
+    solver = {k: v for k, v in summary["solver"].items() if k != "wall_time"}
+    return {**summary, "solver": solver}
+
+
+def test_simulate_answers_the_numbers_of_bondlift_simulate(client, tmp_path):
+    answer = client.post("/api/simulate", json={"overrides": DESIGN})
+    assert answer.status_code == 200, answer.text
+    body = answer.json()
+    lift = client.get("/api/lift")  # the design just simulated, as its lift file
+    assert lift.status_code == 200 and "length: 4.3" in lift.text
+    path = tmp_path / "design.yaml"
+    path.write_text(lift.text)
+    out = tmp_path / "out"
+    assert main(["simulate", str(path), "--no-animation", "--quiet", "--out", str(out)]) == 0
+    files = _csv_columns(out / "timeseries.csv")
+    assert list(body["series"]) == list(files)  # same columns, same order
+    for column, values in files.items():
+        assert body["series"][column] == values, column  # exact: repr round-trips
+    written = json.loads((out / "summary.json").read_text())
+    assert _without_wall_time(body["summary"]) == _without_wall_time(written)
+    assert body["warnings"] == written["warnings"]
+    assert body["rows"] == {"total": len(files["time"]), "sent": len(files["time"]),
+                            "stride": 1}
+
+
+def test_thinned_series_are_rows_of_the_full_one(client):
+    full = client.post("/api/simulate", json={"overrides": DESIGN}).json()
+    thin = client.post("/api/simulate", json={"overrides": DESIGN, "max_points": 50}).json()
+    stride = thin["rows"]["stride"]
+    assert thin["rows"]["sent"] <= 51 and stride > 1
+    for column, values in thin["series"].items():
+        assert values[:-1] == full["series"][column][::stride][:len(values) - 1], column
+        assert values[-1] == full["series"][column][-1]
+
+
+def test_bad_value_is_400_with_the_command_lines_message_then_serving_goes_on(
+        client, capsys):
+    bad = client.post("/api/simulate", json={"overrides": {**DESIGN, "link.length": "-4 m"}})
+    assert bad.status_code == 400
+    # the command line's message for the same value (a study's --set)
+    code = main(["sweep", "--preset", "paper-2stage", "--set", "link.length=-4 m", "--grid",
+                 "platform.mass=500,600", "--quiet"])
+    line = capsys.readouterr().err.strip()
+    assert code == 2 and line == f"bondlift: error: {bad.json()['error']}"
+    unknown = client.post("/api/simulate", json={"overrides": {"link.lenth": "4 m"}})
+    assert unknown.status_code == 400
+    assert "did you mean 'link.length'" in unknown.json()["error"]
+    for body in (b"not json", b"[1, 2]", json.dumps({"overrides": [1]}).encode(),
+                 json.dumps({"max_points": 1}).encode()):
+        assert client.post("/api/simulate", content=body).status_code == 400
+    assert client.post("/api/simulate", content=b" " * 70000).status_code == 413
+    good = client.post("/api/simulate", json={"overrides": DESIGN, "max_points": 100})
+    assert good.status_code == 200 and good.json()["summary"]["status"] == "complete"
+
+
+def test_no_request_reaches_files_or_other_hosts(client, session):
+    # the only routes: no path parameter names a file
+    paths = sorted(route.path for route in client.app.routes)
+    assert all("{" not in path for path in paths), paths
+    assert client.get("/static/../pyproject.toml").status_code == 404
+    assert client.get("/static/plotly.min.js").content.startswith(b"/**")
+    other = TestClient(create_app(session), base_url="http://evil.example")
+    assert other.get("/api/lift").status_code == 400  # TrustedHost: DNS rebinding refused
+
+
+def test_controls_and_page_are_served(client):
+    controls = client.get("/api/controls").json()
+    assert controls["lift"] == "paper-2stage"
+    assert any(c["key"] == "link.length" for c in controls["controls"])
+    page = client.get("/")
+    assert page.status_code == 200 and b"/static/plotly.min.js" in page.content
+    assert b"https://" not in page.content  # nothing from the internet
+
+
+def test_sizing_curve_peak_torque_against_link_length(client):
+    answer = client.post("/api/sizing", json={"overrides": DESIGN, "lengths": [3.5, 4.3]})
+    assert answer.status_code == 200, answer.text
+    rows = answer.json()["rows"]
+    assert [r["link_length"] for r in rows] == [3.5, 4.3]
+    assert all(r["status"] in ("ok",) or r["status"].startswith("inadequate") for r in rows)
+    single = client.post("/api/simulate", json={"overrides": DESIGN}).json()["summary"]
+    # the sizing run of the design's own length is the design's run
+    assert rows[1]["peak_motor_torque"] == pytest.approx(single["peak_motor_torque"],
+                                                         rel=1e-9)
+    # closed form: the torque that holds the lift still at either end of the move is a
+    # lower bound of the peak of any move that starts and ends at rest there
+    assert all(r["peak_motor_torque"] >= r["static_holding_torque"] for r in rows)
+    assert client.post("/api/sizing", json={"lengths": [-1]}).status_code == 400
+
+
+def test_a_runaway_run_is_stopped_by_the_time_limit_and_the_next_one_runs():
+    base = load_preset("paper-2stage")
+    worker = SimulationWorker(base, time_limit=120.0)
+    explorer = ExplorerSession(base, LABEL, worker)
+    try:
+        client = TestClient(create_app(explorer), base_url="http://127.0.0.1")
+        short = {"scenario.duration": "1 s"}
+        assert client.post("/api/simulate", json={"overrides": short}).status_code == 200
+        worker.time_limit = 1e-4  # no run of the lift finishes in 0.1 ms
+        stopped = client.post("/api/simulate", json={"overrides": {"scenario.duration": "2 s"}})
+        assert stopped.status_code == 408
+        assert "longer than the explorer's limit" in stopped.json()["error"]
+        assert worker.restarts == 1
+        worker.time_limit = 120.0
+        again = client.post("/api/simulate", json={"overrides": {"scenario.duration": "2 s"}})
+        assert again.status_code == 200
+        assert math.isclose(again.json()["series"]["time"][-1], 2.0)
+    finally:
+        explorer.close()
