@@ -14,6 +14,7 @@ import hashlib
 import itertools
 import json
 import math
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -24,6 +25,68 @@ from bondlift.scissor.spec import ALIASES, LiftSpec, lift_to_dict, with_override
 from bondlift.units import to_si
 
 Design = dict[str, float]
+
+MAX_DESIGNS = 100_000
+"""Designs in one study at the most: a grid's product of values, a sample's size, a
+tuning's runs. Checked before anything is allocated; raise it with ``--max-designs N``
+or the environment variable ``BONDLIFT_MAX_DESIGNS=N`` (docs/limits.md)."""
+
+MAX_DESIGNS_VARIABLE = "BONDLIFT_MAX_DESIGNS"
+
+
+def design_limit(given: int | None = None) -> int:
+    """The most designs a study may have: ``given``, else the environment's, else the default.
+
+    Parameters
+    ----------
+    given
+        A limit from the command line (``--max-designs``), or ``None``.
+
+    Returns
+    -------
+    int
+        :data:`MAX_DESIGNS` unless ``given`` or ``BONDLIFT_MAX_DESIGNS`` says otherwise.
+
+    Raises
+    ------
+    ModelError
+        A limit that is not a whole number of at least 1.
+    """
+    where, value = ("--max-designs", given) if given is not None else \
+        (MAX_DESIGNS_VARIABLE, os.environ.get(MAX_DESIGNS_VARIABLE))
+    if value is None or value == "":
+        return MAX_DESIGNS
+    try:
+        limit = int(value)
+    except (TypeError, ValueError):
+        raise ModelError(f"must be a whole number of designs, got {str(value)[:40]!r}",
+                         where) from None
+    if limit < 1:
+        raise ModelError(f"must be at least 1, got {limit}", where)
+    return limit
+
+
+def check_design_count(count: int, limit: int, where: str) -> None:
+    """Refuse ``count`` designs beyond ``limit``, saying how to raise it.
+
+    Parameters
+    ----------
+    count
+        Designs asked for.
+    limit
+        The most allowed (:func:`design_limit`).
+    where
+        The option that asked, for the message.
+
+    Raises
+    ------
+    ModelError
+        ``count > limit``.
+    """
+    if count > limit:
+        raise ModelError(f"{count:,} designs is more than the limit of {limit:,}; give fewer "
+                         f"values, or raise the limit with --max-designs N (or "
+                         f"{MAX_DESIGNS_VARIABLE}=N) if you mean it", where)
 
 
 @dataclass(frozen=True)
@@ -60,7 +123,7 @@ def _number(text: str, where: str) -> float:
     return value
 
 
-def parse_grid(text: str, option: str = "--grid") -> Axis:
+def parse_grid(text: str, option: str = "--grid", limit: int | None = None) -> Axis:
     """``KEY=FROM:TO:N`` (N values, ends included), ``KEY=a,b,c`` or ``KEY=v``.
 
     Parameters
@@ -69,6 +132,8 @@ def parse_grid(text: str, option: str = "--grid") -> Axis:
         The option's value.
     option
         The option, for messages.
+    limit
+        The most values (:func:`design_limit` by default), checked before they exist.
 
     Returns
     -------
@@ -86,10 +151,13 @@ def parse_grid(text: str, option: str = "--grid") -> Axis:
             raise ModelError(f"N must be a whole number, got {parts[2]!r}", where) from None
         if count < 1:
             raise ModelError(f"N must be at least 1, got {count}", where)
+        check_design_count(count, design_limit() if limit is None else limit, where)
         start, stop = _number(parts[0], where), _number(parts[1], where)
         values = np.linspace(start, stop, count) if count > 1 else np.array([start])
         return Axis(key, tuple(float(v) for v in values))
-    return Axis(key, tuple(_number(v, where) for v in value.split(",")))
+    items = value.split(",")
+    check_design_count(len(items), design_limit() if limit is None else limit, where)
+    return Axis(key, tuple(_number(v, where) for v in items))
 
 
 def parse_range(text: str, option: str = "--vary") -> Axis:
@@ -118,24 +186,36 @@ def parse_range(text: str, option: str = "--vary") -> Axis:
     return Axis(key, low=low, high=high)
 
 
-def grid_designs(axes: Sequence[Axis]) -> list[Design]:
+def grid_designs(axes: Sequence[Axis], limit: int | None = None) -> list[Design]:
     """Every combination of the axes' values (the first axis varies slowest).
 
     Parameters
     ----------
     axes
         The axes of the grid.
+    limit
+        The most designs (:func:`design_limit` by default): the product of the axes'
+        sizes is checked before the combinations are made.
 
     Returns
     -------
     list of dict
+
+    Raises
+    ------
+    ModelError
+        More designs than ``limit``, a key varied twice, or no key.
     """
     _distinct(axes)
+    sizes = [len(a.values or ()) for a in axes]
+    check_design_count(math.prod(sizes), design_limit() if limit is None else limit,
+                       " x ".join(f"{a.key} ({n})" for a, n in zip(axes, sizes, strict=True)))
     return [dict(zip((a.key for a in axes), combination, strict=True))
             for combination in itertools.product(*(a.values for a in axes))]
 
 
-def sample_designs(axes: Sequence[Axis], samples: int, seed: int = 0) -> list[Design]:
+def sample_designs(axes: Sequence[Axis], samples: int, seed: int = 0,
+                   limit: int | None = None) -> list[Design]:
     """``samples`` designs by Latin hypercube sampling of the axes' ranges.
 
     Reproducible: the same axes, count and ``seed`` give the same designs (so a rerun of
@@ -150,6 +230,8 @@ def sample_designs(axes: Sequence[Axis], samples: int, seed: int = 0) -> list[De
         Number of designs.
     seed
         Seed of the sampler.
+    limit
+        The most designs (:func:`design_limit` by default).
 
     Returns
     -------
@@ -160,6 +242,9 @@ def sample_designs(axes: Sequence[Axis], samples: int, seed: int = 0) -> list[De
     _distinct(axes)
     if samples < 1:
         raise ModelError(f"must be at least 1, got {samples}", "--samples")
+    check_design_count(samples, design_limit() if limit is None else limit, "--samples")
+    if not 0 <= seed < 2**32:
+        raise ModelError(f"must be a whole number from 0 to 2**32 - 1, got {seed}", "--seed")
     unit = qmc.LatinHypercube(d=len(axes), seed=seed).random(samples)
     scaled = qmc.scale(unit, [a.low for a in axes], [a.high for a in axes])
     designs = []

@@ -23,6 +23,7 @@ from bondlift.errors import BondliftError
 from bondlift.scissor.studies.evaluate import evaluate_many, warm
 
 WORKER_DEATHS = 3  # a design in flight when its worker died this often is recorded failed
+MAX_WORKERS_PER_CORE = 4  # local worker processes per core, at the most (docs/limits.md)
 
 
 class ExecutorError(BondliftError):
@@ -50,7 +51,14 @@ class LocalPool:
     """
 
     def __init__(self, workers: int | None = None) -> None:
-        self.workers = max(1, int(workers or os.cpu_count() or 1))
+        cores = os.cpu_count() or 1
+        if workers is not None and not 1 <= workers <= MAX_WORKERS_PER_CORE * cores:
+            # each worker compiles the lift and holds it (about 100 MB): thousands of
+            # them would exhaust memory long before they ran faster
+            raise ExecutorError(f"give 1 to {MAX_WORKERS_PER_CORE * cores} local worker "
+                                f"processes ({MAX_WORKERS_PER_CORE} per core of the {cores} "
+                                f"here), got {workers}", "--workers")
+        self.workers = int(workers or cores)
         self._pool: ProcessPoolExecutor | None = None
 
     def __enter__(self) -> LocalPool:
