@@ -12,24 +12,18 @@ import argparse
 import math
 import os
 from pathlib import Path
-
-import numpy as np
-import yaml
+from typing import TYPE_CHECKING
 
 from bondlift.cli.graph_commands import located
-from bondlift.cli.progress import SimulationProgress
 from bondlift.errors import BondliftError, ModelError
 from bondlift.io.files import atomic_write, default_output, output_file, output_folder
-from bondlift.io.netlist import SimulationOptions, netlist_dict
-from bondlift.io.yamlfile import load_yaml, read_text
-from bondlift.scissor.presets import load_preset, preset_names
-from bondlift.scissor.simulation import (
-    LiftRun,
-    PreparedLift,
-    prepare,
-    write_timeseries,
-)
-from bondlift.scissor.spec import LiftSpec, load_lift, with_overrides
+
+if TYPE_CHECKING:  # heavy modules (numpy, sympy, casadi, pint) load in the commands
+    import numpy as np
+
+    from bondlift.cli.progress import SimulationProgress
+    from bondlift.scissor.simulation import LiftRun, PreparedLift
+    from bondlift.scissor.spec import LiftSpec
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -78,6 +72,9 @@ def lift_source(arguments: argparse.Namespace) -> tuple[LiftSpec, str]:
     arguments
         The parsed command line.
     """
+    from bondlift.scissor.presets import load_preset
+    from bondlift.scissor.spec import load_lift
+
     if getattr(arguments, "preset", None):
         given = getattr(arguments, "lift", None) or getattr(arguments, "file", None)
         if given is not None:
@@ -98,6 +95,8 @@ def is_lift_file(path: Path) -> bool:
     path
         A YAML file.
     """
+    from bondlift.io.yamlfile import load_yaml, read_text
+
     try:
         data = load_yaml(read_text(path))
     except BondliftError:
@@ -143,6 +142,8 @@ def with_command_line(spec: LiftSpec, arguments: argparse.Namespace) -> LiftSpec
     arguments
         The parsed command line of ``bondlift simulate``.
     """
+    from bondlift.scissor.spec import with_overrides
+
     if getattr(arguments, "method", None) is not None:
         raise ModelError("lift runs use CVODES BDF, tuned for them; --method applies to "
                          "netlists only (set --rtol/--atol instead)", "--method")
@@ -175,7 +176,9 @@ def simulate_lift(spec: LiftSpec, label: str, out: Path, *, quiet: bool,
     figures
         Also write the figures.
     """
+    from bondlift.cli.progress import SimulationProgress
     from bondlift.reporting.outputs import simulate_and_write
+    from bondlift.scissor.simulation import prepare
 
     prepared = located(label, lambda: prepare(spec))
     title = f"simulating {spec.name} {name}".strip()
@@ -242,6 +245,7 @@ def demo_command(arguments: argparse.Namespace) -> int:
     arguments
         The parsed command line.
     """
+    from bondlift.cli.progress import SimulationProgress
     from bondlift.reporting.demo import PRESET, run_demo
 
     def progress(label: str, duration: float) -> SimulationProgress:
@@ -271,6 +275,8 @@ def parse_heights(text: str) -> np.ndarray:
     text
         ``FROM:TO:N``, heights in m.
     """
+    import numpy as np
+
     try:
         start, stop, count = text.split(":")
         low, high, number = float(start), float(stop), int(count)
@@ -304,6 +310,10 @@ def kinematics_command(arguments: argparse.Namespace) -> int:
     arguments
         The parsed command line.
     """
+    import numpy as np
+
+    from bondlift.scissor.simulation import write_timeseries
+
     spec, label = lift_source(arguments)
     if arguments.heights is None:
         low, high = sorted((spec.scenario.initial_height, spec.scenario.target_height))
@@ -332,11 +342,37 @@ def presets_command(arguments: argparse.Namespace) -> int:
     arguments
         The parsed command line.
     """
-    for name in preset_names():
-        spec = load_preset(name)
-        first = spec.description.strip().splitlines()[0] if spec.description else ""
-        print(f"{name:18s} {spec.stages} stage(s), L = {spec.link.length:g} m: {first}")
+    for name, lift in _preset_files().items():
+        description = str(lift.get("description") or "")
+        first = description.strip().splitlines()[0] if description.strip() else ""
+        length = _metres(lift.get("link", {}).get("length"), f"preset {name!r}")
+        print(f"{name:18s} {lift.get('stages')} stage(s), L = {length:g} m: {first}")
     return 0
+
+
+def _preset_files() -> dict[str, dict]:
+    # the presets' YAML as written: listing them needs no LiftSpec, whose quantities
+    # would load pint (bondlift.scissor.presets parses and checks them in full)
+    from importlib import resources
+
+    from bondlift.io.yamlfile import load_yaml
+
+    files = sorted((item for item in resources.files("bondlift.presets").iterdir()
+                    if item.name.endswith(".yaml")), key=lambda item: item.name)
+    return {item.name[:-len(".yaml")]: load_yaml(item.read_text(encoding="utf-8"))
+            .get("scissor_lift", {}) for item in files}
+
+
+def _metres(value: object, where: str) -> float:
+    # "4 m" and plain numbers without pint; any other unit through bondlift.units
+    text = str(value).strip()
+    number = text[:-1].strip() if text.endswith(" m") else text
+    try:
+        return float(number)
+    except ValueError:
+        from bondlift.units import to_si
+
+        return to_si(text, f"{where}: scissor_lift.link.length", "m")
 
 
 def export_command(arguments: argparse.Namespace) -> int:
@@ -348,6 +384,8 @@ def export_command(arguments: argparse.Namespace) -> int:
         The parsed command line.
     """
     output_file(arguments.output)  # before the lift is built
+    from bondlift.scissor.simulation import prepare
+
     spec, label = lift_source(arguments)
     prepared = located(label, lambda: prepare(spec))
     write_export(prepared, arguments.output)
@@ -366,6 +404,9 @@ def write_export(prepared: PreparedLift, path: Path) -> None:
     path
         The netlist file to write.
     """
+    import yaml
+
+    from bondlift.io.netlist import SimulationOptions, netlist_dict
     from bondlift.scissor.simulation import SERIES_COLUMNS, pin_force_columns
 
     spec = prepared.spec

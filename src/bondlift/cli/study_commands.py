@@ -15,40 +15,17 @@ import math
 import re
 import sys
 from pathlib import Path
-from typing import Any
-
-from rich.console import Console
-from rich.progress import (
-    BarColumn,
-    MofNCompleteColumn,
-    Progress,
-    ProgressColumn,
-    TaskID,
-    TextColumn,
-    TimeRemainingColumn,
-)
-from rich.text import Text
+from typing import TYPE_CHECKING, Any
 
 from bondlift.cli.lift_commands import lift_source, located
 from bondlift.errors import ModelError
 from bondlift.io.files import atomic_write, default_output, output_folder
-from bondlift.io.liftfile import LiftSpec, lift_to_dict, save_lift, with_overrides
-from bondlift.scissor.studies.designs import (
-    check_keys,
-    grid_designs,
-    parse_grid,
-    parse_range,
-    sample_designs,
-)
-from bondlift.scissor.studies.evaluate import ALL_METRICS
-from bondlift.scissor.studies.executors import open_executor
-from bondlift.scissor.studies.study import (
-    SWEEP_METRICS,
-    Study,
-    StudyOutcome,
-    run_study,
-    size_study,
-)
+
+if TYPE_CHECKING:  # the studies load numpy, sympy, casadi, pint and dask: see each command
+    from rich.progress import Progress, TaskID
+
+    from bondlift.scissor.spec import LiftSpec
+    from bondlift.scissor.studies.study import Study, StudyOutcome
 
 UNITS = {"peak_motor_torque": "N*m", "rms_motor_torque": "N*m", "peak_motor_current": "A",
          "peak_power": "W", "time_to_target": "s", "peak_platform_speed": "m/s"}
@@ -94,7 +71,8 @@ def register(commands: argparse._SubParsersAction) -> None:
         "sweep", help="any lift-file keys over a grid or a Latin hypercube sample; every "
         "summary metric out", description="A full grid (--grid KEY=FROM:TO:N ...) or a "
         "Latin hypercube sample (--samples N --vary KEY=FROM:TO ...) of designs; writes "
-        "DIR/designs.csv and .parquet with the summary metrics of each.")
+        "DIR/designs.csv and .parquet with the summary metrics of each.",
+        formatter_class=_MetricsHelp)
     _add_common(sweep)
     sweep.add_argument("--grid", action="append", metavar="KEY=FROM:TO:N",
                        help="grid values of a key (FROM:TO:N or a,b,c); repeat for more")
@@ -103,7 +81,7 @@ def register(commands: argparse._SubParsersAction) -> None:
                        help="with --samples: the range of a key; repeat for more")
     sweep.add_argument("--seed", type=int, default=0, help="sample seed (default 0)")
     sweep.add_argument("--metrics", help="comma-separated metric columns (default: all: "
-                       f"{', '.join(SWEEP_METRICS)})")
+                       f"{_SWEEP_METRICS})")
     sweep.set_defaults(run=sweep_command)
 
     tune = commands.add_parser(
@@ -126,6 +104,21 @@ def register(commands: argparse._SubParsersAction) -> None:
                       help="samples within gains/span .. gains*span (default 4)")
     tune.add_argument("--seed", type=int, default=0, help="sample seed (default 0)")
     tune.set_defaults(run=tune_command)
+
+
+_SWEEP_METRICS = "{sweep_metrics}"  # placeholder: the names load the studies (numpy, casadi)
+
+
+class _MetricsHelp(argparse.HelpFormatter):
+    """Help that names the sweep metrics, imported only when help is printed."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        text = super()._get_help_string(action)
+        if text is not None and _SWEEP_METRICS in text:
+            from bondlift.scissor.studies.study import SWEEP_METRICS
+
+            text = text.replace(_SWEEP_METRICS, ", ".join(SWEEP_METRICS))
+        return text
 
 
 def _add_common(parser: argparse.ArgumentParser) -> None:
@@ -196,6 +189,8 @@ def study_base(spec: LiftSpec, arguments: argparse.Namespace) -> LiftSpec:
     arguments
         The parsed command line.
     """
+    from bondlift.scissor.spec import with_overrides
+
     overrides: dict[str, Any] = {}
     for text in arguments.set:
         key, sep, value = text.partition("=")
@@ -224,10 +219,16 @@ def study_base(spec: LiftSpec, arguments: argparse.Namespace) -> LiftSpec:
     return with_overrides(spec, overrides) if overrides else spec
 
 
-class _Rate(ProgressColumn):
-    def render(self, task) -> Text:
-        speed = task.finished_speed or task.speed
-        return Text("" if speed is None else f"{speed:.3g} designs/s")
+def _rate_column():
+    from rich.progress import ProgressColumn
+    from rich.text import Text
+
+    class _Rate(ProgressColumn):
+        def render(self, task) -> Text:
+            speed = task.finished_speed or task.speed
+            return Text("" if speed is None else f"{speed:.3g} designs/s")
+
+    return _Rate()
 
 
 class StudyProgress:
@@ -254,9 +255,18 @@ class StudyProgress:
         if self.quiet:
             return
         if self.progress is None:
+            from rich.console import Console
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeRemainingColumn,
+            )
+
             self.start = done
             self.progress = Progress(TextColumn("{task.description}"), BarColumn(),
-                                     MofNCompleteColumn(), _Rate(), TimeRemainingColumn(),
+                                     MofNCompleteColumn(), _rate_column(), TimeRemainingColumn(),
                                      console=Console(file=sys.stderr), transient=True)
             self.progress.start()
             self.task = self.progress.add_task(self.label, total=total, completed=done)
@@ -286,6 +296,10 @@ def execute(study: Study, out: Path, arguments: argparse.Namespace, label: str,
     command
         The command's name, recorded in the manifest.
     """
+    from bondlift.scissor.spec import lift_to_dict
+    from bondlift.scissor.studies.executors import open_executor
+    from bondlift.scissor.studies.study import run_study
+
     manifest = {"command": command, "argv": sys.argv[1:], "lift": lift_to_dict(study.base)}
     with open_executor(arguments.workers, arguments.scheduler) as executor, \
             StudyProgress(f"{command} {study.base.name}", arguments.quiet) as progress:
@@ -328,6 +342,9 @@ def size_command(arguments: argparse.Namespace) -> int:
     check_numbers(arguments, positive=("rated_torque", "max_torque", "max_current",
                                        "max_power"))
     limit = design_limit_of(arguments)
+    from bondlift.scissor.studies.designs import check_keys, grid_designs, parse_grid
+    from bondlift.scissor.studies.study import size_study
+
     spec, label = lift_source(arguments)
     base = located(label, lambda: study_base(spec, arguments))
     if base.drive.type == "force":
@@ -388,6 +405,16 @@ def sweep_command(arguments: argparse.Namespace) -> int:
         The parsed command line.
     """
     limit = design_limit_of(arguments)
+    from bondlift.scissor.studies.designs import (
+        check_keys,
+        grid_designs,
+        parse_grid,
+        parse_range,
+        sample_designs,
+    )
+    from bondlift.scissor.studies.evaluate import ALL_METRICS
+    from bondlift.scissor.studies.study import SWEEP_METRICS, Study
+
     spec, label = lift_source(arguments)
     base = located(label, lambda: study_base(spec, arguments))
     if arguments.samples is not None:
@@ -441,6 +468,8 @@ def tune_command(arguments: argparse.Namespace) -> int:
 
     check_design_count(1 + arguments.samples + arguments.iterations,
                        design_limit_of(arguments), "--samples + --iterations")
+    from bondlift.scissor.spec import with_overrides
+    from bondlift.scissor.studies.executors import open_executor
     from bondlift.scissor.studies.tuning import tune
 
     spec, label = lift_source(arguments)
@@ -481,6 +510,7 @@ def write_tuning_report(base: LiftSpec, tuned: LiftSpec, outcome, out: Path) -> 
     from bondlift.reporting.plots import save_figure
     from bondlift.reporting.report import write_report
     from bondlift.scissor.simulation import prepare, run
+    from bondlift.scissor.spec import lift_to_dict, save_lift
     from bondlift.scissor.studies.evaluate import design_metrics
     from bondlift.scissor.studies.figures import step_responses
 
