@@ -29,6 +29,7 @@ def build_parser() -> argparse.ArgumentParser:
     """The ``bondlift`` argument parser with every command registered."""
     from bondlift import __version__
     from bondlift.cli import (
+        control_commands,
         diagram_commands,
         explore_commands,
         graph_commands,
@@ -46,6 +47,7 @@ def build_parser() -> argparse.ArgumentParser:
     study_commands.register(commands)
     diagram_commands.register(commands)
     linear_commands.register(commands)
+    control_commands.register(commands)
     explore_commands.register(commands)
     return parser
 

@@ -1,0 +1,89 @@
+"""``bondlift compare-controllers``: the paper's PID beside the better controllers.
+
+The command parses and prints; :mod:`bondlift.reporting.controller_comparison` designs,
+runs and writes (and returns what it wrote).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from bondlift.errors import ModelError
+from bondlift.io.files import default_output, output_folder
+
+CONTROLLERS = ("pid", "feedforward_pid", "scheduled_pid", "state_feedback")
+
+
+def register(commands: argparse._SubParsersAction) -> None:
+    """Add ``compare-controllers`` to the ``bondlift`` parser.
+
+    Parameters
+    ----------
+    commands
+        The sub-command action of the ``bondlift`` parser.
+    """
+    compare = commands.add_parser(
+        "compare-controllers", help="the paper's PID beside a feedforward PID, a gain-scheduled "
+        "PID and a state feedback designed from the linearisations, on the same moves",
+        description="Design the better controllers of a lift from its linearisations, run "
+        "every controller up and down from the scenario's start and low and high in the "
+        "stroke, and write comparison.json, .csv, .md (the table) and comparison.png.")
+    compare.add_argument("lift", type=Path, nargs="?", metavar="FILE", help="lift file (.yaml)")
+    compare.add_argument("--preset", help="a lift preset instead of a file")
+    compare.add_argument("--out", type=Path, default=None,
+                         help="output folder (default: bondlift-out/NAME-controllers)")
+    compare.add_argument("--controllers", default=",".join(CONTROLLERS), metavar="LIST",
+                         help=f"comma-separated subset of {', '.join(CONTROLLERS)}")
+    compare.add_argument("--reference", choices=("step", "ramp", "scurve"),
+                         help="the moves' reference profile (default: the scenario's)")
+    compare.add_argument("--max-speed", metavar="M/S", help="ramp and scurve speed limit")
+    compare.add_argument("--max-acceleration", metavar="M/S^2",
+                         help="scurve acceleration limit")
+    compare.add_argument("--duration", type=float, metavar="S",
+                         help="simulated time of each move (default: the scenario's)")
+    compare.set_defaults(run=compare_command)
+
+
+def compare_command(arguments: argparse.Namespace) -> int:
+    """Design, run, write the comparison and print its table.
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit code, 0.
+    """
+    from bondlift.cli.graph_commands import located
+    from bondlift.cli.lift_commands import lift_source
+    from bondlift.reporting.controller_comparison import (
+        compare_controllers,
+        comparison_table,
+        write_comparison,
+    )
+    from bondlift.scissor.spec import with_overrides
+
+    chosen = [name.strip() for name in arguments.controllers.split(",") if name.strip()]
+    unknown = [name for name in chosen if name not in CONTROLLERS]
+    if unknown or not chosen:
+        raise ModelError(f"unknown controller {', '.join(unknown) or '(none)'}; choose from "
+                         f"{', '.join(CONTROLLERS)}", "--controllers")
+    if arguments.duration is not None and not arguments.duration > 0:
+        raise ModelError(f"must be positive, got {arguments.duration!r}", "--duration")
+    spec, label = lift_source(arguments)
+    overrides = {f"scenario.{key}": getattr(arguments, key)
+                 for key in ("reference", "max_speed", "max_acceleration")
+                 if getattr(arguments, key) is not None}
+    if overrides:
+        spec = located(label, lambda: with_overrides(spec, overrides))
+    out = output_folder(arguments.out or default_output(spec.name, "controllers"))
+    outcome = located(label, lambda: compare_controllers(spec, controllers=chosen,
+                                                         duration=arguments.duration))
+    written = write_comparison(outcome, out)
+    print(comparison_table(outcome), end="")
+    print(f"wrote {', '.join(str(p) for p in written)}")
+    return 0

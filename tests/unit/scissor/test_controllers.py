@@ -1,0 +1,106 @@
+"""Controller design on the paper's lift (scissor/controllers.py, scissor/feedforward.py).
+
+References written here, not bondlift's outputs:
+- the feedforward's holding voltage against the virtual-work closed form
+  ``u = R_a/K * g (M_p n + m n^2) cot(theta) l_s / (2 pi N_g)``;
+- the state feedback's placed poles against the nonlinear lift's own linearisation;
+- the PID closed loop composed in numpy against the lift's linearisation;
+- the scheduled PID's dominant poles within 5% of the design height's over the stroke.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from bondlift.numerics.linear import linearize
+from bondlift.scissor import controllers as design
+from bondlift.scissor.linear import linearize_lift
+from bondlift.scissor.presets import load_preset
+from bondlift.scissor.simulation import prepare
+from bondlift.scissor.spec import with_overrides
+
+HEIGHTS = np.linspace(1.6, 6.8, 14)  # m: the schedule's span, between and on its points
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return load_preset("paper-2stage")
+
+
+@pytest.fixture(scope="module")
+def open_lift(paper):
+    return design.open_loop(paper, jit=False)
+
+
+@pytest.fixture(scope="module")
+def variants(paper):
+    return design.controller_variants(paper, jit=False)
+
+
+def _poles(spec, height):
+    prepared = prepare(spec, jit=False)
+    return design.closed_loop_poles(
+        linearize_lift(prepared, height=height, outputs=("platform_height",)).A)
+
+
+def _deviation(poles, targets):
+    """Largest distance of a target to its nearest pole, relative to the target."""
+    return max(min(abs(p - t) for p in poles) / abs(t) for t in targets)
+
+
+def test_feedforward_holding_voltage_is_the_virtual_work_closed_form(paper):
+    spec = with_overrides(paper, {"controller.type": "feedforward_pid"})
+    prepared = prepare(spec, jit=False)
+    value = linearize(prepared.model, prepared.initial_state, time=-1.0,
+                      outputs=("feedforward_voltage", "feedforward_torque"))
+    n, length, height = 2, 4.0, 5.0
+    theta = math.asin(height / (n * length))
+    weight = 9.80665 * (550.0 * n + 45.0 * n**2)  # N: platform and links (virtual work)
+    torque = weight / math.tan(theta) * 0.01 / (2 * math.pi * 10)  # N m at the motor
+    outputs = value.operating_point.outputs
+    assert outputs["feedforward_torque"] == pytest.approx(torque, rel=1e-12)
+    assert outputs["feedforward_voltage"] == pytest.approx(0.1 * torque / 0.2, rel=1e-12)
+
+
+def test_pid_closed_loop_in_numpy_is_the_lifts_own(paper, open_lift):
+    plant = design.plant_at(open_lift, 5.0)
+    composed = design.closed_loop_poles(design.pid_closed_loop(plant,
+                                                               design.pid_gains_of(paper)))
+    own = _poles(paper, 5.0)
+    assert np.allclose(composed, own, rtol=1e-6)
+
+
+def test_state_feedback_places_its_poles_on_the_nonlinear_lift(paper, open_lift):
+    plant = design.plant_at(open_lift, 5.0)
+    wanted = [-0.5 + 0.3j, -0.5 - 0.3j, -100.0 + 700.0j, -100.0 - 700.0j]
+    gains = design.design_state_feedback(plant, wanted)
+    poles = _poles(with_overrides(paper, gains.overrides()), 5.0)
+    assert len(poles) == 4
+    # linearising the compiled lift: exact Jacobians, so round-off in the eigenvalues only
+    assert _deviation(poles, wanted) < 1e-6
+
+
+def test_lqr_design_is_stable_and_consistent(paper, open_lift):
+    plant = design.plant_at(open_lift, 5.0)
+    gains = design.design_state_feedback(plant, weights=[1e2, 1.0, 1e-4, 1.0])
+    poles = _poles(with_overrides(paper, gains.overrides()), 5.0)
+    assert np.all(poles.real < 0)
+    assert _deviation(poles, gains.poles) < 1e-6
+
+
+def test_scheduled_pid_keeps_the_dominant_poles_within_5_percent(paper, open_lift, variants):
+    targets = design.dominant_poles(design.closed_loop_poles(design.pid_closed_loop(
+        design.plant_at(open_lift, 5.0), design.pid_gains_of(paper))))
+    scheduled = prepare(variants["scheduled_pid"], jit=False)
+    fixed = prepare(paper, jit=False)
+    worst = {"scheduled": 0.0, "fixed": 0.0}
+    for height in HEIGHTS:
+        for name, prepared in (("scheduled", scheduled), ("fixed", fixed)):
+            poles = design.closed_loop_poles(linearize_lift(
+                prepared, height=float(height), outputs=("platform_height",)).A)
+            worst[name] = max(worst[name], _deviation(poles, targets))
+    assert worst["scheduled"] < 0.05
+    assert worst["fixed"] > 0.2  # the paper's fixed gains: its poles move by tens of percent
