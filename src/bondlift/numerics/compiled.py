@@ -265,6 +265,26 @@ class CompiledModel:
                             [ca.jacobian(rates, self.x)]))
         return self._rate_functions[rows]
 
+    def states_of_kind(self, kind: str) -> list[str]:
+        """The integrated (independent) states of one kind, in state-vector order.
+
+        Parameters
+        ----------
+        kind
+            ``"momentum"`` (of an I: N s, N m s, V s, ...), ``"displacement"`` (of a C:
+            m, rad, m^3, ...) or ``"integrator"`` (a component's declared integrator).
+
+        Returns
+        -------
+        list of str
+            Their names, e.g. ``["j1.gap_x.q", "j1.gap_y.q"]`` for ``"displacement"``.
+        """
+        kinds = {state.name: state.kind for state in self.system.states}
+        if kind not in set(kinds.values()) | {"momentum", "displacement", "integrator"}:
+            raise ModelError(f"unknown state kind {kind!r} (momentum, displacement or "
+                             "integrator)", "kind")
+        return [name for name in self.state_names if kinds[name] == kind]
+
     @cached_property
     def jacobian_sparsity(self) -> float:
         """Fraction of non-zero entries of the Jacobian."""

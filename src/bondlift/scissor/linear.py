@@ -43,6 +43,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from bondlift.errors import ModelError, SimulationError
+from bondlift.library.electrical import ARMATURE_FLUX
+from bondlift.library.planar import SLIDER_MOMENTUM
 from bondlift.numerics.linear import LinearInput, LinearSystem, linearize
 from bondlift.numerics.partition import CONDITION_LIMIT
 from bondlift.numerics.simulate import simulate
@@ -89,9 +91,9 @@ def lift_inputs(prepared, moving: bool = False) -> tuple[LinearInput, ...]:
         description="downward force on the platform, as platform_mass/g (exact at rest"
                     + ("; here also a change of inertia, the point is not at rest)"
                        if moving else ")")))
-    if "slider.inertia.p" in model.state_names:
+    if f"slider.{SLIDER_MOMENTUM}" in model.state_names:
         inputs.append(LinearInput(
-            "slider_force", state="slider.inertia.p", unit="N",
+            "slider_force", state=f"slider.{SLIDER_MOMENTUM}", unit="N",
             description="force on the slider (+x away from the fixed pin)"))
     return tuple(inputs)
 
@@ -222,7 +224,7 @@ def linearize_lift(prepared, *, height: float | None = None, time: float | None 
         name = "link_angle" if "link_angle" in model.output_names else "lift_angle"
         angle = linearize(model, state, parameters=parameters, time=at, outputs=(name,))
         extra["link_angle_deg"] = math.degrees(angle.operating_point.outputs[name])
-    if "slider.inertia.p" not in model.state_names:
+    if f"slider.{SLIDER_MOMENTUM}" not in model.state_names:
         notes.append("the slider's momentum is recovered from the constraints (exact "
                      "formulation): no slider_force input")
     if time is not None or not inputs or inputs[0].name != "reference_height":
@@ -373,7 +375,7 @@ def _parameters(prepared) -> dict[str, float]:
 
 def _armature_state(model) -> str | None:
     for name in model.state_names:
-        if name.startswith("motor.") and name.endswith("armature_inductance.p"):
+        if name == f"motor.{ARMATURE_FLUX}":
             return name
     return None
 

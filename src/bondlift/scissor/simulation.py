@@ -20,6 +20,7 @@ from bondlift.core.graph import BondGraph
 from bondlift.errors import ModelError, SimulationError
 from bondlift.io.files import atomic_write
 from bondlift.library.control import setpoint_ramp, setpoint_scurve, setpoint_step
+from bondlift.library.electrical import ARMATURE_FLUX
 from bondlift.numerics import native
 from bondlift.numerics.compiled import CompiledModel, StopEvent, compile_system
 from bondlift.numerics.dense import DenseSolution, dense_solution
@@ -347,11 +348,31 @@ def starting_state(model: CompiledModel, parameters: Mapping[str, float] | None 
     """
     # displacements of compliances: pin gaps, and the oil of a hydraulic drive, whose
     # rates must vanish too (at rest a gap's rate is zero anyway)
-    gaps = [s for s in model.state_names if s.endswith(".q")]
-    momenta = [s for s in model.state_names if s.endswith(".p")]
-    free = gaps + [s for s in momenta if s.startswith("motor.armature")]
-    return equilibrium(model, model.initial_state(parameters), free, momenta + gaps,
+    free, balanced = equilibrium_unknowns(model)
+    return equilibrium(model, model.initial_state(parameters), free, balanced,
                        parameters=parameters, t=-1.0)
+
+
+def equilibrium_unknowns(model: CompiledModel) -> tuple[list[str], list[str]]:
+    """The states a lift's static equilibrium solves for, and the rates it zeroes.
+
+    Parameters
+    ----------
+    model
+        The compiled lift.
+
+    Returns
+    -------
+    free : list of str
+        Displacements of the compliances (pin gaps, the oil of a hydraulic drive:
+        m, m^3) and the motor's armature flux (V s), found so that ...
+    balanced : list of str
+        ... every momentum and every displacement is at rest (rates zero).
+    """
+    gaps = model.states_of_kind("displacement")
+    momenta = model.states_of_kind("momentum")
+    armature = f"motor.{ARMATURE_FLUX}"
+    return gaps + [s for s in momenta if s == armature], momenta + gaps
 
 
 DENSE_RTOL = 1e-4

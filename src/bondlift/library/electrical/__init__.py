@@ -19,7 +19,7 @@ of :mod:`bondlift.library.rotational`.
     bg.connect("supply.electrical", "motor.electrical")
 """
 
-from bondlift.library.electrical.components import dc_motor
+from bondlift.library.electrical.components import ARMATURE_FLUX, dc_motor
 from bondlift.library.electrical.sources import voltage_source
 
-__all__ = ["dc_motor", "voltage_source"]
+__all__ = ["ARMATURE_FLUX", "dc_motor", "voltage_source"]

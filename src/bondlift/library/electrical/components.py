@@ -9,6 +9,9 @@ from __future__ import annotations
 from bondlift.core.graph import BondGraph
 from bondlift.library.parameters import quantity
 
+ARMATURE_FLUX = "armature_inductance.p"
+"""The state of a :func:`dc_motor` holding its armature's flux linkage L_a i (V s)."""
+
 
 def dc_motor(resistance: float | str, inductance: float | str, torque_constant: float | str,
              rotor_inertia: float | str, viscous_friction: float | str = 0.0,

@@ -17,6 +17,7 @@ x to the right, y up, angles counter-clockwise. Effort = force (N) or torque (N 
 """
 
 from bondlift.library.planar.components import (
+    SLIDER_MOMENTUM,
     point_mass,
     pose_variable,
     revolute_joint,
@@ -28,7 +29,7 @@ from bondlift.library.planar.ports import AXES, pin, roller_contact, velocity_po
 from bondlift.library.planar.sensors import displacement_sensor, velocity_sensor
 from bondlift.library.planar.sources import applied_effort, ground, guide
 
-__all__ = ["AXES", "applied_effort", "displacement_sensor", "ground", "guide",
+__all__ = ["AXES", "SLIDER_MOMENTUM", "applied_effort", "displacement_sensor", "ground", "guide",
            "pendulum_chain", "pin", "point_mass", "pose_variable", "revolute_joint",
            "rigid_link", "roller_contact", "slider", "slider_crank", "velocity_port",
            "velocity_sensor"]

@@ -12,6 +12,9 @@ from bondlift.errors import ModelError
 from bondlift.library.parameters import quantity
 from bondlift.units import STANDARD_GRAVITY, to_si
 
+SLIDER_MOMENTUM = "inertia.p"
+"""The state of a :func:`slider` holding its momentum along the guide (N s)."""
+
 
 def _positive(value: float | str, where: str, dimension: str, allow_zero: bool = False) -> float:
     return quantity(value, where, dimension, positive=not allow_zero, non_negative=allow_zero)
