@@ -17,6 +17,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from benchmarks import (  # noqa: E402
+    controllers,
     hydraulic_raise,
     paper_scenario,
     passive_lift,
@@ -33,6 +34,7 @@ WORKLOADS = {
     scaling.WORKLOAD: scaling.measure,
     stiff_chain.WORKLOAD: stiff_chain.measure,
     sweep_throughput.WORKLOAD: sweep_throughput.measure,
+    controllers.WORKLOAD: controllers.measure,
 }
 
 
