@@ -106,7 +106,8 @@ def test_a_hose_rupture_is_reported_with_the_descent_after_it():
     ({"cylinder": {"bore": "63 mm", "closed_length": "0.9 m", "stroke": "0.1 m"}},
      "cylinder.stroke.*needs"),
     ({"cylinder": {"bore": "63 mm", "closed_length": "0.9 m", "stroke": "0.85 m",
-                   "acting": "double"}}, "double-acting"),
+                   "acting": "double"}}, r"cylinder\.rod: a double-acting cylinder needs "
+     "its rod diameter"),
     # behind the fixed pin the cylinder shortens as the table rises: it would pull
     ({"from": {"ground": ["-0.3 m", "0.1 m"]}}, r"drive: the actuator's ends are on the "
      r"wrong side: .*dl/dH = -[\d.]+ at H = 1\.5 m, -[\d.]+ at H = 2\.5 m"),
@@ -149,3 +150,130 @@ def test_sizing_a_cylinder_reports_pressure_and_refuses_bores_the_relief_cannot_
     theta0 = np.arcsin(1.5 / spec.max_height)
     assert pressure >= static_force(spec, theta0) / area(spec)  # at least the holding value
     assert (out / "pressure_vs_drive_cylinder_bore.png").exists()
+
+
+# ------------------------------------------------------- options of the circuit
+def with_drive(spec, **sections):
+    """``spec`` with drive sections replaced or added (lift-file mappings)."""
+    from bondlift.scissor.spec import lift_from_dict
+
+    data = lift_to_dict(spec)
+    drive = data["scissor_lift"]["drive"]
+    for key, value in sections.items():
+        if isinstance(value, dict) and isinstance(drive.get(key), dict):
+            drive[key] = {**drive[key], **value}
+        else:
+            drive[key] = value
+    return lift_from_dict(data)
+
+
+def rod_speed_and_rate(spec, series, index):
+    """Rod velocity (m/s) and dl/dH (-) at an output sample."""
+    _, dl = actuator_length(spec.drive.placement, spec.stages, spec.link.length,
+                            series["link_angle"][index])
+    dl_dh = dl / (spec.stages * spec.link.length * np.cos(series["link_angle"][index]))
+    return series["platform_velocity"][index] * dl_dh, dl_dh
+
+
+def test_a_double_acting_table_rises_against_the_rod_sides_back_pressure():
+    spec = with_drive(table(duration=12), cylinder={"acting": "double"},
+                      directional_valve={"area": "4 mm^2"})
+    lift_run = run(prepare(spec))
+    series, summary = lift_run.series, lift_run.summary
+    assert abs(series["rod_pressure"][0]) < 1e-3  # the start: rod side at tank pressure
+    theta0 = np.arcsin(1.5 / spec.max_height)
+    assert series["cylinder_pressure"][0] == pytest.approx(
+        static_force(spec, theta0) / area(spec), rel=1e-9)
+    assert abs(series["platform_height"][-1] - 2.5) < 0.01
+    # mid-raise, quasi-steady: the annulus empties through the valve's B-T passage at
+    # its swept flow A_r v, so p_r = rho/2 (A_r v / (Cd A_T))^2, and the cap side
+    # carries the static force, the seals' drag and the annulus: A p = F + c v + A_r p_r
+    middle = np.argmin(np.abs(series["platform_height"] - 2.0))
+    v, _ = rod_speed_and_rate(spec, series, middle)
+    annulus = np.pi * (spec.drive.cylinder.bore**2 - spec.drive.cylinder.rod**2) / 4
+    back = 870.0 / 2 * (annulus * v / (0.62 * 4e-6)) ** 2
+    assert back > 1e5  # more than a bar: the small passage matters
+    # 1 %: quasi-steady (the platform's acceleration and the oil's compression left out)
+    assert series["rod_pressure"][middle] == pytest.approx(back, rel=1e-2)
+    cap = (static_force(spec, series["link_angle"][middle])
+           + spec.drive.cylinder.friction * v + annulus * back) / area(spec)
+    assert series["cylinder_pressure"][middle] == pytest.approx(cap, rel=1e-2)
+    assert summary["peak_rod_pressure"] >= series["rod_pressure"].max()
+
+
+def test_a_double_acting_table_lowers_by_its_weight_the_rod_side_refilling():
+    spec = with_drive(table(initial_height=2.5, target_height=1.5, duration=30),
+                      cylinder={"acting": "double"}, directional_valve={"area": "10 mm^2"})
+    lift_run = run(prepare(spec))
+    series = lift_run.series
+    assert abs(series["platform_height"][-1] - 1.5) < 0.02
+    middle = np.argmin(np.abs(series["platform_height"] - 2.0))
+    v, _ = rod_speed_and_rate(spec, series, middle)
+    annulus = np.pi * (spec.drive.cylinder.bore**2 - spec.drive.cylinder.rod**2) / 4
+    suction = -870.0 / 2 * (annulus * v / (0.62 * 10e-6)) ** 2  # above 0.1 bar: turbulent
+    assert suction < -1e4
+    assert series["rod_pressure"][middle] == pytest.approx(suction, rel=1e-2)
+    assert -0.5e5 < lift_run.summary["lowest_rod_pressure"] < 0  # a small suction
+    # the descent is the single-acting one, slowed only by the rod side's suction
+    single = run(prepare(table(initial_height=2.5, target_height=1.5, duration=30))).series
+    at = np.argmin(np.abs(single["platform_height"] - 2.0))
+    assert series["platform_velocity"][middle] == pytest.approx(
+        single["platform_velocity"][at], rel=2e-2)
+
+
+def test_a_compensated_lowering_valve_sets_the_descent_speed():
+    spec = with_drive(table(initial_height=2.5, target_height=1.5, duration=40),
+                      flow_control={"flow": "3 L/min"}, lowering_valve={"area": "2 mm^2"})
+    series = run(prepare(spec)).series
+    assert abs(series["platform_height"][-1] - 1.5) < 0.02
+    middle = np.argmin(np.abs(series["platform_height"] - 2.0))
+    v, _ = rod_speed_and_rate(spec, series, middle)
+    # Q = Q_set tanh(Q_o / Q_set), Q_o the 2 mm^2 orifice at the quasi-static pressure
+    pressure = (static_force(spec, series["link_angle"][middle])
+                + spec.drive.cylinder.friction * v) / area(spec)
+    orifice = 0.62 * 2e-6 * np.sqrt(2 * pressure / 870.0)
+    set_flow = 3e-3 / 60
+    assert orifice > 2.65 * set_flow  # the compensator regulates here
+    expected = set_flow * np.tanh(orifice / set_flow)
+    assert series["valve_flow"][middle] == pytest.approx(expected, rel=1e-3)
+    # the cylinder's flow A v is the valve's plus the oil's expansion V/beta |dp/dt| as
+    # the holding pressure rises towards the bottom (about 1 % here)
+    assert -v * area(spec) == pytest.approx(expected, rel=2e-2)
+
+
+def burst_table(**sections):
+    return with_drive(table(initial_height=2.0, target_height=2.0, duration=3),
+                      hose_rupture={"at": 1.0}, **sections)
+
+
+def test_a_rupture_valve_stops_the_descent_after_a_hose_rupture():
+    spec = burst_table(rupture_valve={"closing_flow": "8 L/min"})
+    lift_run = run(prepare(spec))
+    series, summary = lift_run.series, lift_run.summary
+    # without the valve the same burst lets the table fall to its stop above 0.15 m/s
+    # (test_a_hose_rupture_is_reported_with_the_descent_after_it); with it the
+    # valve shuts within milliseconds and the table stays where it was
+    after = summary["descent_speed_after_rupture"]
+    assert after < 0.01 * 0.15
+    assert not any("hose rupture" in w for w in summary["warnings"])
+    assert np.abs(series["platform_height"] - 2.0).max() < 1e-3
+    # the cylinder still holds the load: its pressure the static one, the line empty
+    theta = series["link_angle"][-1]
+    assert series["cylinder_pressure"][-1] == pytest.approx(
+        static_force(spec, theta) / area(spec), rel=1e-3)
+    assert lift_run.result["line_pressure"][-1] < 1e5
+
+
+def test_a_rupture_valve_that_lowering_would_shut_is_refused():
+    with pytest.raises(ModelError, match=r"rupture_valve\.closing_flow: lowering at H = "
+                                         r"1\.5 m passes [\d.]+ L/min"):
+        with_drive(table(), rupture_valve={"closing_flow": "0.5 L/min"})
+
+
+def test_a_check_valve_that_cannot_open_keeps_the_table_down():
+    # cracking at 300 bar: more than the relief lets the pump make, so all the pump's
+    # flow goes over the relief and the table does not move
+    spec = with_drive(table(duration=2), check_valve={"cracking_pressure": "300 bar"})
+    series = run(prepare(spec)).series
+    assert np.abs(series["platform_height"] - 1.5).max() < 1e-4
+    assert series["pump_flow"][-1] == pytest.approx(spec.drive.pump.flow, rel=1e-6)

@@ -35,12 +35,14 @@ HYDRAULIC_QUANTITIES = {
     "cylinder_pressure": "cylinder_pressure", "actuator_force": "actuator_force",
     "pump_power": "pump_power"}
 """The hydraulic drive's monitored quantities."""
+DOUBLE_ACTING_QUANTITIES = {"rod_pressure": "rod_pressure"}
+"""Those of a double-acting cylinder besides."""
 
 FLOORS = {"platform_height": 1e-6, "platform_velocity": 1e-5, "link_angle": 1e-6,
           "motor_torque": 1e-3, "motor_current": 1e-3, "motor_voltage": 1e-3,
           "motor_speed": 1e-3, "electrical_power": 1e-2, "controller_unlimited": 1e-3,
           "time_weighted_error": 1e-6, "cylinder_pressure": 1e3, "actuator_force": 1.0,
-          "pump_power": 1e-1}
+          "pump_power": 1e-1, "rod_pressure": 1e2}
 """Magnitudes (SI) below which a monitored quantity counts as zero for its tolerance."""
 
 
@@ -74,7 +76,8 @@ class MoveContext:
     rupture_time: float | None = None
 
 
-def monitored_quantities(motor_driven: bool, hydraulic: bool = False) -> dict[str, str]:
+def monitored_quantities(motor_driven: bool, hydraulic: bool = False,
+                         double_acting: bool = False) -> dict[str, str]:
     """Name to expression text of what :func:`lift_summary` reads from the solution.
 
     Parameters
@@ -83,9 +86,12 @@ def monitored_quantities(motor_driven: bool, hydraulic: bool = False) -> dict[st
         The lift has a DC motor (its torque, current, voltage...).
     hydraulic
         The lift has a hydraulic drive (cylinder pressure and force, pump power).
+    double_acting
+        Its cylinder is double acting (the rod side's pressure).
     """
     return {**MECHANISM_QUANTITIES, **(MOTOR_QUANTITIES if motor_driven else {}),
-            **(HYDRAULIC_QUANTITIES if hydraulic else {})}
+            **(HYDRAULIC_QUANTITIES if hydraulic else {}),
+            **(DOUBLE_ACTING_QUANTITIES if hydraulic and double_acting else {})}
 
 
 def _peak(dense: DenseSolution, name: str) -> tuple[float | None, float | None]:
@@ -154,7 +160,8 @@ def lift_summary(series: Mapping[str, np.ndarray], dense: DenseSolution,
 
 
 def _hydraulic_summary(dense: DenseSolution, context: MoveContext) -> dict:
-    """Peak cylinder pressure and force, peak pump power, descent speeds (hydraulic)."""
+    """Peak cylinder pressure and force, peak pump power and the pump's work, descent
+    speeds (hydraulic); the rod side's highest and lowest pressure (double acting)."""
     pressure, force = dense.peak("cylinder_pressure"), dense.peak("actuator_force")
     descent = dense.minimum("platform_velocity")
     summary = {"peak_cylinder_pressure": pressure.value,
@@ -162,6 +169,11 @@ def _hydraulic_summary(dense: DenseSolution, context: MoveContext) -> dict:
                "peak_cylinder_force": force.value, "time_of_peak_cylinder_force": force.time,
                "peak_pump_power": dense.peak("pump_power").value,
                "peak_descent_speed": max(-descent.value, 0.0) + 0.0}  # no -0.0
+    if "rod_pressure" in dense.names:  # double acting: back pressure and suction
+        rod = dense.maximum("rod_pressure")
+        summary.update(peak_rod_pressure=rod.value, time_of_peak_rod_pressure=rod.time,
+                       lowest_rod_pressure=dense.minimum("rod_pressure").value)
+    summary["pump_energy"] = dense.integral("pump_power")
     if context.rupture_time is not None and context.rupture_time < float(dense.time[-1]):
         after = dense.time >= context.rupture_time
         speeds = -dense.values[after, dense.names.index("platform_velocity")]

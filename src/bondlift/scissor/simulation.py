@@ -39,7 +39,7 @@ from bondlift.scissor.drives import (
 )
 from bondlift.scissor.envelopes import StructuralLoads, structural_summary
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
-from bondlift.scissor.hydraulic_drive import add_hydraulic_drive
+from bondlift.scissor.hydraulic_drive import add_hydraulic_drive, hydraulic_structure
 from bondlift.scissor.metrics import FLOORS, MoveContext, lift_summary, monitored_quantities
 from bondlift.scissor.model import (
     JOINT_AXES,
@@ -145,8 +145,7 @@ def lift_structure(spec: LiftSpec) -> tuple:
         return (*structure, spec.drive.force)
     if spec.drive.type == "hydraulic":
         move = float(np.sign(scenario.target_height - scenario.initial_height))
-        return (*structure, move, spec.drive.hose_rupture is None, spec.drive.fluid is None,
-                spec.drive.hose is None)
+        return (*structure, move, *hydraulic_structure(spec))
     controller, drive = spec.controller, spec.drive
     assert controller is not None, "a motor drive has a controller"
     return (*structure, scenario.reference, controller.type, controller.schedule,
@@ -499,6 +498,8 @@ def _lift_run(prepared: PreparedLift, result: Result | None,
     actuator = list(ACTUATOR_COLUMNS) if spec.drive.placement is not None else []
     if spec.drive.type == "hydraulic":
         actuator += HYDRAULIC_COLUMNS
+        if spec.drive.cylinder is not None and spec.drive.cylinder.acting == "double":
+            actuator.append("rod_pressure")
     every = [*SERIES_COLUMNS, *actuator, *pins]
     if columns is not None:
         keep = set(columns) | set(SUMMARY_COLUMNS)
@@ -515,7 +516,8 @@ def _lift_run(prepared: PreparedLift, result: Result | None,
         if len(result.time) >= 2:
             dense = dense_solution(result.model, result.time, result.states,
                                    result.parameters,
-                                   monitored_quantities(motor, spec.drive.type == "hydraulic"),
+                                   monitored_quantities(motor, spec.drive.type == "hydraulic",
+                                                        "rod_pressure" in series),
                                    floors=FLOORS, **tolerances)
             summary = lift_summary(series, dense, move_context(spec))
             summary["warnings"] += rating_warnings(summary, spec)

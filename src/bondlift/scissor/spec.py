@@ -362,6 +362,11 @@ def _rupture(spec: LiftSpec) -> bool:
     return _hydraulic(spec) and spec.drive.hose_rupture is not None
 
 
+def _double(spec: LiftSpec) -> bool:
+    cylinder = spec.drive.cylinder
+    return _hydraulic(spec) and cylinder is not None and cylinder.acting == "double"
+
+
 @dataclass(frozen=True, kw_only=True)
 class CylinderSpec:
     """A hydraulic cylinder along the actuator line (single acting: rod side vented)."""
@@ -369,12 +374,14 @@ class CylinderSpec:
     bore: float = quantity(unit="m", example="63 mm", minimum=0, strict=True,
                            parameter="cylinder_bore", doc="bore diameter D (m)")
     rod: float | None = quantity(unit="m", example="35 mm", default=None, minimum=0,
-                                 strict=True, doc="rod diameter d (m), for the record "
-                                 "(a single-acting cylinder's rod side is vented)")
+                                 strict=True, parameter="cylinder_rod", when=_double,
+                                 doc="rod diameter d (m): the annulus of a double-acting "
+                                     "cylinder (a single-acting one's rod side is vented)")
     closed_length: float = quantity(unit="m", example="0.45 m", minimum=0, strict=True,
                                     parameter="cylinder_closed_length",
                                     doc="pin-to-pin length fully retracted (m)")
     stroke: float = quantity(unit="m", example="0.85 m", minimum=0, strict=True,
+                             parameter="cylinder_stroke_length", when=_double,
                              doc="stroke (m): the pin-to-pin length reaches "
                                  "closed_length + stroke")
     dead_volume: float = quantity(unit="m^3", example="0.1 L", default=1e-4, minimum=0,
@@ -383,14 +390,21 @@ class CylinderSpec:
     friction: float = quantity(unit="N*s/m", example="200 N*s/m", default=0.0, minimum=0,
                                parameter="cylinder_friction",
                                doc="viscous friction of the seals (N s/m), default 0")
+    rod_dead_volume: float | None = quantity(
+        unit="m^3", example="0.1 L", default=None, minimum=0, strict=True,
+        parameter="cylinder_rod_dead_volume", when=_double,
+        fallback=lambda spec: spec.drive.cylinder.dead_volume,
+        doc="rod-side volume fully extended (m^3), double acting; default dead_volume")
     acting: str = choice(choices=("single", "double"), example="single", default="single",
-                         doc="'single' (rod side vented); 'double' is not built yet")
+                         doc="'single' (rod side vented to the air) or 'double' (the rod "
+                             "side a chamber of oil, vented to the tank through the "
+                             "directional valve)")
 
     def check(self, where: str) -> None:
-        """A single-acting cylinder, its rod thinner than its bore."""
-        if self.acting == "double":
-            raise ModelError("double-acting cylinders are not built yet in lifts; use "
-                             "acting: single (the rod side vented)", f"{where}.acting")
+        """A double-acting cylinder has its rod; the rod is thinner than the bore."""
+        if self.acting == "double" and self.rod is None:
+            raise ModelError("a double-acting cylinder needs its rod diameter for the "
+                             "annulus; add e.g. 'rod: 35 mm'", f"{where}.rod")
         if self.rod is not None and not self.rod < self.bore:
             raise ModelError(f"must be thinner than the bore ({self.bore:g} m), got "
                              f"{self.rod:g} m", f"{where}.rod")
@@ -439,6 +453,71 @@ class ValveSpec:
                                             default=0.62, minimum=0, maximum=1, strict=True,
                                             parameter="discharge_coefficient",
                                             doc="discharge coefficient Cd, default 0.62")
+
+
+@dataclass(frozen=True, kw_only=True)
+class FlowControlSpec:
+    """A pressure compensator on the lowering valve: the lowering flow held to a set value.
+
+    Whatever the load, the lowering flow (and so the descent speed) is the set flow.
+    """
+
+    flow: float = quantity(unit="m^3/s", example="10 L/min", minimum=0, strict=True,
+                           parameter="lowering_set_flow",
+                           doc="the regulated lowering flow Q_set (m^3/s)")
+
+
+@dataclass(frozen=True, kw_only=True)
+class RuptureValveSpec:
+    """A hose-rupture valve in the cylinder's port: shuts on an excessive outflow.
+
+    It closes when the flow out of the cylinder exceeds its closing flow (EN 1570-1
+    asks for one on lifting tables).
+    """
+
+    closing_flow: float = quantity(unit="m^3/s", example="12 L/min", minimum=0, strict=True,
+                                   parameter="rupture_closing_flow",
+                                   doc="outflow at which it closes (m^3/s), above the "
+                                       "lowering flow")
+    area: float = quantity(unit="m^2", example="20 mm^2", default=2e-5, minimum=0,
+                           strict=True, parameter="rupture_valve_area",
+                           doc="open area (m^2), default 20 mm^2")
+    closing_band: float = quantity(unit="dimensionless", example="0.2", default=0.2,
+                                   minimum=0, strict=True, parameter="rupture_closing_band",
+                                   doc="relative band of pressure drop over which it "
+                                       "closes, default 0.2")
+
+
+@dataclass(frozen=True, kw_only=True)
+class CheckValveSpec:
+    """The check valve between the pump and the cylinder line (it holds the load)."""
+
+    area: float = quantity(unit="m^2", example="20 mm^2", default=2e-5, minimum=0,
+                           strict=True, parameter="check_valve_area",
+                           doc="open area (m^2), default 20 mm^2")
+    cracking_pressure: float = quantity(unit="Pa", example="0.5 bar", default=0.5e5,
+                                        minimum=0, parameter="check_cracking_pressure",
+                                        doc="pressure drop where it starts to open (Pa), "
+                                            "default 0.5 bar")
+    opening_pressure: float = quantity(unit="Pa", example="2 bar", default=2e5, minimum=0,
+                                       strict=True, parameter="check_opening_pressure",
+                                       doc="further drop to open fully (Pa), default 2 bar")
+    leakage: float = quantity(unit="m^3/s/Pa", example="1e-14", default=1e-14, minimum=0,
+                              parameter="check_leakage",
+                              doc="leak conductance of the shut seat (m^3/s/Pa), default "
+                                  "1e-14")
+
+
+@dataclass(frozen=True, kw_only=True)
+class DirectionalValveSpec:
+    """The directional valve's passage from a double-acting cylinder's rod side to tank.
+
+    Open while raising and while lowering (the rod side vented to the tank).
+    """
+
+    area: float = quantity(unit="m^2", example="20 mm^2", default=2e-5, minimum=0,
+                           strict=True, parameter="return_area",
+                           doc="open area of the rod side's return (m^2), default 20 mm^2")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -509,6 +588,18 @@ class DriveSpec:
                                                doc="the lowering valve (type hydraulic)")
     hose_rupture: RuptureSpec | None = section(RuptureSpec, default=None, when=_rupture,
                                                doc="a burst of the pressure line (optional)")
+    flow_control: FlowControlSpec | None = section(
+        FlowControlSpec, default=None, when=_hydraulic,
+        doc="a pressure-compensated lowering valve (optional)")
+    rupture_valve: RuptureValveSpec | None = section(
+        RuptureValveSpec, default=None, when=_hydraulic,
+        doc="a hose-rupture valve in the cylinder port (optional)")
+    check_valve: CheckValveSpec | None = section(
+        CheckValveSpec, default=None, when=_hydraulic,
+        doc="the check valve's data (optional; defaults without it)")
+    directional_valve: DirectionalValveSpec | None = section(
+        DirectionalValveSpec, default=None, when=_double,
+        doc="a double-acting cylinder's rod-side return to the tank (optional)")
     start: Attachment | None = text(
         example="{ground: [1.5 m, 0.15 m]}", read=_attachment, write=_attachment_dict,
         default=None, name="from",
@@ -851,6 +942,8 @@ class LiftSpec:
                             pushes_only=cylinder is not None)
             if cylinder is not None and self.drive.pump is not None:
                 self._check_holding_pressure(where, heights)
+            if cylinder is not None and self.drive.rupture_valve is not None:
+                self._check_rupture_valve(where, heights)
 
     def _check_holding_pressure(self, where: str, heights: list[float]) -> None:
         """The cylinder can hold the load below the relief valve's pressure."""
@@ -870,6 +963,33 @@ class LiftSpec:
                                  f"{drive.pump.relief_pressure / 1e5:g} bar: give a larger "
                                  "bore, a higher relief pressure or other attachment points",
                                  f"{where}.drive.cylinder.bore")
+
+
+    def _check_rupture_valve(self, where: str, heights: list[float]) -> None:
+        """Lowering does not shut the rupture valve: the lowering valve's flow at the
+        holding pressures of the height range stays below the closing flow."""
+        drive = self.drive
+        assert drive.cylinder is not None and drive.rupture_valve is not None
+        assert drive.placement is not None and drive.lowering_valve is not None
+        fluid = drive.fluid if drive.fluid is not None else FluidSpec()
+        valve, area = drive.lowering_valve, math.pi * drive.cylinder.bore**2 / 4
+        closing = drive.rupture_valve.closing_flow
+        for height in heights:
+            theta = math.asin(height / self.max_height)
+            force = float(static_actuator_force(drive.placement, self.stages, self.link.length,
+                                                self.link.mass, self.platform.mass,
+                                                self.gravity, theta))
+            flow = valve.discharge_coefficient * valve.area * math.sqrt(
+                2 * max(force, 0.0) / area / fluid.density)
+            if drive.flow_control is not None:
+                set_flow = drive.flow_control.flow
+                flow = set_flow * math.tanh(flow / set_flow)
+            if flow >= closing:
+                raise ModelError(f"lowering at H = {height:g} m passes {flow * 6e4:.3g} L/min, "
+                                 f"at or above the rupture valve's closing flow "
+                                 f"{closing * 6e4:.3g} L/min, so lowering would shut it: give "
+                                 "a larger closing_flow, a smaller lowering_valve.area or a "
+                                 "flow_control", f"{where}.drive.rupture_valve.closing_flow")
 
 
 ROOT = "scissor_lift"

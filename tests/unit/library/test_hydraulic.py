@@ -132,6 +132,53 @@ def test_flow_control_valve_limits_the_flow_to_its_set_value():
     assert np.all(result["part.flow"][drops > 2.65 * 5e5] > 0.99 * set_flow)
 
 
+def test_compensated_lowering_valve_saturates_the_orifice_flow_at_its_set_value():
+    drops = np.linspace(0, 200e5, 401)
+    valve = hy.lowering_valve(CD, RHO, set_flow="3 L/min")
+    bg = BondGraph("sweep")
+    bg.add("drop", "MSe", effort="t")
+    bg.instantiate("part", valve, inputs={"area": 2e-6})
+    bg.instantiate("tank", hy.tank())
+    bg.connect("drop", "part.inlet")
+    bg.connect("part.outlet", "tank.port")
+    bg.integrator("clock", 1.0)
+    result = run(bg, float(drops[-1]), t_eval=drops)
+    set_flow = 3e-3 / 60
+    plain = orifice_reference(drops, CD * 2e-6 * np.sqrt(2 / RHO), 1e4)
+    expected = set_flow * np.tanh(plain / set_flow)
+    np.testing.assert_allclose(result["part.flow"], expected, rtol=1e-12, atol=1e-20)
+    assert np.all(result["part.flow"] <= np.minimum(plain, set_flow) * (1 + 1e-12))
+    # the orifice's own flow while well below the set flow, the set flow far above it
+    small = plain < set_flow / 4
+    assert np.all(result["part.flow"][small] >= 0.99 * plain[small])
+    assert np.all(result["part.flow"][plain > 2.65 * set_flow] > 0.99 * set_flow)
+
+
+def test_rupture_valve_passes_in_and_shuts_on_excessive_outflow():
+    closing_flow, area, band, leak = 12e-3 / 60, 20e-6, 0.2, 1e-14
+    k = CD * area * np.sqrt(2 / RHO)
+    closing = RHO / 2 * (closing_flow / (CD * area)) ** 2  # dp_c, 1.04 bar here
+    drops = np.linspace(0, 3 * closing, 601)
+    # into the cylinder (dp > 0): an open orifice plus the leak, any flow
+    inflow = swept(hy.rupture_valve(closing_flow, area, band, leak, CD, RHO), drops)
+    np.testing.assert_allclose(inflow["part.flow"],
+                               orifice_reference(drops, k, 1e4) + leak * drops,
+                               rtol=1e-12, atol=1e-22)
+    # out of it (dp < 0): open up to dp_c, where the outflow is the closing flow, then
+    # shutting over band dp_c to the leak alone
+    out = swept(hy.rupture_valve(closing_flow, area, band, leak, CD, RHO), drops, sign=-1.0)
+    u = np.clip((drops - closing) / (band * closing), 0, 1)
+    expected = -(1 - u**2 * (3 - 2 * u)) * orifice_reference(drops, k, 1e4) - leak * drops
+    np.testing.assert_allclose(out["part.flow"], expected, rtol=1e-12, atol=1e-22)
+    at_closing = np.argmin(np.abs(drops - closing))
+    assert -out["part.flow"][at_closing] == pytest.approx(closing_flow, rel=1e-2)
+    shut = drops >= (1 + band) * closing
+    np.testing.assert_allclose(out["part.flow"][shut], -leak * drops[shut], rtol=1e-12)
+    assert np.all(out["part.opening"][shut] == 0.0)
+    assert out["part.closing_pressure"][0] == pytest.approx(closing, rel=1e-12)
+    assert np.all(out["part.power"] >= 0)
+
+
 def test_leakage_is_linear():
     drops = np.linspace(0, 100e5, 11)
     result = swept(hy.leakage("1e-13 m^3/s/Pa"), drops)

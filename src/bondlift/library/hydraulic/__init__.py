@@ -33,6 +33,7 @@ from bondlift.library.hydraulic.components import (
     orifice_law,
     piston,
     relief_valve,
+    rupture_valve,
 )
 from bondlift.library.hydraulic.ports import hydraulic_port, join, line
 from bondlift.library.hydraulic.sensors import flow_sensor, pressure_sensor
@@ -43,5 +44,5 @@ __all__ = [
     "DEFAULT_TRANSITION_PRESSURE", "check_valve", "cylinder", "cylinder_chamber",
     "displacement_pump", "flow_control_valve", "flow_sensor", "hose", "hydraulic_port",
     "join", "leakage", "line", "lowering_valve", "orifice", "orifice_law", "piston",
-    "pressure_sensor", "pump", "relief_valve", "tank",
+    "pressure_sensor", "pump", "relief_valve", "rupture_valve", "tank",
 ]
