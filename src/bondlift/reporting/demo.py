@@ -22,16 +22,19 @@ from bondlift.reporting.lift_plots import pin_force_magnitudes, plot_formulation
 from bondlift.reporting.lift_report import RunMetadata, Section, write_lift_report
 from bondlift.reporting.plots import new_figure, save_figure
 from bondlift.reporting.report import format_value, table_html
+from bondlift.scissor.model import FORMULATIONS as MODEL_FORMULATIONS
 from bondlift.scissor.outputs import Artifacts
 from bondlift.scissor.presets import load_preset
 from bondlift.scissor.simulation import LiftRun, prepare, run
-from bondlift.scissor.spec import LiftSpec
+from bondlift.scissor.spec import DEFAULT_FORMULATION, LiftSpec
 from bondlift.scissor.studies.evaluate import static_holding_torque
 
 PRESET = "paper-2stage"
 INITIAL_HEIGHT = 5.0  # m, both of the paper's experiments start here
 MOVES = {"up": 6.0, "down": 4.0}  # m, the paper's targets
-FORMULATIONS = ("exact", "parasitic")
+FORMULATIONS = (DEFAULT_FORMULATION,
+                *(name for name in MODEL_FORMULATIONS if name != DEFAULT_FORMULATION))
+"""The formulations the demo compares, the default (exact) first."""
 LINK_LENGTHS = (3.5, 3.8, 4.1, 4.4, 4.7, 5.0)  # m, the sizing study
 RINGING_AFTER = 0.2  # s: the pin ringing is measured after the start-up transient
 RINGING_WINDOW = 11  # samples of the moving average the ringing is measured against

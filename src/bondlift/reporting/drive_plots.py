@@ -17,6 +17,7 @@ from matplotlib.figure import Figure
 
 from bondlift.reporting.lift_plots import panels, plot_readable
 from bondlift.reporting.plots import new_figure
+from bondlift.scissor.simulation import MOTOR_QUANTITIES
 
 Series = Mapping[str, np.ndarray]
 
@@ -26,7 +27,6 @@ MOTOR_PANELS = (
     ("motor_voltage", "motor voltage (V)"),
     ("motor_speed", "motor speed (rad/s)"),
 )
-MOTOR_COLUMNS = ("motor_speed", "motor_current", "motor_voltage", "motor_torque")
 # line properties for matplotlib (keyword arguments of several types)
 _LIMIT: dict[str, Any] = {"lw": 1.1, "ls": ":", "color": "tab:red"}
 _RATING: dict[str, Any] = {"lw": 1.1, "ls": "--", "color": "tab:green"}
@@ -74,7 +74,7 @@ def has_motor(series: Series) -> bool:
         The run's time series: column name to values (``timeseries.csv``'s columns).
     """
     return any(name in series and bool(np.any(np.isfinite(np.asarray(series[name], float))))
-               for name in MOTOR_COLUMNS)
+               for name in MOTOR_QUANTITIES)
 
 
 def plot_motor(series: Series, limits: MotorLimits | None = None,

@@ -326,7 +326,7 @@ def plot_speed_limits(series: Series, *, speed_limit: float | None = None,
     return figure
 
 
-def pin_force_columns(series: Series) -> dict[str, dict[str, str]]:
+def pin_force_groups(series: Series) -> dict[str, dict[str, str]]:
     """``{joint: {"x": column, "y": column}}`` for every ``pin_force_<joint>_<axis>`` column.
 
     Joints keep the order of the columns (base to platform for a lift's time series); a
@@ -354,7 +354,7 @@ def pin_force_magnitudes(series: Series) -> dict[str, np.ndarray]:
         The run's time series: column name to values (``timeseries.csv``'s columns).
     """
     return {joint: np.sqrt(sum(_column(series, c) ** 2 for c in axes.values()))
-            for joint, axes in pin_force_columns(series).items()}
+            for joint, axes in pin_force_groups(series).items()}
 
 
 def pin_force_envelope(series: Series) -> list[dict[str, Any]]:
@@ -405,7 +405,7 @@ def plot_pin_forces(series: Series, title: str | None = "Pin forces") -> Figure 
         Three axes (F_x, F_y, |F|, all in N) and one legend beside them; ``None`` when
         ``series`` has no ``pin_force_*`` columns.
     """
-    joints = pin_force_columns(series)
+    joints = pin_force_groups(series)
     if not joints:
         return None
     time = _column(series, "time")

@@ -48,13 +48,12 @@ from bondlift.library.planar import SLIDER_MOMENTUM
 from bondlift.numerics.linear import LinearInput, LinearSystem, linearize
 from bondlift.numerics.partition import CONDITION_LIMIT
 from bondlift.numerics.simulate import simulate
-from bondlift.scissor.simulation import starting_state
+from bondlift.scissor.simulation import SINGULAR_MARGIN, starting_state
 
 REFERENCE_PARAMETERS = ("initial_height", "target_height")
 MOTION_OUTPUTS = ("platform_height", "platform_velocity", "slider_position")
 MOTOR_OUTPUTS = ("motor_current", "motor_torque", "motor_speed", "motor_voltage",
                  "reference_height")
-SINGULAR_MARGIN_DEG = 2.0  # as the simulation's stop events: no operating point closer
 STEP_AMPLITUDE = 1e-3  # m: the small reference step of the linear/nonlinear comparison
 REFERENCE_OFFSET = 1e-6  # m: the settled move the reference column at rest is taken after
 SETTLED_AFTER = 1.0  # s after the reference's start: a 1 um move has ended by then
@@ -390,10 +389,10 @@ def _check_height(prepared, height: float) -> None:
     vector = model.parameter_vector(_parameters(prepared))
     reach = prepared.spec.stages * float(vector[model.parameter_names.index("length")])
     low, high = (reach * math.sin(math.radians(a))
-                 for a in (SINGULAR_MARGIN_DEG, 90 - SINGULAR_MARGIN_DEG))
+                 for a in (SINGULAR_MARGIN, 90 - SINGULAR_MARGIN))
     if not low < height < high:
         raise ModelError(f"outside the lift's working range ({low:.4g} m to {high:.4g} m, "
-                         f"{SINGULAR_MARGIN_DEG:g} deg from flat and from vertical)",
+                         f"{SINGULAR_MARGIN:g} deg from flat and from vertical)",
                          f"height {height!r} m")
 
 

@@ -52,7 +52,8 @@ from bondlift.scissor.model import (
 from bondlift.scissor.ratings import rating_warnings
 from bondlift.scissor.spec import LiftSpec, ScenarioSpec, design_parameters
 
-__all__ = ["MOTOR_COLUMNS", "SERIES_COLUMNS", "SINGULAR_MARGIN", "SINGULAR_STOPS",
+__all__ = ["MOTOR_COLUMNS", "MOTOR_QUANTITIES", "SERIES_COLUMNS", "SINGULAR_MARGIN",
+           "SINGULAR_STOPS",
            "SUMMARY_COLUMNS", "DENSE_RTOL", "LiftRun", "PreparedLift", "build_lift_graph",
            "design_of", "design_parameters", "holding_force", "lift_structure",
            "motor_drive_of", "move_context", "pin_force_columns", "prepare", "run",
@@ -72,8 +73,9 @@ SINGULAR_STOPS = (
     StopEvent("flat", f"link_angle - {float(np.radians(SINGULAR_MARGIN))!r}", -1),
     StopEvent("vertical", f"{float(np.radians(90 - SINGULAR_MARGIN))!r} - link_angle", -1),
 )
-MOTOR_COLUMNS = ("motor_speed", "motor_current", "motor_voltage", "motor_torque",
-                 "reference_height")
+MOTOR_QUANTITIES = ("motor_speed", "motor_current", "motor_voltage", "motor_torque")
+"""The motor's columns of ``timeseries.csv`` (rad/s, A, V, N m)."""
+MOTOR_COLUMNS = (*MOTOR_QUANTITIES, "reference_height")
 
 
 def design_of(spec: LiftSpec) -> LiftDesign:
