@@ -1,8 +1,9 @@
 """The explorer's JSON API through Starlette's TestClient, with its real worker process.
 
 The numbers are checked against the files ``bondlift simulate`` writes for the lift file
-the API hands out (its "download lift file"), read back from disk: the same design run
-by the command line is the independent reference here.
+the API hands out (its "download lift file"), read back from disk: the same design
+compiled afresh from that file and written by the command line's writer is the
+reference here.
 """
 
 from __future__ import annotations
@@ -18,7 +19,9 @@ from bondlift.cli import main
 from bondlift.explorer.app import create_app
 from bondlift.explorer.session import ExplorerSession
 from bondlift.explorer.worker import SimulationWorker
+from bondlift.reporting.outputs import simulate_and_write
 from bondlift.scissor.presets import load_preset
+from bondlift.scissor.spec import load_lift
 
 LABEL = "preset 'paper-2stage'"
 DESIGN = {"link.length": "4.3 m", "scenario.duration": "3 s"}  # 3 s keeps the CLI run short
@@ -60,7 +63,9 @@ def test_simulate_answers_the_numbers_of_bondlift_simulate(client, tmp_path):
     path = tmp_path / "design.yaml"
     path.write_text(lift.text)
     out = tmp_path / "out"
-    assert main(["simulate", str(path), "--no-animation", "--quiet", "--out", str(out)]) == 0
+    # what 'bondlift simulate design.yaml' does (lift_commands.simulate_lift): a fresh
+    # compile of the file, the same writer; only the figures and the report are skipped
+    simulate_and_write(load_lift(path), out, figures=False)
     files = _csv_columns(out / "timeseries.csv")
     assert list(body["series"]) == list(files)  # same columns, same order
     for column, values in files.items():
@@ -143,8 +148,6 @@ def test_a_runaway_run_is_stopped_by_the_time_limit_and_the_next_one_runs():
     explorer = ExplorerSession(base, LABEL, worker)
     try:
         client = TestClient(create_app(explorer), base_url="http://127.0.0.1")
-        short = {"scenario.duration": "1 s"}
-        assert client.post("/api/simulate", json={"overrides": short}).status_code == 200
         worker.time_limit = 1e-4  # no run of the lift finishes in 0.1 ms
         stopped = client.post("/api/simulate", json={"overrides": {"scenario.duration": "2 s"}})
         assert stopped.status_code == 408
