@@ -25,7 +25,7 @@ from pathlib import Path
 
 from bondlift.errors import ModelError
 from bondlift.fmu.build import FmuError, compiled_library, pack, platform_folder
-from bondlift.fmu.csource import c_sources
+from bondlift.fmu.csource import c_sources, optimisation
 from bondlift.fmu.description import model_description
 from bondlift.fmu.functions import model_functions
 from bondlift.fmu.interface import Equilibrium, Experiment, ExportedModel
@@ -115,6 +115,6 @@ def export_fmu(model: LiftSpec | PreparedLift | Netlist | ExportedModel, path: s
     digest = hashlib.sha256(repr(sorted(draft.items())).encode()).digest()
     guid = "{" + str(uuid.UUID(bytes=digest[:16])) + "}"
     sources = c_sources(exported, functions, guid)
-    library = compiled_library(exported.identifier, sources)
+    library = compiled_library(exported.identifier, sources, optimisation(functions))
     description = model_description(exported, functions, guid, tuple(sources))
     return pack(path, description, library, folder, exported.identifier, suffix, sources)

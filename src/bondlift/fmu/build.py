@@ -23,9 +23,11 @@ from bondlift.errors import BondliftError
 from bondlift.io.files import atomic_write
 from bondlift.numerics.native import cache_directory, compiler
 
-FLAGS = ("-O1", "-fPIC", "-fvisibility=hidden", "-std=c99", "-D_POSIX_C_SOURCE=200809L")
-"""Flags of every object; ``-O1`` as the native right-hand side (numerics.native)."""
-LARGE_SOURCE = 2_000_000  # characters of generated C above which it is compiled at -O0
+FLAGS = ("-fPIC", "-fvisibility=hidden", "-std=c99", "-D_POSIX_C_SOURCE=200809L")
+"""Flags of every object, besides its optimisation (:func:`bondlift.fmu.csource.optimisation`)."""
+PARALLEL = 2  # compiler processes at once (the generated files are independent)
+NO_COMPILER = ("no C compiler found: install gcc (or clang), or set CC to one; an FMU's "
+               "binary is compiled on this machine")
 
 
 class FmuError(BondliftError):
@@ -51,7 +53,8 @@ def platform_folder() -> tuple[str, str]:
     raise FmuError(f"no FMI 2.0 binary folder for {system} {bits}-bit", "FMU export")
 
 
-def compiled_library(identifier: str, sources: Mapping[str, str]) -> Path:
+def compiled_library(identifier: str, sources: Mapping[str, str],
+                     flags: Mapping[str, Sequence[str]]) -> Path:
     """The shared library of ``sources`` (name to C text), from the cache or compiled.
 
     Parameters
@@ -60,6 +63,8 @@ def compiled_library(identifier: str, sources: Mapping[str, str]) -> Path:
         The FMU's model identifier (the library's name).
     sources
         The ``.c`` and ``.h`` files.
+    flags
+        Optimisation flags of each ``.c`` file (default ``-O1``); :data:`FLAGS` are added.
 
     Raises
     ------
@@ -68,12 +73,11 @@ def compiled_library(identifier: str, sources: Mapping[str, str]) -> Path:
     """
     tool = compiler()
     if tool is None:
-        raise FmuError("no C compiler found: install gcc (or clang), or set CC to one; an "
-                       "FMU's binary is compiled on this machine", "FMU export")
+        raise FmuError(NO_COMPILER, "FMU export")
     _, suffix = platform_folder()
-    flags = FLAGS if sum(map(len, sources.values())) <= LARGE_SOURCE else \
-        ("-O0", *FLAGS[1:])
-    digest = hashlib.sha256(repr((tool, _version(tool), flags, sorted(sources.items())))
+    commands = {name: [tool, *flags.get(name, ("-O1",)), *FLAGS]
+                for name in sorted(sources) if name.endswith(".c")}
+    digest = hashlib.sha256(repr((tool, _version(tool), commands, sorted(sources.items())))
                             .encode()).hexdigest()[:24]
     directory = cache_directory() / "fmu"
     target = directory / f"{identifier}-{digest}{suffix}"
@@ -85,12 +89,11 @@ def compiled_library(identifier: str, sources: Mapping[str, str]) -> Path:
             folder = Path(work)
             for name, text in sources.items():
                 (folder / name).write_text(text)
-            objects = []
-            for name in sorted(n for n in sources if n.endswith(".c")):
-                objects.append(str(folder / f"{name[:-2]}.o"))
-                _run([tool, *flags, "-c", str(folder / name), "-o", objects[-1]])
+            objects = [str(folder / f"{name[:-2]}.o") for name in commands]
+            _run_all([[*command, "-c", str(folder / name), "-o", str(folder / f"{name[:-2]}.o")]
+                      for name, command in commands.items()])
             partial = directory / f".{target.name}.{os.getpid()}.part"
-            _run([tool, "-shared", *objects, "-o", str(partial), "-lm"])
+            _run_all([[tool, "-shared", *objects, "-o", str(partial), "-lm"]])
             os.replace(partial, target)  # atomic: a concurrent build wins or loses whole
     except OSError as exc:
         raise FmuError(f"cannot compile into {directory}: {exc.strerror or exc}; set "
@@ -130,11 +133,23 @@ def pack(path: str | Path, description: bytes, library: Path, folder: str,
     return target
 
 
-def _run(command: Sequence[str]) -> None:
-    finished = subprocess.run(command, capture_output=True, text=True)
-    if finished.returncode != 0:
-        raise FmuError(f"{Path(command[0]).name} failed: {finished.stderr.strip()[:400]}",
-                       "FMU export")
+def _run_all(commands: Sequence[Sequence[str]]) -> None:
+    """Run the compiler commands, at most :data:`PARALLEL` at once."""
+    pending = list(commands)
+    running: list[tuple[Sequence[str], subprocess.Popen]] = []
+    while pending or running:
+        while pending and len(running) < PARALLEL:
+            command = pending.pop(0)
+            running.append((command, subprocess.Popen(command, stdout=subprocess.PIPE,
+                                                      stderr=subprocess.PIPE, text=True)))
+        command, process = running.pop(0)
+        _, errors = process.communicate()
+        if process.returncode != 0:
+            for _, other in running:
+                other.kill()
+                other.wait()
+            raise FmuError(f"{Path(command[0]).name} failed: {errors.strip()[:400]}",
+                           "FMU export")
 
 
 def _version(tool: str) -> str:

@@ -529,9 +529,10 @@ FMI2_EXPORT fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], si
 FMI2_EXPORT fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x[],
                                                          size_t n) {
     INSTANCE;
-    static const double nominal[NXA] = X_NOMINALS;
+    /* FMI's default nominal, 1 in SI: an importer's absolute tolerance rtol * nominal
+       then resolves a pin gap of 1e-7 m at rtol 1e-10 to 1e-10 m, not to 1e-17 m */
     if (n != NX) return fmi2Error;
-    memcpy(x, nominal, sizeof(double) * n);
+    for (size_t i = 0; i < n; ++i) x[i] = 1.0;
     return fmi2OK;
 }
 

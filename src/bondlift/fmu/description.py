@@ -19,7 +19,7 @@ from xml.etree import ElementTree
 
 import pint
 
-from bondlift.fmu.csource import ValueReferences, nominal_values
+from bondlift.fmu.csource import ValueReferences
 from bondlift.fmu.functions import ModelFunctions
 from bondlift.fmu.interface import INPUT_PREFIX, ExportedModel
 from bondlift.units import registry
@@ -84,14 +84,13 @@ def model_description(exported: ExportedModel, functions: ModelFunctions, guid: 
                     variability="continuous"),
             {"unit_name": record.unit or units.get(record.name, ""), "start": "0.0"})
     state_index, outputs = {}, []
-    starts, nominals = exported.state_values, nominal_values(exported.state_values)
+    starts = exported.state_values
     for k, name in enumerate(model.state_names):
         output = name in exported.outputs
         index = add(name, _scalar(len(variables), meaning.get(name, "state"),
                                   causality="output" if output else "local",
                                   variability="continuous", initial="approx"),
-                    {"unit_name": units.get(name, ""), "start": _number(starts[k]),
-                     "nominal": _number(nominals[k])})
+                    {"unit_name": units.get(name, ""), "start": _number(starts[k])})
         state_index[name] = index
         if output:
             outputs.append(index)
