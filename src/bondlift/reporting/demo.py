@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from bondlift.errors import ModelError
 from bondlift.reporting.lift_plots import pin_force_magnitudes, plot_formulations, ringing_joint
 from bondlift.reporting.lift_report import RunMetadata, Section, write_lift_report
 from bondlift.reporting.plots import new_figure, save_figure
@@ -264,6 +265,9 @@ def _comparison_section(runs: Mapping[str, tuple[LiftSpec, LiftRun]], spec: Lift
                              "pin force that differs most, exact against parasitic pins"))
     up = {f: runs[f"up {f}"][1] for f in FORMULATIONS}
     joints = spec.joints
+    if joints is None:  # the parasitic runs above needed them
+        raise ModelError("the demo's lift needs joints: {stiffness, damping} for its "
+                         "parasitic runs", "scissor_lift.joints")
     why = (
         "Where they differ: in the pin forces and in the first fraction of a second. The "
         "paper closes every revolute joint with a parasitic spring and damper "
