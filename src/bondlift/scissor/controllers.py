@@ -425,7 +425,8 @@ def controller_variants(spec: LiftSpec, heights: Sequence[float] | None = None,
       PID's three dominant poles at the initial height over the stroke;
     - ``state_feedback``: the plant at the initial height with integral action, its
       poles the PID's dominant pair (held at the initial height's) and the open loop's
-      two fast (electromechanical) poles left where they are.
+      two fast (electromechanical) poles left where they are; with back-calculation
+      anti-windup, the PID's tracking time ``sqrt(ti td)``.
 
     Parameters
     ----------
@@ -464,5 +465,8 @@ def controller_variants(spec: LiftSpec, heights: Sequence[float] | None = None,
         "controller.schedule": {"heights": [float(h) for h in points],
                                 "kp": [g.kp for g in table], "ti": [g.ti for g in table],
                                 "td": [g.td for g in table]}})
-    variants["state_feedback"] = with_overrides(spec, feedback.overrides())
+    # the same anti-windup as the PID it is compared with: its tracking time sqrt(ti td)
+    tracking = {} if spec.controller is None or spec.controller.anti_windup != \
+        "back_calculation" else {"controller.tracking_time": math.sqrt(gains.ti * gains.td)}
+    variants["state_feedback"] = with_overrides(spec, {**feedback.overrides(), **tracking})
     return variants

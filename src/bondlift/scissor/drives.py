@@ -293,7 +293,8 @@ def _add_controller(lift: BondGraph, spec: LiftSpec, holding_voltage: float | st
     inputs: dict[str, str | float] = {"error": "reference_height - platform_height"}
     # Astrom and Hagglund's default tracking time, as pid() computes it
     gains.update(integral0=holding_voltage,
-                 tracking_time="sqrt(ti*td)" if "td" in declared else "ti")
+                 tracking_time="tracking_time" if "tracking_time" in declared
+                 else "sqrt(ti*td)" if "td" in declared else "ti")
     if controller.type == "state_feedback":
         gains.update(velocity_gain="velocity_gain", current_gain="current_gain",
                      integral0=f"({holding_voltage})*(1 + current_gain/motor_resistance)")
@@ -306,7 +307,8 @@ def _add_controller(lift: BondGraph, spec: LiftSpec, holding_voltage: float | st
         assert table is not None, "a scheduled_pid has a schedule (checked by the spec)"
         block = scheduled_pid(table.heights, table.kp, table.ti or None, table.td or None,
                               value.get("tameness", controller.tameness),
-                              controller.anti_windup, value.get("limit"))
+                              controller.anti_windup, value.get("limit"),
+                              tracking_time=controller.tracking_time)
         inputs["scheduling"] = "platform_height"
     elif controller.type == "feedforward_pid":
         terms = feedforward_terms(spec)

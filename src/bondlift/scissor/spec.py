@@ -772,6 +772,11 @@ class ControllerSpec:
                                      write=lambda value: value or False,
                                      doc="none (false), 'clamping' or 'back_calculation' "
                                          "(true)")
+    tracking_time: float | None = quantity(
+        unit="s", example="0.7 s", default=None, minimum=0, strict=True,
+        parameter="tracking_time",
+        doc="back-calculation tracking time (s); default sqrt(ti td) with a derivative "
+            "action, else ti")
     velocity_gain: float | None = quantity(
         unit="V*s/m", example="500 V*s/m", default=None, parameter="velocity_gain",
         when=_feedback, fallback=lambda spec: 0.0,
@@ -802,6 +807,9 @@ class ControllerSpec:
                     raise ModelError(f"give {key} in the schedule exactly when the controller "
                                      f"has {key} (the actions it schedules)",
                                      f"{where}.schedule.{key}")
+        if self.tracking_time is not None and self.anti_windup != "back_calculation":
+            raise ModelError("is used by anti_windup: back_calculation only; add it or remove "
+                             "tracking_time", f"{where}.tracking_time")
         if self.type != "state_feedback":
             for key in ("velocity_gain", "current_gain"):
                 if getattr(self, key) is not None:

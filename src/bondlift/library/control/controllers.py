@@ -67,7 +67,8 @@ def scheduled_pid(heights: Sequence[float | str], kp: Sequence[float | str],
                   ti: Sequence[float | str] | None = None,
                   td: Sequence[float | str] | None = None, tameness: float | str = 0.1,
                   anti_windup: str | None = None, limit: float | str | None = None,
-                  integral0: float | str = 0.0, name: str = "ScheduledPID") -> BondGraph:
+                  integral0: float | str = 0.0, *, tracking_time: float | str | None = None,
+                  name: str = "ScheduledPID") -> BondGraph:
     """A PID whose gains are interpolated in a table over a scheduling signal.
 
     ``kp(x)``, ``ti(x)`` and ``td(x)`` are linear between the table's points and constant
@@ -96,6 +97,9 @@ def scheduled_pid(heights: Sequence[float | str], kp: Sequence[float | str],
         Output limit (output units), positive, or ``None``.
     integral0
         Initial integral action (output units).
+    tracking_time
+        Back-calculation tracking time (s), positive; default ``sqrt(ti td)`` with a
+        derivative action, else ``ti``, at the scheduled gains.
     name
         Component name.
 
@@ -153,7 +157,10 @@ def scheduled_pid(heights: Sequence[float | str], kp: Sequence[float | str],
                         minimum=0)
     if limit is not None:
         block.parameter("limit", quantity(limit, f"{where}: limit", positive=True), minimum=0)
-    if anti_windup == "back_calculation":
+    if anti_windup == "back_calculation" and tracking_time is not None:
+        block.parameter("tracking_time", quantity(tracking_time, f"{where}: tracking_time", "s",
+                                                  positive=True), minimum=0)
+    elif anti_windup == "back_calculation":
         block.signal("tracking_time", "sqrt(ti*td)" if td is not None else "ti")
     add_pid_actions(block, integral=ti is not None, derivative=td is not None,
                     limited=limit is not None, anti_windup=anti_windup)
