@@ -10,10 +10,13 @@ the element's flow is the negated bond flow, so its law still reads the same.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from enum import StrEnum
 
 import sympy as sp
+
+from bondlift.errors import ModelError
 
 
 class ElementType(StrEnum):
@@ -101,6 +104,90 @@ LOCAL_VARIABLES: dict[ElementType, dict[str, tuple[str, ...]]] = {
     ElementType.I: {"flow": ("p",)},
     ElementType.R: {"effort": ("f",), "flow": ("e",)},
 }
+
+# The units a constant law may have, one per energy domain (a C of a translational
+# spring, a torsion spring, a capacitor, a hydraulic capacitance, ...): the element does
+# not know its domain, so any of them is accepted, anything else refused.
+DOMAINS = ("translational", "rotational", "electrical", "hydraulic")
+LAW_UNITS: dict[str, tuple[str, ...]] = {
+    "effort": ("N", "N*m", "V", "Pa"),
+    "flow": ("m/s", "rad/s", "A", "m^3/s"),
+    "stiffness": ("N/m", "N*m/rad", "V/C", "Pa/m^3"),
+    "compliance": ("m/N", "rad/(N*m)", "F", "m^3/Pa"),
+    "inertia": ("kg", "kg*m^2", "H", "kg/m^4"),
+    "resistance": ("N*s/m", "N*m*s/rad", "ohm", "Pa*s/m^3"),
+    "conductance": ("m/(N*s)", "rad/(N*m*s)", "S", "m^3/(Pa*s)"),
+}
+"""Law key -> its unit in each of :data:`DOMAINS` (``modulus`` is a ratio of any two)."""
+
+# Constant laws that would make the model unphysical: (bound, bound excluded, why)
+LAW_BOUNDS: dict[str, tuple[float, bool, str]] = {
+    "inertia": (0.0, True, "a zero inertia has no motion to integrate, a negative one a "
+                "negative kinetic energy (the run diverges)"),
+    "compliance": (0.0, True, "a zero compliance is a rigid constraint, a negative one a "
+                   "negative stored energy"),
+    "stiffness": (0.0, False, "a negative stiffness stores negative energy (the model is "
+                  "unstable)"),
+    "resistance": (0.0, False, "a negative resistance generates power instead of "
+                   "dissipating it"),
+    "conductance": (0.0, False, "a negative conductance generates power instead of "
+                    "dissipating it"),
+}
+
+
+def law_units_text(key: str) -> str:
+    """``"N/m (translational), N*m/rad (rotational), ..."``: the units law ``key`` may have.
+
+    Parameters
+    ----------
+    key
+        A law key (``stiffness``, ``inertia``, ...).
+    """
+    units = LAW_UNITS.get(key, ())
+    parts = [f"{unit} ({domain})" for unit, domain in zip(units, DOMAINS, strict=True)]
+    return ", ".join(parts[:-1]) + f" or {parts[-1]}" if len(parts) > 1 else "".join(parts)
+
+
+def article(kind: ElementType) -> str:
+    """``"an"`` before the type's name as it is read out (an I, an R, an Se), else ``"a"``.
+
+    Parameters
+    ----------
+    kind
+        The element type.
+    """
+    return "an" if kind.value[0] in "IRSM" else "a"
+
+
+def check_law_value(kind: ElementType, key: str, value: float, where: str) -> None:
+    """Refuse a constant law value that is not finite or makes the model unphysical.
+
+    Parameters
+    ----------
+    kind
+        The element's type.
+    key
+        The law (``inertia``, ``compliance``, ``stiffness``, ``resistance``, ...).
+    value
+        The law's value (SI).
+    where
+        The element and key (and the parameter it comes from), for the message.
+
+    Raises
+    ------
+    ModelError
+        ``value`` is NaN or infinite, or outside :data:`LAW_BOUNDS`.
+    """
+    if not math.isfinite(value):
+        raise ModelError(f"{key} must be a finite number, got {value}", where)
+    if key not in LAW_BOUNDS or kind not in (ElementType.C, ElementType.I, ElementType.R):
+        return
+    bound, strict, why = LAW_BOUNDS[key]
+    if value < bound or (strict and value == bound):
+        relation = ">" if strict else ">="
+        raise ModelError(f"{article(kind)} {kind.value}'s {key} must be {relation} {bound:g}, got "
+                         f"{value:g}: {why}", where)
+
 
 # Variables an element exposes to expressions and outputs as NAME.<variable>.
 def exposed_variables(kind: ElementType) -> tuple[str, ...]:

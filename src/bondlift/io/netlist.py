@@ -25,6 +25,8 @@ overrides, ``inputs:`` its input bindings. A bond may be ``{from, to, stroke}``.
 
 from __future__ import annotations
 
+import inspect
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,14 +34,22 @@ from typing import Any
 
 import yaml
 
-from bondlift.core.elements import LOCAL_VARIABLES, ElementType
+from bondlift.core.elements import (
+    LAW_BOUNDS,
+    LAW_UNITS,
+    LOCAL_VARIABLES,
+    ElementType,
+    article,
+    check_law_value,
+    law_units_text,
+)
 from bondlift.core.expressions import symbol
 from bondlift.core.graph import BondGraph, element_type_of
 from bondlift.core.printing import to_text
-from bondlift.errors import BondliftError, NetlistError, closest
+from bondlift.errors import BondliftError, NetlistError, UnitError, closest, did_you_mean
 from bondlift.io.files import atomic_write
 from bondlift.io.yamlfile import load_yaml, read_text
-from bondlift.units import to_si
+from bondlift.units import is_quantity_text, to_si
 
 TOP_KEYS = ("bondgraph", "parameters", "components", "elements", "bonds", "signals",
             "integrators", "initial", "outputs", "simulate", "description")
@@ -207,15 +217,18 @@ def parse_netlist(text: str, library: Mapping[str, ComponentFactory] | None = No
         raise NetlistError(exc.message) from None
     if not isinstance(data, Mapping) or "bondgraph" not in data:
         raise NetlistError("a netlist is a mapping that starts with 'bondgraph: NAME'")
+    _check_finite(data, "")
     for key in data:
         if key not in TOP_KEYS:
             raise _unknown_key(key, TOP_KEYS, "top level")
     components: dict[str, BondGraph] = {}
+    units: dict[str, dict[str, str]] = {}  # component -> parameter -> its quantity text
     for name, body in _mapping(data.get("components"), "components").items():
         components[name] = _build_graph(str(name), _mapping(body, f"component {name!r}"),
-                                        components, library or {}, COMPONENT_KEYS)
+                                        components, library or {}, COMPONENT_KEYS, units)
     body = {k: v for k, v in data.items() if k in COMPONENT_KEYS}
-    graph = _build_graph(str(data["bondgraph"]), body, components, library or {}, COMPONENT_KEYS)
+    graph = _build_graph(str(data["bondgraph"]), body, components, library or {},
+                         COMPONENT_KEYS, units)
     outputs = data.get("outputs") or []
     if not isinstance(outputs, list) or not all(isinstance(o, str) for o in outputs):
         raise NetlistError("outputs must be a list of names such as mass.f", "outputs")
@@ -224,17 +237,21 @@ def parse_netlist(text: str, library: Mapping[str, ComponentFactory] | None = No
 
 
 def _build_graph(name: str, body: dict, components: Mapping[str, BondGraph],
-                 library: Mapping[str, ComponentFactory], keys) -> BondGraph:
+                 library: Mapping[str, ComponentFactory], keys,
+                 units: dict[str, dict[str, str]]) -> BondGraph:
     for key in body:
         if key not in keys:
             raise _unknown_key(key, keys, f"component {name!r}")
     graph = BondGraph(name)
+    declared = units.setdefault(name, {})
     for key, value in _mapping(body.get("parameters"), "parameters").items():
         graph.parameter(str(key), value)
+        if isinstance(value, str) and is_quantity_text(value):
+            declared[str(key)] = value
     for key, value in _mapping(body.get("inputs"), "inputs").items():
         graph.declare_input(str(key), value)
     for key, value in _mapping(body.get("elements"), "elements").items():
-        _add_element(graph, str(key), value, components, library)
+        _add_element(graph, str(key), value, components, library, units, declared)
     for key, value in _mapping(body.get("signals"), "signals").items():
         graph.signal(str(key), value)
     for key, value in _mapping(body.get("integrators"), "integrators").items():
@@ -257,7 +274,8 @@ def _build_graph(name: str, body: dict, components: Mapping[str, BondGraph],
     return graph
 
 
-def _add_element(graph: BondGraph, name: str, spec: Any, components, library) -> None:
+def _add_element(graph: BondGraph, name: str, spec: Any, components, library,
+                 units: Mapping[str, Mapping[str, str]], declared: Mapping[str, str]) -> None:
     where = f"element {name!r}"
     spec = _mapping(spec, where)
     if "type" not in spec:
@@ -267,7 +285,12 @@ def _add_element(graph: BondGraph, name: str, spec: Any, components, library) ->
     description = str(spec.pop("description", ""))
     if kind in components or kind in library:
         inputs = _mapping(spec.pop("inputs", None), f"{where}, inputs")
-        component = components[kind] if kind in components else library[kind](**spec)
+        if kind in components:
+            component = components[kind]
+            for key, value in spec.items():
+                _check_override_units(kind, str(key), value, units.get(kind, {}), where)
+        else:
+            component = build_component(kind, library[kind], spec, where)
         overrides = spec if kind in components else {}
         graph.instantiate(name, component, overrides, inputs)
         return
@@ -276,7 +299,130 @@ def _add_element(graph: BondGraph, name: str, spec: Any, components, library) ->
         match = closest(kind, known)
         hint = f" (did you mean {match!r}?)" if match else f" (valid: {', '.join(known)})"
         raise NetlistError(f"unknown element type {kind!r}{hint}", where)
-    graph.add(name, element_type_of(kind, where), description, **spec)
+    element_type = element_type_of(kind, where)
+    graph.add(name, element_type, description, **spec)
+    for key, value in spec.items():
+        if key in LAW_UNITS and key != "description":
+            _check_law(graph, name, element_type, str(key), value, declared)
+
+
+def build_component(kind: str, factory: ComponentFactory, arguments: Mapping[str, Any],
+                    where: str = "") -> BondGraph:
+    """Call a library component's factory with ``arguments``, checked against its signature.
+
+    An unknown or missing argument is a :class:`NetlistError` naming the component, the
+    argument and the ones it accepts (not a ``TypeError``).
+
+    Parameters
+    ----------
+    kind
+        The component's type name (``PointMass``), for messages.
+    factory
+        The function that builds it.
+    arguments
+        Its arguments by name (numbers in SI or strings with units).
+    where
+        The element being built, for messages.
+
+    Returns
+    -------
+    BondGraph
+        The component.
+
+    Raises
+    ------
+    NetlistError
+        An argument the factory does not take, or a required one missing.
+    """
+    location = f"{where}, type {kind}" if where else f"component {kind}"
+    try:
+        signature = inspect.signature(factory)
+    except (TypeError, ValueError):  # a builtin or an odd callable: call it as it is
+        return factory(**arguments)
+    parameters = signature.parameters
+    accepts_any = any(p.kind is p.VAR_KEYWORD for p in parameters.values())
+    named = [n for n, p in parameters.items()
+             if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+    accepted = ", ".join(named) or "none"
+    for key in arguments:
+        if not accepts_any and key not in named:
+            raise NetlistError(f"{kind} has no argument {key!r}"
+                               f"{did_you_mean(str(key), named)}; it takes: {accepted}",
+                               location)
+    missing = [n for n in named if parameters[n].default is inspect.Parameter.empty
+               and n not in arguments]
+    if missing:
+        raise NetlistError(f"{kind} needs {', '.join(repr(m) for m in missing)} (it takes: "
+                           f"{accepted})", location)
+    return factory(**arguments)
+
+
+def _check_finite(value: Any, path: str) -> None:
+    """Refuse NaN and infinite numbers anywhere in the document, naming where they are."""
+    if isinstance(value, float) and not math.isfinite(value):
+        raise NetlistError(f"{value} is not a finite number; give a finite value",
+                           path or "top level")
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e300:
+        raise NetlistError("the number is too large for double precision", path or "top level")
+    if isinstance(value, Mapping):
+        for key, item in value.items():
+            _check_finite(item, f"{path}.{key}" if path else str(key))
+    elif isinstance(value, list):
+        for index, item in enumerate(value):
+            _check_finite(item, f"{path}[{index}]")
+
+
+def _dimension_matches(text: str, units: tuple[str, ...], where: str) -> bool:
+    for unit in units:
+        try:
+            to_si(text, where, unit)
+        except UnitError:
+            continue
+        return True
+    return False
+
+
+def _check_override_units(kind: str, key: str, value: Any, declared: Mapping[str, str],
+                          where: str) -> None:
+    """An override given with units must have the units its component declared."""
+    if not (isinstance(value, str) and is_quantity_text(value)) or key not in declared:
+        return
+    unit = declared[key].split(None, 1)[1]
+    if not _dimension_matches(value, (unit,), where):
+        raise UnitError(f"{value!r} is not in the units of {kind}'s parameter {key!r} "
+                        f"({declared[key]!r}); give it in {unit} or compatible units",
+                        f"{where}, {key}")
+
+
+def _check_law(graph: BondGraph, name: str, kind: ElementType, key: str, value: Any,
+               declared: Mapping[str, str]) -> None:
+    """Units of a law against the element's law, and constant laws' signs.
+
+    A quantity text (``"5 kg"``) or a parameter declared with units (``k: "5 kg"``,
+    ``stiffness: k``) must have the units of the law in one of the energy domains; a law
+    that is a constant, or depends on parameters only, must be physical
+    (:data:`~bondlift.core.elements.LAW_BOUNDS`). A law that is one parameter bounds that
+    parameter, so a run-time override (``simulate(..., parameters=...)``) is checked too.
+    """
+    where = f"element {name!r}, {key}"
+    parameter = value.strip() if isinstance(value, str) else ""
+    text = value if isinstance(value, str) and is_quantity_text(value) else \
+        declared.get(parameter)
+    if text is not None and not _dimension_matches(text, LAW_UNITS[key], where):
+        source = f"parameter {parameter!r} is {text!r}" if parameter in declared else \
+            f"{text!r}"
+        raise UnitError(f"{source}, not in the units of {article(kind)} {kind.value}'s {key}: "
+                        f"{law_units_text(key)}", where)
+    law = graph.elements[name].laws[key]
+    names = {str(s) for s in law.free_symbols}
+    if not names <= set(graph.parameters):
+        return  # depends on the state, time or signals: checked by the solver as it runs
+    number = float(law.xreplace({symbol(n): graph.parameters[n] for n in names}))
+    shown = where if not names else f"{where} = {', '.join(sorted(names))}"
+    check_law_value(kind, key, number, shown)
+    if key in LAW_BOUNDS and law.is_Symbol and str(law) not in graph.bounds:
+        bound, strict, _ = LAW_BOUNDS[key]
+        graph.bounds[str(law)] = (bound, strict)
 
 
 def _add_bond(graph: BondGraph, index: int, bond: Any) -> None:
