@@ -46,9 +46,20 @@ def register(commands: argparse._SubParsersAction) -> None:
     presets.set_defaults(run=presets_command)
 
     export = commands.add_parser("export", help="write a lift's generated bond graph as a "
-                                 "netlist that 'bondlift simulate' runs")
+                                 "netlist that 'bondlift simulate' runs (-o), or a lift or a "
+                                 "netlist as an FMU (--fmu)")
     _add_lift_source(export)
-    export.add_argument("-o", "--output", type=Path, required=True, help="netlist file")
+    export.add_argument("-o", "--output", type=Path, help="netlist file (lift only)")
+    export.add_argument("--fmu", type=Path, metavar="MODEL.fmu",
+                        help="write a Functional Mock-up Unit (FMI 2.0, model exchange and "
+                             "co-simulation; needs a C compiler) of the lift or netlist")
+    export.add_argument("--fmi", type=int, default=None, metavar="VERSION",
+                        help="FMI version of --fmu: 2 (the default; 3 is refused)")
+    export.add_argument("--fmu-input", action="append", default=[], metavar="SPEC",
+                        help="netlist FMU: an input, PARAM, NAME=PARAM, NAME=P1+P2 or "
+                             "NAME=rate:STATE (repeat; a lift has its own)")
+    export.add_argument("--fmu-output", action="append", default=[], metavar="NAME",
+                        help="netlist FMU: an output (repeat; default the netlist's outputs)")
     export.set_defaults(run=export_command)
 
     demo = commands.add_parser("demo", help="the paper's two experiments (up 5->6 m, down "
@@ -376,13 +387,22 @@ def _metres(value: object, where: str) -> float:
 
 
 def export_command(arguments: argparse.Namespace) -> int:
-    """``bondlift export``: the generated bond graph as a netlist.
+    """``bondlift export``: the generated bond graph as a netlist, or an FMU (``--fmu``).
 
     Parameters
     ----------
     arguments
         The parsed command line.
     """
+    if arguments.fmu is not None:
+        return export_fmu_command(arguments)
+    for option, value in (("--fmi", arguments.fmi), ("--fmu-input", arguments.fmu_input),
+                          ("--fmu-output", arguments.fmu_output)):
+        if value:
+            raise ModelError("applies to --fmu only; add --fmu MODEL.fmu", option)
+    if arguments.output is None:
+        raise ModelError("give -o NETLIST (the lift's generated bond graph) or --fmu "
+                         "MODEL.fmu", "command line")
     output_file(arguments.output)  # before the lift is built
     from bondlift.scissor.simulation import prepare
 
@@ -391,6 +411,48 @@ def export_command(arguments: argparse.Namespace) -> int:
     write_export(prepared, arguments.output)
     print(f"wrote {arguments.output}: {len(prepared.graph.flatten().elements)} elements, "
           f"{len(prepared.model.state_names)} states")
+    return 0
+
+
+def export_fmu_command(arguments: argparse.Namespace) -> int:
+    """``bondlift export --fmu``: a lift or a netlist as an FMI 2.0 FMU.
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line.
+    """
+    if arguments.output is not None:
+        raise ModelError("give -o (a netlist) or --fmu (an FMU), one per command", "-o")
+    version = 2 if arguments.fmi is None else arguments.fmi
+    if version != 2:
+        raise ModelError(f"FMI {version} is not written; bondlift exports FMI 2.0 (model "
+                         "exchange and co-simulation in one FMU): give --fmi 2 or leave it "
+                         "out", "--fmi")
+    output_file(arguments.fmu)  # before anything is compiled
+    from bondlift.fmu import export_fmu, exported_model
+
+    if arguments.preset or (arguments.lift is not None and is_lift_file(arguments.lift)):
+        if arguments.fmu_input or arguments.fmu_output:
+            raise ModelError("a lift's FMU has the inputs of its linearisation and its "
+                             "timeseries.csv columns as outputs; --fmu-input and --fmu-output "
+                             "apply to netlists", "command line")
+        from bondlift.scissor.simulation import prepare
+
+        spec, label = lift_source(arguments)
+        source = located(label, lambda: prepare(spec, jit=False))
+    elif arguments.lift is None:
+        raise ModelError("give a lift file, a netlist or --preset NAME", "command line")
+    else:
+        from bondlift.cli.graph_commands import read
+
+        label, source = str(arguments.lift), read(arguments.lift)
+    exported = located(label, lambda: exported_model(source, arguments.fmu_input,
+                                                     arguments.fmu_output or None))
+    path = located(label, lambda: export_fmu(exported, arguments.fmu, fmi_version=version))
+    print(f"wrote {path}: FMI 2.0 model exchange and co-simulation, "
+          f"{len(exported.model.state_names)} states, {len(exported.inputs)} inputs, "
+          f"{len(exported.outputs)} outputs, {len(exported.model.parameter_names)} parameters")
     return 0
 
 

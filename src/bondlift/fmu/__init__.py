@@ -106,8 +106,8 @@ def export_fmu(model: LiftSpec | PreparedLift | Netlist | ExportedModel, path: s
     """
     if fmi_version not in FMI_VERSIONS:
         raise FmuError(f"FMI {fmi_version} is not written; bondlift exports FMI 2.0 (model "
-                       "exchange and co-simulation), which FMI 3.0 importers load too",
-                       "--fmi")
+                       "exchange and co-simulation in one FMU): give fmi_version=2",
+                       "fmi_version")
     exported = exported_model(model, inputs, outputs)
     folder, suffix = platform_folder()
     functions = model_functions(exported)
