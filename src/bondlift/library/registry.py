@@ -13,14 +13,18 @@ declared inputs.
       supply: {type: VoltageSource, inputs: {u: "pid.output"}}
     bonds: [[supply.electrical, motor.electrical]]
 
-Use ``parse_netlist(text, COMPONENTS)`` or ``load_netlist(path, COMPONENTS)``.
+Use ``parse_netlist(text, COMPONENTS)`` or ``load_netlist(path, COMPONENTS)``; from
+Python, :func:`component` builds one with its arguments checked.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 from bondlift.core.graph import BondGraph
+from bondlift.errors import NetlistError, did_you_mean
+from bondlift.io.netlist import build_component
 from bondlift.library.control import (
     limiter,
     pid,
@@ -102,3 +106,29 @@ COMPONENTS: dict[str, Callable[..., BondGraph]] = {
     "FlowSensor": flow_sensor,
 }
 """Netlist type name to component factory."""
+
+
+def component(type_name: str, **arguments: Any) -> BondGraph:
+    """Build the library component ``type_name`` with its arguments checked.
+
+    The Python twin of a netlist element ``{type: TYPE, ...}``: an unknown type, an
+    unknown argument or a missing one is a :class:`~bondlift.errors.NetlistError` naming
+    the component, the argument and the accepted ones (with a did-you-mean), not a
+    ``TypeError``.
+
+    Parameters
+    ----------
+    type_name
+        A key of :data:`COMPONENTS` (``PointMass``, ``DCMotor``, ...).
+    **arguments
+        The factory's arguments (numbers in SI or strings with units).
+
+    Returns
+    -------
+    BondGraph
+        The component.
+    """
+    if type_name not in COMPONENTS:
+        raise NetlistError(f"unknown library component{did_you_mean(type_name, COMPONENTS)} "
+                           f"(components: {', '.join(sorted(COMPONENTS))})", repr(type_name))
+    return build_component(type_name, COMPONENTS[type_name], arguments)
