@@ -40,3 +40,22 @@ def test_unknown_controller_is_one_line(capsys):
     assert main(["compare-controllers", "--preset", "paper-2stage", "--controllers",
                  "fuzzy"]) == 2
     assert "unknown controller fuzzy" in capsys.readouterr().err
+
+
+def test_tune_by_poles_places_them_on_the_nonlinear_lift(tmp_path):
+    from bondlift.scissor.spec import load_lift
+
+    out = tmp_path / "tune"
+    assert main(["tune", "--preset", "paper-2stage", "--method", "poles", "--settling-time",
+                 "10", "--damping", "0.9", "--set", "scenario.duration=8", "--quiet",
+                 "--out", str(out)]) == 0
+    document = json.loads((out / "tuning.json").read_text())
+    omega = 4.0 / (0.9 * 10.0)  # the second-order pair settling within 2% in 10 s
+    target = complex(-0.9 * omega, omega * (1 - 0.9**2) ** 0.5)
+    placed = [complex(p["real"], p["imag"]) for p in document["targets"]]
+    assert min(abs(p - target) for p in placed) < 1e-12
+    # the tuned lift's own linearisation (exact Jacobians): round-off only
+    assert document["placement_error"] < 1e-6
+    tuned = load_lift(out / "tuned.yaml")
+    assert tuned.controller.kp == pytest.approx(document["gains"]["controller.kp"])
+    assert all(row["status"] == "complete" for row in document["rows"])

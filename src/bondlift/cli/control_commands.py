@@ -87,3 +87,74 @@ def compare_command(arguments: argparse.Namespace) -> int:
     print(comparison_table(outcome), end="")
     print(f"wrote {', '.join(str(p) for p in written)}")
     return 0
+
+
+def tune_poles_command(arguments: argparse.Namespace) -> int:
+    """``bondlift tune --method poles``: pole placement, then the nonlinear runs.
+
+    Writes ``tuned.yaml``, ``tuning.json`` (targets, the linear design's poles, the tuned
+    nonlinear lift's poles, gains and both runs' metrics) and the comparison's table and
+    figure of the preset and the tuned gains on the scenario's move and its mirror.
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line (``--settling-time``, ``--damping``, ``--schedule``).
+
+    Returns
+    -------
+    int
+        The exit code, 0.
+    """
+    import json
+
+    from bondlift.cli.graph_commands import located
+    from bondlift.cli.lift_commands import lift_source
+    from bondlift.cli.study_commands import check_numbers, study_base
+    from bondlift.io.files import atomic_write
+    from bondlift.reporting.controller_comparison import (
+        Move,
+        comparison_table,
+        run_variants,
+        write_comparison,
+    )
+    from bondlift.scissor.spec import save_lift
+    from bondlift.scissor.studies.tuning import tune_poles
+
+    check_numbers(arguments, positive=("settling_time", "damping"))
+    spec, label = lift_source(arguments)
+    base = located(label, lambda: study_base(spec, arguments))
+    out = output_folder(arguments.out or default_output(base.name, "tune"))
+    tuning = located(label, lambda: tune_poles(base, arguments.settling_time,
+                                               arguments.damping, schedule=arguments.schedule))
+    scenario = base.scenario
+    step = scenario.target_height - scenario.initial_height
+    moves = [Move("scenario", scenario.initial_height, scenario.target_height),
+             Move("mirror", scenario.initial_height, scenario.initial_height - step)]
+    outcome = located(label, lambda: run_variants(
+        base.name, {"preset": base, "tuned": tuning.tuned}, moves))
+    written = write_comparison(outcome, out)
+    save_lift(tuning.tuned, out / "tuned.yaml")
+
+    def poles(values) -> list[dict[str, float]]:
+        return [{"real": float(p.real), "imag": float(p.imag)} for p in values]
+
+    document = {"method": "poles", "settling_time": arguments.settling_time,
+                "damping": arguments.damping, "scheduled": arguments.schedule,
+                "targets": poles(tuning.targets), "design_poles": poles(tuning.design_poles),
+                "lift_poles": poles(tuning.lift_poles),
+                "placement_error": tuning.placement_error,
+                "gains": {k: v for k, v in tuning.gains.items() if k != "controller.schedule"},
+                "schedule": tuning.gains.get("controller.schedule"), "rows": outcome.rows}
+    with atomic_write(out / "tuning.json") as handle:
+        json.dump(document, handle, indent=1)
+    pair = ", ".join(f"{p.real:.4g}{p.imag:+.4g}j" for p in tuning.targets)
+    print(f"tune (poles): placed {pair} 1/s; the tuned lift's linearisation has them to "
+          f"{tuning.placement_error:.2g} (relative)")
+    print(f"  gains: kp {tuning.tuned.controller.kp:.4g} V/m, ti {tuning.tuned.controller.ti:.4g}"
+          f" s" + (" (scheduled over the height)" if arguments.schedule else ""))
+    if not arguments.quiet:
+        print(comparison_table(outcome), end="")
+    print(f"wrote {out / 'tuned.yaml'}, {out / 'tuning.json'}, "
+          f"{', '.join(str(p) for p in written)}")
+    return 0

@@ -103,6 +103,16 @@ def register(commands: argparse._SubParsersAction) -> None:
     tune.add_argument("--span", type=float, default=4.0,
                       help="samples within gains/span .. gains*span (default 4)")
     tune.add_argument("--seed", type=int, default=0, help="sample seed (default 0)")
+    tune.add_argument("--method", choices=("optimise", "poles"), default="optimise",
+                      help="optimise: the search above (default); poles: place the dominant "
+                      "closed-loop poles on the linearisation, then run the nonlinear lift")
+    tune.add_argument("--settling-time", type=float, default=10.0, metavar="S",
+                      help="poles: 2%% settling time of the dominant pair (default 10 s)")
+    tune.add_argument("--damping", type=float, default=0.9,
+                      help="poles: damping ratio of the dominant pair (default 0.9)")
+    tune.add_argument("--schedule", action="store_true",
+                      help="poles: schedule the gains over the platform height "
+                      "(a scheduled_pid keeping the poles over the stroke)")
     tune.set_defaults(run=tune_command)
 
 
@@ -459,6 +469,10 @@ def tune_command(arguments: argparse.Namespace) -> int:
     arguments
         The parsed command line.
     """
+    if getattr(arguments, "method", "optimise") == "poles":
+        from bondlift.cli.control_commands import tune_poles_command
+
+        return tune_poles_command(arguments)
     check_numbers(arguments, positive=("max_torque", "max_current", "max_voltage", "span"),
                   at_least_zero=("max_overshoot", "samples", "iterations"))
     if not 0 <= arguments.seed < 2**32:

@@ -130,8 +130,33 @@ def compare_controllers(spec: LiftSpec, moves: Sequence[Move] | None = None,
     variants = controller_variants(spec, jit=jit)
     if controllers is not None:
         variants = {name: variants[name] for name in controllers if name in variants}
-    outcome = ControllerComparison(spec.name, moves, variants)
-    for name, variant in variants.items():
+    return run_variants(spec.name, variants, moves, duration=duration, jit=jit)
+
+
+def run_variants(name: str, variants: Mapping[str, LiftSpec], moves: Sequence[Move], *,
+                 duration: float | None = None,
+                 jit: bool | None = None) -> ControllerComparison:
+    """Run each lift of ``variants`` on each of ``moves`` (one compile per lift).
+
+    Parameters
+    ----------
+    name
+        The lift's name (for titles).
+    variants
+        Label -> lift (its controller designed).
+    moves
+        The moves.
+    duration
+        Simulated time of each move (s); default each lift's scenario's.
+    jit
+        Native code.
+
+    Returns
+    -------
+    ControllerComparison
+    """
+    outcome = ControllerComparison(name, list(moves), dict(variants))
+    for label, variant in variants.items():
         if duration is not None:
             variant = with_overrides(variant, {"scenario.duration": duration,
                                                "scenario.output_step": min(
@@ -141,7 +166,7 @@ def compare_controllers(spec: LiftSpec, moves: Sequence[Move] | None = None,
         for move in moves:
             design = with_overrides(variant, {"scenario.initial_height": move.initial_height,
                                               "scenario.target_height": move.target_height})
-            row: dict = {"controller": name, "move": move.name,
+            row: dict = {"controller": label, "move": move.name,
                          "initial_height": move.initial_height,
                          "target_height": move.target_height}
             try:
@@ -155,7 +180,7 @@ def compare_controllers(spec: LiftSpec, moves: Sequence[Move] | None = None,
             row["rms_tracking_error"] = _tracking_error(lift_run.series)
             row["status"] = summary.get("status", "complete")
             outcome.rows.append(row)
-            outcome.runs[(name, move.name)] = lift_run
+            outcome.runs[(label, move.name)] = lift_run
     return outcome
 
 
@@ -194,8 +219,9 @@ def comparison_figure(outcome: ControllerComparison) -> Figure:
     columns = len(outcome.moves)
     figure = new_figure(3.6 * columns + 0.8, 6.4)
     axes = figure.subplots(2, columns, squeeze=False, sharex="col")
-    colours = dict(zip(outcome.variants, ("0.25", "tab:blue", "tab:orange", "tab:green"),
-                       strict=False))
+    colours = dict(zip(outcome.variants, ("0.25", "tab:blue", "tab:orange", "tab:green",
+                                          "tab:red", "tab:purple"), strict=False))
+    base = next(iter(outcome.variants), None)
     for column, move in enumerate(outcome.moves):
         top, bottom = axes[0, column], axes[1, column]
         for name in outcome.variants:
@@ -204,7 +230,7 @@ def comparison_figure(outcome: ControllerComparison) -> Figure:
                 continue
             series = lift_run.plotted
             style = {"color": colours.get(name), "lw": 1.3,
-                     "ls": "--" if name == "pid" else "-"}
+                     "ls": "--" if name == base else "-"}
             top.plot(series["time"], series["platform_height"], label=name, **style)
             bottom.plot(series["time"], series["motor_torque"], **style)
         top.axhline(move.target_height, color="0.6", lw=0.8, ls=":")
@@ -216,7 +242,7 @@ def comparison_figure(outcome: ControllerComparison) -> Figure:
     axes[0, 0].set_ylabel("platform height (m)")
     axes[1, 0].set_ylabel("motor torque (N m)")
     axes[0, 0].legend(fontsize=8, loc="best")
-    figure.suptitle(f"{outcome.lift}: the paper's PID (dashed) and the better controllers")
+    figure.suptitle(f"{outcome.lift}: {base} (dashed) and the other controllers")
     figure.tight_layout()
     return figure
 

@@ -297,6 +297,9 @@ def place_pid(plant: Plant, targets: Sequence[complex], start: PidGains,
 def schedule_heights(spec: LiftSpec, count: int = 12) -> np.ndarray:
     """Default schedule points (m): ``count`` heights over 20% to 85% of the reach n L.
 
+    The scenario's initial height (the design height) is added where it lies in that
+    span, so the schedule holds the design's gains exactly there.
+
     Parameters
     ----------
     spec
@@ -304,7 +307,11 @@ def schedule_heights(spec: LiftSpec, count: int = 12) -> np.ndarray:
     count
         How many (>= 2).
     """
-    return np.linspace(0.2, 0.85, max(int(count), 2)) * spec.max_height
+    points = np.linspace(0.2, 0.85, max(int(count), 2)) * spec.max_height
+    start = spec.scenario.initial_height
+    if points[0] < start < points[-1] and np.min(np.abs(points - start)) > 1e-3 * start:
+        points = np.sort(np.append(points, start))
+    return points
 
 
 def schedule_pid(open_lift: PreparedLift, heights: Sequence[float], targets: Sequence[complex],

@@ -204,3 +204,120 @@ def tune(spec: LiftSpec, executor, limits: Mapping[str, float | None] | None = N
 def _simplex(x0: np.ndarray, step: float = math.log(1.5)) -> np.ndarray:
     """A start simplex that moves each log-gain by ``step`` (gains times 1.5)."""
     return np.vstack([x0, *(x0 + step * np.eye(len(x0))[i] for i in range(len(x0)))])
+
+
+# ------------------------------------------------------------------ model-based tuning
+@dataclass
+class PoleTuning:
+    """Gains from pole placement on the linearisation, verified on the nonlinear lift.
+
+    Attributes
+    ----------
+    tuned
+        The lift with the designed controller.
+    targets
+        The placed poles (1/s).
+    design_poles
+        Every pole of the linear design at the initial height (1/s).
+    lift_poles
+        The poles of the tuned nonlinear lift linearised at its initial height (1/s):
+        equal to ``design_poles`` up to round-off.
+    gains
+        The designed lift-file keys (``controller.kp``, ...).
+    """
+
+    tuned: LiftSpec
+    targets: np.ndarray
+    design_poles: np.ndarray
+    lift_poles: np.ndarray
+    gains: dict[str, Any]
+
+    @property
+    def placement_error(self) -> float:
+        """Largest distance of a placed pole to the nonlinear lift's nearest, relative."""
+        return float(max(min(abs(p - t) for p in self.lift_poles) / abs(t)
+                         for t in self.targets))
+
+
+def dominant_pair(settling_time: float, damping: float) -> np.ndarray:
+    """The poles (1/s) of a second-order response settling within 2% in ``settling_time``.
+
+    ``omega_n = 4 / (zeta T_s)``, poles ``-zeta omega_n +- j omega_n sqrt(1 - zeta^2)``.
+
+    Parameters
+    ----------
+    settling_time
+        T_s (s), positive.
+    damping
+        zeta (-), in (0, 1].
+    """
+    if not settling_time > 0 or not math.isfinite(settling_time):
+        raise ModelError(f"must be positive, got {settling_time!r}", "--settling-time")
+    if not 0 < damping <= 1:
+        raise ModelError(f"must be in (0, 1], got {damping!r}", "--damping")
+    omega = 4.0 / (damping * settling_time)
+    imag = omega * math.sqrt(max(1.0 - damping**2, 0.0))
+    return np.array([complex(-damping * omega, imag), complex(-damping * omega, -imag)])
+
+
+def tune_poles(spec: LiftSpec, settling_time: float, damping: float = 0.9, *,
+               schedule: bool = False, jit: bool | None = None) -> PoleTuning:
+    """PID gains that place the closed loop's dominant pair, from the linearisation.
+
+    At the scenario's initial height, kp and ti (td kept) put the pair of
+    :func:`dominant_pair` on the PID's linear closed loop
+    (:func:`bondlift.scissor.controllers.place_pid`). With ``schedule``, the third
+    dominant pole of that design is kept too, and gains at
+    :func:`~bondlift.scissor.controllers.schedule_heights` hold all three over the stroke
+    (a ``scheduled_pid``). The tuned lift is then linearised as compiled (the check that
+    the nonlinear model has the placed poles); its step response is for the caller to run.
+
+    Parameters
+    ----------
+    spec
+        A motor-driven lift whose PID has an integral action.
+    settling_time
+        Wanted 2% settling time (s) of the dominant pair (linear, without saturation).
+    damping
+        Wanted damping ratio of the pair.
+    schedule
+        Schedule the gains over the platform height.
+    jit
+        Native code for the design's compiles.
+
+    Returns
+    -------
+    PoleTuning
+    """
+    from bondlift.scissor import controllers as design
+    from bondlift.scissor.linear import linearize_lift
+    from bondlift.scissor.simulation import prepare
+    from bondlift.scissor.spec import with_overrides
+
+    start = design.pid_gains_of(_motor_spec(spec))
+    if not math.isfinite(start.ti):
+        raise ModelError("pole placement tunes kp and ti: the controller needs an integral "
+                         "time (ti)", "scissor_lift.controller.ti")
+    open_lift = design.open_loop(spec, jit=jit)
+    plant = design.plant_at(open_lift, spec.scenario.initial_height)
+    pair = dominant_pair(settling_time, damping)
+    placed = design.place_pid(plant, list(pair), start, fixed_td=True)
+    poles = design.closed_loop_poles(design.pid_closed_loop(plant, placed))
+    gains: dict[str, Any] = {"controller.kp": placed.kp, "controller.ti": placed.ti}
+    targets = pair
+    if schedule and placed.td > 0:
+        targets = design.dominant_poles(poles)
+        points = design.schedule_heights(spec)
+        table = design.schedule_pid(open_lift, list(points), list(targets), placed)
+        gains.update({"controller.type": "scheduled_pid", "controller.schedule": {
+            "heights": [float(h) for h in points], "kp": [g.kp for g in table],
+            "ti": [g.ti for g in table], "td": [g.td for g in table]}})
+    tuned = with_overrides(spec, gains)
+    system = linearize_lift(prepare(tuned, jit=jit), outputs=("platform_height",))
+    return PoleTuning(tuned, np.asarray(targets), poles,
+                      design.closed_loop_poles(np.asarray(system.A, float)), gains)
+
+
+def _motor_spec(spec: LiftSpec) -> LiftSpec:
+    tunable_gains(spec)  # refuses a lift without a motor-driven controller
+    return spec
