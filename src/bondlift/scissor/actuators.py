@@ -74,6 +74,7 @@ class Attachment:
             return s + self.x, zero + self.z, ds, zero
         if self.kind == "platform":
             return zero + self.x, stages * h + self.z, zero, stages * dh
+        assert self.link is not None  # a link attachment names its link
         side, stage = self.link[0], int(self.link[1:])
         a, d = self.at, self.offset
         level = stage - 1 + a
@@ -425,9 +426,10 @@ def _position_text(attachment: Attachment, stages: int, theta: str
     if attachment.kind == "platform":
         return (repr(attachment.x), f"({stages}*length*{s} + {attachment.z!r})", "0",
                 f"({stages}*length*{c})")
-    a, d = attachment.at, attachment.offset
-    level = int(attachment.link[1:]) - 1 + a
-    if attachment.link[0] == "A":
+    a, d, link = attachment.at, attachment.offset, attachment.link
+    assert link is not None  # a link attachment names its link
+    level = int(link[1:]) - 1 + a
+    if link[0] == "A":
         return (f"({a!r}*length*{c} - {d!r}*{s})", f"({level!r}*length*{s} + {d!r}*{c})",
                 f"(-{a!r}*length*{s} - {d!r}*{c})", f"({level!r}*length*{c} - {d!r}*{s})")
     return (f"({1 - a!r}*length*{c} - {d!r}*{s})", f"({level!r}*length*{s} - {d!r}*{c})",

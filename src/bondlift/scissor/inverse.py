@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bondlift.core.equations import derive_equations
+from bondlift.errors import ModelError
 from bondlift.library.control import setpoint_ramp, setpoint_scurve
 from bondlift.numerics.compiled import compile_system
 from bondlift.numerics.simulate import simulate
@@ -84,6 +85,9 @@ def inverse_dynamics(spec: LiftSpec, max_speed: float, max_acceleration: float |
     speed = torque = None
     if spec.drive.type == "motor":
         motor, drive = spec.drive.motor, spec.drive
+        if motor is None or drive.gear_ratio is None or drive.screw_lead is None:
+            raise ModelError("a motor drive needs its motor, gear_ratio and screw_lead",
+                             "scissor_lift.drive")
         ratio = 2 * np.pi * drive.gear_ratio / drive.screw_lead  # motor rad per slider metre
         speed = -ratio * velocity
         torque = (-force / ratio - motor.rotor_inertia * ratio * acceleration

@@ -11,6 +11,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from bondlift.errors import ModelError
+
 if TYPE_CHECKING:
     from bondlift.scissor.spec import LiftSpec
 
@@ -165,6 +167,10 @@ class ReducedClosedLoop:
         motor, drive, pid = spec.drive.motor, spec.drive, spec.controller
         assert motor is not None and pid is not None, "a motor drive has both"
         assert drive.gear_ratio is not None and drive.screw_lead is not None
+        if pid.ti is None or pid.voltage_limit is None:
+            raise ModelError("the reduced closed loop is the paper's PID with an integral "
+                             "time and a voltage limit: give controller.ti and "
+                             "controller.voltage_limit", "scissor_lift.controller")
         body = ReducedLift(stages=spec.stages, length=spec.link.length,
                            link_mass=spec.link.mass, platform_mass=spec.platform.mass,
                            slider_mass=spec.slider.mass, gravity=spec.gravity,

@@ -12,6 +12,7 @@ import csv
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -158,13 +159,21 @@ def lift_structure(spec: LiftSpec) -> tuple:
 
 def _reference(lift: BondGraph, scenario: ScenarioSpec) -> None:
     start, end = scenario.initial_height, scenario.target_height
-    bound = {"initial": "initial_height", "final": "target_height"}
+    bound: dict[str, str | float] = {"initial": "initial_height", "final": "target_height"}
+    if scenario.reference != "step" and (
+            scenario.max_speed is None
+            or (scenario.reference == "scurve" and scenario.max_acceleration is None)):
+        raise ModelError(f"a {scenario.reference} reference needs max_speed"
+                         + (" and max_acceleration" if scenario.reference == "scurve" else ""),
+                         "scenario.reference")
     if scenario.reference == "step":
         block = setpoint_step(start, end, 0.0)
     elif scenario.reference == "ramp":
+        assert scenario.max_speed is not None
         block = setpoint_ramp(start, end, scenario.max_speed, 0.0)
         bound["rate"] = "max_speed"
     else:
+        assert scenario.max_speed is not None and scenario.max_acceleration is not None
         block = setpoint_scurve(start, end, scenario.max_speed, scenario.max_acceleration, 0.0)
         bound.update(max_speed="max_speed", max_acceleration="max_acceleration")
     lift.instantiate("reference", block, parameters=bound)
@@ -470,18 +479,19 @@ def run(prepared: PreparedLift, parameters: Mapping[str, float] | None = None,
                           parameters=values or None, initial=initial, rtol=rtol, atol=atol,
                           progress=progress, max_order=order, events=SINGULAR_STOPS)
     except SimulationError as error:
-        error.partial_run = _lift_run(prepared, error.partial, columns)
+        partial = error.partial
+        error.partial_run = None if partial is None else _lift_run(prepared, partial, columns)
         raise
     if result.status == "event":
         which = "flat (theta -> 0)" if result.event == "flat" else "vertical (theta -> 90 deg)"
-        error = SimulationError(
+        stopped = SimulationError(
             f"the mechanism approaches its singular {which} configuration at t = "
             f"{result.time[-1]:.4g} s (link angle {np.degrees(result['link_angle'][-1]):.2f} "
             "deg): the actuator force or the control authority would grow without bound; "
             "stopped there", f"lift {prepared.spec.name!r}")
-        error.partial = result
-        error.partial_run = _lift_run(prepared, result, columns)
-        raise error
+        stopped.partial = result
+        stopped.partial_run = _lift_run(prepared, result, columns)
+        raise stopped
     return _lift_run(prepared, result, columns)
 
 
@@ -489,10 +499,8 @@ SUMMARY_COLUMNS = ("time", "platform_height", "platform_velocity", "link_angle",
                    "motor_current", "motor_voltage", "motor_torque")
 
 
-def _lift_run(prepared: PreparedLift, result: Result | None,
-              columns: Sequence[str] | None = None) -> LiftRun | None:
-    if result is None:
-        return None
+def _lift_run(prepared: PreparedLift, result: Result,
+              columns: Sequence[str] | None = None) -> LiftRun:
     spec = prepared.spec
     motor = prepared.motor_driven
     pins = pin_force_columns(spec.stages, spec.scenario.formulation)
@@ -513,7 +521,9 @@ def _lift_run(prepared: PreparedLift, result: Result | None,
     series.pop("controller_unlimited", None)
     tolerances = {"rtol": DENSE_RTOL, "solver_rtol": result.statistics.get("rtol", 1e-6),
                   "solver_atol": result.statistics.get("atol", 1e-8)}
-    dense, summary, resolved = None, {"warnings": []}, None
+    dense: DenseSolution | None = None
+    resolved: dict[str, np.ndarray] | None = None
+    summary: dict[str, Any] = {"warnings": []}
     try:
         if len(result.time) >= 2:
             dense = dense_solution(result.model, result.time, result.states,
@@ -562,11 +572,11 @@ def move_context(spec: LiftSpec) -> MoveContext:
         The lift.
     """
     scenario, controller = spec.scenario, spec.controller
-    motor = spec.drive.type == "motor" and controller is not None
-    return MoveContext(scenario.initial_height, scenario.target_height,
-                       controller.voltage_limit if motor else None,
-                       scenario.reference if motor else None,
-                       controller.kp if motor else None, spec.application,
+    limit = reference = gain = None
+    if spec.drive.type == "motor" and controller is not None:
+        limit, reference, gain = controller.voltage_limit, scenario.reference, controller.kp
+    return MoveContext(scenario.initial_height, scenario.target_height, limit, reference,
+                       gain, spec.application,
                        spec.drive.hose_rupture.at if spec.drive.hose_rupture else None)
 
 

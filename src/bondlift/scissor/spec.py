@@ -613,7 +613,9 @@ class DriveSpec:
     @property
     def placement(self) -> Placement | None:
         """The actuator line (``from`` to ``to``), or None: the drive acts on the slider."""
-        return Placement(self.start, self.end) if self.start is not None else None
+        if self.start is None or self.end is None:
+            return None
+        return Placement(self.start, self.end)
 
     @property
     def lossy_gearbox(self) -> bool:
@@ -937,7 +939,7 @@ class LiftSpec:
         placement = self.drive.placement
         if placement is not None:
             for name, end in (("from", placement.start), ("to", placement.end)):
-                if end.kind == "link" and int(end.link[1:]) > self.stages:
+                if end.kind == "link" and end.link and int(end.link[1:]) > self.stages:
                     raise ModelError(f"no link {end.link!r} in a {self.stages}-stage lift",
                                      f"{where}.drive.{name}.link")
             scenario = self.scenario

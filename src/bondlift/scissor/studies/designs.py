@@ -211,7 +211,7 @@ def grid_designs(axes: Sequence[Axis], limit: int | None = None) -> list[Design]
     check_design_count(math.prod(sizes), design_limit() if limit is None else limit,
                        " x ".join(f"{a.key} ({n})" for a, n in zip(axes, sizes, strict=True)))
     return [dict(zip((a.key for a in axes), combination, strict=True))
-            for combination in itertools.product(*(a.values for a in axes))]
+            for combination in itertools.product(*(a.values or () for a in axes))]
 
 
 def sample_designs(axes: Sequence[Axis], samples: int, seed: int = 0,

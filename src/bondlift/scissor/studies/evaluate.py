@@ -177,6 +177,8 @@ def inverse_metrics(spec: LiftSpec) -> dict[str, Any]:
     acceleration = scenario.max_acceleration if scenario.reference == "scurve" else None
     drive = inverse_dynamics(spec, scenario.max_speed, acceleration)
     motor = spec.drive.motor
+    if motor is None or drive.motor_torque is None or drive.motor_speed is None:
+        raise ModelError("inverse-dynamics sizing needs a motor drive", "scissor_lift.drive")
     current = drive.motor_torque / motor.torque_constant
     power = (motor.resistance * current + motor.torque_constant * drive.motor_speed) * current
     move = abs(scenario.target_height - scenario.initial_height)

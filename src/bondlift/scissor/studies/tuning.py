@@ -185,7 +185,7 @@ def tune(spec: LiftSpec, executor, limits: Mapping[str, float | None] | None = N
         start, best = min(history, key=lambda item: item[1])
         if iterations > 0 and math.isfinite(best):
             x0 = np.log([start[n] for n in names])
-            box = [(a.low, a.high) for a in axes]
+            box = [(a.low, a.high) for a in axes if a.low is not None and a.high is not None]
             minimize(score, np.clip(x0, [b[0] for b in box], [b[1] for b in box]),
                      method="Nelder-Mead", bounds=box,
                      options={"maxfev": iterations, "xatol": 1e-3, "fatol": 1e-6 * best,
