@@ -3,11 +3,12 @@
 The wrapper includes ``bl_config.h`` (sizes, value references, start values and the
 static-equilibrium tables, written by :mod:`bondlift.fmu.csource`) and ``bl_model.h``
 (CasADi's header of the generated functions ``bl_rhs``, ``bl_jac``, ``bl_out``,
-``bl_x0``, ``bl_eq`` and ``bl_ind``, all of ``(t, x, p, u)`` but ``bl_x0`` of ``p``).
+``bl_x0``, ``bl_eq`` and ``bl_ind``, all of ``(t, x, p, u)``).
 
 Initialisation (``fmi2ExitInitializationMode``) does what
 :func:`bondlift.scissor.simulation.starting_state` does: the states from the model's
-initial values for the parameters now set (unless the importer set them), then
+initial values for the parameters and inputs now set (unless the importer set the
+states), then
 Gauss-Newton on the equilibrium's free states until the balanced rates vanish. The
 event indicators are the model's switching functions of time alone (a reference step,
 a timed load): model exchange restarts the importer's integrator there; co-simulation
@@ -151,9 +152,9 @@ static int equilibrate(Instance *m) {
 static int initialize(Instance *m) {
     if (check_parameters(m)) return 1;
     if (!m->states_set && HAS_X0) {
-        m->arg[0] = m->p;
-        m->res[0] = m->x;
-        bl_x0(m->arg, m->res, m->iw, m->w, 0);
+        double start[NXA];
+        call(m, bl_x0, m->t, m->x, start, NULL);
+        memcpy(m->x, start, sizeof start);
     }
     if (NF && equilibrate(m)) return 1;
     m->dirty = 1;

@@ -27,6 +27,7 @@ from bondlift.numerics import native
 MAX_STEPS = 10_000_000  # internal co-simulation steps of one instance at the most
 EQUILIBRIUM_ITERATIONS = 20  # as bondlift.numerics.equilibrium.equilibrium
 EQUILIBRIUM_TOLERANCE = 1e-9
+OPTIMISED_JACOBIAN = 5000  # instructions of the Jacobian compiled optimised, at the most
 
 
 @dataclass(frozen=True)
@@ -116,13 +117,14 @@ def generated_model(functions: ModelFunctions) -> dict[str, str]:
 
 
 def optimisation(functions: ModelFunctions) -> dict[str, tuple[str, ...]]:
-    """Compiler flags of each generated file, as bondlift's native code chooses them.
+    """Compiler flags of each generated file.
 
-    The rates are optimised (:data:`bondlift.numerics.native.FLAGS`); the Jacobian while
-    it is small enough to compile quickly (``JACOBIAN_FLAGS`` up to
-    ``OPTIMISED_INSTRUCTIONS``, else ``LARGE_JACOBIAN_FLAGS``); the rest, evaluated at
-    communication points and at the start only, not at all (``-O0``). The wrapper is
-    compiled with the rates' flags.
+    The rates, called six times per RODAS4 step and by every importer's integrator, are
+    optimised as bondlift's native right-hand side (:data:`bondlift.numerics.native.FLAGS`);
+    the Jacobian, called once per step, only while it is small
+    (:data:`OPTIMISED_JACOBIAN` instructions: the 2-stage lift's 15000 take 2.9 s at
+    ``-O1`` against 0.65 s at ``-O0`` on one core); the rest, evaluated at communication
+    points and at the start only, not at all. The wrapper is compiled as the rates.
 
     Parameters
     ----------
@@ -134,12 +136,10 @@ def optimisation(functions: ModelFunctions) -> dict[str, tuple[str, ...]]:
         name = function.name()
         if name == "bl_rhs":
             flags[f"{name}.c"] = tuple(native.FLAGS)
-        elif name == "bl_jac":
-            small = function.n_instructions() <= native.OPTIMISED_INSTRUCTIONS
-            flags[f"{name}.c"] = tuple(native.JACOBIAN_FLAGS if small
-                                       else native.LARGE_JACOBIAN_FLAGS)
+        elif name == "bl_jac" and function.n_instructions() <= OPTIMISED_JACOBIAN:
+            flags[f"{name}.c"] = tuple(native.JACOBIAN_FLAGS)
         else:
-            flags[f"{name}.c"] = ("-O0",)
+            flags[f"{name}.c"] = tuple(native.LARGE_JACOBIAN_FLAGS)
     return flags
 
 

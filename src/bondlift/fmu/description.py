@@ -177,9 +177,11 @@ def _unit_definitions(root: ElementTree.Element, names: list[str]) -> None:
 
 
 def unit_exponents(unit: str) -> Mapping[str, int] | None:
-    """FMI base-unit exponents (``kg``, ``m``, ``s``, ``A``, ``K``, ``mol``, ``cd``, ``rad``)
-    of an SI unit text such as ``"N*m/A"``; ``None`` for a unit pint does not know or
-    one that is not coherent SI (a factor other than 1), and for ``dimensionless``.
+    """FMI base-unit exponents of an SI unit text such as ``"N*m/A"``.
+
+    The base units are FMI's ``kg``, ``m``, ``s``, ``A``, ``K``, ``mol``, ``cd`` and
+    ``rad``. ``None`` for a unit pint does not know, one that is not coherent SI (a
+    factor other than 1), and for ``dimensionless``.
 
     Parameters
     ----------

@@ -32,7 +32,7 @@ class ModelFunctions:
     ----------
     functions
         ``bl_rhs`` (rates), ``bl_jac`` (their Jacobian in x, dense, and in t),
-        ``bl_out`` (outputs), ``bl_x0`` (initial state of p), ``bl_eq`` (balanced rates
+        ``bl_out`` (outputs), ``bl_x0`` (the model's initial state), ``bl_eq`` (balanced rates
         and their Jacobian in the free states) and ``bl_ind`` (event indicators).
     outputs
         Names of the outputs ``bl_out`` returns (those that are not states).
@@ -92,8 +92,10 @@ def model_functions(exported: ExportedModel) -> ModelFunctions:
     values = model.output_function(t, x, moved)
     outputs = ca.vertcat(*[values[model.output_names.index(o)] for o in listed]) \
         if listed else ca.SX(0, 1)
-    initial = model.initial_state_function(p) if model.initial_state_function is not None \
-        else ca.SX.zeros(nx)
+    # inputs given at the start are part of it: the start is at rest for them too (a
+    # payload held, a shifted reference where the lift starts)
+    initial = model.initial_state_function(moved) \
+        if model.initial_state_function is not None else ca.SX.zeros(nx)
     free, balanced, held = _equilibrium_rows(exported, moved)
     residual = model.rhs(t, x, held)[list(balanced)] + \
         ca.mtimes(ca.DM(adds[list(balanced), :]), u) if balanced else ca.SX(0, 1)
@@ -105,7 +107,7 @@ def model_functions(exported: ExportedModel) -> ModelFunctions:
         function("bl_rhs", [rates]),
         function("bl_jac", [ca.jacobian(rates, x), ca.jacobian(rates, t)]),
         function("bl_out", [outputs]),
-        ca.Function("bl_x0", [p], [ca.densify(initial)], ["p"], ["o0"]),
+        function("bl_x0", [initial]),
         function("bl_eq", [residual, jacobian]),
         function("bl_ind", [indicators]),
     )

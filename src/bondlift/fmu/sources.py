@@ -23,6 +23,7 @@ from typing import Any
 
 from bondlift.core.equations import derive_equations
 from bondlift.errors import BondliftError
+from bondlift.fmu.description import unit_exponents
 from bondlift.fmu.interface import Equilibrium, Experiment, ExportedModel
 from bondlift.io.liftfile import KEY, record_fields
 from bondlift.io.netlist import Netlist
@@ -159,7 +160,8 @@ def netlist_model(netlist: Netlist, inputs: Sequence[LinearInput | str] = (),
 def netlist_parameter_units(netlist: Netlist) -> dict[str, str]:
     """The SI unit of each top-level parameter the netlist writes with units.
 
-    ``m: 2.0 kg`` gives ``kg``; ``c: "1.5 N*s/m"`` gives ``kg/s`` (SI base units). A
+    ``m: 2.0 kg`` gives ``kg``, ``c: "1.5 N*s/m"`` ``N*s/m`` (a coherent SI unit as
+    written), ``"0.5 mH"`` the SI base units of its value (``kg*m**2/A**2/s**2``). A
     parameter given as a plain number has no unit.
 
     Parameters
@@ -175,6 +177,10 @@ def netlist_parameter_units(netlist: Netlist) -> dict[str, str]:
     units = {}
     for name, value in (parameters or {}).items():
         if isinstance(value, str) and is_quantity_text(value):
+            written = value.split(None, 1)[1].strip()
+            if unit_exponents(written) is not None:  # coherent SI as written: "N/m", "ohm"
+                units[str(name)] = written
+                continue
             quantity: Any = registry().Quantity(value).to_base_units()
             text = format(quantity.units, "~C")
             if text:
