@@ -44,7 +44,7 @@ def _writing_calls(function) -> set[str]:
 
 
 def test_simulate_and_demo_commands_write_nothing_themselves():
-    for function in (lift_commands.simulate_command, lift_commands.simulate_lift,
+    for function in (lift_commands.simulate_command, lift_commands.run_and_write,
                      lift_commands.demo_command, lift_commands.write_report,
                      graph_commands.simulate_command):
         assert _writing_calls(function) == set(), function.__name__

@@ -63,7 +63,7 @@ def test_simulate_answers_the_numbers_of_bondlift_simulate(client, tmp_path):
     path = tmp_path / "design.yaml"
     path.write_text(lift.text)
     out = tmp_path / "out"
-    # what 'bondlift simulate design.yaml' does (lift_commands.simulate_lift): a fresh
+    # what 'bondlift simulate design.yaml' does (lift_commands.run_and_write): a fresh
     # compile of the file, the same writer; only the figures and the report are skipped
     simulate_and_write(load_lift(path), out, figures=False)
     files = _csv_columns(out / "timeseries.csv")

@@ -54,11 +54,10 @@ from bondlift.scissor.ratings import rating_warnings
 from bondlift.scissor.spec import LiftSpec, ScenarioSpec, design_parameters
 
 __all__ = ["MOTOR_COLUMNS", "MOTOR_QUANTITIES", "SERIES_COLUMNS", "SINGULAR_MARGIN",
-           "SINGULAR_STOPS",
-           "SUMMARY_COLUMNS", "DENSE_RTOL", "LiftRun", "PreparedLift", "build_lift_graph",
-           "design_of", "design_parameters", "holding_force", "lift_structure",
-           "motor_drive_of", "move_context", "pin_force_columns", "prepare", "run",
-           "starting_state", "write_timeseries"]
+           "SINGULAR_STOPS", "SUMMARY_COLUMNS", "DENSE_RTOL", "LiftRun", "PreparedLift",
+           "build_lift_graph", "design_of", "design_parameters", "holding_force",
+           "lift_structure", "motor_drive_of", "move_context", "pin_force_columns", "prepare",
+           "run", "simulate_lift", "starting_state", "write_timeseries"]
 
 SERIES_COLUMNS = ("time", "platform_height", "platform_velocity", "platform_acceleration",
                   "link_angle", "slider_position", "slider_velocity", "slider_acceleration",
@@ -443,6 +442,33 @@ def pin_force_columns(stages: int, formulation: str = "parasitic") -> list[str]:
     """
     return [f"pin_force_{joint}_{axis}" for joint in joint_names(stages, formulation)
             for axis in JOINT_AXES.get(joint, "xy")]
+
+
+def simulate_lift(spec: LiftSpec, *, jit: bool | None = None,
+                  progress: Callable[[float], None] | None = None) -> LiftRun:
+    """Simulate a lift's scenario: :func:`prepare` then :func:`run`.
+
+    Parameters
+    ----------
+    spec
+        The lift, with its scenario (``scenario.rtol``/``atol`` are honoured).
+    jit
+        Native code (see :func:`prepare`).
+    progress
+        Called with the simulated time reached (s).
+
+    Returns
+    -------
+    LiftRun
+        Series on the output grid, summary from the continuous solution; write it with
+        :func:`bondlift.reporting.outputs.write_outputs`.
+
+    Raises
+    ------
+    SimulationError
+        The solver failed; the partial run is attached as ``partial_run``.
+    """
+    return run(prepare(spec, jit=jit), progress=progress)
 
 
 def run(prepared: PreparedLift, parameters: Mapping[str, float] | None = None,
