@@ -1,0 +1,96 @@
+"""What an FMU declares (modelDescription.xml) and what export refuses."""
+
+import zipfile
+from importlib.resources import files
+from xml.etree import ElementTree
+
+import pytest
+
+from bondlift.errors import BondliftError, ModelError
+from bondlift.fmu import FmuError, export_fmu, exported_model
+from bondlift.fmu.description import unit_exponents
+from bondlift.io.netlist import load_netlist
+from bondlift.library.registry import COMPONENTS
+from bondlift.numerics import native
+
+MSD = str(files("bondlift.examples") / "msd.yaml")
+
+
+@pytest.fixture(scope="module")
+def msd_description(tmp_path_factory):
+    if native.compiler() is None:
+        pytest.skip("no C compiler")
+    netlist = load_netlist(MSD, COMPONENTS)
+    path = export_fmu(netlist, tmp_path_factory.mktemp("fmu") / "msd.fmu",
+                      inputs=["push=rate:mass.p", "stiffness_change=k"])
+    with zipfile.ZipFile(path) as archive:
+        names = archive.namelist()
+        root = ElementTree.fromstring(archive.read("modelDescription.xml"))
+    return names, root
+
+
+def test_si_units_are_split_into_fmi_base_units():
+    assert unit_exponents("N*m/A") == {"kg": 1, "m": 2, "s": -2, "A": -1}
+    assert unit_exponents("rad/s") == {"s": -1, "rad": 1}
+    assert unit_exponents("N*m*s/rad") == {"kg": 1, "m": 2, "s": -1, "rad": -1}
+    assert unit_exponents("ohm") == {"kg": 1, "m": 2, "s": -3, "A": -2}
+    assert unit_exponents("dimensionless") is None
+    assert unit_exponents("mm") is None  # not coherent SI: bondlift's values are SI
+    assert unit_exponents("no such unit") is None
+
+
+def test_the_archive_holds_the_description_the_binary_and_the_sources(msd_description):
+    names, root = msd_description
+    identifier = root.find("ModelExchange").get("modelIdentifier")
+    assert identifier == root.find("CoSimulation").get("modelIdentifier") == "bondlift_msd"
+    assert any(n.startswith("binaries/") and identifier in n for n in names)
+    listed = {f.get("name") for f in root.find("CoSimulation/SourceFiles")}
+    assert {f"sources/{n}" for n in listed} <= set(names)
+    assert root.get("fmiVersion") == "2.0"
+    assert root.get("version") and root.get("generationTool").startswith("bondlift")
+
+
+def test_parameters_inputs_states_and_derivatives_are_declared(msd_description):
+    _, root = msd_description
+    variables = {v.get("name"): v for v in root.find("ModelVariables")}
+    mass = variables["m"]
+    assert (mass.get("causality"), mass.get("variability")) == ("parameter", "tunable")
+    assert mass.find("Real").get("unit") == "kg" and float(mass.find("Real").get("start")) == 2
+    assert variables["k"].find("Real").get("unit") == "N/m"
+    for name in ("input.push", "input.stiffness_change"):
+        assert variables[name].get("causality") == "input"
+        assert float(variables[name].find("Real").get("start")) == 0.0
+    order = list(variables)
+    derivative = variables["der(mass.p)"].find("Real").get("derivative")
+    assert order[int(derivative) - 1] == "mass.p"
+    # spring.q is a state and an output of the netlist: one variable, causality output
+    assert variables["spring.q"].get("causality") == "output"
+    units = {u.get("name"): u.find("BaseUnit").attrib for u in root.find("UnitDefinitions")}
+    assert units["kg"] == {"kg": "1"} and units["N/m"] == {"kg": "1", "s": "-2"}
+    outputs = [order[int(u.get("index")) - 1] for u in root.find("ModelStructure/Outputs")]
+    assert outputs == ["spring.q", "mass.f", "spring.e", "damper.power"]
+
+
+def test_fmi_3_is_refused_with_a_message(tmp_path):
+    netlist = load_netlist(MSD, COMPONENTS)
+    with pytest.raises(FmuError, match="FMI 3 is not written"):
+        export_fmu(netlist, tmp_path / "msd.fmu", fmi_version=3)
+    assert not (tmp_path / "msd.fmu").exists()
+
+
+def test_no_compiler_is_a_clear_error(tmp_path, monkeypatch):
+    from bondlift.fmu import build
+
+    monkeypatch.setattr(build, "compiler", lambda: None)
+    with pytest.raises(BondliftError, match="no C compiler found"):
+        export_fmu(load_netlist(MSD, COMPONENTS), tmp_path / "msd.fmu")
+
+
+def test_unknown_inputs_and_outputs_name_what_to_do():
+    netlist = load_netlist(MSD, COMPONENTS)
+    with pytest.raises(ModelError, match="unknown output 'mass.x'"):
+        exported_model(netlist, outputs=["mass.x"])
+    with pytest.raises(ModelError, match="not an integrated state"):
+        exported_model(netlist, inputs=["push=rate:mass.q"])
+    with pytest.raises(ModelError, match="unknown parameter 'kk'"):
+        exported_model(netlist, inputs=["kk"])
