@@ -219,7 +219,7 @@ def comparison_figure(outcome: ControllerComparison) -> Figure:
     columns = len(outcome.moves)
     figure = new_figure(3.6 * columns + 0.8, 6.4)
     axes = figure.subplots(2, columns, squeeze=False, sharex="col")
-    colours = dict(zip(outcome.variants, ("0.25", "tab:blue", "tab:orange", "tab:green",
+    colours = dict(zip(outcome.variants, ("black", "tab:blue", "tab:orange", "tab:green",
                                           "tab:red", "tab:purple"), strict=False))
     base = next(iter(outcome.variants), None)
     for column, move in enumerate(outcome.moves):
@@ -229,10 +229,14 @@ def comparison_figure(outcome: ControllerComparison) -> Figure:
             if lift_run is None:
                 continue
             series = lift_run.plotted
-            style = {"color": colours.get(name), "lw": 1.3,
-                     "ls": "--" if name == base else "-"}
+            # the baseline dashed on top: the others may lie on it
+            style = ({"color": "black", "lw": 1.1, "ls": "--", "zorder": 3} if name == base
+                     else {"color": colours.get(name), "lw": 1.6, "ls": "-"})
             top.plot(series["time"], series["platform_height"], label=name, **style)
             bottom.plot(series["time"], series["motor_torque"], **style)
+        _torque_limits(bottom, [outcome.runs[(name, move.name)].plotted
+                                for name in outcome.variants
+                                if (name, move.name) in outcome.runs])
         top.axhline(move.target_height, color="0.6", lw=0.8, ls=":")
         top.set_title(f"{move.name}: {move.initial_height:.3g} -> {move.target_height:.3g} m",
                       fontsize=10)
@@ -245,6 +249,28 @@ def comparison_figure(outcome: ControllerComparison) -> Figure:
     figure.suptitle(f"{outcome.lift}: {base} (dashed) and the other controllers")
     figure.tight_layout()
     return figure
+
+
+def _torque_limits(axis, runs: Sequence[Mapping[str, np.ndarray]]) -> None:
+    """Scale the torque axis to the move after its first 2% (a step's start-up spike, the
+    stalled motor at the voltage limit, would flatten the rest); say where it went."""
+    if not runs:
+        return
+    spans, peaks = [], []
+    for series in runs:
+        time, torque = series["time"], series["motor_torque"]
+        later = time > time[0] + 0.02 * (time[-1] - time[0])
+        if np.any(later):
+            spans.append((float(np.min(torque[later])), float(np.max(torque[later]))))
+        peaks.append(float(np.max(np.abs(torque))))
+    if not spans:
+        return
+    low, high = min(s[0] for s in spans), max(s[1] for s in spans)
+    margin = 0.15 * max(high - low, 1e-3 * max(abs(high), 1.0))
+    if max(peaks) > max(abs(low), abs(high)) + margin:
+        axis.set_ylim(low - margin, high + margin)
+        axis.text(0.98, 0.95, "start-up spike off scale (its peak: the table)",
+                  transform=axis.transAxes, ha="right", va="top", fontsize=8, color="0.35")
 
 
 def write_comparison(outcome: ControllerComparison, out: str | Path,
