@@ -8,6 +8,7 @@ changes parameters.
 
 from __future__ import annotations
 
+import logging
 import multiprocessing
 import os
 import re
@@ -235,6 +236,9 @@ class DaskCluster:
             raise ExecutorError("--scheduler needs the 'distributed' package "
                                 "(pip install 'dask[distributed]')", "--scheduler") from None
         self._own = not isinstance(scheduler, Client)
+        self.address = str(scheduler) if self._own else \
+            str(getattr(scheduler.scheduler, "address", "the Dask scheduler"))
+        self._quiet = _quiet_dask_logs()
         if self._own:
             address = str(scheduler)
             if not re.fullmatch(r"(tcp|tls|ws|wss)://[^\s:/]+:\d{1,5}", address):
@@ -245,6 +249,7 @@ class DaskCluster:
             try:
                 self.client = Client(address, timeout="10s", set_as_default=False)
             except (OSError, TimeoutError, ValueError) as exc:
+                _restore_logs(self._quiet)
                 raise ExecutorError(f"cannot reach the Dask scheduler ({exc}); start one "
                                     "with 'dask scheduler' and workers with 'dask worker "
                                     "ADDRESS'", str(scheduler)) from None
@@ -297,22 +302,68 @@ class DaskCluster:
             for future in completed:
                 keys = futures.pop(future)
                 try:
-                    yield from future.result()
-                except Exception as exc:  # KilledWorker and the like: the study goes on
+                    rows = future.result()
+                except (KeyboardInterrupt, SystemExit, GeneratorExit):
+                    raise
+                except BaseException as exc:  # noqa: BLE001 - dask's cancellations are
+                    # BaseExceptions: every one of them must end here, not as a result
+                    if not _killed_worker(exc):
+                        # the cluster failed, not the design: nothing is recorded for it
+                        # (a row "failed" would never be run again), the study stops
+                        raise self._lost(exc) from None
                     if len(keys) > 1:  # which design it was is not known: one at a time
                         for key in keys:
                             completed.add(submit([key]))
                         continue
-                    yield keys[0], {"metrics": {}, "warnings": [], "seconds": 0.0,
-                                    "status": f"failed: {type(exc).__name__}: {exc}"}
+                    yield keys[0], _died(WORKER_DEATHS)
+                    continue
+                yield from rows
         finally:
             for future in list(futures):
                 if not future.done():
                     future.cancel()
 
+    def _lost(self, exc: BaseException) -> ExecutorError:
+        reason = " ".join(f"{type(exc).__name__}: {exc}".split())[:160]
+        return ExecutorError(f"the Dask cluster failed while the study ran ({reason}); the "
+                             "designs finished so far are kept: start the scheduler and "
+                             "workers again and run the same command to resume",
+                             str(self.address))
+
     def close(self) -> None:
-        if self._own:
-            self.client.close()
+        """Disconnect (a cluster of our own making; a Client passed in stays open)."""
+        try:
+            if self._own:
+                self.client.close(timeout=5)
+        except Exception:  # noqa: BLE001 - a scheduler that went away cannot be told
+            pass
+        finally:
+            _restore_logs(self._quiet)
+
+
+def _killed_worker(exc: BaseException) -> bool:
+    """True for dask's KilledWorker: the design's worker died (allowed-failures) times."""
+    return type(exc).__name__ == "KilledWorker"
+
+
+_DASK_LOGGERS = ("distributed.client", "distributed.comm", "distributed.core",
+                 "distributed.batched", "distributed.utils")
+
+
+def _quiet_dask_logs() -> dict[str, int]:
+    # a lost scheduler makes distributed log tracebacks on stderr while it reconnects;
+    # the study says it in one line instead
+    levels = {}
+    for name in _DASK_LOGGERS:
+        logger = logging.getLogger(name)
+        levels[name] = logger.level
+        logger.setLevel(logging.CRITICAL + 1)
+    return levels
+
+
+def _restore_logs(levels: dict[str, int]) -> None:
+    for name, level in levels.items():
+        logging.getLogger(name).setLevel(level)
 
 
 def open_executor(workers: int | None = None, scheduler: Any = None):
