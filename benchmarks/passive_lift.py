@@ -15,7 +15,9 @@ Tools, bondlift first (the ratio base):
   dominated by the pin compliance (about F/k), not by the solver.
 * bondlift's exact model (ideal pins; coordinate partitioning leaves 2 states, the lift
   angle and one momentum), CVODES Adams at the common tolerance, BDF at the loosest
-  tolerance that meets the 1e-5 m bound, and Adams at a tight tolerance;
+  tolerance that meets the 1e-5 m bound, and Adams at a tight tolerance, each in
+  CasADi's virtual machine and with native code (the right-hand side compiled to C, the
+  default of ``bondlift simulate`` where a compiler is found);
 * the hand-written reduced 1-DOF equation with scipy RK45, at the usual
   tolerance and at the loosest tolerance that is as accurate as bondlift;
 * MuJoCo (tree + ``connect`` loop closures), the default-ish setting and an
@@ -27,12 +29,19 @@ derivation, compilation and equilibrium for bondlift; MJCF build and model
 compilation for MuJoCo; derivation and code generation for Kane; closure
 creation for scipy.  Each tool's first run is checked against the reference
 (raising if it is off) before it is timed.
+
+Work-precision (issue 18): bondlift exact with native code (CVODES Adams and BDF) and
+the scipy peer (RK45 and DOP853) each run at several tolerances; error against wall time
+is drawn into ``benchmarks/passive_lift_work_precision.png`` and, at every error level
+both reach, the ratio of their times (each tool's curve interpolated in log-log) is a
+row ``work-precision ratio at error E``: bondlift's time over the faster scipy method's.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
@@ -70,20 +79,21 @@ def _design_and_holding_force() -> tuple[LiftDesign, float]:
                                        design.links_weight)
 
 
-def _bondlift_exact():
+def _bondlift_exact(jit: bool = False):
     """Build, derive and compile the exact lift (ideal pins); it starts at rest."""
     design, holding = _design_and_holding_force()
     graph = build_lift(design, lift.H0, slider_force=lift.FORCE_FRACTION * holding,
                        formulation="exact")
-    model = compile_system(derive_equations(graph))
+    model = compile_system(derive_equations(graph), jit=jit)
     return model, model.initial_state()
 
 
-def exact_tools(repeats: int) -> list[Measurement]:
+def exact_tools(repeats: int, jit: bool = False) -> list[Measurement]:
     """bondlift's exact lift (ideal pins, partitioned: 2 states), two solvers."""
     started = time.perf_counter()
-    model, initial = _bondlift_exact()
+    model, initial = _bondlift_exact(jit)
     compile_s = time.perf_counter() - started
+    code = "native" if model.native is not None else "virtual machine"
     grid = lift.output_grid()
     measurements = []
     # BDF at the common rtol misses the 1e-5 m bound (1.2e-5 m on the 2-state partitioned
@@ -95,14 +105,115 @@ def exact_tools(repeats: int) -> list[Measurement]:
             return simulate(model, lift.T_END, t_eval=grid, initial=initial, rtol=rtol,
                             atol=atol, method=method)
 
-        label = f"bondlift exact (CVODES {'Adams' if method == 'adams' else 'BDF'} {rtol:.0e})"
+        label = (f"bondlift exact ({code}, CVODES {'Adams' if method == 'adams' else 'BDF'} "
+                 f"{rtol:.0e})")
         _checked(label, run()["platform_height"], 1e-5)
         wall, result = median_time(run, repeats)
         error = _checked(label, result["platform_height"], 1e-5)
         measurements.append(Measurement(WORKLOAD, label, wall, compile_s, error,
-                                        {"states": len(model.state_names),
+                                        {"states": len(model.state_names), "code": code,
                                          "reference": REFERENCE}))
     return measurements
+
+
+WORK_PRECISION_RTOLS = (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
+PLOT = Path(__file__).resolve().parent / f"{WORKLOAD}_work_precision.png"
+
+
+def work_precision(repeats: int) -> tuple[dict[str, list[tuple[float, float]]], dict]:
+    """(error m, wall s) of each tool at every rtol of :data:`WORK_PRECISION_RTOLS`.
+
+    atol = rtol / 100 (the angle and momentum are of order 1). Runs alternate tool by
+    tool at each tolerance, so a change in the machine's load shows in all alike.
+    """
+    model, initial = _bondlift_exact(jit=True)
+    grid = lift.output_grid()
+    runners: dict[str, Callable[[float], Run]] = {}
+    for method, name in (("adams", "Adams"), ("cvodes", "BDF")):
+        code = "native" if model.native is not None else "virtual machine"
+
+        def bondlift_run(rtol, method=method):
+            def once():
+                result = simulate(model, lift.T_END, t_eval=grid, initial=initial, rtol=rtol,
+                                  atol=rtol / 100, method=method)
+                return result.time, result["platform_height"]
+            return once
+
+        runners[f"bondlift exact ({code}, CVODES {name})"] = bondlift_run
+    for method in ("RK45", "DOP853"):
+        runners[f"scipy {method} reduced 1-DOF"] = \
+            lambda rtol, method=method: lift_scipy.build_scipy(rtol, rtol / 100, method)
+    points: dict[str, list[tuple[float, float]]] = {label: [] for label in runners}
+    for rtol in WORK_PRECISION_RTOLS:
+        for label, make in runners.items():
+            run = make(rtol)
+            run()  # warm
+            wall, (_, height) = median_time(run, repeats)
+            points[label].append((lift.max_error(height), wall))
+    return points, {"rtols": WORK_PRECISION_RTOLS, "atol": "rtol / 100"}
+
+
+def _time_at_error(curve: list[tuple[float, float]], error: float) -> float | None:
+    """Wall time of a tool at ``error`` (m), interpolated in log-log; None outside it."""
+    ordered = sorted(curve)
+    errors = np.log([e for e, _ in ordered])
+    if not ordered[0][0] <= error <= ordered[-1][0]:
+        return None
+    return float(np.exp(np.interp(np.log(error), errors, np.log([w for _, w in ordered]))))
+
+
+def matched_ratios(points: dict[str, list[tuple[float, float]]],
+                   levels: tuple[float, ...] = (1e-5, 1e-6, 1e-7, 1e-8)) -> list[dict]:
+    """bondlift's time over the faster scipy method's at each error level both reach."""
+    rows = []
+    for level in levels:
+        times = {label: _time_at_error(curve, level) for label, curve in points.items()}
+        ours = {k: v for k, v in times.items() if k.startswith("bondlift") and v is not None}
+        peers = {k: v for k, v in times.items() if k.startswith("scipy") and v is not None}
+        if ours and peers:
+            best_ours, best_peer = min(ours, key=ours.__getitem__), min(peers,
+                                                                        key=peers.__getitem__)
+            rows.append({"error": level, "bondlift": best_ours, "bondlift_s": ours[best_ours],
+                         "peer": best_peer, "peer_s": peers[best_peer],
+                         "ratio": ours[best_ours] / peers[best_peer]})
+    return rows
+
+
+def plot_work_precision(points: dict[str, list[tuple[float, float]]], path: Path) -> Path:
+    """Error against wall time of every tool, log-log, into ``path`` (PNG)."""
+    from bondlift.reporting.plots import new_figure
+
+    figure = new_figure(6.4, 4.4)
+    axis = figure.subplots()
+    for label, curve in points.items():
+        errors, walls = zip(*curve, strict=True)
+        axis.loglog(np.array(walls) * 1e3, errors, "o-" if "bondlift" in label else "s--",
+                    label=label, lw=1.2, ms=4)
+    axis.set_xlabel("wall time per run (ms, median)")
+    axis.set_ylabel("max |H - H_ref| (m)")
+    axis.set_title("Passive 2-stage lift, 0.5 s fall: work against precision")
+    axis.grid(True, which="both", alpha=0.3)
+    axis.legend(fontsize="small")
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    return path
+
+
+def work_precision_rows(repeats: int) -> list[Measurement]:
+    """The work-precision sweep as rows: every point, then the ratios at matched error."""
+    points, settings = work_precision(repeats)
+    plot = plot_work_precision(points, PLOT)
+    rows = [Measurement(WORKLOAD, f"work-precision {label} (rtol {rtol:.0e})", wall, 0.0,
+                        error, {"rtol": rtol, **settings, "plot": plot.name,
+                                "reference": REFERENCE})
+            for label, curve in points.items()
+            for rtol, (error, wall) in zip(WORK_PRECISION_RTOLS, curve, strict=True)]
+    for ratio in matched_ratios(points):
+        rows.append(Measurement(WORKLOAD, f"work-precision ratio at error {ratio['error']:.0e}",
+                                ratio["bondlift_s"], 0.0, ratio["error"],
+                                {**ratio, "note": "bondlift time / scipy time at the same "
+                                 "error, each curve interpolated in log-log"}))
+    return rows
 
 
 def _bondlift_model():
@@ -194,6 +305,7 @@ def measure(repeats: int = 5) -> list[Measurement]:
     matched = lift_scipy.MATCHED_RTOL, lift_scipy.MATCHED_ATOL
     return [
         *exact_tools(repeats),
+        *exact_tools(repeats, jit=True),
         *bondlift_tools(repeats),
         peer_tool(
             f"scipy RK45 reduced 1-DOF (rtol {lift.RTOL:.0e})",
@@ -227,4 +339,5 @@ def measure(repeats: int = 5) -> list[Measurement]:
             rtol=lift.RTOL,
             atol=lift.ATOL,
         ),
+        *work_precision_rows(repeats),
     ]

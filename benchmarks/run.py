@@ -17,6 +17,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from benchmarks import (  # noqa: E402
+    cli_startup,
     controllers,
     hydraulic_raise,
     paper_scenario,
@@ -35,6 +36,7 @@ WORKLOADS = {
     stiff_chain.WORKLOAD: stiff_chain.measure,
     sweep_throughput.WORKLOAD: sweep_throughput.measure,
     controllers.WORKLOAD: controllers.measure,
+    cli_startup.WORKLOAD: cli_startup.measure,
 }
 
 

@@ -7,28 +7,71 @@ Everything inside bondlift is a plain float in SI base units.
 from __future__ import annotations
 
 import math
+import os
 import re
-from functools import lru_cache
-
-import pint
+import sys
+from functools import cache, lru_cache
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 from bondlift.errors import UnitError
+
+if TYPE_CHECKING:
+    import pint
 
 STANDARD_GRAVITY = 9.80665
 """Standard gravity g_n (m/s^2)."""
 
-_REGISTRY: pint.UnitRegistry = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
-_REGISTRY.define("rpm = revolution / minute")
 
-
+@cache
 def registry() -> pint.UnitRegistry:
-    """The shared pint registry."""
-    return _REGISTRY
+    """The shared pint registry, made on first use.
+
+    pint takes about 0.3 s to import and set up, so it is loaded only when a quantity
+    with units is read (plain numbers are SI and need none). Its parsed unit definitions
+    are cached beside the native code (``$BONDLIFT_CACHE/../pint``, default
+    ``~/.cache/bondlift/pint``).
+    """
+    pint = _import_pint()
+    options = {"autoconvert_offset_to_baseunit": True}
+    folder = _pint_cache()
+    try:
+        made = pint.UnitRegistry(**options, cache_folder=folder) if folder else None
+    except (OSError, ValueError):  # an unusable cache: parse the definitions afresh
+        made = None
+    made = made if made is not None else pint.UnitRegistry(**options)
+    made.define("rpm = revolution / minute")
+    return made
+
+
+def _import_pint():
+    import importlib
+
+    if "pint" in sys.modules or "dask" in sys.modules:
+        return importlib.import_module("pint")
+    # pint.compat imports dask (0.1 s) only to recognise dask arrays, which bondlift never
+    # gives it: hide dask while pint is imported (a module set to None is "not installed")
+    sys.modules["dask"] = None
+    try:
+        return importlib.import_module("pint")
+    finally:
+        if sys.modules.get("dask", ...) is None:
+            del sys.modules["dask"]
+
+
+def _pint_cache() -> Path | None:
+    native = os.environ.get("BONDLIFT_CACHE")
+    folder = (Path(native).parent if native else Path.home() / ".cache" / "bondlift") / "pint"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return None
+    return folder if os.access(folder, os.W_OK) else None
 
 
 @lru_cache(maxsize=1024)
 def _parse(text: str) -> pint.Quantity:
-    return _REGISTRY.Quantity(text)
+    return registry().Quantity(text)
 
 
 MAX_QUANTITY_LENGTH = 200  # characters of a quantity text
@@ -84,6 +127,7 @@ def to_si(value: float | int | str, where: str, dimension: str | None = None) ->
         raise UnitError(f"{_excerpt(value)} is not a quantity bondlift reads: at most "
                         f"{MAX_QUANTITY_LENGTH} characters, unit powers of at most two digits",
                         where)
+    pint = _import_pint()
     try:
         quantity = _parse(value.strip())
     except pint.errors.DimensionalityError as exc:

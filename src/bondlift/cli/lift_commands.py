@@ -21,7 +21,7 @@ from bondlift.io.files import atomic_write, default_output, output_file, output_
 if TYPE_CHECKING:  # heavy modules (numpy, sympy, casadi, pint) load in the commands
     import numpy as np
 
-    from bondlift.cli.progress import SimulationProgress
+    from bondlift.cli.progress import PhaseProgress, SimulationProgress
     from bondlift.scissor.simulation import LiftRun, PreparedLift
     from bondlift.scissor.spec import LiftSpec
 
@@ -124,12 +124,17 @@ def simulate_command(arguments: argparse.Namespace) -> int:
     arguments
         The parsed command line.
     """
+    from bondlift.cli.progress import PhaseProgress
+
     spec, label = lift_source(arguments)
     spec = located(label, lambda: with_command_line(spec, arguments))
     out = output_folder(arguments.out or default_output(spec.name))
-    lift_run, artifacts = simulate_lift(spec, label, out, quiet=arguments.quiet,
-                                        animation=not arguments.no_animation)
-    report = write_report(out, spec, {"run": artifacts})
+    with PhaseProgress(spec.name, spec.scenario.duration, arguments.quiet) as progress:
+        lift_run, artifacts = run_and_write(spec, label, out, quiet=arguments.quiet,
+                                            animation=not arguments.no_animation,
+                                            progress=progress)
+        progress.phase("report")
+        report = write_report(out, spec, {"run": artifacts})
     if not arguments.quiet:
         print_summary(spec.name, lift_run, report)
     return 0
@@ -163,8 +168,9 @@ def with_command_line(spec: LiftSpec, arguments: argparse.Namespace) -> LiftSpec
     return with_overrides(spec, overrides) if overrides else spec
 
 
-def simulate_lift(spec: LiftSpec, label: str, out: Path, *, quiet: bool,
-                  animation: bool = True, name: str = "", figures: bool = True):
+def run_and_write(spec: LiftSpec, label: str, out: Path, *, quiet: bool,
+                  animation: bool = True, name: str = "", figures: bool = True,
+                  progress: PhaseProgress | None = None):
     """Simulate with a progress bar; the library writes the outputs.
 
     Simulate with a progress bar; the library writes the outputs (and, on failure, the
@@ -186,17 +192,26 @@ def simulate_lift(spec: LiftSpec, label: str, out: Path, *, quiet: bool,
         Name of the run, prefixing its files.
     figures
         Also write the figures.
+    progress
+        The command's progress line, showing each phase (build, compile, solve, plots,
+        animation); default a line of its own.
     """
-    from bondlift.cli.progress import SimulationProgress
-    from bondlift.reporting.outputs import simulate_and_write
-    from bondlift.scissor.simulation import prepare
+    from contextlib import nullcontext
 
-    prepared = located(label, lambda: prepare(spec))
-    title = f"simulating {spec.name} {name}".strip()
-    with SimulationProgress(title, spec.scenario.duration, quiet) as progress:
+    from bondlift.cli.progress import PhaseProgress
+    from bondlift.reporting.outputs import simulate_and_write
+    from bondlift.scissor.simulation import build_lift_graph, prepare
+
+    title = f"{spec.name} {name}".strip()
+    with nullcontext(progress) if progress is not None else \
+            PhaseProgress(title, spec.scenario.duration, quiet) as shown:
+        shown.phase("build")
+        graph = located(label, lambda: build_lift_graph(spec))
+        shown.phase("compile")
+        prepared = located(label, lambda: prepare(spec, graph))
         return located(label, lambda: simulate_and_write(
             spec, out, name=name, animation=animation, figures=figures, prepared=prepared,
-            progress=progress))
+            progress=shown, phase=shown.phase))
 
 
 def write_report(out: Path, spec: LiftSpec, runs: dict, **options) -> Path:

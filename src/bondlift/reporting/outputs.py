@@ -12,6 +12,7 @@ reverse), because it draws with matplotlib.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Mapping
 from dataclasses import replace
 from pathlib import Path
@@ -23,7 +24,7 @@ from bondlift.errors import SimulationError
 from bondlift.reporting import drive_plots, lift_plots
 from bondlift.reporting.animation import animate_lift
 from bondlift.reporting.diagram import diagram_figure
-from bondlift.reporting.plots import save_figure
+from bondlift.reporting.plots import save_figures
 from bondlift.scissor.metrics import EN1570_SPEED, UL2344_LOWERING
 from bondlift.scissor.model import joint_connections
 from bondlift.scissor.outputs import Artifacts, write_partial_run, write_run_data
@@ -147,17 +148,15 @@ def write_figures(series: Series, spec: LiftSpec, folder: str | Path, *,
         Role -> PNG path (the SVG beside it), in :data:`FIGURES` order.
     """
     stem = f"{name}_" if name else ""
-    written = {}
-    for role, (_, make) in FIGURES.items():
-        figure = make(series, spec, summary or {})
-        if figure is not None:
-            png, _svg = save_figure(figure, Path(folder) / f"{stem}{role}")
-            written[role] = png
-    return written
+    makers = {f"{stem}{role}": functools.partial(make, series, spec, summary or {})
+              for role, (_, make) in FIGURES.items()}
+    files = save_figures(makers, folder)  # shared among processes: see save_figures
+    return {role: files[f"{stem}{role}"][0] for role in FIGURES if f"{stem}{role}" in files}
 
 
 def write_outputs(run: LiftRun, spec: LiftSpec, folder: str | Path, *, name: str = "",
-                  animation: bool = True) -> Artifacts:
+                  animation: bool = True,
+                  phase: Callable[[str], None] | None = None) -> Artifacts:
     """Write the data files, figures and animation of one lift run.
 
     Parameters
@@ -172,17 +171,24 @@ def write_outputs(run: LiftRun, spec: LiftSpec, folder: str | Path, *, name: str
         Prefix of every file name (``"up"`` writes ``up_timeseries.csv``, ...).
     animation
         Also write the GIF of the mechanism (a few seconds).
+    phase
+        Called with the name of each step as it starts (``"data"``, ``"plots"``,
+        ``"animation"``), for progress.
 
     Returns
     -------
     Artifacts
         Every file written, figures by role.
     """
+    phase = phase or (lambda name: None)
+    phase("data")
     artifacts = write_run_data(run, spec, folder, name=name)
+    phase("plots")
     figures = write_figures(run.plotted, spec, artifacts.folder, summary=run.summary,
                             name=name)
     gif = None
     if animation:
+        phase("animation")
         stem = f"{name}_" if name else ""
         gif = animate_lift(run.series, spec.stages, spec.link.length,
                            artifacts.folder / f"{stem}animation.gif")
@@ -204,6 +210,7 @@ def simulate_and_write(spec: LiftSpec, folder: str | Path, *, name: str = "",
                        animation: bool = True, figures: bool = True,
                        prepared: PreparedLift | None = None,
                        progress: Callable[[float], None] | None = None,
+                       phase: Callable[[str], None] | None = None,
                        ) -> tuple[LiftRun, Artifacts]:
     """Simulate ``spec`` and write its outputs; on failure write what was computed.
 
@@ -220,6 +227,9 @@ def simulate_and_write(spec: LiftSpec, folder: str | Path, *, name: str = "",
         design's); default :func:`~bondlift.scissor.simulation.prepare` of ``spec``.
     progress
         Called with the simulated time reached (s).
+    phase
+        Called with the name of each step as it starts (``"solve"``, then as for
+        :func:`write_outputs`), for progress.
 
     Raises
     ------
@@ -228,11 +238,16 @@ def simulate_and_write(spec: LiftSpec, folder: str | Path, *, name: str = "",
         are written first.
     """
     prepared = prepared if prepared is not None else prepare(spec)
+    if phase is not None:
+        phase("solve")
     try:
         lift_run = run(prepared, progress=progress)
     except SimulationError as error:
         write_partial_run(getattr(error, "partial_run", None), spec, folder, name=name)
         raise
     if not figures:
+        if phase is not None:
+            phase("data")
         return lift_run, write_run_data(lift_run, spec, folder, name=name)
-    return lift_run, write_outputs(lift_run, spec, folder, name=name, animation=animation)
+    return lift_run, write_outputs(lift_run, spec, folder, name=name, animation=animation,
+                                   phase=phase)

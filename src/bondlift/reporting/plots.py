@@ -7,8 +7,10 @@ pyplot backend of the program that imports it.
 
 from __future__ import annotations
 
+import multiprocessing
+import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -96,3 +98,118 @@ def _release(figure: Figure) -> None:
     pyplot = sys.modules.get("matplotlib.pyplot")
     if pyplot is not None:
         pyplot.close(figure)
+
+
+FigureMakers = Mapping[str, Callable[[], "Figure | None"]]
+MAX_FIGURE_PROCESSES = 4  # processes drawing the figures of one run at the most
+
+
+def figure_processes() -> int:
+    """How many processes draw a run's figures: one per processor this process may use.
+
+    At most :data:`MAX_FIGURE_PROCESSES`; 1 (this process alone) where processes cannot
+    be forked. ``BONDLIFT_FIGURE_PROCESSES`` overrides it (1 draws in this process only).
+    """
+    given = os.environ.get("BONDLIFT_FIGURE_PROCESSES", "").strip()
+    if given.isdigit() and int(given) >= 1:
+        return min(int(given), MAX_FIGURE_PROCESSES)
+    if sys.platform != "linux" or "fork" not in multiprocessing.get_all_start_methods():
+        return 1
+    return max(1, min(len(os.sched_getaffinity(0)), MAX_FIGURE_PROCESSES))
+
+
+def save_figures(makers: FigureMakers, folder: str | Path, *,
+                 formats: Sequence[str] = ("png", "svg"),
+                 processes: int | None = None) -> dict[str, list[Path]]:
+    """Make and save every figure of ``makers``, drawn by several processes at once.
+
+    A figure takes 0.1-0.5 s to lay out and render, nearly all of it in matplotlib's
+    Python code, so the figures of a run are shared among forked processes (each takes
+    the next figure not yet taken) rather than drawn one after another. The files are
+    the same as :func:`save_figure` of each figure in turn writes; a process that fails
+    leaves its figures to this one, which draws them itself.
+
+    Parameters
+    ----------
+    makers
+        Name -> a function of no arguments returning the figure, or ``None`` where the
+        figure does not apply.
+    folder
+        Folder of the files, ``<folder>/<name>.<format>``.
+    formats
+        File formats, as for :func:`save_figure`.
+    processes
+        Processes drawing, this one included; default :func:`figure_processes`.
+
+    Returns
+    -------
+    dict
+        Name -> its files (in the order of ``formats``), for the figures that apply, in
+        the order of ``makers``.
+    """
+    names = list(makers)
+    count = min(processes or figure_processes(), len(names))
+    folder = Path(folder)
+    if count <= 1:
+        return _save_in_turn(makers, names, folder, formats)
+    context = multiprocessing.get_context("fork")
+    taken = context.Value("i", 0)  # index of the next figure nobody has taken yet
+    done = context.SimpleQueue()  # (name, made) from the helpers
+    helpers = [context.Process(target=_helper, args=(makers, names, folder, formats, taken,
+                                                     done), daemon=True)
+               for _ in range(count - 1)]
+    for helper in helpers:
+        helper.start()
+    made = _draw_taken(makers, names, folder, formats, taken, None)
+    for helper in helpers:
+        helper.join()
+    while not done.empty():
+        name, applies = done.get()
+        made[name] = applies
+    missing = [name for name in names if name not in made]  # a helper failed: draw here
+    written = _save_in_turn(makers, missing, folder, formats)
+    return {name: written[name] if name in written else
+            [folder / f"{name}.{extension}" for extension in formats]
+            for name in names if made.get(name) or name in written}
+
+
+def _helper(makers: FigureMakers, names: list[str], folder: Path, formats: Sequence[str],
+            taken, done) -> None:
+    # a forked helper leaves at once, without the parent's atexit handlers and without
+    # flushing (or printing to) streams whose locks a thread of the parent may have held
+    # when it was forked; the parent draws whatever it did not report
+    code = 1
+    try:
+        _draw_taken(makers, names, folder, formats, taken, done)
+        code = 0
+    finally:
+        os._exit(code)
+
+
+def _draw_taken(makers: FigureMakers, names: list[str], folder: Path,
+                formats: Sequence[str], taken, done) -> dict[str, bool]:
+    # draw the next figure nobody has taken until none is left; a helper reports each
+    made: dict[str, bool] = {}
+    while True:
+        with taken.get_lock():
+            index = taken.value
+            taken.value += 1
+        if index >= len(names):
+            return made
+        name = names[index]
+        figure = makers[name]()
+        if figure is not None:
+            save_figure(figure, folder / name, formats)
+        made[name] = figure is not None
+        if done is not None:
+            done.put((name, made[name]))
+
+
+def _save_in_turn(makers: FigureMakers, names: list[str], folder: Path,
+                  formats: Sequence[str]) -> dict[str, list[Path]]:
+    written = {}
+    for name in names:
+        figure = makers[name]()
+        if figure is not None:
+            written[name] = save_figure(figure, folder / name, formats)
+    return written

@@ -1,0 +1,61 @@
+"""save_figures: a run's figures shared among forked processes, the same files as in turn."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+from bondlift.reporting.plots import figure_processes, new_figure, save_figures
+
+
+def line_figure(slope: float):
+    figure = new_figure(3, 2)
+    axis = figure.subplots()
+    axis.plot(np.linspace(0, 1, 50), slope * np.linspace(0, 1, 50))
+    axis.set_title(f"slope {slope:g}")
+    return figure
+
+
+def makers():
+    return {"a": lambda: line_figure(1.0), "none": lambda: None,
+            "b": lambda: line_figure(2.0), "c": lambda: line_figure(3.0)}
+
+
+@pytest.mark.parametrize("processes", [1, 2, 3])
+def test_every_figure_that_applies_is_written_in_order(tmp_path, processes):
+    files = save_figures(makers(), tmp_path, processes=processes)
+    assert list(files) == ["a", "b", "c"]
+    for name, paths in files.items():
+        assert paths == [tmp_path / f"{name}.png", tmp_path / f"{name}.svg"]
+        assert all(path.stat().st_size > 1000 for path in paths)
+    assert not (tmp_path / "none.png").exists()
+
+
+def test_png_files_are_the_same_drawn_by_helpers_or_in_turn(tmp_path):
+    serial = save_figures(makers(), tmp_path / "serial", formats=("png",), processes=1)
+    shared = save_figures(makers(), tmp_path / "shared", formats=("png",), processes=2)
+    for name in serial:
+        assert serial[name][0].read_bytes() == shared[name][0].read_bytes(), name
+
+
+def test_figures_a_failed_helper_took_are_drawn_by_the_caller(tmp_path):
+    parent = os.getpid()
+
+    def only_here():
+        if os.getpid() != parent:
+            raise RuntimeError("a helper failing")
+        return line_figure(4.0)
+
+    files = save_figures({"x": only_here, "y": only_here, "z": only_here}, tmp_path,
+                         formats=("png",), processes=3)
+    assert sorted(files) == ["x", "y", "z"]
+    assert all(paths[0].exists() for paths in files.values())
+
+
+def test_the_environment_sets_the_number_of_processes(monkeypatch):
+    monkeypatch.setenv("BONDLIFT_FIGURE_PROCESSES", "1")
+    assert figure_processes() == 1
+    monkeypatch.setenv("BONDLIFT_FIGURE_PROCESSES", "99")
+    assert figure_processes() == 4
