@@ -88,7 +88,8 @@ def test_the_description_declares_parameters_inputs_outputs_and_states(lift):
     assert states == model.state_names
     for name, value in zip(model.state_names, prepared.initial_state, strict=True):
         assert float(variables[name].start) == pytest.approx(value, rel=1e-15, abs=1e-300)
-    assert description.numberOfEventIndicators == 1  # the reference step
+    # the reference step, then the stops 2 deg from flat and from vertical
+    assert description.numberOfEventIndicators == 3
     assert description.modelExchange and description.coSimulation
     assert "bondlift" in description.generationTool
 
@@ -147,6 +148,25 @@ def test_the_payload_input_is_the_linearisation_s_extra_platform_mass(lift):
     result = simulate(path, "ModelExchange", relative_tolerance=1e-10,
                       start_values={"input.payload_force": force}, output=["platform_height"])
     assert np.abs(result["platform_height"] - expected["platform_height"]).max() < 1e-6
+
+
+def test_the_run_ends_where_bondlift_stops_near_the_flat_configuration(lift):
+    from bondlift.errors import SimulationError
+    from bondlift.scissor.simulation import run
+
+    prepared, path, _ = lift
+    down = {"initial_height": 0.5, "target_height": 0.1}  # below 2 deg from flat
+    with pytest.raises(SimulationError, match="flat") as stopped:
+        run(prepared, parameters=down, rtol=1e-10, atol=1e-12)
+    stop = stopped.value.partial.time[-1]
+    exchange = simulate(path, "ModelExchange", stop=10.0, relative_tolerance=1e-10,
+                        start_values=down, output=["link_angle"])
+    assert exchange["time"][-1] == pytest.approx(stop, abs=1e-6)
+    assert math.degrees(exchange["link_angle"][-1]) == pytest.approx(2.0, abs=1e-6)
+    # co-simulation ends within the communication step that crossed it
+    cosimulation = simulate(path, "CoSimulation", stop=10.0, start_values=down,
+                            output=["link_angle"])
+    assert stop <= cosimulation["time"][-1] < stop + STEP + 1e-9
 
 
 def test_the_parasitic_lift_co_simulates_its_stiff_pins(tmp_path):

@@ -13,7 +13,10 @@ Gauss-Newton on the equilibrium's free states until the balanced rates vanish. T
 event indicators are the model's switching functions of time alone (a reference step,
 a timed load): model exchange restarts the importer's integrator there; co-simulation
 steps exactly to them, as bondlift restarts CVODES. Switches that depend on the state
-(limiters) are stepped over by the error control, as in bondlift.
+(limiters) are stepped over by the error control, as in bondlift. Stop events (a lift
+near its singular configuration) follow as indicators: model exchange terminates at the
+event, co-simulation at the end of the internal step that crossed it (``fmi2Discard``,
+``fmi2Terminated`` true).
 """
 
 from __future__ import annotations
@@ -56,7 +59,7 @@ typedef struct {
     double work[NXA * NXA + 8 * NXA];
     int pivot[NXA];
     double r[NBA], jr[NBA * NFA], step[NFA], lwork[NBA * NFA + NBA + NFA];
-    double sw0[NZA], sw1[NZA];
+    double sw0[NZA], sw1[NZA], zprev[NZA];
     long steps, rejected;
 } Instance;
 
@@ -66,6 +69,8 @@ static const int FREE[NFA] = FREE_STATES;
 static const double P_MIN[NPA] = P_MINIMA;
 static const int P_MIN_STRICT[NPA] = P_MINIMA_STRICT;
 static const char *P_NAMES[NPA] = P_NAME_LIST;
+static const int STOP_DIRECTION[MAX(NSTOP, 1)] = STOP_DIRECTIONS;
+static const char *STOP_NAME[MAX(NSTOP, 1)] = STOP_NAMES;
 
 static void say(Instance *m, fmi2Status status, const char *category, const char *format,
                 ...) {
@@ -106,6 +111,24 @@ static void refresh(Instance *m) {
     call(m, bl_out, m->t, m->x, m->y, NULL);
     if (NZ) call(m, bl_ind, m->t, m->x, m->z, NULL);
     m->dirty = 0;
+}
+
+/* whether a stop event's indicator crossed zero (in its direction) since the last check,
+   where z holds every indicator; the last values are kept for the next check */
+static int stop_crossed(Instance *m, const double *z) {
+    int crossed = 0;
+    for (int k = 0; k < NSTOP; ++k) {
+        int i = NZ_SWITCH + k, direction = STOP_DIRECTION[k];
+        double before = m->zprev[i], now = z[i];
+        if (!crossed && ((before > 0 && now <= 0 && direction <= 0) ||
+                         (before < 0 && now >= 0 && direction >= 0))) {
+            say(m, fmi2Warning, "logEvents", "stop event '%s' at t = %g: the run ends here "
+                "(as bondlift stops it)", STOP_NAME[k], m->t);
+            crossed = 1;
+        }
+        m->zprev[i] = now;
+    }
+    return crossed;
 }
 
 /* ---------------------------------------------------------------- initialisation */
@@ -159,6 +182,7 @@ static int initialize(Instance *m) {
     if (NF && equilibrate(m)) return 1;
     m->dirty = 1;
     refresh(m);
+    memcpy(m->zprev, m->z, sizeof m->zprev);
     for (int i = 0; i < NX; ++i)
         if (!isfinite(m->dx[i])) {
             say(m, fmi2Error, "logStatusError", "the rates are not finite at the start");
@@ -233,6 +257,14 @@ static fmi2Status integrate(Instance *m, double t_end) {
             if (error <= 1.0) {
                 memcpy(m->x, m->y1, sizeof(double) * NX);
                 m->t = target;
+                if (NSTOP) {
+                    call(m, bl_ind, m->t, m->x, m->sw1, NULL);
+                    if (stop_crossed(m, m->sw1)) {
+                        m->terminated = 1;
+                        m->dirty = 1;
+                        return fmi2Discard;
+                    }
+                }
                 /* after a time switch the rates jump: estimate a first step again */
                 double proposed = size * factor;
                 if (truncated && !found) proposed = fmax(proposed, h);
@@ -462,9 +494,11 @@ FMI2_EXPORT fmi2Status fmi2EnterEventMode(fmi2Component c) {
 
 FMI2_EXPORT fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
     INSTANCE;
-    /* the switches change no discrete state: the importer only restarts its integrator */
+    /* the switches change no discrete state: the importer only restarts its integrator;
+       a stop event ends the run */
+    refresh(m);
     info->newDiscreteStatesNeeded = fmi2False;
-    info->terminateSimulation = fmi2False;
+    info->terminateSimulation = NSTOP && stop_crossed(m, m->z);
     info->nominalsOfContinuousStatesChanged = fmi2False;
     info->valuesOfContinuousStatesChanged = fmi2False;
     info->nextEventTimeDefined = fmi2False;
@@ -483,7 +517,8 @@ FMI2_EXPORT fmi2Status fmi2CompletedIntegratorStep(fmi2Component c,
     INSTANCE;
     (void)noSetFMUStatePriorToCurrentPoint;
     *enterEventMode = fmi2False;
-    *terminateSimulation = fmi2False;
+    refresh(m);
+    *terminateSimulation = NSTOP && stop_crossed(m, m->z);
     return fmi2OK;
 }
 

@@ -169,7 +169,11 @@ def configuration(exported: ExportedModel, functions: ModelFunctions, guid: str)
         "MODEL_GUID": _string(guid),
         "NX": len(model.state_names), "NP": len(model.parameter_names),
         "NU": len(exported.inputs), "NY": len(functions.outputs),
-        "NZ": functions.switches, "NZ_SWITCH": functions.switches,
+        "NZ": functions.switches + len(functions.stops), "NZ_SWITCH": functions.switches,
+        "NSTOP": len(functions.stops),
+        "STOP_DIRECTIONS": "{" + ", ".join(str(d) for d in functions.stops or (0,)) + "}",
+        "STOP_NAMES": "{" + ", ".join(_string(e.name) for e in exported.stops or ()) + "}"
+        if exported.stops else '{""}',
         "NB": functions.balanced, "NF": len(functions.free),
         "HAS_X0": int(model.initial_state_function is not None),
         "SZ_ARG": max(4, *work[0]), "SZ_RES": max(2, *work[1]),

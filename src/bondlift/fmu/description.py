@@ -137,7 +137,8 @@ def _root(exported: ExportedModel, guid: str, functions: ModelFunctions,
         "fmiModelDescription", fmiVersion="2.0", modelName=exported.name, guid=guid,
         description=exported.description or f"bondlift model {exported.name}",
         generationTool=f"bondlift {version}", version=version,
-        variableNamingConvention="flat", numberOfEventIndicators=str(functions.switches))
+        variableNamingConvention="flat",
+        numberOfEventIndicators=str(functions.switches + len(functions.stops)))
     common = {"modelIdentifier": exported.identifier, "canGetAndSetFMUstate": "false",
               "canSerializeFMUstate": "false", "providesDirectionalDerivative": "false"}
     exchange = ElementTree.SubElement(root, "ModelExchange", {

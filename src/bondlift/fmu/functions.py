@@ -33,11 +33,16 @@ class ModelFunctions:
     functions
         ``bl_rhs`` (rates), ``bl_jac`` (their Jacobian in x, dense, and in t),
         ``bl_out`` (outputs), ``bl_x0`` (the model's initial state), ``bl_eq`` (balanced rates
-        and their Jacobian in the free states) and ``bl_ind`` (event indicators).
+        and their Jacobian in the free states) and ``bl_ind`` (event indicators: the
+        switching functions of time alone, then the stop events).
     outputs
         Names of the outputs ``bl_out`` returns (those that are not states).
     switches
-        Number of event indicators (the switching functions of time alone).
+        Number of event indicators that are switching functions of time alone (the
+        first ones); the stop events follow.
+    stops
+        Direction of each stop event's indicator (``-1`` falling, ``+1`` rising, ``0``
+        both).
     free
         Indices of the equilibrium's free states.
     balanced
@@ -47,6 +52,7 @@ class ModelFunctions:
     functions: tuple[ca.Function, ...]
     outputs: tuple[str, ...]
     switches: int
+    stops: tuple[int, ...]
     free: tuple[int, ...]
     balanced: int
 
@@ -102,7 +108,10 @@ def model_functions(exported: ExportedModel) -> ModelFunctions:
     jacobian = ca.jacobian(residual, x)[:, list(free)] if balanced and free else \
         ca.SX(len(balanced), len(free))
     switching = model.switching_function
-    indicators = switching(t, moved) if switching is not None else ca.SX(0, 1)
+    switches = switching(t, moved) if switching is not None else ca.SX(0, 1)
+    stops = model.event_function(exported.stops)(t, x, moved) if exported.stops \
+        else ca.SX(0, 1)
+    indicators = ca.vertcat(switches, stops)
     functions = (
         function("bl_rhs", [rates]),
         function("bl_jac", [ca.jacobian(rates, x), ca.jacobian(rates, t)]),
@@ -111,7 +120,8 @@ def model_functions(exported: ExportedModel) -> ModelFunctions:
         function("bl_eq", [residual, jacobian]),
         function("bl_ind", [indicators]),
     )
-    return ModelFunctions(functions, listed, int(indicators.numel()), free, len(balanced))
+    return ModelFunctions(functions, listed, int(switches.numel()),
+                          tuple(e.direction for e in exported.stops), free, len(balanced))
 
 
 def _equilibrium_rows(exported: ExportedModel, moved: ca.SX,

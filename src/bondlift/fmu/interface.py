@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bondlift.errors import ModelError
-from bondlift.numerics.compiled import CompiledModel
+from bondlift.numerics.compiled import CompiledModel, StopEvent
 from bondlift.numerics.linear import LinearInput
 
 INPUT_PREFIX = "input."
@@ -96,6 +96,9 @@ class ExportedModel:
         Unit (pint text, SI) of parameters, outputs and inputs, by name.
     descriptions
         Meaning of parameters, outputs and inputs, by name.
+    stops
+        Events that end the run (a lift's approach to its singular flat or vertical
+        configuration): the FMU terminates there, as bondlift stops.
     """
 
     name: str
@@ -109,6 +112,7 @@ class ExportedModel:
     equilibrium: Equilibrium | None = None
     units: Mapping[str, str] = field(default_factory=dict)
     descriptions: Mapping[str, str] = field(default_factory=dict)
+    stops: tuple[StopEvent, ...] = ()
 
     def __post_init__(self) -> None:
         model, where = self.model, f"FMU of {self.name!r}"

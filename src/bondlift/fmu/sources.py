@@ -36,6 +36,7 @@ from bondlift.scissor.simulation import (
     ACTUATOR_COLUMNS,
     HYDRAULIC_COLUMNS,
     SERIES_COLUMNS,
+    SINGULAR_STOPS,
     PreparedLift,
     pin_force_columns,
     prepare,
@@ -76,7 +77,7 @@ def lift_model(lift: LiftSpec | PreparedLift) -> ExportedModel:
         start_state=prepared.initial_state,
         equilibrium=Equilibrium(tuple(free), tuple(balanced), EQUILIBRIUM_TIME,
                                 dict(prepared.hold_parameters)),
-        units=units, descriptions=meanings)
+        units=units, descriptions=meanings, stops=SINGULAR_STOPS)
 
 
 def lift_columns(spec: LiftSpec) -> list[str]:
