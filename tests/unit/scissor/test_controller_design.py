@@ -40,8 +40,9 @@ def variants(paper):
     return design.controller_variants(paper, jit=False)
 
 
-def _poles(spec, height):
-    prepared = prepare(spec, jit=False)
+def _poles(spec, height, compiled=None):
+    """Poles of ``spec`` linearised at rest; ``compiled``: a lift of its structure to reuse."""
+    prepared = prepare(spec, jit=False) if compiled is None else compiled.for_design(spec)
     return design.closed_loop_poles(
         linearize_lift(prepared, height=height, outputs=("platform_height",)).A)
 
@@ -77,7 +78,7 @@ def test_state_feedback_places_its_poles_on_the_nonlinear_lift(paper, open_lift)
     plant = design.plant_at(open_lift, 5.0)
     wanted = [-0.5 + 0.3j, -0.5 - 0.3j, -100.0 + 700.0j, -100.0 - 700.0j]
     gains = design.design_state_feedback(plant, wanted)
-    poles = _poles(with_overrides(paper, gains.overrides()), 5.0)
+    poles = _poles(with_overrides(paper, gains.overrides()), 5.0, open_lift)
     assert len(poles) == 4
     # linearising the compiled lift: exact Jacobians, so round-off in the eigenvalues only
     assert _deviation(poles, wanted) < 1e-6
@@ -86,7 +87,7 @@ def test_state_feedback_places_its_poles_on_the_nonlinear_lift(paper, open_lift)
 def test_lqr_design_is_stable_and_consistent(paper, open_lift):
     plant = design.plant_at(open_lift, 5.0)
     gains = design.design_state_feedback(plant, weights=[1e2, 1.0, 1e-4, 1.0])
-    poles = _poles(with_overrides(paper, gains.overrides()), 5.0)
+    poles = _poles(with_overrides(paper, gains.overrides()), 5.0, open_lift)
     assert np.all(poles.real < 0)
     assert _deviation(poles, gains.poles) < 1e-6
 
