@@ -159,3 +159,18 @@ def test_a_runaway_run_is_stopped_by_the_time_limit_and_the_next_one_runs():
         assert math.isclose(again.json()["series"]["time"][-1], 2.0)
     finally:
         explorer.close()
+
+
+def test_a_drag_run_leaves_out_only_the_structural_envelopes(client):
+    full = client.post("/api/simulate", json={"overrides": {**DESIGN, "link.mass": "47 kg"}})
+    quick = client.post("/api/simulate", json={"overrides": {**DESIGN, "link.mass": "48 kg"},
+                                               "structure": False})
+    again = client.post("/api/simulate", json={"overrides": {**DESIGN, "link.mass": "48 kg"}})
+    assert full.status_code == quick.status_code == again.status_code == 200
+    quick_body, again_body = quick.json(), again.json()
+    assert "structure" not in quick_body["summary"] and "structure" in again_body["summary"]
+    assert quick_body["series"] == again_body["series"]
+    solver = ("solver",)  # wall times differ
+    assert {k: v for k, v in quick_body["summary"].items() if k not in solver} == \
+        {k: v for k, v in again_body["summary"].items() if k not in (*solver, "structure")}
+    assert client.post("/api/simulate", json={"structure": "no"}).status_code == 400

@@ -13,8 +13,9 @@ Routes
 ``GET /api/controls``
     The controls of the base lift (:func:`~bondlift.explorer.controls.controls`).
 ``POST /api/simulate``
-    ``{"overrides": {"link.length": "4.3 m"}, "max_points": 800}`` -> ``{"series",
-    "summary", "warnings", ...}`` (:meth:`~bondlift.explorer.session.ExplorerSession.simulate`).
+    ``{"overrides": {"link.length": "4.3 m"}, "max_points": 800, "structure": true}`` ->
+    ``{"series", "summary", "warnings", ...}``
+    (:meth:`~bondlift.explorer.session.ExplorerSession.simulate`).
 ``POST /api/sizing``
     ``{"overrides": {...}, "lengths": [3, 3.5, 4]}`` -> peak torque against link length.
 
@@ -175,7 +176,7 @@ def create_app(session: ExplorerSession) -> Starlette:
 
     async def simulate(request: Request) -> Response:
         return await api(request, lambda data: _JSON(session.simulate(
-            data.get("overrides"), data.get("max_points"))))
+            data.get("overrides"), data.get("max_points"), data.get("structure", True))))
 
     async def sizing(request: Request) -> Response:
         return await api(request, lambda data: _JSON(session.sizing(

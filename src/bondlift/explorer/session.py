@@ -215,7 +215,7 @@ class ExplorerSession:
         if not self.worker.alive:
             self.worker.start()
         self.current = base
-        self._runs: OrderedDict[LiftSpec, dict[str, Any]] = OrderedDict()
+        self._runs: OrderedDict[tuple[LiftSpec, bool], dict[str, Any]] = OrderedDict()
         self._lock = threading.Lock()
 
     def close(self) -> None:
@@ -261,26 +261,37 @@ class ExplorerSession:
         return controls(self.base)
 
     # ------------------------------------------------------------ runs
-    def run(self, spec: LiftSpec) -> dict[str, Any]:
+    def run(self, spec: LiftSpec, structure: bool = True) -> dict[str, Any]:
         """The worker's answer for ``spec`` (kept for :data:`CACHED_RUNS` designs).
 
         Parameters
         ----------
         spec
             The design.
+        structure
+            With the summary's structural envelopes (a kept full run also answers a
+            request without them).
         """
+        answer = None
         with self._lock:
-            if spec in self._runs:
-                self._runs.move_to_end(spec)
-                return self._runs[spec]
-        answer = self.worker.simulate(spec)
-        with self._lock:
-            self._runs[spec] = answer
-            while len(self._runs) > CACHED_RUNS:
-                self._runs.popitem(last=False)
-        return answer
+            for key in ((spec, True), (spec, structure)):
+                if key in self._runs:
+                    self._runs.move_to_end(key)
+                    answer = self._runs[key]
+                    break
+        if answer is None:
+            answer = self.worker.simulate(spec, structure)
+            with self._lock:
+                self._runs[(spec, structure)] = answer
+                while len(self._runs) > CACHED_RUNS:
+                    self._runs.popitem(last=False)
+        if structure or "structure" not in answer["summary"]:
+            return answer
+        return {**answer, "summary": {k: v for k, v in answer["summary"].items()
+                                      if k != "structure"}}
 
-    def simulate(self, overrides: Any, max_points: Any = None) -> dict[str, Any]:
+    def simulate(self, overrides: Any, max_points: Any = None, structure: Any = True,
+                 ) -> dict[str, Any]:
         """The answer of ``POST /api/simulate``.
 
         Parameters
@@ -290,6 +301,10 @@ class ExplorerSession:
         max_points
             Most rows of the series to send (every k-th output point, the last kept);
             ``None`` sends every row of ``timeseries.csv``.
+        structure
+            ``False`` leaves out the summary's pin-force and link-load envelopes
+            (``structure``; the page's choice while a slider is dragged: about half the
+            time); every other number is the same.
 
         Returns
         -------
@@ -309,9 +324,11 @@ class ExplorerSession:
         """
         started = time.perf_counter()
         limit = _max_points(max_points)
+        if not isinstance(structure, bool):
+            raise ModelError(f"must be true or false, got {structure!r}", "structure")
         spec = self.design(overrides)
         try:
-            answer = self.run(spec)
+            answer = self.run(spec, structure)
         except BondliftError as exc:
             partial = getattr(exc, "partial_run", None)
             located = exc.located(self.label)

@@ -80,12 +80,33 @@ def _prepared(spec: LiftSpec) -> Any:
         return prepare(spec, jit=native.wanted(True))
 
 
-def _simulate(spec: LiftSpec, connection: Connection) -> dict[str, Any]:
+def every_column(spec: LiftSpec) -> list[str]:
+    """Every time-series column a lift of ``spec``'s kind can have (a superset of its own).
+
+    Parameters
+    ----------
+    spec
+        The lift.
+    """
+    from bondlift.scissor.simulation import (
+        ACTUATOR_COLUMNS,
+        HYDRAULIC_COLUMNS,
+        SERIES_COLUMNS,
+        pin_force_columns,
+    )
+
+    return [*SERIES_COLUMNS, *ACTUATOR_COLUMNS, *HYDRAULIC_COLUMNS,
+            *pin_force_columns(spec.stages, spec.scenario.formulation)]
+
+
+def _simulate(spec: LiftSpec, structure: bool, connection: Connection) -> dict[str, Any]:
     from bondlift.scissor.simulation import run
 
     prepared = _prepared(spec)
     connection.send(("running",))
-    return run_answer(spec, run(prepared))
+    # naming the columns (all of them) skips only the structural envelopes of the summary
+    lift_run = run(prepared) if structure else run(prepared, columns=every_column(spec))
+    return run_answer(spec, lift_run)
 
 
 def _sizing(spec: LiftSpec, lengths: Sequence[float], connection: Connection) -> list[dict]:
@@ -116,7 +137,7 @@ def _serve(connection: Connection) -> None:
                 connection.send(("running",))
                 answer: Any = None
             elif kind == "simulate":
-                answer = _simulate(spec, connection)
+                answer = _simulate(spec, options.get("structure", True), connection)
             else:
                 answer = _sizing(spec, options["lengths"], connection)
             connection.send(("done", answer))
@@ -210,13 +231,17 @@ class SimulationWorker:
         return self._process is not None and self._process.poll() is None
 
     # ------------------------------------------------------------ requests
-    def simulate(self, spec: LiftSpec) -> dict[str, Any]:
+    def simulate(self, spec: LiftSpec, structure: bool = True) -> dict[str, Any]:
         """Run ``spec`` as ``bondlift simulate`` does.
 
         Parameters
         ----------
         spec
             The lift.
+        structure
+            Also the summary's pin-force and link-load envelopes (``structure``, about
+            half the run's time); without them the series and every other number are
+            the same.
 
         Returns
         -------
@@ -233,7 +258,7 @@ class SimulationWorker:
         BondliftError
             The design cannot be built (no static equilibrium, ...).
         """
-        return self._call("simulate", spec, {}, self.time_limit)
+        return self._call("simulate", spec, {"structure": bool(structure)}, self.time_limit)
 
     def sizing(self, spec: LiftSpec, lengths: Sequence[float]) -> list[dict]:
         """Peak and RMS motor torque of ``spec`` at each link length.

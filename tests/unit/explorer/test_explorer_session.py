@@ -134,3 +134,16 @@ def test_mechanism_actuator_ends_follow_the_link_angle():
 def test_the_server_listens_on_the_loopback_address_only():
     assert HOST == "127.0.0.1"
     assert server_config(object(), 8050).host == "127.0.0.1"
+
+
+def test_the_pages_script_parses():
+    import shutil
+    import subprocess
+    from importlib import resources
+
+    node = shutil.which("node")
+    if node is None:
+        pytest.skip("no node on PATH to check the script's syntax")
+    script = resources.files("bondlift.explorer") / "static" / "explorer.js"
+    checked = subprocess.run([node, "--check", str(script)], capture_output=True, text=True)
+    assert checked.returncode == 0, checked.stderr

@@ -3,7 +3,8 @@
 // a lift file's value is; the page never computes physics, it only draws the answers.
 "use strict";
 
-const MAX_POINTS = 600;           // rows of the series drawn (every k-th output point)
+const MAX_POINTS = 800;           // rows of the series drawn (every k-th output point)
+const DRAG_POINTS = 300;          // ... while a slider is dragged
 const state = {
   controls: [], overrides: {}, inFlight: false, pending: false, last: null, frame: 0,
   playing: false, stats: {requests: 0, drawn: 0, lastMs: null, serverMs: null, errors: 0},
@@ -91,11 +92,12 @@ function controlElement(c) {
   text.type = "text"; text.name = c.key; text.spellcheck = false;
   text.value = c.value === null ? "" : quantityText(c.value, c.unit);
   text.placeholder = c.value === null ? `none (e.g. ${c.example})` : "";
-  slider.addEventListener("input", () => {
+  slider.addEventListener("input", () => {   // dragging: quick runs, no pin-force envelopes
     const value = sliderToValue(c, Number(slider.value));
     text.value = quantityText(value, c.unit);
-    setOverride(c, text.value);
+    setOverride(c, text.value, false);
   });
+  slider.addEventListener("change", () => schedule(true));  // released: the complete run
   text.addEventListener("change", () => {
     let given = text.value.trim();
     if (given === "") { delete state.overrides[c.key]; row.classList.remove("changed"); schedule(); return; }
@@ -110,21 +112,24 @@ function controlElement(c) {
   return row;
 }
 
-function setOverride(c, value) {
+function setOverride(c, value, complete = true) {
   state.overrides[c.key] = value;
   const row = document.querySelector(`.control[data-key="${c.key}"]`);
   if (row) row.classList.add("changed");
-  schedule();
+  schedule(complete);
 }
 
 // ------------------------------------------------------------------ requests
-function schedule() {
-  // while a run is in flight only the latest design waits: dragging never queues runs
+function schedule(complete = true) {
+  // while a run is in flight only the latest design waits: dragging never queues runs;
+  // a complete run (with the summary's pin-force envelopes) asked for meanwhile wins
+  state.complete = state.pending ? state.complete || complete : complete;
   if (state.inFlight) { state.pending = true; return; }
   simulate();
 }
 
 async function simulate() {
+  const complete = state.complete !== false;
   state.inFlight = true; state.pending = false;
   const started = performance.now();
   setStatus("busy", "simulating...");
@@ -133,19 +138,22 @@ async function simulate() {
   try {
     response = await fetch("/api/simulate", {
       method: "POST", headers: {"Content-Type": "application/json"},
-      body: JSON.stringify({overrides: state.overrides, max_points: MAX_POINTS}),
+      body: JSON.stringify({overrides: state.overrides, max_points: complete ? MAX_POINTS : DRAG_POINTS,
+        structure: complete}),
     });
     body = await response.json();
   } catch (error) {
     body = {error: `no answer from the explorer (${error}); is 'bondlift explore' still running?`};
     response = {ok: false, status: 0};
   }
+  const answered = performance.now();
   if (response.ok) {
     state.last = body;
     showError(null);
-    draw(body);
+    draw(body, complete);
     const elapsed = performance.now() - started;
     state.stats.drawn += 1; state.stats.lastMs = elapsed; state.stats.serverMs = body.seconds * 1000;
+    state.stats.fetchMs = answered - started; state.stats.drawMs = performance.now() - answered;
     setStatus("ok", `simulated and drawn in ${elapsed.toFixed(0)} ms ` +
       `(server ${(body.seconds * 1000).toFixed(0)} ms; ${body.rows.sent} of ${body.rows.total} rows drawn)`);
   } else {
@@ -158,6 +166,7 @@ async function simulate() {
   state.inFlight = false;
   if (state.pending) simulate();
 }
+
 
 function setStatus(kind, text) { const s = $("status"); s.dataset.state = kind; s.textContent = text; }
 
@@ -201,7 +210,9 @@ function drawMetrics(summary) {
       `<div class="value">${fmt(summary[key] * scale)} <small>${unit}</small></div>` +
       `<div class="when">${at}</div></div>`);
   }
-  const pins = (summary.structure || {}).pin_forces || {};
+  if (summary.structure) state.structure = summary.structure;
+  const quick = !summary.structure;
+  const pins = (summary.structure || state.structure || {}).pin_forces || {};
   let worst = null;
   for (const [joint, entry] of Object.entries(pins)) {
     if (!worst || entry.max_force > worst[1].max_force) worst = [joint, entry];
@@ -209,7 +220,7 @@ function drawMetrics(summary) {
   if (worst) {
     cards.push(`<div class="metric" data-metric="max_pin_force"><div class="name">Largest pin force</div>` +
       `<div class="value">${fmt(worst[1].max_force / 1e3)} <small>kN</small></div>` +
-      `<div class="when">${worst[0]} at t = ${fmt(worst[1].time)} s</div></div>`);
+      `<div class="when">${worst[0]} at t = ${fmt(worst[1].time)} s${quick ? " (updates on release)" : ""}</div></div>`);
   }
   $("metrics").innerHTML = cards.join("");
 }
@@ -230,11 +241,11 @@ function layout(title, ytitle, extra = {}) {
     xaxis: {title: {text: "time (s)", standoff: 4}, zeroline: false},
     yaxis: {title: {text: ytitle}, zeroline: false}, legend: {orientation: "h", y: 1.13, x: 1, xanchor: "right"},
     font: {size: 11}, paper_bgcolor: "#fff", plot_bgcolor: "#fff", uirevision: "keep",
-    shapes: [],
+    shapes: state.last && state.frame > 0 ? [nowLine()] : [],
   }, extra);
 }
 const line = (x, y, name, color, extra = {}) => Object.assign(
-  {x, y, name, type: "scattergl", mode: "lines", line: {color, width: 1.6}}, extra);
+  {x, y, name, type: "scatter", mode: "lines", line: {color, width: 1.6}}, extra);
 const marker = (t, v, name, color) => ({x: [t], y: [v], name, type: "scatter", mode: "markers",
   marker: {color, size: 8, symbol: "x"}, hovertemplate: `${name}: %{y:.4g} at t = %{x:.4g} s<extra></extra>`});
 
@@ -243,13 +254,41 @@ function nowLine() {
   return {type: "line", xref: "x", yref: "paper", x0: t, x1: t, y0: 0, y1: 1, line: {color: "#999", width: 1, dash: "dot"}};
 }
 
-function draw(body) {
+// While a slider is dragged only the plots in view are redrawn at once; the others follow
+// when the drag pauses (or when they scroll into view): the numbers never wait for them.
+const visible = new Set();
+const deferred = new Map();
+let deferTimer = null;
+const observer = new IntersectionObserver((entries) => {
+  for (const entry of entries) {
+    if (entry.isIntersecting) {
+      visible.add(entry.target.id);
+      if (deferred.has(entry.target.id)) flushPlot(entry.target.id);
+    } else visible.delete(entry.target.id);
+  }
+});
+document.querySelectorAll(".plot").forEach((div) => observer.observe(div));
+
+function flushPlot(id) {
+  const [traces, lay] = deferred.get(id);
+  deferred.delete(id);
+  Plotly.react($(id), traces, lay, CONFIG);
+}
+function flushDeferred() {
+  if (state.inFlight) { deferTimer = setTimeout(flushDeferred, 200); return; }
+  for (const id of [...deferred.keys()]) flushPlot(id);
+}
+
+function draw(body, every = true) {
   const s = body.series, summary = body.summary, t = s.time;
   $("lift-name").textContent = `${body.lift} — ${summary.scenario || ""}`;
   drawMetrics(summary);
   drawWarnings(body.warnings);
   const motor = s.motor_torque && s.motor_torque.some((v) => v !== null);
-  const react = (id, traces, lay) => Plotly.react($(id), traces, lay, CONFIG);
+  const react = (id, traces, lay) => {
+    if (every || visible.has(id) || !$(id).data) { deferred.delete(id); Plotly.react($(id), traces, lay, CONFIG); }
+    else deferred.set(id, [traces, lay]);
+  };
   react("plot-height", [
     line(t, s.platform_height, "platform height", "#2563eb"),
     ...(motor ? [line(t, s.reference_height, "reference", "#9ca3af", {line: {color: "#9ca3af", dash: "dash", width: 1.2}})] : []),
@@ -274,11 +313,22 @@ function draw(body) {
     react("plot-voltage", [line(t, s.motor_voltage, "voltage (V)", "#059669"),
       line(t, s.motor_current, "current (A)", "#2563eb", {yaxis: "y2"})],
     layout("Motor voltage and current", "voltage (V)", {yaxis2: {title: {text: "current (A)"}, overlaying: "y", side: "right", zeroline: false}, margin: {l: 58, r: 52, t: 28, b: 36}}));
-    react("plot-torque-speed", [{x: s.motor_speed.map((w) => w * 60 / (2 * Math.PI)), y: s.motor_torque,
-      type: "scattergl", mode: "markers", name: "operating points", marker: {size: 4, color: t, colorscale: "Viridis",
-        colorbar: {title: {text: "t (s)", side: "right"}, thickness: 10}}},
+    const rpm = s.motor_speed.map((w) => w * 60 / (2 * Math.PI));
+    // the envelope's stall torque can dwarf the path: scale to the path and its peak
+    const torques = s.motor_torque.filter((v) => v !== null);
+    const high = Math.max(...torques, summary.peak_motor_torque || 0), low = Math.min(0, ...torques);
+    const speeds = rpm.filter((v) => isFinite(v));
+    react("plot-torque-speed", [line(rpm, s.motor_torque, "operating path", "#2563eb", {customdata: t,
+      hovertemplate: "%{x:.0f} rpm, %{y:.3g} N·m at t = %{customdata:.3g} s<extra></extra>"}),
+      {x: [rpm[0]], y: [s.motor_torque[0]], type: "scatter", mode: "markers", name: "start",
+        marker: {color: "#059669", size: 8}},
+      {x: [rpm[rpm.length - 1]], y: [s.motor_torque[rpm.length - 1]], type: "scatter", mode: "markers",
+        name: "end", marker: {color: "#1d2433", size: 8, symbol: "square"}},
       ...envelopes(body.limits || {})],
-    layout("Torque-speed plane", "torque (N·m)", {xaxis: {title: {text: "motor speed (rpm)", standoff: 4}, zeroline: true}}));
+    layout("Torque-speed plane", "torque (N·m)", {
+      xaxis: {title: {text: "motor speed (rpm)", standoff: 4}, zeroline: true,
+        range: [Math.min(0, ...speeds) * 1.1, Math.max(...speeds, 1) * 1.15]},
+      yaxis: {title: {text: "torque (N·m)"}, range: [low - 0.1 * (high - low), high + 0.25 * (high - low)]}}));
   } else {
     const force = s.actuator_force || s.slider_drive_force;
     react("plot-motor", [line(t, force, "drive force", "#b42318")], layout("Drive force", "N"));
@@ -295,6 +345,8 @@ function draw(body) {
     const r = t.map((_, k) => Math.hypot(x ? x[k] || 0 : 0, y ? y[k] || 0 : 0) / 1e3);
     return line(t, r, joint, palette[i % palette.length]);
   }), layout("Pin forces (resultant of x and y)", "kN", {legend: {orientation: "v", x: 1.01, y: 1}}));
+  clearTimeout(deferTimer);
+  if (deferred.size) deferTimer = setTimeout(flushDeferred, 200);
   state.frame = Math.min(state.frame, t.length - 1);
   drawMechanism();
   $("footer").textContent = `${body.rows.total} output points; drawn every ${body.rows.stride}` +
@@ -349,11 +401,16 @@ function drawMechanism() {
   $("mechanism").innerHTML = parts.join("");
   $("anim-time").textContent = `t = ${fmt(s.time[k], 3)} s`;
   $("scrub").value = Math.round(1000 * k / Math.max(1, s.time.length - 1));
-  for (const id of ["plot-height", "plot-slider", "plot-velocity", "plot-acceleration", "plot-motor", "plot-voltage", "plot-pins"]) {
+}
+
+function markTime() {
+  // the mechanism's instant on the time plots, once the animation rests
+  for (const id of TIME_PLOTS) {
     const div = $(id);
-    if (div && div.layout && !state.playing) Plotly.relayout(div, {shapes: [nowLine()]});
+    if (div && div.layout) Plotly.relayout(div, {shapes: [nowLine()]});
   }
 }
+const TIME_PLOTS = ["plot-height", "plot-slider", "plot-velocity", "plot-acceleration", "plot-motor", "plot-voltage", "plot-pins"];
 
 function play() {
   if (!state.last) return;
@@ -367,13 +424,13 @@ function play() {
     const span = Math.min(8000, times[times.length - 1] * 1000);   // at most 8 s of wall time
     const at = ((now - startedAt) / span) * times[times.length - 1];
     if (at >= times[times.length - 1]) { state.frame = times.length - 1; state.playing = false;
-      $("play").innerHTML = "&#9654;"; drawMechanism(); return; }
+      $("play").innerHTML = "&#9654;"; drawMechanism(); markTime(); return; }
     let k = state.frame; while (k < times.length - 1 && times[k + 1] <= at) k++; if (times[k] > at) k = 0;
     while (k < times.length - 1 && times[k + 1] <= at) k++;
     state.frame = k; drawMechanism(); requestAnimationFrame(step);
   };
   if (state.playing) { if (state.frame >= t.length - 1) { state.frame = 0; startedAt = performance.now(); } requestAnimationFrame(step); }
-  else drawMechanism();
+  else { drawMechanism(); markTime(); }
 }
 
 // ------------------------------------------------------------------ sizing, download
@@ -431,5 +488,6 @@ $("scrub").addEventListener("input", () => {
   if (!state.last) return;
   state.frame = Math.round(Number($("scrub").value) / 1000 * (state.last.series.time.length - 1));
   drawMechanism();
+  markTime();
 });
 start();
