@@ -10,9 +10,10 @@ summary without its pin-force envelopes), when it is released (complete summary)
 script's request for the full series (every row of ``timeseries.csv``), the same runs
 in-process without the server (``run()`` on a prepared model, what the worker does:
 the floor), and, where Chromium and Playwright are found, the page end to end (a drag
-step -> request -> plots and numbers redrawn, measured by the page itself). ``wall_s`` is the median (p50); ``p95_s`` the 95th
-percentile. ``error`` is ``max |H_api - H_inprocess|`` (m) for one design: the API's
-numbers against a run in this process.
+step -> request -> plots and numbers redrawn, measured by the page itself). ``wall_s``
+is the median (p50); ``p95_s`` the 95th percentile. ``error`` is
+``max |H_api - H_inprocess|`` (m) for one design: the API's numbers against a run in
+this process.
 """
 
 from __future__ import annotations
