@@ -19,6 +19,7 @@ sys.path.insert(0, str(ROOT))
 from benchmarks import (  # noqa: E402
     cli_startup,
     controllers,
+    explorer_latency,
     hydraulic_raise,
     paper_scenario,
     passive_lift,
@@ -36,6 +37,7 @@ WORKLOADS = {
     stiff_chain.WORKLOAD: stiff_chain.measure,
     sweep_throughput.WORKLOAD: sweep_throughput.measure,
     controllers.WORKLOAD: controllers.measure,
+    explorer_latency.WORKLOAD: explorer_latency.measure,
     cli_startup.WORKLOAD: cli_startup.measure,
 }
 
