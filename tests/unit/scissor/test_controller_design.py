@@ -105,3 +105,24 @@ def test_scheduled_pid_keeps_the_dominant_poles_within_5_percent(paper, open_lif
             worst[name] = max(worst[name], _deviation(poles, targets))
     assert worst["scheduled"] < 0.05
     assert worst["fixed"] > 0.2  # the paper's fixed gains: its poles move by tens of percent
+
+
+def test_feedforward_torque_is_the_inverse_dynamics_of_the_bond_graph(paper):
+    """Against scissor.inverse: the exact lift driven along the profile by an ideal
+    constraint on the slider (a separate model and simulation)."""
+    from bondlift.scissor.inverse import inverse_dynamics
+    from bondlift.scissor.simulation import run
+
+    spec = with_overrides(paper, {"controller.type": "feedforward_pid",
+                                  "scenario.reference": "scurve", "scenario.max_speed": 0.2,
+                                  "scenario.max_acceleration": 0.2, "scenario.duration": 7.0})
+    lift_run = run(prepare(spec, jit=False), columns=())  # the summary's columns only
+    feedforward = np.asarray(lift_run.result.select(["feedforward_torque"])["feedforward_torque"])
+    inverse = inverse_dynamics(spec, 0.2, 0.2)
+    assert np.allclose(lift_run.result.time, inverse.time)
+    # the profile's acceleration steps at 0, 1, 5 and 6 s; inverse.py differentiates the
+    # slider velocity numerically (numpy.gradient), which straddles those steps
+    corners = np.array([0.0, 1.0, 5.0, 6.0])
+    smooth = np.min(np.abs(inverse.time[:, None] - corners[None, :]), axis=1) > 0.015
+    peak = np.max(np.abs(inverse.motor_torque))
+    assert np.max(np.abs(feedforward - inverse.motor_torque)[smooth]) < 1e-5 * peak
