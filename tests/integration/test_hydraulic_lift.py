@@ -108,6 +108,9 @@ def test_a_hose_rupture_is_reported_with_the_descent_after_it():
     ({"cylinder": {"bore": "63 mm", "closed_length": "0.9 m", "stroke": "0.85 m",
                    "acting": "double"}}, r"cylinder\.rod: a double-acting cylinder needs "
      "its rod diameter"),
+    # a bore written as a plain 50 (metres) where 50 mm was meant
+    ({"cylinder": {"bore": 50, "closed_length": "0.9 m", "stroke": "0.85 m"}},
+     r"cylinder\.bore: must lie in 0 < D <= 1 m \(a plain number is in metres"),
     # behind the fixed pin the cylinder shortens as the table rises: it would pull
     ({"from": {"ground": ["-0.3 m", "0.1 m"]}}, r"drive: the actuator's ends are on the "
      r"wrong side: .*dl/dH = -[\d.]+ at H = 1\.5 m, -[\d.]+ at H = 2\.5 m"),
@@ -277,3 +280,38 @@ def test_a_check_valve_that_cannot_open_keeps_the_table_down():
     series = run(prepare(spec)).series
     assert np.abs(series["platform_height"] - 1.5).max() < 1e-4
     assert series["pump_flow"][-1] == pytest.approx(spec.drive.pump.flow, rel=1e-6)
+
+
+def test_sizing_over_attachment_and_bore_reports_the_worst_points(tmp_path):
+    from bondlift.cli import main
+
+    out = tmp_path / "size"
+    assert main(["size", "--preset", "hydraulic-table", "--vary", "drive.from.x=2.1:2.3:2",
+                 "--vary", "drive.cylinder.bore=70 mm", "--workers", "1", "--quiet",
+                 "--out", str(out)]) == 0
+    header, *rows = (out / "designs.csv").read_text().splitlines()
+    columns = header.split(",")
+    assert columns[:2] == ["drive.from.x", "drive.cylinder.bore"]
+    for name in ("peak_cylinder_pressure", "peak_cylinder_force",
+                 "height_at_peak_cylinder_pressure", "peak_static_pressure",
+                 "height_of_peak_static_pressure"):
+        assert name in columns
+    assert len(rows) == 2
+    for row in rows:
+        values = dict(zip(columns, row.split(","), strict=True))
+        assert values["status"] == "ok"
+        spec = with_overrides(load_preset("hydraulic-table"),
+                              {"drive.from.x": float(values["drive.from.x"]),
+                               "drive.cylinder.bore": 0.07})
+        # the statics' worst point: the virtual-work pressure over 1.5-2.5 m, largest at
+        # the bottom for this placement
+        heights = np.linspace(1.5, 2.5, 401)
+        pressure = static_force(spec, np.arcsin(heights / spec.max_height)) / area(spec)
+        assert float(values["peak_static_pressure"]) == pytest.approx(pressure.max(),
+                                                                      rel=1e-9)
+        assert float(values["height_of_peak_static_pressure"]) == pytest.approx(
+            heights[np.argmax(pressure)])
+        # the run's worst point: the start-up surge, near the bottom, above the statics
+        assert float(values["peak_cylinder_pressure"]) > pressure.max()
+        assert 1.5 <= float(values["height_at_peak_cylinder_pressure"]) < 1.6
+    assert (out / "pressure_vs_height.png").exists()

@@ -400,9 +400,33 @@ def write_size_plots(outcome: StudyOutcome, out: Path) -> list[Path]:
     if outcome.study.base.drive.type == "hydraulic":
         figure = torque_against_key(outcome.study.designs, outcome.rows, x_key,
                                     ("peak_cylinder_pressure", "peak_cylinder_force"))
-        return save_figure(figure, out / f"pressure_vs_{_stem(x_key)}")
+        saved = save_figure(figure, out / f"pressure_vs_{_stem(x_key)}")
+        return saved + save_figure(_pressure_against_height(outcome),
+                                   out / "pressure_vs_height")
     figure = torque_against_key(outcome.study.designs, outcome.rows, x_key)
     return save_figure(figure, out / f"torque_vs_{_stem(x_key)}")
+
+
+def _pressure_against_height(outcome: StudyOutcome) -> Any:
+    """The holding pressure and force against height of each design that ran."""
+    from bondlift.scissor.hydraulic_drive import static_pressure_curve
+    from bondlift.scissor.spec import with_overrides
+    from bondlift.scissor.studies.figures import pressure_against_height
+
+    curves: list = []
+    peaks: list[tuple[float, float, float] | None] = []
+    for design, row in zip(outcome.study.designs, outcome.rows, strict=True):
+        values = row.get("metrics") or {}
+        if values.get("peak_cylinder_pressure") is None:
+            continue  # refused or failed: nothing ran
+        spec = with_overrides(outcome.study.base, design)
+        label = ", ".join(f"{k} = {v:.4g}" for k, v in design.items())
+        curves.append((label, *static_pressure_curve(spec)))
+        force, height = (values.get("peak_cylinder_force"),
+                         values.get("height_at_peak_cylinder_pressure"))
+        peaks.append(None if force is None or height is None else
+                     (float(values["peak_cylinder_pressure"]), float(force), float(height)))
+    return pressure_against_height(curves, peaks)
 
 
 # ------------------------------------------------------------------ sweep

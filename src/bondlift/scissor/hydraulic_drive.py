@@ -36,6 +36,8 @@ The circuit of a lifting table (issue 13), from the library's hydraulic domain
 
 from __future__ import annotations
 
+import numpy as np
+
 from bondlift.core.graph import BondGraph
 from bondlift.library.hydraulic import (
     check_valve,
@@ -49,7 +51,12 @@ from bondlift.library.hydraulic import (
     rupture_valve,
     tank,
 )
-from bondlift.scissor.actuators import Placement, holding_force_text, length_text
+from bondlift.scissor.actuators import (
+    Placement,
+    holding_force_text,
+    length_text,
+    static_actuator_force,
+)
 from bondlift.scissor.spec import FluidSpec, LiftSpec
 
 SWITCH_BAND = 0.01  # m: the level switch slows the pump or closes the valve over ~40 mm
@@ -232,3 +239,56 @@ def _add_check_valve(lift: BondGraph, spec: LiftSpec, fluid: FluidSpec) -> None:
                                  "cracking_pressure": "check_cracking_pressure",
                                  "opening_pressure": "check_opening_pressure",
                                  "leakage": "check_leakage", "density": "fluid_density"})
+
+
+def static_pressure_curve(spec: LiftSpec, samples: int = 101
+                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The cylinder force and pressure that hold the lift still, against height.
+
+    Virtual work (:func:`~bondlift.scissor.actuators.static_actuator_force`) over the
+    heights the scenario visits; the pressure is on the cap side (the rod side of a
+    double-acting cylinder at tank pressure, as at rest).
+
+    Parameters
+    ----------
+    spec
+        A hydraulic lift.
+    samples
+        Heights from the lower to the higher of the scenario's two heights.
+
+    Returns
+    -------
+    tuple
+        Heights (m), forces (N, pushing apart), pressures (Pa).
+    """
+    drive = spec.drive
+    assert drive.cylinder is not None and drive.placement is not None
+    low, high = sorted((spec.scenario.initial_height, spec.scenario.target_height))
+    heights = np.linspace(low, high, samples) if high > low else np.array([low])
+    theta = np.arcsin(heights / spec.max_height)
+    force = np.asarray(static_actuator_force(drive.placement, spec.stages, spec.link.length,
+                                             spec.link.mass, spec.platform.mass,
+                                             spec.gravity, theta), float)
+    return heights, force, force / (np.pi * drive.cylinder.bore**2 / 4)
+
+
+def worst_static_point(spec: LiftSpec) -> dict[str, float]:
+    """Where the holding pressure is highest over the scenario's heights: the lift's
+    worst point for the cylinder.
+
+    Parameters
+    ----------
+    spec
+        A hydraulic lift.
+
+    Returns
+    -------
+    dict
+        ``peak_static_pressure`` (Pa), ``peak_static_force`` (N) and
+        ``height_of_peak_static_pressure`` (m).
+    """
+    heights, force, pressure = static_pressure_curve(spec, 401)
+    worst = int(np.argmax(pressure))
+    return {"peak_static_pressure": float(pressure[worst]),
+            "peak_static_force": float(force[worst]),
+            "height_of_peak_static_pressure": float(heights[worst])}

@@ -166,6 +166,9 @@ def _hydraulic_summary(dense: DenseSolution, context: MoveContext) -> dict:
     descent = dense.minimum("platform_velocity")
     summary = {"peak_cylinder_pressure": pressure.value,
                "time_of_peak_cylinder_pressure": pressure.time,
+               # the run's worst point for the cylinder
+               "height_at_peak_cylinder_pressure": float(
+                   dense.at("platform_height", [pressure.time])[0]),
                "peak_cylinder_force": force.value, "time_of_peak_cylinder_force": force.time,
                "peak_pump_power": dense.peak("pump_power").value,
                "peak_descent_speed": max(-descent.value, 0.0) + 0.0}  # no -0.0

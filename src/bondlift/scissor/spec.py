@@ -371,8 +371,10 @@ def _double(spec: LiftSpec) -> bool:
 class CylinderSpec:
     """A hydraulic cylinder along the actuator line (single acting: rod side vented)."""
 
-    bore: float = quantity(unit="m", example="63 mm", minimum=0, strict=True,
-                           parameter="cylinder_bore", doc="bore diameter D (m)")
+    bore: float = quantity(unit="m", example="63 mm", minimum=0, maximum=1.0, strict=True,
+                           symbol="D", note=" m (a plain number is in metres: write e.g. "
+                           "'63 mm')", parameter="cylinder_bore",
+                           doc="bore diameter D (m), at most 1 m")
     rod: float | None = quantity(unit="m", example="35 mm", default=None, minimum=0,
                                  strict=True, parameter="cylinder_rod", when=_double,
                                  doc="rod diameter d (m): the annulus of a double-acting "

@@ -224,8 +224,9 @@ def rupture_valve(closing_flow: float | str, area: float | str,
                   name: str = "RuptureValve") -> BondGraph:
     """A hose-rupture valve (pipe-break valve): shuts on an excessive outflow.
 
-    It shuts when the flow out of the cylinder exceeds its closing flow. Screwed into the cylinder's port: flow *into* the cylinder passes freely, flow *out*
-    passes freely up to the closing flow; beyond it the pressure drop across the valve
+    It shuts when the flow out of the cylinder exceeds its closing flow. Screwed into
+    the cylinder's port: flow *into* the cylinder passes freely, flow *out* passes
+    freely up to the closing flow; beyond it the pressure drop across the valve
     snaps its poppet shut against its spring, and it then holds the load (up to its leak)
     for as long as the line stays below the cylinder's pressure, as after a burst.
 

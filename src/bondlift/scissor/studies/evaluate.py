@@ -20,6 +20,7 @@ from bondlift.errors import BondliftError, ModelError
 from bondlift.numerics import native
 from bondlift.scissor.drives import motor_drive_of
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
+from bondlift.scissor.hydraulic_drive import worst_static_point
 from bondlift.scissor.simulation import (
     LiftRun,
     PreparedLift,
@@ -40,12 +41,17 @@ SUMMARY_METRICS = ("peak_motor_torque", "rms_motor_torque", "peak_motor_current"
 EXTRA_METRICS = ("peak_power", "time_to_target", "peak_motor_voltage", "itae",
                  "static_holding_torque")
 HYDRAULIC_METRICS = ("peak_cylinder_pressure", "peak_cylinder_force", "peak_pump_power",
-                     "peak_descent_speed")
-"""A hydraulic drive's metrics (SI: Pa, N, W, m/s)."""
+                     "peak_descent_speed", "height_at_peak_cylinder_pressure")
+"""A hydraulic drive's metrics (SI: Pa, N, W, m/s, m)."""
+STATIC_HYDRAULIC_METRICS = ("peak_static_pressure", "peak_static_force",
+                            "height_of_peak_static_pressure")
+"""The holding pressure's worst point over the move (Pa, N, m; virtual work)."""
 HYDRAULIC_SIZE_METRICS = ("peak_cylinder_pressure", "peak_cylinder_force",
+                          "height_at_peak_cylinder_pressure", *STATIC_HYDRAULIC_METRICS,
                           "peak_pump_power", "peak_platform_speed", "time_to_target")
-"""The columns of ``bondlift size`` for a hydraulic drive (SI): Pa, N, W, m/s, s."""
-ALL_METRICS = SUMMARY_METRICS + EXTRA_METRICS + HYDRAULIC_METRICS
+"""The columns of ``bondlift size`` for a hydraulic drive (SI): Pa, N, m, Pa, N, m, W,
+m/s, s."""
+ALL_METRICS = SUMMARY_METRICS + EXTRA_METRICS + HYDRAULIC_METRICS + STATIC_HYDRAULIC_METRICS
 """Every metric a design's row holds (see :func:`design_metrics`)."""
 
 _WORKER = threading.local()  # per thread: a Dask worker may run several threads
@@ -149,6 +155,8 @@ def design_metrics(spec: LiftSpec, lift_run: LiftRun) -> dict[str, Any]:
         itae=summary.get("itae"),
         static_holding_torque=static_holding_torque(spec),
         **{name: summary.get(name) for name in HYDRAULIC_METRICS})
+    if spec.drive.type == "hydraulic":  # the worst point of the holding pressure
+        metrics.update(worst_static_point(spec))
     return metrics
 
 

@@ -2,7 +2,9 @@
 
 Each function returns a matplotlib figure (python-control's split between results and
 plotting): :func:`torque_against_key` is the paper's claim, motor torque against link
-length, one curve per combination of the other varied keys; :func:`step_responses`
+length, one curve per combination of the other varied keys;
+:func:`pressure_against_height` a hydraulic cylinder's holding pressure and force
+against height per design, with each run's worst point; :func:`step_responses`
 overlays step responses (tuning: preset against tuned gains).
 """
 
@@ -86,6 +88,43 @@ def torque_against_key(designs: Sequence[Mapping[str, float]], rows: Sequence[Ma
     what = "motor torque" if any("torque" in m for m in metrics) else \
         " and ".join(_label(m).split(" (")[0] for m in metrics)
     figure.suptitle(f"{what} against {_label(x_key)}")
+    figure.tight_layout()
+    return figure
+
+
+def pressure_against_height(curves: Sequence[tuple[str, np.ndarray, np.ndarray, np.ndarray]],
+                            peaks: Sequence[tuple[float, float, float] | None]) -> Figure:
+    """Holding pressure and force of a cylinder against platform height, one curve per
+    design, with each run's peak (its worst point) marked.
+
+    Parameters
+    ----------
+    curves
+        Per design: its label, heights (m), holding forces (N) and pressures (Pa) (the
+        virtual-work statics over the move).
+    peaks
+        Per design, same order: the run's peak pressure (Pa), the force (N) at its peak
+        and the height (m) where the pressure peaked, or ``None`` (a failed run).
+    """
+    figure = _figure(figsize=(7, 6.0))
+    pressure_axis, force_axis = figure.subplots(2, 1, sharex=True)
+    for (label, heights, force, pressure), peak in zip(curves, peaks, strict=True):
+        line, = pressure_axis.plot(heights, pressure / 1e5, lw=1.3, label=label)
+        force_axis.plot(heights, force / 1e3, lw=1.3, color=line.get_color())
+        if peak is not None:
+            pressure_axis.plot(peak[2], peak[0] / 1e5, marker="o", ms=4,
+                               color=line.get_color())
+            force_axis.plot(peak[2], peak[1] / 1e3, marker="o", ms=4, color=line.get_color())
+    pressure_axis.plot([], [], marker="o", ls="none", color="0.4",
+                       label="peak of the run (its worst point)")
+    pressure_axis.set_ylabel("holding pressure (bar)")
+    force_axis.set_ylabel("holding force (kN)")
+    force_axis.set_xlabel("platform height H (m)")
+    for axis in (pressure_axis, force_axis):
+        axis.grid(True, alpha=0.3)
+    if len(curves) <= 16:
+        pressure_axis.legend(fontsize=7, loc="best", ncol=2)
+    figure.suptitle("cylinder pressure and force against height (statics; dots: run peaks)")
     figure.tight_layout()
     return figure
 
