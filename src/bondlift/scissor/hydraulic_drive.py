@@ -273,8 +273,9 @@ def static_pressure_curve(spec: LiftSpec, samples: int = 101
 
 
 def worst_static_point(spec: LiftSpec) -> dict[str, float]:
-    """Where the holding pressure is highest over the scenario's heights: the lift's
-    worst point for the cylinder.
+    """Where the holding pressure is highest over the scenario's heights.
+
+    The lift's worst point for the cylinder (virtual work, :func:`static_pressure_curve`).
 
     Parameters
     ----------

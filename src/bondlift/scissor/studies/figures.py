@@ -94,8 +94,9 @@ def torque_against_key(designs: Sequence[Mapping[str, float]], rows: Sequence[Ma
 
 def pressure_against_height(curves: Sequence[tuple[str, np.ndarray, np.ndarray, np.ndarray]],
                             peaks: Sequence[tuple[float, float, float] | None]) -> Figure:
-    """Holding pressure and force of a cylinder against platform height, one curve per
-    design, with each run's peak (its worst point) marked.
+    """Holding pressure and force of a cylinder against platform height, per design.
+
+    One curve per design, with each run's peak (its worst point) marked.
 
     Parameters
     ----------
