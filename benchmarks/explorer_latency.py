@@ -5,8 +5,8 @@ summary, pin-force envelopes) behind ``bondlift explore``'s real server (uvicorn
 127.0.0.1 in this process, the simulation worker process with native code). Each
 request varies the link length (a new value every time, so the explorer's run cache
 never answers) and is timed from sending ``POST /api/simulate`` to the parsed JSON.
-Rows: the page's request while a slider is dragged (600 rows of the series, the
-summary without its pin-force envelopes), when it is released (complete summary), a
+Rows: the page's request while a slider is dragged (300 rows of the series, the
+summary without its pin-force envelopes), when it is released (800 rows, complete summary), a
 script's request for the full series (every row of ``timeseries.csv``), the same runs
 in-process without the server (``run()`` on a prepared model, what the worker does:
 the floor), and, where Chromium and Playwright are found, the page end to end (a drag
@@ -31,7 +31,8 @@ from bondlift.scissor.simulation import prepare, run
 from bondlift.scissor.spec import with_overrides
 
 WORKLOAD = "explorer_latency"
-PAGE_POINTS = 600  # what the page asks for (explorer.js MAX_POINTS)
+DRAG_POINTS = 300  # what the page asks for while a slider is dragged (explorer.js)
+PAGE_POINTS = 800  # ... and once it is released (MAX_POINTS)
 
 
 def _percentiles(times: list[float]) -> tuple[float, float]:
@@ -74,8 +75,8 @@ class _Server:
 def _api_rows(server: _Server, client, count: int) -> list[Measurement]:
     rows = []
     for label, points, structure, offset in (
-            ("slider dragged: 600 rows, no pin-force envelopes", PAGE_POINTS, False, 0.0),
-            ("slider released: 600 rows, complete summary", PAGE_POINTS, True, 0.0002),
+            ("slider dragged: 300 rows, no pin-force envelopes", DRAG_POINTS, False, 0.0),
+            ("slider released: 800 rows, complete summary", PAGE_POINTS, True, 0.0002),
             ("script: full series, complete summary", None, True, 0.0004)):
         times, server_times, sizes = [], [], []
         for length in _lengths(count, offset):
