@@ -21,7 +21,8 @@ def comparison(tmp_path_factory):
 
 
 def test_writes_the_table_the_data_and_the_figure(comparison):
-    for name in ("comparison.json", "comparison.csv", "comparison.md", "comparison.png"):
+    for name in ("comparison.json", "comparison.csv", "comparison.md", "comparison.png",
+                 "comparison_poles.png"):
         assert (comparison / name).stat().st_size > 0
     document = json.loads((comparison / "comparison.json").read_text())
     assert {row["move"] for row in document["rows"]} == {"up", "down", "low up", "high up"}

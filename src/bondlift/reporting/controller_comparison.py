@@ -5,7 +5,8 @@
 (:func:`comparison_moves`: up and down from the scenario's start, and the same step low
 and high in the stroke), and :func:`write_comparison` writes ``comparison.json``,
 ``comparison.csv``, ``comparison.md`` (the table) and ``comparison.png`` (height and
-motor torque against time, one column per move).
+motor torque against time, one column per move) and ``comparison_poles.png`` (each
+controller's slowest closed-loop pole at rest over the stroke).
 """
 
 from __future__ import annotations
@@ -63,6 +64,9 @@ class ControllerComparison:
         :data:`METRICS` (SI; None where a run failed) and ``status``.
     runs
         (controller, move name) -> the run, for the figure.
+    heights, slowest_poles
+        Platform heights (m) and, per controller, the slowest closed-loop pole (1/s) of
+        the lift linearised at rest at each (:func:`sweep_poles`), or None and empty.
     """
 
     lift: str
@@ -70,6 +74,8 @@ class ControllerComparison:
     variants: dict[str, LiftSpec]
     rows: list[dict] = field(default_factory=list)
     runs: dict[tuple[str, str], LiftRun] = field(default_factory=dict)
+    heights: np.ndarray | None = None
+    slowest_poles: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 def comparison_moves(spec: LiftSpec) -> list[Move]:
@@ -130,7 +136,75 @@ def compare_controllers(spec: LiftSpec, moves: Sequence[Move] | None = None,
     variants = controller_variants(spec, jit=jit)
     if controllers is not None:
         variants = {name: variants[name] for name in controllers if name in variants}
-    return run_variants(spec.name, variants, moves, duration=duration, jit=jit)
+    outcome = run_variants(spec.name, variants, moves, duration=duration, jit=jit)
+    sweep_poles(outcome, schedule_heights(spec), jit=jit)
+    return outcome
+
+
+def sweep_poles(outcome: ControllerComparison, heights: Sequence[float], *,
+                jit: bool | None = None) -> None:
+    """The slowest closed-loop pole of each controller at rest at each height.
+
+    Fills ``outcome.heights`` and ``outcome.slowest_poles`` (1/s): the lift as compiled,
+    linearised (:func:`~bondlift.scissor.linear.linearize_lift`) at each height.
+
+    Parameters
+    ----------
+    outcome
+        From :func:`run_variants`.
+    heights
+        Platform heights (m).
+    jit
+        Native code.
+    """
+    from bondlift.scissor.linear import linearize_lift
+
+    outcome.heights = np.asarray(heights, float)
+    for name, variant in outcome.variants.items():
+        prepared = prepare(variant, jit=jit)
+        slowest = []
+        for height in outcome.heights:
+            system = linearize_lift(prepared, height=float(height),
+                                    outputs=("platform_height",))
+            poles = np.linalg.eigvals(np.asarray(system.A, float))
+            slowest.append(poles[np.argmin(np.abs(poles))])
+        outcome.slowest_poles[name] = np.array(slowest)
+
+
+def poles_figure(outcome: ControllerComparison) -> Figure:
+    """Natural frequency and damping of each controller's slowest pole against height.
+
+    Parameters
+    ----------
+    outcome
+        With :func:`sweep_poles` done.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    figure = new_figure(7.5, 3.4)
+    left, right = figure.subplots(1, 2)
+    base = next(iter(outcome.variants), None)
+    colours = dict(zip(outcome.variants, ("black", "tab:blue", "tab:orange", "tab:green",
+                                          "tab:red", "tab:purple"), strict=False))
+    assert outcome.heights is not None
+    for name, poles in outcome.slowest_poles.items():
+        style = ({"color": "black", "ls": "--", "zorder": 3} if name == base
+                 else {"color": colours.get(name), "ls": "-"})
+        modulus = np.abs(poles)
+        left.plot(outcome.heights, modulus, marker=".", label=name, **style)
+        right.plot(outcome.heights, -poles.real / modulus, marker=".", **style)
+    left.set_ylabel("natural frequency |p| (rad/s)")
+    right.set_ylabel("damping ratio -Re(p)/|p|")
+    for axis in (left, right):
+        axis.set_xlabel("platform height (m)")
+        axis.grid(True, alpha=0.3)
+    left.legend(fontsize=8)
+    figure.suptitle(f"{outcome.lift}: slowest closed-loop pole at rest over the stroke",
+                    fontsize=10)
+    figure.tight_layout()
+    return figure
 
 
 def run_variants(name: str, variants: Mapping[str, LiftSpec], moves: Sequence[Move], *,
@@ -299,6 +373,11 @@ def write_comparison(outcome: ControllerComparison, out: str | Path,
                 "moves": [{"name": m.name, "initial_height": m.initial_height,
                            "target_height": m.target_height} for m in outcome.moves],
                 "controllers": gains, "rows": outcome.rows,
+                "pole_sweep": None if outcome.heights is None else {
+                    "heights": outcome.heights.tolist(),
+                    "slowest_poles": {name: [{"real": float(p.real), "imag": float(p.imag)}
+                                             for p in poles]
+                                      for name, poles in outcome.slowest_poles.items()}},
                 "units": {"overshoot": "%", "settling_time_2pct": "s",
                           "peak_motor_torque": "N m", "rms_motor_torque": "N m",
                           "peak_motor_current": "A", "rms_motor_current": "A",
@@ -323,6 +402,8 @@ def write_comparison(outcome: ControllerComparison, out: str | Path,
         handle.write(comparison_table(outcome))
     written.append(path)
     written += save_figure(comparison_figure(outcome), folder / "comparison", formats)
+    if outcome.heights is not None and outcome.slowest_poles:
+        written += save_figure(poles_figure(outcome), folder / "comparison_poles", formats)
     return written
 
 
