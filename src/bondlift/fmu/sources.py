@@ -7,8 +7,9 @@ file's keys, the inputs of its linearisation
 payload force, slider force as the lift has them), its ``timeseries.csv`` columns as
 outputs (pin forces included; units and meanings from
 :func:`~bondlift.scissor.outputs.column_descriptions`), and its starting static
-equilibrium (:func:`~bondlift.scissor.simulation.starting_state`), found again by the
-FMU for the parameters it is given.
+equilibrium (:func:`~bondlift.scissor.simulation.starting_state`: the states of
+:func:`~bondlift.scissor.simulation.equilibrium_unknowns`, at t = -1 s), found again by
+the FMU for the parameters it is given.
 
 A netlist (:func:`netlist_model`): its compiled model, its ``outputs:``, the inputs
 asked for (parameters or rate perturbations, as ``bondlift linearize --input``), the
@@ -28,18 +29,16 @@ from bondlift.fmu.interface import Equilibrium, Experiment, ExportedModel
 from bondlift.io.liftfile import KEY, record_fields
 from bondlift.io.netlist import Netlist
 from bondlift.io.yamlfile import load_yaml, read_text
-from bondlift.numerics.compiled import CompiledModel, compile_system
+from bondlift.numerics.compiled import compile_system
 from bondlift.numerics.linear import LinearInput
 from bondlift.scissor.linear import lift_inputs
 from bondlift.scissor.outputs import column_descriptions
 from bondlift.scissor.simulation import (
-    ACTUATOR_COLUMNS,
-    HYDRAULIC_COLUMNS,
-    SERIES_COLUMNS,
     SINGULAR_STOPS,
     PreparedLift,
-    pin_force_columns,
+    equilibrium_unknowns,
     prepare,
+    timeseries_columns,
 )
 from bondlift.scissor.spec import LiftSpec
 from bondlift.units import is_quantity_text, registry
@@ -57,12 +56,12 @@ def lift_model(lift: LiftSpec | PreparedLift) -> ExportedModel:
     """
     prepared = lift if isinstance(lift, PreparedLift) else prepare(lift, jit=False)
     spec, model = prepared.spec, prepared.model
-    outputs = tuple(c for c in lift_columns(spec)[1:] if c in model.output_names)
+    outputs = tuple(c for c in timeseries_columns(spec)[1:] if c in model.output_names)
     units, meanings = lift_parameter_units(spec)
     for column, entry in column_descriptions(spec, outputs).items():
         units[column] = entry.get("unit", "")
         meanings[column] = entry.get("meaning", "")
-    free, balanced = equilibrium_states(model)
+    free, balanced = equilibrium_unknowns(model)
     scenario = spec.scenario
     first = (spec.description or "").strip().splitlines()
     return ExportedModel(
@@ -78,38 +77,6 @@ def lift_model(lift: LiftSpec | PreparedLift) -> ExportedModel:
         equilibrium=Equilibrium(tuple(free), tuple(balanced), EQUILIBRIUM_TIME,
                                 dict(prepared.hold_parameters)),
         units=units, descriptions=meanings, stops=SINGULAR_STOPS)
-
-
-def lift_columns(spec: LiftSpec) -> list[str]:
-    """The columns of the lift's ``timeseries.csv`` (as the lift run writes them).
-
-    Parameters
-    ----------
-    spec
-        The lift.
-    """
-    actuator = list(ACTUATOR_COLUMNS) if spec.drive.placement is not None else []
-    if spec.drive.type == "hydraulic":
-        actuator += HYDRAULIC_COLUMNS
-    return [*SERIES_COLUMNS, *actuator,
-            *pin_force_columns(spec.stages, spec.scenario.formulation)]
-
-
-def equilibrium_states(model: CompiledModel) -> tuple[list[str], list[str]]:
-    """The states the lift's starting equilibrium adjusts, and those it balances.
-
-    Those of :func:`~bondlift.scissor.simulation.starting_state`: pin gaps and oil
-    volumes (``*.q``) and the armature's flux linkage are free; the rates of every
-    momentum and displacement vanish.
-
-    Parameters
-    ----------
-    model
-        The compiled lift.
-    """
-    gaps = [s for s in model.state_names if s.endswith(".q")]
-    momenta = [s for s in model.state_names if s.endswith(".p")]
-    return gaps + [s for s in momenta if s.startswith("motor.armature")], momenta + gaps
 
 
 def lift_parameter_units(spec: LiftSpec) -> tuple[dict[str, str], dict[str, str]]:

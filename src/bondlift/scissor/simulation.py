@@ -57,7 +57,7 @@ __all__ = ["MOTOR_COLUMNS", "MOTOR_QUANTITIES", "SERIES_COLUMNS", "SINGULAR_MARG
            "SINGULAR_STOPS", "SUMMARY_COLUMNS", "DENSE_RTOL", "LiftRun", "PreparedLift",
            "build_lift_graph", "design_of", "design_parameters", "holding_force",
            "lift_structure", "motor_drive_of", "move_context", "pin_force_columns", "prepare",
-           "run", "simulate_lift", "starting_state", "write_timeseries"]
+           "run", "simulate_lift", "starting_state", "timeseries_columns", "write_timeseries"]
 
 SERIES_COLUMNS = ("time", "platform_height", "platform_velocity", "platform_acceleration",
                   "link_angle", "slider_position", "slider_velocity", "slider_acceleration",
@@ -525,18 +525,29 @@ SUMMARY_COLUMNS = ("time", "platform_height", "platform_velocity", "link_angle",
                    "motor_current", "motor_voltage", "motor_torque")
 
 
-def _lift_run(prepared: PreparedLift, result: Result,
-              columns: Sequence[str] | None = None) -> LiftRun:
-    spec = prepared.spec
-    motor = prepared.motor_driven
-    pins = pin_force_columns(spec.stages, spec.scenario.formulation)
-    extra = ["controller_unlimited"] if motor else []
+def timeseries_columns(spec: LiftSpec) -> list[str]:
+    """The columns of a lift's ``timeseries.csv``, in order (``time`` first).
+
+    Parameters
+    ----------
+    spec
+        The lift.
+    """
     actuator = list(ACTUATOR_COLUMNS) if spec.drive.placement is not None else []
     if spec.drive.type == "hydraulic":
         actuator += HYDRAULIC_COLUMNS
         if spec.drive.cylinder is not None and spec.drive.cylinder.acting == "double":
             actuator.append("rod_pressure")
-    every = [*SERIES_COLUMNS, *actuator, *pins]
+    return [*SERIES_COLUMNS, *actuator,
+            *pin_force_columns(spec.stages, spec.scenario.formulation)]
+
+
+def _lift_run(prepared: PreparedLift, result: Result,
+              columns: Sequence[str] | None = None) -> LiftRun:
+    spec = prepared.spec
+    motor = prepared.motor_driven
+    extra = ["controller_unlimited"] if motor else []
+    every = timeseries_columns(spec)
     if columns is not None:
         keep = set(columns) | set(SUMMARY_COLUMNS)
         every = [c for c in every if c in keep]
@@ -603,7 +614,8 @@ def move_context(spec: LiftSpec) -> MoveContext:
         limit, reference, gain = controller.voltage_limit, scenario.reference, controller.kp
     return MoveContext(scenario.initial_height, scenario.target_height, limit, reference,
                        gain, spec.application,
-                       spec.drive.hose_rupture.at if spec.drive.hose_rupture else None)
+                       spec.drive.hose_rupture.at if spec.drive.hose_rupture else None,
+                       spec.drive.rupture_valve is not None)
 
 
 def write_timeseries(series: Mapping[str, np.ndarray], path: str | Path) -> None:
