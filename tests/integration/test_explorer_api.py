@@ -174,3 +174,15 @@ def test_a_drag_run_leaves_out_only_the_structural_envelopes(client):
     assert {k: v for k, v in quick_body["summary"].items() if k not in solver} == \
         {k: v for k, v in again_body["summary"].items() if k not in (*solver, "structure")}
     assert client.post("/api/simulate", json={"structure": "no"}).status_code == 400
+
+
+def test_explore_command_refuses_bad_arguments_in_one_line(capsys):
+    assert main(["explore", "--preset", "paper2", "--no-browser"]) == 2
+    assert "did you mean 'paper-2stage'" in capsys.readouterr().err
+    assert main(["explore", "--preset", "paper-2stage", "--port", "70000",
+                 "--no-browser"]) == 2
+    assert capsys.readouterr().err.strip() == ("bondlift: error: --port: must be a TCP port "
+                                               "from 1 to 65535, got 70000")
+    assert main(["explore", "--preset", "paper-2stage", "--time-limit", "0",
+                 "--no-browser"]) == 2
+    assert "--time-limit" in capsys.readouterr().err
