@@ -137,7 +137,7 @@ def compare_controllers(spec: LiftSpec, moves: Sequence[Move] | None = None,
     if controllers is not None:
         variants = {name: variants[name] for name in controllers if name in variants}
     outcome = run_variants(spec.name, variants, moves, duration=duration, jit=jit)
-    sweep_poles(outcome, schedule_heights(spec), jit=jit)
+    sweep_poles(outcome, schedule_heights(spec).tolist(), jit=jit)
     return outcome
 
 
