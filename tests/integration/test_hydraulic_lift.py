@@ -96,7 +96,8 @@ def test_a_hose_rupture_is_reported_with_the_descent_after_it():
     lift_run = error.value.partial_run
     summary = lift_run.summary
     assert summary["descent_speed_after_rupture"] > 0.15
-    assert any("hose rupture at t = 1 s" in w for w in summary["warnings"])
+    assert any("hose rupture at t = 1 s" in w and "fit a hose-rupture valve" in w
+               for w in summary["warnings"])
     before = lift_run.series["time"] < 1.0
     assert np.abs(lift_run.series["platform_height"][before] - 2.0).max() < 1e-6
 
@@ -265,6 +266,19 @@ def test_a_rupture_valve_stops_the_descent_after_a_hose_rupture():
     assert series["cylinder_pressure"][-1] == pytest.approx(
         static_force(spec, theta) / area(spec), rel=1e-3)
     assert lift_run.result["line_pressure"][-1] < 1e5
+
+
+def test_a_rupture_valve_closing_only_above_the_bursts_flow_is_warned_about():
+    from bondlift.errors import SimulationError
+
+    # 2000 L/min: more than the burst line passes, so the valve never shuts
+    spec = burst_table(rupture_valve={"closing_flow": "2000 L/min"})
+    with pytest.raises(SimulationError, match="singular flat") as error:
+        run(prepare(spec))
+    summary = error.value.partial_run.summary
+    assert summary["descent_speed_after_rupture"] > 0.15
+    assert any("its rupture valve does not stop it: lower the valve's closing_flow" in w
+               for w in summary["warnings"])
 
 
 def test_a_rupture_valve_that_lowering_would_shut_is_refused():

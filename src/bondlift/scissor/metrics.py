@@ -65,6 +65,8 @@ class MoveContext:
         ``"other"``.
     rupture_time
         When the pressure line of a hydraulic drive bursts (s), or ``None``.
+    rupture_valve
+        The cylinder has a hose-rupture valve.
     """
 
     initial_height: float
@@ -74,6 +76,7 @@ class MoveContext:
     kp: float | None = None
     application: str = "lifting_table"
     rupture_time: float | None = None
+    rupture_valve: bool = False
 
 
 def monitored_quantities(motor_driven: bool, hydraulic: bool = False,
@@ -204,9 +207,11 @@ def lift_warnings(dense: DenseSolution, summary: Mapping, context: MoveContext) 
                         f"{EN1570_SPEED} m/s: outside the scope of EN 1570-1 (lifting tables)")
     after = summary.get("descent_speed_after_rupture")
     if after is not None and after > EN1570_SPEED:
+        advice = ("its rupture valve does not stop it: lower the valve's closing_flow"
+                  if context.rupture_valve else "fit a hose-rupture valve or a smaller line")
         warnings.append(f"after the hose rupture at t = {context.rupture_time:g} s the "
                         f"platform descends at up to {after:.3g} m/s, above {EN1570_SPEED} "
-                        "m/s: fit a hose-rupture valve or a smaller line")
+                        f"m/s (EN 1570-1): {advice}")
     if context.target_height < context.initial_height:
         lowering = dense.spans_below("platform_velocity", -LOWERING_SPEED)
         if lowering:

@@ -614,7 +614,8 @@ def move_context(spec: LiftSpec) -> MoveContext:
         limit, reference, gain = controller.voltage_limit, scenario.reference, controller.kp
     return MoveContext(scenario.initial_height, scenario.target_height, limit, reference,
                        gain, spec.application,
-                       spec.drive.hose_rupture.at if spec.drive.hose_rupture else None)
+                       spec.drive.hose_rupture.at if spec.drive.hose_rupture else None,
+                       spec.drive.rupture_valve is not None)
 
 
 def write_timeseries(series: Mapping[str, np.ndarray], path: str | Path) -> None:
