@@ -150,6 +150,24 @@ def test_the_payload_input_is_the_linearisation_s_extra_platform_mass(lift):
     assert np.abs(result["platform_height"] - expected["platform_height"]).max() < 1e-6
 
 
+def test_the_reference_input_shifts_the_whole_profile_as_in_the_linearisation(lift):
+    from bondlift.scissor.simulation import run
+
+    prepared, path, _ = lift
+    shift = 0.1  # m, given at the start: the start moves with it
+    spec = prepared.spec.scenario
+    expected = run(prepared, parameters={"initial_height": spec.initial_height + shift,
+                                         "target_height": spec.target_height + shift},
+                   rtol=1e-10, atol=1e-12).series
+    result = simulate(path, "ModelExchange", relative_tolerance=1e-10,
+                      start_values={"input.reference_height": shift},
+                      output=["platform_height", "reference_height"])
+    assert result["platform_height"][0] == pytest.approx(spec.initial_height + shift,
+                                                         abs=1e-9)
+    assert np.abs(result["platform_height"] - expected["platform_height"]).max() < 1e-6
+    assert np.abs(result["reference_height"] - expected["reference_height"]).max() < 1e-9
+
+
 def test_the_run_ends_where_bondlift_stops_near_the_flat_configuration(lift):
     from bondlift.errors import SimulationError
     from bondlift.scissor.simulation import run
