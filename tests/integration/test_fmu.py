@@ -284,3 +284,20 @@ def test_a_dc_motor_fmu_follows_the_closed_form(tmp_path):
         # measured 1.9e-8 A / 4.0e-8 rad/s (ME), 1e-10 (CS)
         assert np.abs(result["armature.f"] - current).max() < 1e-6
         assert np.abs(result["rotor.f"] - speed).max() < 1e-6
+
+
+@pytest.mark.parametrize(("arguments", "message"), [
+    (["--preset", "paper-2stage", "--fmu", "x.fmu", "--fmi", "3"], "FMI 3 is not written"),
+    (["--preset", "paper-2stage", "--fmu", "x.fmu", "--fmu-input", "kp"],
+     "apply to netlists"),
+    (["--preset", "paper-2stage", "--fmu", "x.fmu", "-o", "x.yaml"], "one per command"),
+    (["--preset", "paper-2stage", "--fmi", "2"], "applies to --fmu only"),
+    (["--preset", "paper-2stage"], "give -o NETLIST"),
+])
+def test_the_export_command_refuses_what_it_cannot_do(arguments, message, tmp_path,
+                                                      monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["export", *arguments]) == 2
+    error = capsys.readouterr().err
+    assert message in error and error.count("\n") == 1
+    assert not (tmp_path / "x.fmu").exists()
