@@ -20,6 +20,7 @@ from bondlift.io.files import atomic_write
 from bondlift.numerics.result import Result
 
 DPI = 120
+PNG_COMPRESSION = 3  # zlib level: a third less time than Pillow's 6, files ~10 % larger
 
 
 def new_figure(width: float, height: float, **kwargs) -> Figure:
@@ -86,7 +87,9 @@ def save_figure(figure: Figure, stem: str | Path,
     for extension in formats:
         path = Path(f"{stem}.{extension}")
         with atomic_write(path, "wb") as handle:
-            figure.savefig(handle, format=extension, dpi=DPI)
+            figure.savefig(handle, format=extension, dpi=DPI,
+                           **({"pil_kwargs": {"compress_level": PNG_COMPRESSION}}
+                              if extension == "png" else {}))
         paths.append(path)
     _release(figure)
     return paths
