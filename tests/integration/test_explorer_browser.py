@@ -52,11 +52,15 @@ def url():
 
 @pytest.fixture(scope="module")
 def page(url):
-    with sync_api.sync_playwright() as playwright:
+    try:
+        playwright = sync_api.sync_playwright().start()
+    except Exception as exc:  # Playwright's driver is missing or cannot run here
+        pytest.skip(f"Playwright's driver does not start: {exc}")
+    try:
         try:
             browser = playwright.chromium.launch(executable_path=CHROMIUM,
                                                  args=["--no-sandbox"])
-        except Exception as exc:  # the driver or the browser cannot start here
+        except Exception as exc:  # the browser cannot start here
             pytest.skip(f"Chromium does not start under Playwright: {exc}")
         view = browser.new_page(viewport={"width": 1400, "height": 1200})
         errors: list[str] = []
@@ -69,6 +73,8 @@ def page(url):
         view.errors = errors  # type: ignore[attr-defined]
         yield view
         browser.close()
+    finally:
+        playwright.stop()
 
 
 def _metric(page, name):
