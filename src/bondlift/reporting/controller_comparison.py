@@ -79,7 +79,7 @@ class ControllerComparison:
 
 
 def comparison_moves(spec: LiftSpec) -> list[Move]:
-    """Up and down by the scenario's step from its start, and up low and high in the stroke.
+    """The scenario's step up and down from its start, and low and high in the stroke.
 
     Parameters
     ----------
@@ -89,16 +89,21 @@ def comparison_moves(spec: LiftSpec) -> list[Move]:
     Returns
     -------
     list of Move
-        ``up`` (the scenario's move if it rises), ``down`` (the mirror move), ``low up``
-        and ``high up`` (the same step from the lowest and the highest schedule height
-        it fits above).
+        ``up`` (from the lower of the scenario's heights by its step), ``down`` (from the
+        initial height down by the step, the paper's second move; where that leaves the
+        schedule's span, the up move reversed), ``low up`` and ``high up`` (the step, at
+        most the span, from the lowest schedule height and up to the highest).
     """
     start, end = spec.scenario.initial_height, spec.scenario.target_height
     step = abs(end - start)
     heights = schedule_heights(spec)
-    low, high = float(heights[0]), float(heights[-1]) - step
-    return [Move("up", start, start + step), Move("down", start, start - step),
-            Move("low up", low, low + step), Move("high up", high, high + step)]
+    low, high = float(heights[0]), float(heights[-1])
+    bottom = min(start, end)
+    down = (Move("down", start, start - step) if start - step >= low
+            else Move("down", bottom + step, bottom))
+    span = min(step, high - low)
+    return [Move("up", bottom, bottom + step), down, Move("low up", low, low + span),
+            Move("high up", high - span, high)]
 
 
 def _tracking_error(series: Mapping[str, np.ndarray]) -> float:

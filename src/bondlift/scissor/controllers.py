@@ -208,17 +208,31 @@ def closed_loop_poles(matrix: np.ndarray) -> np.ndarray:
 
 
 def dominant_poles(poles: np.ndarray, count: int = DOMINANT) -> np.ndarray:
-    """The ``count`` poles of smallest modulus (1/s), a conjugate pair kept whole.
+    """The slowest poles (1/s) worth ``count`` real conditions, conjugate pairs kept whole.
+
+    In order of modulus a real pole counts one, a pair two; a pair that would go past
+    ``count`` is passed over for the next real pole (so fewer may be returned when none
+    is left).
 
     Parameters
     ----------
     poles
-        Poles (1/s).
+        Poles (1/s), conjugates both listed.
     count
-        How many.
+        How many real conditions (a PID's three gains: 3).
     """
-    ordered = np.asarray(poles)[np.argsort(np.abs(poles), kind="stable")]
-    chosen = list(ordered[:count])
+    ordered = np.asarray(poles, complex)[np.argsort(np.abs(poles), kind="stable")]
+    chosen: list[complex] = []
+    used = 0
+    for pole in ordered:
+        if used == count:
+            break
+        if abs(pole.imag) <= 1e-9 * abs(pole):
+            chosen.append(complex(pole))
+            used += 1
+        elif pole.imag > 0 and used + 2 <= count:
+            chosen.extend([complex(pole), complex(pole.conjugate())])
+            used += 2
     return np.array(chosen)
 
 
@@ -325,7 +339,8 @@ def schedule_pid(open_lift: PreparedLift, heights: Sequence[float], targets: Seq
     heights
         Platform heights (m), increasing.
     targets
-        The three dominant poles (1/s) to keep.
+        The dominant poles (1/s) to keep (three real conditions). Where no PID holds all
+        three, the slowest two are held (kp and ti; td from the neighbouring height).
     start
         Gains to start the search from at the first height (then each height's from its
         neighbour's).
@@ -334,16 +349,20 @@ def schedule_pid(open_lift: PreparedLift, heights: Sequence[float], targets: Seq
     -------
     list of PidGains
     """
-    gains, guess = [], start
     order = np.argsort(np.abs(np.asarray(heights) - open_lift.spec.scenario.initial_height))
+    slowest = list(dominant_poles(np.asarray(targets, complex), 2))
     found: dict[int, PidGains] = {}
     for index in order:  # outwards from the design height, each from the nearest solved
         near = min(found, key=lambda j: abs(heights[j] - heights[index]), default=None)
         guess = start if near is None else found[near]
-        found[int(index)] = place_pid(plant_at(open_lift, float(heights[index])), targets,
-                                      guess)
-    gains = [found[i] for i in range(len(heights))]
-    return gains
+        plant = plant_at(open_lift, float(heights[index]))
+        try:
+            found[int(index)] = place_pid(plant, targets, guess)
+        except ModelError:
+            # the third pole may be the plant's own, out of a PID's reach there: hold the
+            # slowest two with kp and ti, td as at the neighbour
+            found[int(index)] = place_pid(plant, slowest, guess, fixed_td=True)
+    return [found[i] for i in range(len(heights))]
 
 
 def design_state_feedback(plant: Plant, poles: Sequence[complex] | None = None, *,
