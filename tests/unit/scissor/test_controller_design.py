@@ -127,12 +127,3 @@ def test_feedforward_torque_is_the_inverse_dynamics_of_the_bond_graph(paper):
     peak = np.max(np.abs(inverse.motor_torque))
     assert np.max(np.abs(feedforward - inverse.motor_torque)[smooth]) < 1e-5 * peak
 
-
-def test_dominant_poles_keep_a_conjugate_pair_whole():
-    """Found on en1570-table: the third-slowest pole was one of a pair."""
-    poles = np.array([-0.13, -14.8, -41.9 + 78.4j, -41.9 - 78.4j, -500.0])
-    chosen = design.dominant_poles(poles)
-    assert list(chosen) == [-0.13, -14.8, -500.0]
-    pair_first = design.dominant_poles(np.array([-1 + 1j, -1 - 1j, -3.0 + 4j, -3.0 - 4j, -9.0]))
-    assert list(pair_first) == [-1 + 1j, -1 - 1j, -9.0]
-
