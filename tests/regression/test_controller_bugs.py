@@ -12,7 +12,7 @@ from bondlift.scissor.presets import load_preset
 
 
 def test_dominant_poles_took_half_of_a_conjugate_pair():
-    # found on en1570-table (commit 8ccd3cd): the three slowest poles by modulus ended in
+    # found on en1570-table (commit 5c34eee): the three slowest poles by modulus ended in
     # one pole of a pair, four real conditions for three gains. Fix: pairs are kept
     # whole, a pair that would exceed three conditions is passed over for a real pole.
     poles = np.array([-0.13, -14.8, -41.9 + 78.4j, -41.9 - 78.4j, -500.0])
