@@ -458,26 +458,57 @@ static fmi2Status unsupported(fmi2Component c, const char *what) {
     return fmi2Error;
 }
 
+/* an FMU state is a copy of the instance (its callbacks and name stay the instance's) */
 FMI2_EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) {
-    (void)s; return unsupported(c, "fmi2GetFMUstate");
+    INSTANCE;
+    if (!*s) *s = malloc(sizeof(Instance));
+    if (!*s) return fmi2Error;
+    memcpy(*s, m, sizeof(Instance));
+    return fmi2OK;
 }
 FMI2_EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) {
-    (void)s; return unsupported(c, "fmi2SetFMUstate");
+    INSTANCE;
+    if (!s) return fmi2Error;
+    fmi2CallbackFunctions callbacks = m->callbacks;
+    char name[sizeof m->name];
+    memcpy(name, m->name, sizeof name);
+    memcpy(m, s, sizeof(Instance));
+    m->callbacks = callbacks;
+    memcpy(m->name, name, sizeof name);
+    m->dirty = 1;
+    return fmi2OK;
 }
 FMI2_EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) {
-    (void)s; return unsupported(c, "fmi2FreeFMUstate");
+    (void)c;
+    if (s) { free(*s); *s = NULL; }
+    return fmi2OK;
 }
 FMI2_EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s,
                                                   size_t *size) {
-    (void)s; (void)size; return unsupported(c, "fmi2SerializedFMUstateSize");
+    (void)c; (void)s;
+    *size = sizeof(Instance) + sizeof(MODEL_GUID);
+    return fmi2OK;
 }
 FMI2_EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s,
                                              fmi2Byte data[], size_t size) {
-    (void)s; (void)data; (void)size; return unsupported(c, "fmi2SerializeFMUstate");
+    INSTANCE;
+    if (!s || size < sizeof(Instance) + sizeof(MODEL_GUID)) return fmi2Error;
+    memcpy(data, MODEL_GUID, sizeof(MODEL_GUID));
+    memcpy(data + sizeof(MODEL_GUID), s, sizeof(Instance));
+    return fmi2OK;
 }
 FMI2_EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte data[],
                                                size_t size, fmi2FMUstate *s) {
-    (void)s; (void)data; (void)size; return unsupported(c, "fmi2DeSerializeFMUstate");
+    INSTANCE;
+    if (size != sizeof(Instance) + sizeof(MODEL_GUID) ||
+        memcmp(data, MODEL_GUID, sizeof(MODEL_GUID)) != 0) {
+        say(m, fmi2Error, "logStatusError", "not a state of this FMU (its GUID and size)");
+        return fmi2Error;
+    }
+    if (!*s) *s = malloc(sizeof(Instance));
+    if (!*s) return fmi2Error;
+    memcpy(*s, data + sizeof(MODEL_GUID), sizeof(Instance));
+    return fmi2OK;
 }
 FMI2_EXPORT fmi2Status fmi2GetDirectionalDerivative(
         fmi2Component c, const fmi2ValueReference unknown[], size_t nu,

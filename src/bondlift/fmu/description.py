@@ -139,8 +139,8 @@ def _root(exported: ExportedModel, guid: str, functions: ModelFunctions,
         generationTool=f"bondlift {version}", version=version,
         variableNamingConvention="flat",
         numberOfEventIndicators=str(functions.switches + len(functions.stops)))
-    common = {"modelIdentifier": exported.identifier, "canGetAndSetFMUstate": "false",
-              "canSerializeFMUstate": "false", "providesDirectionalDerivative": "false"}
+    common = {"modelIdentifier": exported.identifier, "canGetAndSetFMUstate": "true",
+              "canSerializeFMUstate": "true", "providesDirectionalDerivative": "false"}
     exchange = ElementTree.SubElement(root, "ModelExchange", {
         **common, "completedIntegratorStepNotNeeded": "true"})
     cosimulation = ElementTree.SubElement(root, "CoSimulation", {

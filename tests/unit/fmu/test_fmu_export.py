@@ -26,7 +26,7 @@ def msd_description(tmp_path_factory):
     with zipfile.ZipFile(path) as archive:
         names = archive.namelist()
         root = ElementTree.fromstring(archive.read("modelDescription.xml"))
-    return names, root
+    return names, root, path
 
 
 def test_si_units_are_split_into_fmi_base_units():
@@ -40,7 +40,7 @@ def test_si_units_are_split_into_fmi_base_units():
 
 
 def test_the_archive_holds_the_description_the_binary_and_the_sources(msd_description):
-    names, root = msd_description
+    names, root, _ = msd_description
     identifier = root.find("ModelExchange").get("modelIdentifier")
     assert identifier == root.find("CoSimulation").get("modelIdentifier") == "bondlift_msd"
     assert any(n.startswith("binaries/") and identifier in n for n in names)
@@ -51,7 +51,7 @@ def test_the_archive_holds_the_description_the_binary_and_the_sources(msd_descri
 
 
 def test_parameters_inputs_states_and_derivatives_are_declared(msd_description):
-    _, root = msd_description
+    _, root, _ = msd_description
     variables = {v.get("name"): v for v in root.find("ModelVariables")}
     mass = variables["m"]
     assert (mass.get("causality"), mass.get("variability")) == ("parameter", "tunable")
@@ -94,3 +94,40 @@ def test_unknown_inputs_and_outputs_name_what_to_do():
         exported_model(netlist, inputs=["push=rate:mass.q"])
     with pytest.raises(ModelError, match="unknown parameter 'kk'"):
         exported_model(netlist, inputs=["kk"])
+
+
+def test_a_saved_fmu_state_repeats_the_steps_after_it(msd_description, tmp_path):
+    fmi2 = pytest.importorskip("fmpy.fmi2")
+    import fmpy
+
+    *_, path = msd_description
+    description = fmpy.read_model_description(str(path))
+    unzipped = fmpy.extract(str(path), unzipdir=str(tmp_path / "msd"))
+    slave = fmi2.FMU2Slave(guid=description.guid, unzipDirectory=unzipped,
+                           modelIdentifier=description.coSimulation.modelIdentifier,
+                           instanceName="msd")
+    reference = {v.name: v.valueReference for v in description.modelVariables}["spring.q"]
+    slave.instantiate()
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    slave.exitInitializationMode()
+
+    def steps(start, count=40, step=0.025):
+        values = []
+        for k in range(count):
+            slave.doStep(currentCommunicationPoint=start + k * step, communicationStepSize=step)
+            values.append(slave.getReal([reference])[0])
+        return values
+
+    steps(0.0)
+    saved = slave.getFMUState()
+    first = steps(1.0)
+    slave.setFMUState(saved)
+    assert steps(1.0) == first  # bit for bit: the integrator's step size is restored too
+    restored = slave.deSerializeFMUstate(slave.serializeFMUstate(saved))
+    slave.setFMUState(restored)
+    assert steps(1.0) == first
+    slave.freeFMUState(saved)
+    slave.freeFMUState(restored)
+    slave.terminate()
+    slave.freeInstance()
