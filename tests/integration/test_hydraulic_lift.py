@@ -329,3 +329,17 @@ def test_sizing_over_attachment_and_bore_reports_the_worst_points(tmp_path):
         assert float(values["peak_cylinder_pressure"]) > pressure.max()
         assert 1.5 <= float(values["height_at_peak_cylinder_pressure"]) < 1.6
     assert (out / "pressure_vs_height.png").exists()
+
+
+def test_a_cylinder_pressure_near_the_relief_setting_is_warned_about():
+    # the preset's table holds 236.6 bar at 1.5 m against a 250 bar relief: the start-up
+    # surge opens the relief; an 80 mm bore holds 147 bar there and peaks (seal drag and
+    # acceleration) below 90 % of 250 bar
+    near = run(prepare(table(target_height=1.6, duration=2))).summary
+    assert near["peak_cylinder_pressure"] > 250e5
+    assert any("reaches 25" in w and "above the relief valve's setting" in w
+               and "(250 bar)" in w for w in near["warnings"])
+    wide = with_overrides(table(target_height=1.6, duration=2), {"drive.cylinder.bore": 0.08})
+    summary = run(prepare(wide)).summary
+    assert summary["peak_cylinder_pressure"] < 0.9 * 250e5
+    assert not any("relief" in w for w in summary["warnings"])

@@ -20,6 +20,7 @@ UL2344_LOWERING = 0.1016  # m/s: UL 2344's cap on average lowering speed
 SINGULAR_WARNING_MARGIN = 5.0  # deg from flat or vertical where a run is warned about
 SATURATION_STRETCH = 1.0  # s at the voltage limit before warning
 LOWERING_SPEED = 1e-4  # m/s: slower than this the platform counts as at rest
+RELIEF_MARGIN = 0.9  # a cylinder pressure above this share of the relief setting is warned
 
 MECHANISM_QUANTITIES = {
     "platform_height": "platform_height", "platform_velocity": "platform_velocity",
@@ -67,6 +68,8 @@ class MoveContext:
         When the pressure line of a hydraulic drive bursts (s), or ``None``.
     rupture_valve
         The cylinder has a hose-rupture valve.
+    relief_pressure
+        The cracking pressure of a hydraulic drive's relief valve (Pa), or ``None``.
     """
 
     initial_height: float
@@ -77,6 +80,7 @@ class MoveContext:
     application: str = "lifting_table"
     rupture_time: float | None = None
     rupture_valve: bool = False
+    relief_pressure: float | None = None
 
 
 def monitored_quantities(motor_driven: bool, hydraulic: bool = False,
@@ -212,6 +216,16 @@ def lift_warnings(dense: DenseSolution, summary: Mapping, context: MoveContext) 
         warnings.append(f"after the hose rupture at t = {context.rupture_time:g} s the "
                         f"platform descends at up to {after:.3g} m/s, above {EN1570_SPEED} "
                         f"m/s (EN 1570-1): {advice}")
+    relief, pressure = context.relief_pressure, summary.get("peak_cylinder_pressure")
+    if relief is not None and pressure is not None and pressure >= RELIEF_MARGIN * relief:
+        where = (f"at t = {summary['time_of_peak_cylinder_pressure']:.3g} s, H = "
+                 f"{summary['height_at_peak_cylinder_pressure']:.3g} m")
+        state = ("above the relief valve's setting: the relief opens and part of the pump's "
+                 "flow goes over it as heat" if pressure >= relief else
+                 f"within {100 * (1 - RELIEF_MARGIN):.0f} % of the relief valve's setting")
+        warnings.append(f"the cylinder pressure reaches {pressure / 1e5:.4g} bar {where}, "
+                        f"{state} ({relief / 1e5:.4g} bar): give a larger bore, a higher "
+                        "relief pressure or other attachment points")
     if context.target_height < context.initial_height:
         lowering = dense.spans_below("platform_velocity", -LOWERING_SPEED)
         if lowering:

@@ -615,7 +615,9 @@ def move_context(spec: LiftSpec) -> MoveContext:
     return MoveContext(scenario.initial_height, scenario.target_height, limit, reference,
                        gain, spec.application,
                        spec.drive.hose_rupture.at if spec.drive.hose_rupture else None,
-                       spec.drive.rupture_valve is not None)
+                       spec.drive.rupture_valve is not None,
+                       spec.drive.pump.relief_pressure if spec.drive.pump is not None
+                       and spec.drive.type == "hydraulic" else None)
 
 
 def write_timeseries(series: Mapping[str, np.ndarray], path: str | Path) -> None:
