@@ -11,7 +11,8 @@
   solve included, :mod:`bondlift.fmu.functions`) and an FMI 2.0 wrapper in C
   (:mod:`bondlift.fmu.c_wrapper`) with a RODAS4 integrator for co-simulation, compiled
   with the machine's C compiler (:mod:`bondlift.fmu.build`);
-- ``sources/``: the same C files, for importers that compile them on other platforms.
+- ``sources/``: the same C files, for importers that compile them on other platforms;
+- ``documentation/index.html``: the variables with their units and meanings.
 
 See docs/fmu.md for loading the FMU in FMPy, OpenModelica and Simulink.
 """
@@ -26,7 +27,8 @@ from pathlib import Path
 from bondlift.errors import ModelError
 from bondlift.fmu.build import FmuError, compiled_library, pack, platform_folder
 from bondlift.fmu.csource import c_sources, optimisation
-from bondlift.fmu.description import model_description
+from bondlift.fmu.description import bondlift_version, model_description
+from bondlift.fmu.documentation import documentation_page
 from bondlift.fmu.functions import model_functions
 from bondlift.fmu.interface import Equilibrium, Experiment, ExportedModel
 from bondlift.fmu.sources import lift_model, netlist_model
@@ -117,4 +119,6 @@ def export_fmu(model: LiftSpec | PreparedLift | Netlist | ExportedModel, path: s
     sources = c_sources(exported, functions, guid)
     library = compiled_library(exported.identifier, sources, optimisation(functions))
     description = model_description(exported, functions, guid, tuple(sources))
-    return pack(path, description, library, folder, exported.identifier, suffix, sources)
+    page = documentation_page(exported, functions, bondlift_version())
+    return pack(path, description, library, folder, exported.identifier, suffix, sources,
+                page)

@@ -46,6 +46,7 @@ def test_the_archive_holds_the_description_the_binary_and_the_sources(msd_descri
     assert any(n.startswith("binaries/") and identifier in n for n in names)
     listed = {f.get("name") for f in root.find("CoSimulation/SourceFiles")}
     assert {f"sources/{n}" for n in listed} <= set(names)
+    assert "documentation/index.html" in names
     assert root.get("fmiVersion") == "2.0"
     assert root.get("version") and root.get("generationTool").startswith("bondlift")
 
