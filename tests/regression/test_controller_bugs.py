@@ -30,3 +30,19 @@ def test_comparison_down_move_went_below_the_ground(name):
     for move in comparison_moves(spec):
         for height in (move.initial_height, move.target_height):
             assert 0.15 * spec.max_height < height < 0.9 * spec.max_height
+
+
+def test_a_tracking_time_shared_the_compiled_model_of_a_lift_without_one():
+    # found by tune --method poles --controller state_feedback (commit 1ee1a59): a lift
+    # with controller.tracking_time has the parameter tracking_time, one without it not,
+    # yet lift_structure called them equal, so for_design failed with "unknown parameter
+    # 'tracking_time'". Fix: whether a tracking time is given is part of the structure.
+    from bondlift.errors import ModelError
+    from bondlift.scissor.simulation import lift_structure, prepare
+    from bondlift.scissor.spec import with_overrides
+
+    paper = load_preset("paper-2stage")
+    timed = with_overrides(paper, {"controller.tracking_time": 0.5})
+    assert lift_structure(timed) != lift_structure(paper)
+    with pytest.raises(ModelError, match="prepare it separately"):
+        prepare(paper, jit=False).for_design(timed)

@@ -125,8 +125,10 @@ def tune_poles_command(arguments: argparse.Namespace) -> int:
     spec, label = lift_source(arguments)
     base = located(label, lambda: study_base(spec, arguments))
     out = output_folder(arguments.out or default_output(base.name, "tune"))
+    kind = getattr(arguments, "controller", "pid")
     tuning = located(label, lambda: tune_poles(base, arguments.settling_time,
-                                               arguments.damping, schedule=arguments.schedule))
+                                               arguments.damping, schedule=arguments.schedule,
+                                               controller=kind))
     scenario = base.scenario
     step = scenario.target_height - scenario.initial_height
     moves = [Move("scenario", scenario.initial_height, scenario.target_height),
@@ -141,6 +143,7 @@ def tune_poles_command(arguments: argparse.Namespace) -> int:
 
     document = {"method": "poles", "settling_time": arguments.settling_time,
                 "damping": arguments.damping, "scheduled": arguments.schedule,
+                "controller": kind,
                 "targets": poles(tuning.targets), "design_poles": poles(tuning.design_poles),
                 "lift_poles": poles(tuning.lift_poles),
                 "placement_error": tuning.placement_error,
@@ -151,8 +154,12 @@ def tune_poles_command(arguments: argparse.Namespace) -> int:
     pair = ", ".join(f"{p.real:.4g}{p.imag:+.4g}j" for p in tuning.targets)
     print(f"tune (poles): placed {pair} 1/s; the tuned lift's linearisation has them to "
           f"{tuning.placement_error:.2g} (relative)")
-    print(f"  gains: kp {tuning.tuned.controller.kp:.4g} V/m, ti {tuning.tuned.controller.ti:.4g}"
-          f" s" + (" (scheduled over the height)" if arguments.schedule else ""))
+    tuned = tuning.tuned.controller
+    assert tuned is not None
+    extra = (f", velocity_gain {tuned.velocity_gain:.4g} V s/m, current_gain "
+             f"{tuned.current_gain:.4g} V/A" if tuned.type == "state_feedback" else
+             " (scheduled over the height)" if arguments.schedule else "")
+    print(f"  gains: kp {tuned.kp:.4g} V/m, ti {tuned.ti:.4g} s{extra}")
     if not arguments.quiet:
         print(comparison_table(outcome), end="")
     print(f"wrote {out / 'tuned.yaml'}, {out / 'tuning.json'}, "

@@ -110,6 +110,9 @@ def register(commands: argparse._SubParsersAction) -> None:
                       help="poles: 2%% settling time of the dominant pair (default 10 s)")
     tune.add_argument("--damping", type=float, default=0.9,
                       help="poles: damping ratio of the dominant pair (default 0.9)")
+    tune.add_argument("--controller", choices=("pid", "state_feedback"), default="pid",
+                      help="poles: design the lift's PID (default) or a state feedback "
+                      "(every pole placed: the pair and the motor's two fast ones)")
     tune.add_argument("--schedule", action="store_true",
                       help="poles: schedule the gains over the platform height "
                       "(a scheduled_pid keeping the poles over the stroke)")

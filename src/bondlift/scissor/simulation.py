@@ -151,7 +151,7 @@ def lift_structure(spec: LiftSpec) -> tuple:
     controller, drive = spec.controller, spec.drive
     assert controller is not None, "a motor drive has a controller"
     return (*structure, scenario.reference, controller.type, controller.schedule,
-            controller.ti is None, controller.td > 0,
+            controller.ti is None, controller.td > 0, controller.tracking_time is None,
             controller.voltage_limit is None, controller.anti_windup,
             drive.current_limit is None, not drive.lossy_gearbox, not drive.lossy_screw)
 

@@ -127,3 +127,16 @@ def test_feedforward_torque_is_the_inverse_dynamics_of_the_bond_graph(paper):
     peak = np.max(np.abs(inverse.motor_torque))
     assert np.max(np.abs(feedforward - inverse.motor_torque)[smooth]) < 1e-5 * peak
 
+
+
+def test_tune_poles_places_every_pole_of_a_state_feedback(paper):
+    from bondlift.scissor.studies.tuning import dominant_pair, tune_poles
+
+    tuning = tune_poles(paper, 10.0, 0.9, controller="state_feedback", jit=False)
+    omega = 4.0 / (0.9 * 10.0)  # rad/s: a second-order pair settling within 2% in 10 s
+    assert np.allclose(dominant_pair(10.0, 0.9),
+                       [complex(-0.9 * omega, omega * math.sqrt(1 - 0.81)),
+                        complex(-0.9 * omega, -omega * math.sqrt(1 - 0.81))], rtol=1e-12)
+    assert tuning.tuned.controller.type == "state_feedback"
+    assert len(tuning.lift_poles) == 4
+    assert tuning.placement_error < 1e-6

@@ -261,16 +261,21 @@ def dominant_pair(settling_time: float, damping: float) -> np.ndarray:
 
 
 def tune_poles(spec: LiftSpec, settling_time: float, damping: float = 0.9, *,
-               schedule: bool = False, jit: bool | None = None) -> PoleTuning:
-    """PID gains that place the closed loop's dominant pair, from the linearisation.
+               schedule: bool = False, controller: str = "pid",
+               jit: bool | None = None) -> PoleTuning:
+    """Gains that place the closed loop's dominant pair, from the linearisation.
 
     At the scenario's initial height, kp and ti (td kept) put the pair of
     :func:`dominant_pair` on the PID's linear closed loop
     (:func:`bondlift.scissor.controllers.place_pid`). With ``schedule``, the third
     dominant pole of that design is kept too, and gains at
     :func:`~bondlift.scissor.controllers.schedule_heights` hold all three over the stroke
-    (a ``scheduled_pid``). The tuned lift is then linearised as compiled (the check that
-    the nonlinear model has the placed poles); its step response is for the caller to run.
+    (a ``scheduled_pid``). With ``controller="state_feedback"`` every pole is placed
+    instead: the pair and the open loop's two fast (electromechanical) poles, left where
+    they are (:func:`bondlift.scissor.controllers.design_state_feedback`; with
+    back-calculation anti-windup the PID's tracking time ``sqrt(ti td)``). The tuned lift
+    is then linearised as compiled (the check that the nonlinear model has the placed
+    poles); its step response is for the caller to run.
 
     Parameters
     ----------
@@ -281,7 +286,9 @@ def tune_poles(spec: LiftSpec, settling_time: float, damping: float = 0.9, *,
     damping
         Wanted damping ratio of the pair.
     schedule
-        Schedule the gains over the platform height.
+        Schedule the gains over the platform height (a PID only).
+    controller
+        ``"pid"`` or ``"state_feedback"``.
     jit
         Native code for the design's compiles.
 
@@ -298,9 +305,26 @@ def tune_poles(spec: LiftSpec, settling_time: float, damping: float = 0.9, *,
     if not math.isfinite(start.ti):
         raise ModelError("pole placement tunes kp and ti: the controller needs an integral "
                          "time (ti)", "scissor_lift.controller.ti")
+    if controller not in ("pid", "state_feedback"):
+        raise ModelError(f"must be 'pid' or 'state_feedback', got {controller!r}",
+                         "--controller")
+    if schedule and controller != "pid":
+        raise ModelError("a schedule is of PID gains; leave out --schedule or use --controller "
+                         "pid", "--schedule")
     open_lift = design.open_loop(spec, jit=jit)
     plant = design.plant_at(open_lift, spec.scenario.initial_height)
     pair = dominant_pair(settling_time, damping)
+    if controller == "state_feedback":
+        fast = design.closed_loop_poles(plant.A)[-2:]
+        feedback = design.design_state_feedback(plant, [*pair, *fast])
+        overrides: dict[str, Any] = dict(feedback.overrides())
+        if spec.controller is not None and spec.controller.anti_windup == "back_calculation" \
+                and start.td > 0:
+            overrides["controller.tracking_time"] = math.sqrt(start.ti * start.td)
+        tuned = with_overrides(spec, overrides)
+        system = linearize_lift(prepare(tuned, jit=jit), outputs=("platform_height",))
+        return PoleTuning(tuned, np.array([*pair, *fast]), feedback.poles,
+                          design.closed_loop_poles(np.asarray(system.A, float)), overrides)
     placed = design.place_pid(plant, list(pair), start, fixed_td=True)
     poles = design.closed_loop_poles(design.pid_closed_loop(plant, placed))
     gains: dict[str, Any] = {"controller.kp": placed.kp, "controller.ti": placed.ti}
