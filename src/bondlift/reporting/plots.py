@@ -12,9 +12,11 @@ import os
 import sys
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.layout_engine import PlaceHolderLayoutEngine
 
 from bondlift.io.files import atomic_write
 from bondlift.numerics.result import Result
@@ -83,13 +85,18 @@ def save_figure(figure: Figure, stem: str | Path,
     list of Path
         The files, in the order of ``formats``.
     """
+    if isinstance(figure.get_layout_engine(), PlaceHolderLayoutEngine):
+        # tight_layout() has run and left a placeholder engine behind, for which savefig
+        # draws the whole figure once more before each file, changing nothing (same PNG
+        # bytes): a third of the time a figure takes to save
+        figure.set_layout_engine(None)
     paths = []
     for extension in formats:
         path = Path(f"{stem}.{extension}")
+        options: dict[str, Any] = {"pil_kwargs": {"compress_level": PNG_COMPRESSION}} \
+            if extension == "png" else {}
         with atomic_write(path, "wb") as handle:
-            figure.savefig(handle, format=extension, dpi=DPI,
-                           **({"pil_kwargs": {"compress_level": PNG_COMPRESSION}}
-                              if extension == "png" else {}))
+            figure.savefig(handle, format=extension, dpi=DPI, **options)
         paths.append(path)
     _release(figure)
     return paths
