@@ -54,3 +54,14 @@ def test_what_does_not_belong_is_refused_with_its_key(paper, overrides, where, m
     with pytest.raises(ModelError, match=message) as caught:
         with_overrides(paper, overrides)
     assert where in str(caught.value.where)
+
+
+def test_the_optimiser_refuses_a_scheduled_pid(paper):
+    from bondlift.scissor.studies.tuning import tunable_gains
+
+    spec = with_overrides(paper, {"controller.type": "scheduled_pid",
+                                  "controller.schedule": SCHEDULE})
+    with pytest.raises(ModelError, match="--method poles --schedule"):
+        tunable_gains(spec)
+    feedback = with_overrides(paper, {"controller.type": "state_feedback", "controller.td": 0})
+    assert set(tunable_gains(feedback)) == {"controller.kp", "controller.ti"}

@@ -55,6 +55,10 @@ def tunable_gains(spec: LiftSpec) -> dict[str, float]:
     if spec.drive.type != "motor" or spec.controller is None:
         raise ModelError("tuning needs a motor drive with a controller", "scissor_lift.drive")
     controller = spec.controller
+    if controller.type == "scheduled_pid":
+        raise ModelError("a scheduled_pid's gains are its schedule, which the optimiser does "
+                         "not vary; use 'bondlift tune --method poles --schedule'",
+                         "scissor_lift.controller.type")
     gains = {"controller.kp": controller.kp}
     if controller.ti is not None and math.isfinite(controller.ti):
         gains["controller.ti"] = controller.ti
