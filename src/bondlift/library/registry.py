@@ -26,12 +26,15 @@ from bondlift.core.graph import BondGraph
 from bondlift.errors import NetlistError, did_you_mean
 from bondlift.io.netlist import build_component
 from bondlift.library.control import (
+    feedforward_pid,
     limiter,
     pid,
+    scheduled_pid,
     sensor,
     setpoint_ramp,
     setpoint_scurve,
     setpoint_step,
+    state_feedback,
 )
 from bondlift.library.electrical import dc_motor, voltage_source
 from bondlift.library.hydraulic import (
@@ -83,6 +86,9 @@ COMPONENTS: dict[str, Callable[..., BondGraph]] = {
     "RackAndPinion": rack_and_pinion,
     # control
     "PID": pid,
+    "FeedforwardPID": feedforward_pid,
+    "ScheduledPID": scheduled_pid,
+    "StateFeedback": state_feedback,
     "Limiter": limiter,
     "SetpointStep": setpoint_step,
     "SetpointRamp": setpoint_ramp,

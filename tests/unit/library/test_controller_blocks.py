@@ -66,3 +66,35 @@ def test_piecewise_linear_needs_one_value_per_point():
 def test_scheduled_pid_refuses_heights_that_do_not_increase():
     with pytest.raises(ModelError, match="increasing"):
         scheduled_pid([2.0, 1.0], [1.0, 2.0])
+
+
+SPEED_FEEDBACK = """
+bondgraph: speed_feedback
+elements:
+  speed:   {type: Sensor, expression: motor.speed}
+  current: {type: Sensor, expression: motor.current}
+  control: {type: StateFeedback, kp: "0.2", ti: "0.5 s", feedback: {current: "1.5"},
+            inputs: {error: "100 - speed.value", current: current.value}}
+  supply:  {type: VoltageSource, inputs: {u: control.output}}
+  motor:   {type: DCMotor, resistance: "2 ohm", inductance: "50 mH",
+            torque_constant: "0.1 N*m/A", rotor_inertia: "0.01 kg*m^2",
+            viscous_friction: "2e-3 N*m*s/rad"}
+bonds:
+  - [supply.electrical, motor.electrical]
+"""
+
+
+def test_state_feedback_from_a_netlist_has_the_closed_form_poles():
+    from bondlift import parse_netlist
+    from bondlift.library.registry import COMPONENTS
+
+    model = compile_system(derive_equations(parse_netlist(SPEED_FEEDBACK, COMPONENTS).graph))
+    system = linearize(model, np.zeros(len(model.state_names)))
+    # states i, w, I: L i' = u - R i - K w, J w' = K i - B w, I' = (kp/ti)(w_ref - w),
+    # u = I + kp (w_ref - w) - kc i
+    R, L, K, J, B, kp, ti, kc = 2.0, 0.05, 0.1, 0.01, 2e-3, 0.2, 0.5, 1.5
+    a = np.array([[-(R + kc) / L, -(K + kp) / L, 1 / L],
+                  [K / J, -B / J, 0.0],
+                  [0.0, -kp / ti, 0.0]])
+    assert np.allclose(np.sort_complex(system.eigenvalues),
+                       np.sort_complex(np.linalg.eigvals(a)), rtol=1e-9)

@@ -190,7 +190,8 @@ def state_feedback(kp: float | str, feedback: Mapping[str, float | str],
     ti
         Integral time (s), positive; ``None`` for no integral action.
     anti_windup, limit, tracking_time
-        As :func:`~bondlift.library.control.blocks.pid` (default tracking time ``ti``).
+        As :func:`~bondlift.library.control.blocks.pid`: anti_windup, limit (output units),
+        tracking_time (s; default ``ti``).
     integral0
         Initial integral action (output units): to start at rest, the output that holds
         the plant plus ``sum_j k_j y_j`` there.
