@@ -111,11 +111,11 @@ def to_si(value: float | int | str, where: str, dimension: str | None = None) ->
         The magnitude in SI base units (radians for angles).
     """
     if isinstance(value, bool):
-        raise UnitError(f"{value!r} is not a quantity", where)
+        raise UnitError(f"{_excerpt(value)} is not a quantity", where)
     if isinstance(value, int | float):
         return float(value)
     if not isinstance(value, str) or not (_QUANTITY_TEXT.match(value) or _NUMBER_TEXT.match(value)):
-        raise UnitError(f"{value!r} is not a number or a quantity with units "
+        raise UnitError(f"{_excerpt(value)} is not a number or a quantity with units "
                         "(write e.g. '4 m' or '50 N/m')", where)
     if _NUMBER_TEXT.match(value):  # a bare number (YAML reads 1e8 as text) is SI
         number = float(value)
@@ -131,16 +131,16 @@ def to_si(value: float | int | str, where: str, dimension: str | None = None) ->
     try:
         quantity = _parse(value.strip())
     except pint.errors.DimensionalityError as exc:
-        raise UnitError(f"unit mismatch in {value!r}: {exc}", where) from None
+        raise UnitError(f"unit mismatch in {_excerpt(value)}: {str(exc)[:200]}", where) from None
     except Exception:
-        raise UnitError(f"{value!r} is not a number or a quantity with known units "
+        raise UnitError(f"{_excerpt(value)} is not a number or a quantity with known units "
                         "(e.g. '4 m', '50 N/m')", where) from None
     if not isinstance(quantity, pint.Quantity):
         return _finite(float(quantity), value, where)
     if dimension is not None:
         expected = _parse(f"1 {dimension}") if dimension else _parse("1")
         if quantity.dimensionality != expected.dimensionality:
-            raise UnitError(f"{value!r} has units of {quantity.dimensionality}, expected "
+            raise UnitError(f"{_excerpt(value)} has units of {quantity.dimensionality}, expected "
                             f"{dimension} ({expected.dimensionality})", where)
     return _finite(float(quantity.to_base_units().magnitude), value, where)
 
@@ -151,5 +151,6 @@ def _finite(number: float, value: str, where: str) -> float:
     return number
 
 
-def _excerpt(text: str) -> str:
-    return repr(text) if len(text) <= 60 else repr(text[:60]) + f"... ({len(text)} characters)"
+def _excerpt(value: object) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:60] + f"... ({len(text)} characters)"

@@ -105,7 +105,7 @@ class SimulationOptions:
                 setattr(options, key, value)
         if "method" in data:
             if data["method"] not in METHODS:
-                raise NetlistError(f"unknown solver {data['method']!r} (choose from "
+                raise NetlistError(f"unknown solver {_short(data['method'])} (choose from "
                                    f"{', '.join(METHODS)})", "simulate.method")
             options.method = data["method"]
         events = data.get("stop_when") or []
@@ -163,7 +163,31 @@ class Netlist:
 def _unknown_key(key: str, allowed, where: str) -> NetlistError:
     match = closest(key, allowed)
     hint = f"; did you mean {match!r}?" if match else f"; allowed: {', '.join(allowed)}"
-    return NetlistError(f"unknown key {key!r}{hint}", where)
+    return NetlistError(f"unknown key {_short(key)}{hint}", where)
+
+
+MAX_QUOTED = 60  # characters of a bad value or name quoted in a message
+MAX_MESSAGE = 400  # characters of a message's text, and of its 'where', at the most
+
+
+def _short(value: Any) -> str:
+    """``repr(value)``, cut to :data:`MAX_QUOTED` characters: messages quote an excerpt."""
+    text = repr(value)
+    return text if len(text) <= MAX_QUOTED else f"{text[:MAX_QUOTED]}... ({len(text)} characters)"
+
+
+def _shortened(exc: BondliftError) -> BondliftError:
+    """``exc`` with its message and place cut to :data:`MAX_MESSAGE` characters each."""
+    if len(exc.message) <= MAX_MESSAGE and len(exc.where) <= MAX_MESSAGE:
+        return exc
+    clone = type(exc).__new__(type(exc))
+    clone.__dict__.update(exc.__dict__)
+
+    def cut(text: str) -> str:
+        return text if len(text) <= MAX_MESSAGE else text[:MAX_MESSAGE] + "..."
+
+    BondliftError.__init__(clone, cut(exc.message), cut(exc.where))
+    return clone
 
 
 def _mapping(value: Any, where: str) -> dict:
@@ -211,6 +235,13 @@ def parse_netlist(text: str, library: Mapping[str, ComponentFactory] | None = No
     source
         Where the text came from (a file name), for messages.
     """
+    try:
+        return _parse(text, library, source)
+    except BondliftError as exc:
+        raise _shortened(exc) from None
+
+
+def _parse(text: str, library: Mapping[str, ComponentFactory] | None, source: str) -> Netlist:
     try:
         data = load_yaml(text)
     except BondliftError as exc:
@@ -298,7 +329,7 @@ def _add_element(graph: BondGraph, name: str, spec: Any, components, library,
         known = [t.value for t in ElementType] + sorted(components) + sorted(library)
         match = closest(kind, known)
         hint = f" (did you mean {match!r}?)" if match else f" (valid: {', '.join(known)})"
-        raise NetlistError(f"unknown element type {kind!r}{hint}", where)
+        raise NetlistError(f"unknown element type {_short(kind)}{hint}", where)
     element_type = element_type_of(kind, where)
     graph.add(name, element_type, description, **spec)
     for key, value in spec.items():
@@ -346,7 +377,7 @@ def build_component(kind: str, factory: ComponentFactory, arguments: Mapping[str
     accepted = ", ".join(named) or "none"
     for key in arguments:
         if not accepts_any and key not in named:
-            raise NetlistError(f"{kind} has no argument {key!r}"
+            raise NetlistError(f"{kind} has no argument {_short(key)}"
                                f"{did_you_mean(str(key), named)}; it takes: {accepted}",
                                location)
     missing = [n for n in named if parameters[n].default is inspect.Parameter.empty
@@ -357,19 +388,29 @@ def build_component(kind: str, factory: ComponentFactory, arguments: Mapping[str
     return factory(**arguments)
 
 
-def _check_finite(value: Any, path: str) -> None:
-    """Refuse NaN and infinite numbers anywhere in the document, naming where they are."""
+def _check_finite(value: Any, path: str, seen: set[int] | None = None) -> None:
+    """Refuse NaN and infinite numbers anywhere in the document, naming where they are.
+
+    A YAML alias is the same object as its anchor: each container is visited once, or a
+    few aliases of aliases would be walked millions of times.
+    """
     if isinstance(value, float) and not math.isfinite(value):
         raise NetlistError(f"{value} is not a finite number; give a finite value",
                            path or "top level")
     if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e300:
         raise NetlistError("the number is too large for double precision", path or "top level")
+    if not isinstance(value, Mapping | list):
+        return
+    seen = set() if seen is None else seen
+    if id(value) in seen:
+        return
+    seen.add(id(value))
     if isinstance(value, Mapping):
         for key, item in value.items():
-            _check_finite(item, f"{path}.{key}" if path else str(key))
-    elif isinstance(value, list):
+            _check_finite(item, f"{path}.{str(key)[:40]}" if path else str(key)[:40], seen)
+    else:
         for index, item in enumerate(value):
-            _check_finite(item, f"{path}[{index}]")
+            _check_finite(item, f"{path}[{index}]", seen)
 
 
 def _dimension_matches(text: str, units: tuple[str, ...], where: str) -> bool:
@@ -389,7 +430,7 @@ def _check_override_units(kind: str, key: str, value: Any, declared: Mapping[str
         return
     unit = declared[key].split(None, 1)[1]
     if not _dimension_matches(value, (unit,), where):
-        raise UnitError(f"{value!r} is not in the units of {kind}'s parameter {key!r} "
+        raise UnitError(f"{_short(value)} is not in the units of {kind}'s parameter {key!r} "
                         f"({declared[key]!r}); give it in {unit} or compatible units",
                         f"{where}, {key}")
 
@@ -409,8 +450,8 @@ def _check_law(graph: BondGraph, name: str, kind: ElementType, key: str, value: 
     text = value if isinstance(value, str) and is_quantity_text(value) else \
         declared.get(parameter)
     if text is not None and not _dimension_matches(text, LAW_UNITS[key], where):
-        source = f"parameter {parameter!r} is {text!r}" if parameter in declared else \
-            f"{text!r}"
+        source = f"parameter {parameter!r} is {_short(text)}" if parameter in declared \
+            else _short(text)
         raise UnitError(f"{source}, not in the units of {article(kind)} {kind.value}'s {key}: "
                         f"{law_units_text(key)}", where)
     law = graph.elements[name].laws[key]
@@ -429,7 +470,7 @@ def _add_bond(graph: BondGraph, index: int, bond: Any) -> None:
     where = f"bond {index + 1}"
     if isinstance(bond, list | tuple):
         if len(bond) != 2:
-            raise NetlistError(f"a bond is [from, to], got {bond!r}", where)
+            raise NetlistError(f"a bond is [from, to], got {_short(bond)}", where)
         graph.connect(str(bond[0]), str(bond[1]))
         return
     spec = _mapping(bond, where)
