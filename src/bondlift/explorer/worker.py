@@ -35,8 +35,9 @@ from bondlift.scissor.spec import LiftSpec
 TIME_LIMIT = 10.0
 """Seconds a run (or each design of a sizing curve) may take before it is stopped."""
 COMPILE_LIMIT = 180.0
-"""Seconds the worker may take to start and compile a lift structure it has not seen
-(the C compiler runs once per structure and machine, then the cache answers)."""
+"""Seconds the worker may take to start, and to compile a lift structure it has not seen
+together with that structure's first runs (which compile its output functions: the C
+compiler runs once per structure and machine, then the cache answers)."""
 
 
 class TimeLimitError(SimulationError):
@@ -99,12 +100,34 @@ def every_column(spec: LiftSpec) -> list[str]:
             *pin_force_columns(spec.stages, spec.scenario.formulation)]
 
 
+_WARM: set[tuple] = set()  # the structures this worker has run both ways
+
+
+def _warm_runs(spec: LiftSpec, prepared: Any) -> dict[bool, Any] | None:
+    """The first runs of a structure new to this worker, complete and quick, else None.
+
+    A structure's first runs compile its output and rate functions (native code: the C
+    compiler, seconds); they count as compiling, not against the time limit.
+    """
+    from bondlift.scissor.simulation import lift_structure, run
+
+    structure = lift_structure(spec)
+    if structure in _WARM:
+        return None
+    # naming the columns (all of them) skips only the structural envelopes of the summary
+    runs = {False: run(prepared, columns=every_column(spec)), True: run(prepared)}
+    _WARM.add(structure)
+    return runs
+
+
 def _simulate(spec: LiftSpec, structure: bool, connection: Connection) -> dict[str, Any]:
     from bondlift.scissor.simulation import run
 
     prepared = _prepared(spec)
+    first = _warm_runs(spec, prepared)
     connection.send(("running",))
-    # naming the columns (all of them) skips only the structural envelopes of the summary
+    if first is not None:
+        return run_answer(spec, first[structure])
     lift_run = run(prepared) if structure else run(prepared, columns=every_column(spec))
     return run_answer(spec, lift_run)
 
@@ -112,11 +135,14 @@ def _simulate(spec: LiftSpec, structure: bool, connection: Connection) -> dict[s
 def _sizing(spec: LiftSpec, lengths: Sequence[float], connection: Connection) -> list[dict]:
     from bondlift.scissor.studies.evaluate import evaluate
 
-    _prepared(spec)
+    _warm_runs(spec, _prepared(spec))
+    task = {"kind": "size"}
+    # the first design compiles the study run's functions: it counts as compiling
+    done = {0: evaluate(spec, {"link.length": float(lengths[0])}, task)} if lengths else {}
     connection.send(("running",))
     rows = []
-    for length in lengths:
-        row = evaluate(spec, {"link.length": float(length)}, {"kind": "size"})
+    for index, length in enumerate(lengths):
+        row = done.get(index) or evaluate(spec, {"link.length": float(length)}, task)
         rows.append({"link_length": float(length), "status": row["status"],
                      **{k: row["metrics"].get(k) for k in
                         ("peak_motor_torque", "rms_motor_torque", "peak_motor_current",
@@ -133,7 +159,7 @@ def _serve(connection: Connection) -> None:
             return
         try:
             if kind == "warm":
-                _prepared(spec)
+                _warm_runs(spec, _prepared(spec))
                 connection.send(("running",))
                 answer: Any = None
             elif kind == "simulate":

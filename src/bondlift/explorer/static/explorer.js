@@ -133,6 +133,8 @@ async function simulate() {
   state.inFlight = true; state.pending = false;
   const started = performance.now();
   setStatus("busy", "simulating...");
+  const slow = setTimeout(() => setStatus("busy", "still working: a design of a new structure " +
+    "(stages, formulation, reference, controller actions) is compiled once, then kept"), 2000);
   state.stats.requests += 1;
   let response, body;
   try {
@@ -146,6 +148,7 @@ async function simulate() {
     body = {error: `no answer from the explorer (${error}); is 'bondlift explore' still running?`};
     response = {ok: false, status: 0};
   }
+  clearTimeout(slow);
   const answered = performance.now();
   if (response.ok) {
     state.last = body;
