@@ -7,6 +7,7 @@ runs and writes (and returns what it wrote).
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 from bondlift.errors import ModelError
@@ -107,6 +108,7 @@ def tune_poles_command(arguments: argparse.Namespace) -> int:
         The exit code, 0.
     """
     import json
+    from dataclasses import asdict
 
     from bondlift.cli.graph_commands import located
     from bondlift.cli.lift_commands import lift_source
@@ -148,7 +150,9 @@ def tune_poles_command(arguments: argparse.Namespace) -> int:
                 "lift_poles": poles(tuning.lift_poles),
                 "placement_error": tuning.placement_error,
                 "gains": {k: v for k, v in tuning.gains.items() if k != "controller.schedule"},
-                "schedule": tuning.gains.get("controller.schedule"), "rows": outcome.rows}
+                "schedule": tuning.gains.get("controller.schedule"),
+                "margins": {name: asdict(value) for name, value in tuning.margins.items()},
+                "rows": outcome.rows}
     with atomic_write(out / "tuning.json") as handle:
         json.dump(document, handle, indent=1)
     pair = ", ".join(f"{p.real:.4g}{p.imag:+.4g}j" for p in tuning.targets)
@@ -160,6 +164,12 @@ def tune_poles_command(arguments: argparse.Namespace) -> int:
              f"{tuned.current_gain:.4g} V/A" if tuned.type == "state_feedback" else
              " (scheduled over the height)" if arguments.schedule else "")
     print(f"  gains: kp {tuned.kp:.4g} V/m, ti {tuned.ti:.4g} s{extra}")
+    for name, margin in tuning.margins.items():
+        if margin.phase_margin is not None:
+            gain = ("unbounded" if margin.gain_margin is None else
+                    f"{margin.gain_margin:.3g} ({20 * math.log10(margin.gain_margin):.3g} dB)")
+            print(f"  {name}: phase margin {margin.phase_margin:.3g} deg at "
+                  f"{margin.crossover:.3g} rad/s, gain margin {gain}")
     if not arguments.quiet:
         print(comparison_table(outcome), end="")
     print(f"wrote {out / 'tuned.yaml'}, {out / 'tuning.json'}, "

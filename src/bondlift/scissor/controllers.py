@@ -13,6 +13,8 @@ flux linkage), so the plant's states are given by the three measurements.
   derivative-filter states), as the lift's own PID block does;
 - :func:`place_pid` finds kp, ti (and td) that put chosen poles on that closed loop
   (``1 + C(s) G(s) = 0`` at each), :func:`schedule_pid` does so at several heights;
+- :func:`loop_margins` gives the gain and phase margins of the PID loop (loop shaping
+  by its frequency response ``C(j w) G(j w)``);
 - :func:`design_state_feedback` places all poles of the plant with integral action (or
   minimises an LQR cost) and returns the lift file's gains;
 - :func:`controller_variants` makes the paper's PID and the three better controllers of
@@ -32,9 +34,10 @@ from bondlift.scissor.linear import linearize_lift
 from bondlift.scissor.simulation import PreparedLift, prepare
 from bondlift.scissor.spec import LiftSpec, with_overrides
 
-__all__ = ["MEASUREMENTS", "Plant", "PidGains", "StateFeedbackGains", "closed_loop_poles",
-           "controller_variants", "design_state_feedback", "dominant_poles", "open_loop",
-           "pid_closed_loop", "place_pid", "plant_at", "schedule_heights", "schedule_pid"]
+__all__ = ["MEASUREMENTS", "LoopMargins", "Plant", "PidGains", "StateFeedbackGains",
+           "closed_loop_poles", "controller_variants", "design_state_feedback",
+           "dominant_poles", "loop_margins", "open_loop", "pid_closed_loop", "pid_transfer",
+           "place_pid", "plant_at", "schedule_heights", "schedule_pid"]
 
 MEASUREMENTS = ("platform_height", "platform_velocity", "motor_current")
 """What the plant's outputs are (m, m/s, A), in this order."""
@@ -193,6 +196,100 @@ def pid_closed_loop(plant: Plant, gains: PidGains) -> np.ndarray:
         return np.vstack([top, filter_row, integral_row])
     top = np.column_stack([A - np.outer(b, kp * height), b])
     return np.vstack([top, np.concatenate([-kp / ti * height, [0.0]])]).reshape(n + 1, n + 1)
+
+
+@dataclass(frozen=True)
+class LoopMargins:
+    """Stability margins of the loop ``L(s) = C(s) G(s)`` broken at the plant's input.
+
+    Attributes
+    ----------
+    crossover
+        Gain-crossover frequency (rad/s), ``|L| = 1`` (the lowest), or None.
+    phase_margin
+        180 deg + arg L there (deg), or None.
+    phase_crossover
+        The lowest frequency (rad/s) above ``crossover`` where arg L = -180 deg, or None.
+    gain_margin
+        1/|L| there (-, as a ratio; in dB ``20 log10``): how much more gain the loop
+        takes, or None (no such crossing: unbounded).
+    """
+
+    crossover: float | None
+    phase_margin: float | None
+    phase_crossover: float | None
+    gain_margin: float | None
+
+
+def pid_transfer(gains: PidGains, s: complex) -> complex:
+    """C(s) of the 20-sim PID (V per m of error) at the complex frequency s (1/s).
+
+    Parameters
+    ----------
+    gains
+        The gains (ti infinite: no integral action; td 0: no derivative action).
+    s
+        Complex frequency (1/s), non-zero with an integral action.
+    """
+    value = 1.0 + (0.0 if not math.isfinite(gains.ti) else 1.0 / (gains.ti * s))
+    if gains.td > 0:
+        value += gains.td * s / (1 + gains.tameness * gains.td * s)
+    return complex(gains.kp * value)
+
+
+def loop_margins(plant: Plant, gains: PidGains,
+                 frequencies: np.ndarray | None = None) -> LoopMargins:
+    """Gain and phase margins of the PID loop on ``plant`` from its frequency response.
+
+    ``L(j w) = C(j w) G(j w)`` on a logarithmic grid (default 1e-4 to 1e5 rad/s, 4000
+    points); each crossing is refined by linear interpolation in log frequency.
+
+    Parameters
+    ----------
+    plant
+        The plant.
+    gains
+        The PID gains.
+    frequencies
+        The grid (rad/s), increasing.
+
+    Returns
+    -------
+    LoopMargins
+    """
+    grid = np.logspace(-4, 5, 4000) if frequencies is None else np.asarray(frequencies, float)
+    loop = np.array([pid_transfer(gains, 1j * w) * plant.transfer(1j * w) for w in grid])
+    magnitude = np.abs(loop)
+    phase = np.degrees(np.unwrap(np.angle(loop)))
+    # arg L of an integrating loop starts near -90 or -180 deg: put it in (-360, 0]
+    phase -= 360.0 * np.ceil(phase[0] / 360.0)
+    log_w = np.log(grid)
+
+    def first_crossing(values: np.ndarray, level: float, after: float = 0.0) -> float | None:
+        above = values - level
+        index = np.nonzero((np.sign(above[:-1]) != np.sign(above[1:]))
+                           & (grid[1:] > after))[0]
+        if len(index) == 0:
+            return None
+        i = int(index[0])
+        fraction = above[i] / (above[i] - above[i + 1])
+        return float(np.exp(log_w[i] + fraction * (log_w[i + 1] - log_w[i])))
+
+    crossover = first_crossing(np.log(magnitude), 0.0)
+    margin = None
+    if crossover is not None:
+        at = pid_transfer(gains, 1j * crossover) * plant.transfer(1j * crossover)
+        arg = float(np.interp(np.log(crossover), log_w, phase))
+        margin = 180.0 + arg
+        assert abs(abs(at) - 1.0) < 1e-2, "crossover refined on a fine grid"
+    # an integrating loop may cross -180 deg below the crossover too (conditionally
+    # stable: less gain destabilises); the margin that matters is the one above it
+    phase_crossover = first_crossing(phase, -180.0, crossover or 0.0)
+    gain_margin = None
+    if phase_crossover is not None:
+        gain_margin = 1.0 / abs(pid_transfer(gains, 1j * phase_crossover)
+                                * plant.transfer(1j * phase_crossover))
+    return LoopMargins(crossover, margin, phase_crossover, gain_margin)
 
 
 def closed_loop_poles(matrix: np.ndarray) -> np.ndarray:

@@ -140,3 +140,34 @@ def test_tune_poles_places_every_pole_of_a_state_feedback(paper):
     assert tuning.tuned.controller.type == "state_feedback"
     assert len(tuning.lift_poles) == 4
     assert tuning.placement_error < 1e-6
+
+
+def test_loop_margins_of_a_p_controller_on_an_integrator_with_a_lag():
+    """G = 1/(s (s + 1)), C = kp: |L(j w_c)| = 1 at w_c^2 = (sqrt(1 + 4 kp^2) - 1)/2 and
+    PM = 90 deg - atan(w_c); the phase never reaches -180 deg (no gain margin)."""
+    plant = design.Plant(0.0, np.array([[0.0, 1.0], [0.0, -1.0]]), np.array([0.0, 1.0]),
+                         np.array([[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]]), ("x", "v"))
+    kp = 2.0
+    margins = design.loop_margins(plant, design.PidGains(kp, math.inf, 0.0))
+    crossover = math.sqrt((math.sqrt(1 + 4 * kp**2) - 1) / 2)
+    # linear interpolation on a 4000-point logarithmic grid: about 1e-5
+    assert margins.crossover == pytest.approx(crossover, rel=1e-4)
+    assert margins.phase_margin == pytest.approx(90 - math.degrees(math.atan(crossover)),
+                                                 rel=1e-4)
+    assert margins.gain_margin is None
+
+
+def test_the_gain_margin_puts_a_closed_loop_pole_on_the_imaginary_axis(paper, open_lift):
+    """Independent of the frequency sweep: the state-space closed loop with kp times the
+    gain margin has a pole at +-j (phase crossover)."""
+    plant = design.plant_at(open_lift, 5.0)
+    gains = design.pid_gains_of(paper)
+    margins = design.loop_margins(plant, gains)
+    assert margins.phase_margin > 45 and margins.gain_margin > 2  # the paper's gains
+    scaled = design.PidGains(gains.kp * margins.gain_margin, gains.ti, gains.td,
+                             gains.tameness)
+    poles = design.closed_loop_poles(design.pid_closed_loop(plant, scaled))
+    edge = poles[np.argmax(poles.real)]
+    # grid interpolation: about 1e-4 in frequency, so in the pole's place
+    assert abs(edge.real) < 1e-3 * abs(edge)
+    assert abs(edge.imag) == pytest.approx(margins.phase_crossover, rel=1e-3)

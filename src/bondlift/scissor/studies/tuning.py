@@ -228,6 +228,9 @@ class PoleTuning:
         equal to ``design_poles`` up to round-off.
     gains
         The designed lift-file keys (``controller.kp``, ...).
+    margins
+        A PID design's loop margins at the initial height, before and after
+        (``{"preset": LoopMargins, "tuned": LoopMargins}``); empty for a state feedback.
     """
 
     tuned: LiftSpec
@@ -235,6 +238,7 @@ class PoleTuning:
     design_poles: np.ndarray
     lift_poles: np.ndarray
     gains: dict[str, Any]
+    margins: dict[str, Any] = field(default_factory=dict)
 
     @property
     def placement_error(self) -> float:
@@ -342,8 +346,10 @@ def tune_poles(spec: LiftSpec, settling_time: float, damping: float = 0.9, *,
             "ti": [g.ti for g in table], "td": [g.td for g in table]}})
     tuned = with_overrides(spec, gains)
     system = linearize_lift(prepare(tuned, jit=jit), outputs=("platform_height",))
+    margins = {"preset": design.loop_margins(plant, start),
+               "tuned": design.loop_margins(plant, placed)}
     return PoleTuning(tuned, np.asarray(targets), poles,
-                      design.closed_loop_poles(np.asarray(system.A, float)), gains)
+                      design.closed_loop_poles(np.asarray(system.A, float)), gains, margins)
 
 
 def _motor_spec(spec: LiftSpec) -> LiftSpec:
