@@ -10,8 +10,9 @@ fresh one is started (compiling again, from the native-code cache).
 
 The messages between the two are tuples: to the child ``(kind, spec, options)`` with
 ``kind`` one of ``"warm"``, ``"simulate"``, ``"sizing"``; back ``("running",)`` once
-the compiled model is ready, then ``("done", answer)`` or ``("error", class name,
-message, where, partial)``.
+the compiled model is ready (``("running", "ready")`` when the answer is computed
+already: a structure's first run, part of its compile), then ``("done", answer)`` or
+``("error", class name, message, where, partial)``.
 """
 
 from __future__ import annotations
@@ -125,9 +126,11 @@ def _simulate(spec: LiftSpec, structure: bool, connection: Connection) -> dict[s
 
     prepared = _prepared(spec)
     first = _warm_runs(spec, prepared)
-    connection.send(("running",))
     if first is not None:
-        return run_answer(spec, first[structure])
+        answer = run_answer(spec, first[structure])
+        connection.send(("running", "ready"))  # the answer follows at once
+        return answer
+    connection.send(("running",))
     lift_run = run(prepared) if structure else run(prepared, columns=every_column(spec))
     return run_answer(spec, lift_run)
 
@@ -323,8 +326,10 @@ class SimulationWorker:
                     self._receive(self.compile_limit, "starting the simulation process")
             assert self._connection is not None
             self._connection.send((kind, spec, options))
-            self._receive(self.compile_limit, "compiling the lift")
-            reply = self._receive(limit, "the run")
+            started = self._receive(self.compile_limit, "compiling the lift")
+            # a structure's first run is part of its compile ("ready": answer computed)
+            ready = len(started) > 1 and started[1] == "ready"
+            reply = self._receive(self.compile_limit if ready else limit, "the run")
             return reply[1]
 
     def _receive(self, limit: float, phase: str) -> tuple:
