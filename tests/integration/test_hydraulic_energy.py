@@ -89,7 +89,7 @@ CASES = {
                              "directional_valve": {"area": "4 mm^2"},
                              "rupture_valve": {"closing_flow": "12 L/min"}}),
     "double-acting compensated descent": (
-        {"initial_height": 2.0, "target_height": 1.8, "duration": 3.0},
+        {"initial_height": 2.0, "target_height": 1.8, "duration": 4.0},
         {"cylinder": {"acting": "double"}, "lowering_valve": {"area": "2 mm^2"},
          "flow_control": {"flow": "4 L/min"}, "rupture_valve": {"closing_flow": "8 L/min"}}),
 }

@@ -44,7 +44,11 @@ def test_raising_stops_at_the_target_and_the_check_valve_holds():
     lift_run = run(prepare(spec))
     series = lift_run.series
     assert abs(series["platform_height"][-1] - 2.5) < 0.01
-    assert series["pump_flow"][-1] < 1e-2 * spec.drive.pump.flow  # the switch's smooth tail
+    # the level switch's smooth tail: Q (1 + tanh((H_t - H)/band - 2))/2, band 10 mm
+    # (scissor/hydraulic_drive.py), a few per cent of the flow near the target
+    tail = (1 + np.tanh((2.5 - series["platform_height"][-1]) / 0.01 - 2)) / 2
+    assert series["pump_flow"][-1] == pytest.approx(spec.drive.pump.flow * tail, rel=1e-6)
+    assert tail < 0.05
     theta = series["link_angle"][-1]
     assert series["cylinder_pressure"][-1] == pytest.approx(
         static_force(spec, theta) / area(spec), rel=0.01)
@@ -132,7 +136,7 @@ def test_bad_hydraulic_drives_are_refused_naming_the_key(change, match):
 
 def test_parse_of_the_issue_example_keys():
     spec = load_preset("hydraulic-table")
-    assert spec.drive.cylinder.bore == pytest.approx(0.063)
+    assert spec.drive.cylinder.bore == pytest.approx(0.080)
     assert spec.drive.pump.flow == pytest.approx(5e-3 / 60)  # 5 L/min
     assert spec.drive.pump.relief_pressure == pytest.approx(250e5)
     assert parse_lift  # the file format is the one the issue shows (presets/hydraulic-table)
@@ -180,7 +184,7 @@ def rod_speed_and_rate(spec, series, index):
 
 
 def test_a_double_acting_table_rises_against_the_rod_sides_back_pressure():
-    spec = with_drive(table(duration=12), cylinder={"acting": "double"},
+    spec = with_drive(table(), cylinder={"acting": "double"},
                       directional_valve={"area": "4 mm^2"})
     lift_run = run(prepare(spec))
     series, summary = lift_run.series, lift_run.summary
@@ -288,12 +292,19 @@ def test_a_rupture_valve_that_lowering_would_shut_is_refused():
 
 
 def test_a_check_valve_that_cannot_open_keeps_the_table_down():
-    # cracking at 300 bar: more than the relief lets the pump make, so all the pump's
-    # flow goes over the relief and the table does not move
-    spec = with_drive(table(duration=2), check_valve={"cracking_pressure": "300 bar"})
+    # cracking at 300 bar: more than the relief lets the pump make, so the pump's flow
+    # goes over the relief and the table rises only by the shut seat's leak G_l dp,
+    # dp = p_relief - p_cylinder (p_c + s/2 + Q/G on the supply side)
+    spec = with_drive(table(duration=2), check_valve={"cracking_pressure": "300 bar",
+                                                      "leakage": "1e-14"})
     series = run(prepare(spec)).series
-    assert np.abs(series["platform_height"] - 1.5).max() < 1e-4
     assert series["pump_flow"][-1] == pytest.approx(spec.drive.pump.flow, rel=1e-6)
+    supply = spec.drive.pump.relief_pressure + 0.5e5 + spec.drive.pump.flow / 1e-10
+    _, dl_dh = rod_speed_and_rate(spec, series, 0)
+    leak_speed = 1e-14 * (supply - series["cylinder_pressure"][0]) / area(spec) / dl_dh
+    rise = series["platform_height"][-1] - 1.5
+    assert rise == pytest.approx(leak_speed * 2.0, rel=0.1)  # the leak: about 0.2 mm
+    assert rise < 1e-3
 
 
 def test_sizing_over_attachment_and_bore_reports_the_worst_points(tmp_path):
@@ -332,10 +343,12 @@ def test_sizing_over_attachment_and_bore_reports_the_worst_points(tmp_path):
 
 
 def test_a_cylinder_pressure_near_the_relief_setting_is_warned_about():
-    # the preset's table holds 236.6 bar at 1.5 m against a 250 bar relief: the start-up
-    # surge opens the relief; an 80 mm bore holds 147 bar there and peaks (seal drag and
-    # acceleration) below 90 % of 250 bar
-    near = run(prepare(table(target_height=1.6, duration=2))).summary
+    # with a 63 mm bore the table holds 236.6 bar at 1.5 m against a 250 bar relief: the
+    # start-up surge opens the relief; the preset's 80 mm bore holds 147 bar there and
+    # peaks (seal drag and acceleration) below 90 % of 250 bar
+    near = with_overrides(table(target_height=1.6, duration=2),
+                          {"drive.cylinder.bore": 0.063})
+    near = run(prepare(near)).summary
     assert near["peak_cylinder_pressure"] > 250e5
     assert any("reaches 25" in w and "above the relief valve's setting" in w
                and "(250 bar)" in w for w in near["warnings"])
