@@ -113,7 +113,10 @@ def to_si(value: float | int | str, where: str, dimension: str | None = None) ->
     if isinstance(value, bool):
         raise UnitError(f"{_excerpt(value)} is not a quantity", where)
     if isinstance(value, int | float):
-        return float(value)
+        try:  # NaN and inf pass: the caller says what they mean there (none, no limit)
+            return float(value)
+        except OverflowError:  # an integer beyond double precision
+            raise UnitError(f"{_excerpt(value)} overflows double precision", where) from None
     if not isinstance(value, str) or not (_QUANTITY_TEXT.match(value) or _NUMBER_TEXT.match(value)):
         raise UnitError(f"{_excerpt(value)} is not a number or a quantity with units "
                         "(write e.g. '4 m' or '50 N/m')", where)
@@ -145,7 +148,7 @@ def to_si(value: float | int | str, where: str, dimension: str | None = None) ->
     return _finite(float(quantity.to_base_units().magnitude), value, where)
 
 
-def _finite(number: float, value: str, where: str) -> float:
+def _finite(number: float, value: object, where: str) -> float:
     if not math.isfinite(number):
         raise UnitError(f"{_excerpt(value)} is not a finite number", where)
     return number

@@ -377,7 +377,7 @@ def size_command(arguments: argparse.Namespace) -> int:
     study = size_study(base, grid_designs(axes, limit), rated_torque=arguments.rated_torque,
                        max_torque=arguments.max_torque, max_current=arguments.max_current,
                        max_power=arguments.max_power, inverse=arguments.inverse or None)
-    out = output_folder(arguments.out or default_output(base.name, "size"))
+    out = output_folder(arguments.out or default_output(base.name, "size"), create=False)
     outcome = execute(study, out, arguments, label, "size")
     write_size_plots(outcome, out)
     _report_outcome(outcome, out, "size", arguments.quiet)
@@ -481,7 +481,7 @@ def sweep_command(arguments: argparse.Namespace) -> int:
                 raise ModelError(f"unknown metric {metric!r} (metrics: "
                                  f"{', '.join(ALL_METRICS)})", "--metrics")
     study = Study(base, designs, {"kind": "sweep"}, columns)
-    out = output_folder(arguments.out or default_output(base.name, "sweep"))
+    out = output_folder(arguments.out or default_output(base.name, "sweep"), create=False)
     outcome = execute(study, out, arguments, label, "sweep")
     _report_outcome(outcome, out, "sweep", arguments.quiet)
     return 0
@@ -517,7 +517,7 @@ def tune_command(arguments: argparse.Namespace) -> int:
     base = located(label, lambda: study_base(spec, arguments))
     limits = {"max_overshoot": arguments.max_overshoot, "max_torque": arguments.max_torque,
               "max_current": arguments.max_current, "max_voltage": arguments.max_voltage}
-    out = output_folder(arguments.out or default_output(base.name, "tune"))
+    out = output_folder(arguments.out or default_output(base.name, "tune"), create=False)
     with open_executor(arguments.workers, arguments.scheduler) as executor, \
             StudyProgress(f"tune {base.name}", arguments.quiet) as progress:
         try:

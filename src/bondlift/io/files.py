@@ -73,7 +73,7 @@ class OutputError(BondliftError):
     """An output path cannot be written: a file where a folder goes, read-only, full disk."""
 
 
-def output_folder(path: str | Path) -> Path:
+def output_folder(path: str | Path, create: bool = True) -> Path:
     """Make sure ``path`` is a folder this process can write into (made if missing).
 
     Checked before a command computes anything, so a bad ``--out`` costs nothing.
@@ -82,6 +82,10 @@ def output_folder(path: str | Path) -> Path:
     ----------
     path
         The output folder.
+    create
+        Make it (and its parents) now; ``False`` only checks that it could be made: the
+        nearest existing folder on its path is writable (a command that is refused later
+        then leaves nothing behind).
 
     Returns
     -------
@@ -100,6 +104,12 @@ def output_folder(path: str | Path) -> Path:
                               "(a new or an existing one)", str(parent))
         if parent.exists():
             break
+    if not create:
+        existing = next((p for p in (folder, *folder.parents) if p.exists()), Path("."))
+        if not os.access(existing, os.W_OK | os.X_OK):
+            raise OutputError("is not writable; give another folder (--out DIR)",
+                              str(existing))
+        return folder
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -109,13 +119,15 @@ def output_folder(path: str | Path) -> Path:
     return folder
 
 
-def output_file(path: str | Path) -> Path:
+def output_file(path: str | Path, create: bool = True) -> Path:
     """Make sure ``path`` can be written as a file (its folder made if missing).
 
     Parameters
     ----------
     path
         The file a command is asked to write (``export -o``, ``diagram -o``).
+    create
+        Make its folder now; ``False`` only checks (see :func:`output_folder`).
 
     Returns
     -------
@@ -130,7 +142,7 @@ def output_file(path: str | Path) -> Path:
     target = Path(path)
     if target.is_dir():
         raise OutputError("is a folder; give a file name to write", str(target))
-    output_folder(target.parent)
+    output_folder(target.parent, create=create)
     return target
 
 

@@ -385,7 +385,10 @@ def build_component(kind: str, factory: ComponentFactory, arguments: Mapping[str
     if missing:
         raise NetlistError(f"{kind} needs {', '.join(repr(m) for m in missing)} (it takes: "
                            f"{accepted})", location)
-    return factory(**arguments)
+    try:
+        return factory(**arguments)
+    except BondliftError as exc:
+        raise exc.located(location) from None
 
 
 def _check_finite(value: Any, path: str, seen: set[int] | None = None) -> None:
