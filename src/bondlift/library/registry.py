@@ -52,6 +52,7 @@ from bondlift.library.hydraulic import (
     pressure_sensor,
     pump,
     relief_valve,
+    rupture_valve,
     tank,
 )
 from bondlift.library.planar import (
@@ -103,6 +104,7 @@ COMPONENTS: dict[str, Callable[..., BondGraph]] = {
     "ReliefValve": relief_valve,
     "CheckValve": check_valve,
     "FlowControlValve": flow_control_valve,
+    "RuptureValve": rupture_valve,
     "Hose": hose,
     "Leakage": leakage,
     "Pump": pump,

@@ -415,8 +415,9 @@ simulate: {t_end: 0.2, dt_out: 0.01}
 
 def test_components_are_in_the_netlist_registry():
     for name in ("Cylinder", "CylinderChamber", "Piston", "Orifice", "LoweringValve",
-                 "ReliefValve", "CheckValve", "FlowControlValve", "Hose", "Leakage", "Pump",
-                 "DisplacementPump", "Tank", "PressureSensor", "FlowSensor"):
+                 "ReliefValve", "CheckValve", "FlowControlValve", "RuptureValve", "Hose",
+                 "Leakage", "Pump", "DisplacementPump", "Tank", "PressureSensor",
+                 "FlowSensor"):
         assert name in COMPONENTS
     netlist = parse_netlist(NETLIST, COMPONENTS)
     result = run(netlist.graph, 0.2, 0.01)
