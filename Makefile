@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: demo test bench lint format clean
+.PHONY: demo test bench fuzz lint format clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
@@ -31,6 +31,10 @@ test: $(VENV)/.installed-test   ## install, then lint, type-check and run the wh
 
 bench: $(VENV)/.installed-bench ## benchmarks side by side with the peers
 	$(BIN)/python benchmarks/run.py
+
+FUZZ_MINUTES ?= 5
+fuzz: $(VENV)/.installed-test   ## hostile-input properties with many examples for FUZZ_MINUTES
+	$(BIN)/python benchmarks/fuzz.py --minutes $(FUZZ_MINUTES)
 
 lint: $(VENV)/.installed-test
 	$(BIN)/ruff check src tests benchmarks
