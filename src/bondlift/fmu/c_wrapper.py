@@ -3,7 +3,8 @@
 The wrapper includes ``bl_config.h`` (sizes, value references, start values and the
 static-equilibrium tables, written by :mod:`bondlift.fmu.csource`) and ``bl_model.h``
 (CasADi's header of the generated functions ``bl_rhs``, ``bl_jac``, ``bl_out``,
-``bl_x0``, ``bl_eq`` and ``bl_ind``, all of ``(t, x, p, u)``).
+``bl_x0``, ``bl_eq`` and ``bl_ind``, all of ``(t, x, p, u)``, and ``bl_dir``, which
+takes the seeds of x and u after them).
 
 Initialisation (``fmi2ExitInitializationMode``) does what
 :func:`bondlift.scissor.simulation.starting_state` does: the states from the model's
@@ -510,12 +511,40 @@ FMI2_EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte d
     memcpy(*s, data + sizeof(MODEL_GUID), sizeof(Instance));
     return fmi2OK;
 }
+/* derivatives of state derivatives and outputs along states and inputs (exact, CasADi's
+   forward mode); parameters are no knowns here */
 FMI2_EXPORT fmi2Status fmi2GetDirectionalDerivative(
         fmi2Component c, const fmi2ValueReference unknown[], size_t nu,
         const fmi2ValueReference known[], size_t nk, const fmi2Real dv_known[],
         fmi2Real dv_unknown[]) {
-    (void)unknown; (void)nu; (void)known; (void)nk; (void)dv_known; (void)dv_unknown;
-    return unsupported(c, "fmi2GetDirectionalDerivative");
+    INSTANCE;
+    double seed_x[NXA] = {0}, seed_u[NUA] = {0}, rates[NXA], outputs[NYA], time = m->t;
+    for (size_t k = 0; k < nk; ++k) {
+        fmi2ValueReference vr = known[k];
+        if (vr >= VR_X && vr < VR_DX) seed_x[vr - VR_X] += dv_known[k];
+        else if (vr >= VR_U && vr < VR_X) seed_u[vr - VR_U] += dv_known[k];
+        else {
+            say(m, fmi2Error, "logStatusError", "directional derivative: vr %u is not a "
+                "state or an input", vr);
+            return fmi2Error;
+        }
+    }
+    m->arg[0] = &time; m->arg[1] = m->x; m->arg[2] = m->p; m->arg[3] = m->u;
+    m->arg[4] = seed_x; m->arg[5] = seed_u;
+    m->res[0] = rates; m->res[1] = outputs;
+    if (bl_dir(m->arg, m->res, m->iw, m->w, 0)) return fmi2Error;
+    for (size_t i = 0; i < nu; ++i) {
+        fmi2ValueReference vr = unknown[i];
+        if (vr >= VR_DX && vr < VR_Y) dv_unknown[i] = rates[vr - VR_DX];
+        else if (vr >= VR_Y && vr < VR_END) dv_unknown[i] = outputs[vr - VR_Y];
+        else if (vr >= VR_X && vr < VR_DX) dv_unknown[i] = seed_x[vr - VR_X];
+        else {
+            say(m, fmi2Error, "logStatusError", "directional derivative: vr %u is not a "
+                "derivative or an output", vr);
+            return fmi2Error;
+        }
+    }
+    return fmi2OK;
 }
 
 /* model exchange */

@@ -176,7 +176,7 @@ def configuration(exported: ExportedModel, functions: ModelFunctions, guid: str)
         if exported.stops else '{""}',
         "NB": functions.balanced, "NF": len(functions.free),
         "HAS_X0": int(model.initial_state_function is not None),
-        "SZ_ARG": max(4, *work[0]), "SZ_RES": max(2, *work[1]),
+        "SZ_ARG": max(6, *work[0]), "SZ_RES": max(2, *work[1]),
         "SZ_IW": max(1, *work[2]), "SZ_W": max(1, *work[3]),
         "VR_RTOL": references.rtol, "VR_ATOL": references.atol, "VR_U": references.inputs,
         "VR_X": references.states, "VR_DX": references.derivatives,

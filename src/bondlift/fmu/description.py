@@ -140,7 +140,7 @@ def _root(exported: ExportedModel, guid: str, functions: ModelFunctions,
         variableNamingConvention="flat",
         numberOfEventIndicators=str(functions.switches + len(functions.stops)))
     common = {"modelIdentifier": exported.identifier, "canGetAndSetFMUstate": "true",
-              "canSerializeFMUstate": "true", "providesDirectionalDerivative": "false"}
+              "canSerializeFMUstate": "true", "providesDirectionalDerivative": "true"}
     exchange = ElementTree.SubElement(root, "ModelExchange", {
         **common, "completedIntegratorStepNotNeeded": "true"})
     cosimulation = ElementTree.SubElement(root, "CoSimulation", {

@@ -34,7 +34,8 @@ class ModelFunctions:
         ``bl_rhs`` (rates), ``bl_jac`` (their Jacobian in x, dense, and in t),
         ``bl_out`` (outputs), ``bl_x0`` (the model's initial state), ``bl_eq`` (balanced rates
         and their Jacobian in the free states) and ``bl_ind`` (event indicators: the
-        switching functions of time alone, then the stop events).
+        switching functions of time alone, then the stop events) and ``bl_dir``
+        (directional derivatives of the rates and outputs in the states and inputs).
     outputs
         Names of the outputs ``bl_out`` returns (those that are not states).
     switches
@@ -119,9 +120,23 @@ def model_functions(exported: ExportedModel) -> ModelFunctions:
         function("bl_x0", [initial]),
         function("bl_eq", [residual, jacobian]),
         function("bl_ind", [indicators]),
+        _directional(arguments, rates, outputs, nx, nu),
     )
     return ModelFunctions(functions, listed, int(switches.numel()),
                           tuple(e.direction for e in exported.stops), free, len(balanced))
+
+
+def _directional(arguments: list, rates: ca.SX, outputs: ca.SX, nx: int,
+                 nu: int) -> ca.Function:
+    """``bl_dir(t, x, p, u, dx, du)``: the rates' and outputs' derivatives along ``(dx, du)``
+    (forward mode, for ``fmi2GetDirectionalDerivative``)."""
+    t, x, p, u = arguments
+    seed_x, seed_u = ca.SX.sym("dx", nx), ca.SX.sym("du", nu)
+    known, seed = ca.vertcat(x, u), ca.vertcat(seed_x, seed_u)
+    return ca.Function("bl_dir", [t, x, p, u, seed_x, seed_u],
+                       [ca.densify(ca.jtimes(rates, known, seed)),
+                        ca.densify(ca.jtimes(outputs, known, seed))],
+                       ["t", "x", "p", "u", "dx", "du"], ["o0", "o1"])
 
 
 def _equilibrium_rows(exported: ExportedModel, moved: ca.SX,

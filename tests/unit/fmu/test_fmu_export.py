@@ -132,3 +132,34 @@ def test_a_saved_fmu_state_repeats_the_steps_after_it(msd_description, tmp_path)
     slave.freeFMUState(restored)
     slave.terminate()
     slave.freeInstance()
+
+
+def test_directional_derivatives_are_the_closed_form_jacobian(msd_description, tmp_path):
+    fmi2 = pytest.importorskip("fmpy.fmi2")
+    import fmpy
+
+    *_, path = msd_description
+    description = fmpy.read_model_description(str(path))
+    reference = {v.name: v.valueReference for v in description.modelVariables}
+    slave = fmi2.FMU2Slave(guid=description.guid,
+                           unzipDirectory=fmpy.extract(str(path), str(tmp_path / "msd")),
+                           modelIdentifier=description.coSimulation.modelIdentifier)
+    slave.instantiate()
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    slave.exitInitializationMode()
+
+    def derivative(unknown, known):
+        return slave.getDirectionalDerivative([reference[unknown]], [reference[known]],
+                                              [1.0])[0]
+
+    m, k, c = 2.0, 50.0, 1.5  # p' = F + push - k q - c p/m, q' = p/m; e = k q; f = p/m
+    assert derivative("der(mass.p)", "mass.p") == pytest.approx(-c / m, rel=1e-14)
+    assert derivative("der(mass.p)", "spring.q") == pytest.approx(-k, rel=1e-14)
+    assert derivative("der(spring.q)", "mass.p") == pytest.approx(1 / m, rel=1e-14)
+    assert derivative("der(spring.q)", "spring.q") == 0.0
+    assert derivative("der(mass.p)", "input.push") == 1.0
+    assert derivative("spring.e", "spring.q") == pytest.approx(k, rel=1e-14)
+    assert derivative("mass.f", "mass.p") == pytest.approx(1 / m, rel=1e-14)
+    slave.terminate()
+    slave.freeInstance()
