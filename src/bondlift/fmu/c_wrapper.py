@@ -231,9 +231,11 @@ static double initial_step(Instance *m, double span) {
 static fmi2Status integrate(Instance *m, double t_end) {
     double h = m->step_size;
     int last_rejected = 0;
+    long first = m->steps;
     while (m->t < t_end - 1e-13 * fmax(1.0, fabs(t_end))) {
-        if (m->steps > MAX_STEPS) {
-            say(m, fmi2Error, "logStatusError", "more than %d internal steps", MAX_STEPS);
+        if (m->steps - first > MAX_STEPS) {
+            say(m, fmi2Error, "logStatusError", "more than %d internal steps in one "
+                "communication step, at t = %g", MAX_STEPS, m->t);
             return fmi2Error;
         }
         if (rates(m, m->t, m->x, m->f0)) {

@@ -24,7 +24,7 @@ from bondlift.fmu.functions import ModelFunctions
 from bondlift.fmu.interface import ExportedModel
 from bondlift.numerics import native
 
-MAX_STEPS = 10_000_000  # internal co-simulation steps of one instance at the most
+MAX_STEPS = 1_000_000  # internal co-simulation steps of one communication step at the most
 EQUILIBRIUM_ITERATIONS = 20  # as bondlift.numerics.equilibrium.equilibrium
 EQUILIBRIUM_TOLERANCE = 1e-9
 OPTIMISED_JACOBIAN = 5000  # instructions of the Jacobian compiled optimised, at the most
