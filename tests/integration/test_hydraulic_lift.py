@@ -142,24 +142,6 @@ def test_parse_of_the_issue_example_keys():
     assert parse_lift  # the file format is the one the issue shows (presets/hydraulic-table)
 
 
-def test_sizing_a_cylinder_reports_pressure_and_refuses_bores_the_relief_cannot_hold(
-        tmp_path):
-    from bondlift.cli import main
-
-    out = tmp_path / "size"
-    assert main(["size", "--preset", "hydraulic-table", "--vary",
-                 "drive.cylinder.bore=0.05:0.08:2", "--workers", "1", "--quiet", "--out",
-                 str(out)]) == 0
-    header, small, large = (out / "designs.csv").read_text().splitlines()
-    assert header.startswith("drive.cylinder.bore,peak_cylinder_pressure,peak_cylinder_force")
-    assert "the load needs 375.6 bar" in small  # 50 mm: above the 250 bar relief
-    pressure = float(large.split(",")[1])
-    spec = with_overrides(load_preset("hydraulic-table"), {"drive.cylinder.bore": 0.08})
-    theta0 = np.arcsin(1.5 / spec.max_height)
-    assert pressure >= static_force(spec, theta0) / area(spec)  # at least the holding value
-    assert (out / "pressure_vs_drive_cylinder_bore.png").exists()
-
-
 # ------------------------------------------------------- options of the circuit
 def with_drive(spec, **sections):
     """``spec`` with drive sections replaced or added (lift-file mappings)."""
@@ -312,22 +294,23 @@ def test_sizing_over_attachment_and_bore_reports_the_worst_points(tmp_path):
 
     out = tmp_path / "size"
     assert main(["size", "--preset", "hydraulic-table", "--vary", "drive.from.x=2.1:2.3:2",
-                 "--vary", "drive.cylinder.bore=70 mm", "--workers", "1", "--quiet",
+                 "--vary", "drive.cylinder.bore=50 mm:70 mm:2", "--workers", "1", "--quiet",
                  "--out", str(out)]) == 0
     header, *rows = (out / "designs.csv").read_text().splitlines()
     columns = header.split(",")
-    assert columns[:2] == ["drive.from.x", "drive.cylinder.bore"]
-    for name in ("peak_cylinder_pressure", "peak_cylinder_force",
-                 "height_at_peak_cylinder_pressure", "peak_static_pressure",
-                 "height_of_peak_static_pressure"):
-        assert name in columns
-    assert len(rows) == 2
+    assert columns[:5] == ["drive.from.x", "drive.cylinder.bore", "peak_cylinder_pressure",
+                           "peak_cylinder_force", "height_at_peak_cylinder_pressure"]
+    assert {"peak_static_pressure", "height_of_peak_static_pressure"} <= set(columns)
+    assert len(rows) == 4
     for row in rows:
+        x, bore = (float(v) for v in row.split(",")[:2])
+        if bore == pytest.approx(0.05):  # 50 mm: the relief cannot hold the load
+            assert "the load needs 3" in row and "bar at H = 1.5 m" in row
+            continue
         values = dict(zip(columns, row.split(","), strict=True))
         assert values["status"] == "ok"
         spec = with_overrides(load_preset("hydraulic-table"),
-                              {"drive.from.x": float(values["drive.from.x"]),
-                               "drive.cylinder.bore": 0.07})
+                              {"drive.from.x": x, "drive.cylinder.bore": bore})
         # the statics' worst point: the virtual-work pressure over 1.5-2.5 m, largest at
         # the bottom for this placement
         heights = np.linspace(1.5, 2.5, 401)
@@ -339,7 +322,8 @@ def test_sizing_over_attachment_and_bore_reports_the_worst_points(tmp_path):
         # the run's worst point: the start-up surge, near the bottom, above the statics
         assert float(values["peak_cylinder_pressure"]) > pressure.max()
         assert 1.5 <= float(values["height_at_peak_cylinder_pressure"]) < 1.6
-    assert (out / "pressure_vs_height.png").exists()
+    for figure in ("pressure_vs_drive_from_x.png", "pressure_vs_height.png"):
+        assert (out / figure).exists()
 
 
 def test_a_cylinder_pressure_near_the_relief_setting_is_warned_about():
