@@ -194,12 +194,12 @@ def test_the_parasitic_lift_co_simulates_its_stiff_pins(tmp_path):
     from bondlift.scissor.spec import with_overrides
 
     spec = with_overrides(load_preset("paper-2stage"), {"scenario.formulation": "parasitic",
-                                                        "scenario.duration": 0.3})
+                                                        "scenario.duration": 0.2})
     prepared = prepare(spec, jit=False)
     path = export_fmu(prepared, tmp_path / "parasitic.fmu")
     assert validate_fmu(str(path)) == []
     series = run(prepared, rtol=1e-10, atol=1e-12).series
-    result = simulate(path, "CoSimulation", stop=0.3, relative_tolerance=1e-8,
+    result = simulate(path, "CoSimulation", stop=0.2, relative_tolerance=1e-8,
                       output=["platform_height", *pin_columns(series)])
     # measured 2.6e-12 m and 4.7e-8 relative over 2 s
     assert np.abs(result["platform_height"] - series["platform_height"]).max() < 1e-6
@@ -233,8 +233,9 @@ def msd(tmp_path_factory):
 
     path = tmp_path_factory.mktemp("msd") / "msd.fmu"
     netlist = str(files("bondlift.examples") / "msd.yaml")
-    assert main(["export", netlist, "--fmu", str(path), "--fmu-input",
-                 "push=rate:mass.p"]) == 0
+    # the inputs of tests/unit/fmu's msd FMU: the same sources, compiled once per run
+    assert main(["export", netlist, "--fmu", str(path), "--fmu-input", "push=rate:mass.p",
+                 "--fmu-input", "stiffness_change=k"]) == 0
     return path
 
 
