@@ -85,6 +85,9 @@ CASES = [
     (["linearize", *LIFT, "--input", "x"], "--input"),
     (["linearize", "msd.yaml", "--heights", "4:6:3"], "--heights"),
     (["diagram", *LIFT, "--component", "nope"], "nope"),
+    (["sweep", *LIFT, "--grid", "link_length=3:4:2", "--seed", "3"], "--seed"),
+    (["simulate", "msd.yaml", "--no-animation"], "--no-animation"),
+    (["linearize", "msd.yaml", "--no-step"], "--no-step"),
     # damaged netlists: the culprit named
     *[(["simulate", name, "--out", "out"], culprit) for name, culprit in [
         ("kg-stiffness.yaml", "N/m (translational)"), ("kg-parameter.yaml", "parameter 'k'"),

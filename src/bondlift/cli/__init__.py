@@ -68,10 +68,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(arguments.run(arguments) or 0)
     except SimulationError as exc:
-        sys.stderr.write(f"bondlift: simulation failed: {exc}\n")
+        sys.stderr.write(f"bondlift: simulation failed: {one_line(str(exc))}\n")
         return 1
     except BondliftError as exc:
-        sys.stderr.write(f"bondlift: error: {exc}\n")
+        sys.stderr.write(f"bondlift: error: {one_line(str(exc))}\n")
         return 2
     except KeyboardInterrupt:
         sys.stderr.write("bondlift: interrupted\n")
@@ -89,6 +89,21 @@ def main(argv: Sequence[str] | None = None) -> int:
                          "(re-run with BONDLIFT_DEBUG=1 for the traceback, and please "
                          "report it)\n")
         return 1
+
+
+MAX_LINE = 600  # characters of the one line an error prints, at the most
+
+
+def one_line(text: str) -> str:
+    """``text`` on one line of at most :data:`MAX_LINE` characters (an excerpt if longer).
+
+    Parameters
+    ----------
+    text
+        An error's message.
+    """
+    flat = " ".join(text.split())
+    return flat if len(flat) <= MAX_LINE else flat[:MAX_LINE] + f"... ({len(flat)} characters)"
 
 
 def _os_error_text(exc: OSError) -> str:

@@ -209,6 +209,9 @@ def simulate_command(arguments: argparse.Namespace) -> int:
 
     if arguments.file is None:
         raise ModelError("give a lift file, a netlist or --preset NAME", "command line")
+    if arguments.no_animation:
+        raise ModelError("only for a lift file or preset (a netlist run has no animation)",
+                         "--no-animation")
     netlist = read(arguments.file)
     out = output_folder(arguments.out or default_output(netlist.graph.name))
     options = netlist.simulation

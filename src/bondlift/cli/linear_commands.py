@@ -135,6 +135,9 @@ def _netlist_command(arguments: argparse.Namespace) -> int:
     for option in ("height", "heights"):
         if getattr(arguments, option) is not None:
             raise ModelError("only for a lift file or preset", f"--{option}")
+    if arguments.no_step:
+        raise ModelError("only for a lift file or preset (a netlist has no reference step "
+                         "to compare)", "--no-step")
     netlist = located(path, lambda: read(path))
     out = output_folder(arguments.out or default_output(netlist.graph.name,
                                                         root="bondlift-linear"))

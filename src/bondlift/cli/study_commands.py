@@ -79,7 +79,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     sweep.add_argument("--samples", type=int, help="Latin hypercube sample size")
     sweep.add_argument("--vary", action="append", metavar="KEY=FROM:TO",
                        help="with --samples: the range of a key; repeat for more")
-    sweep.add_argument("--seed", type=int, default=0, help="sample seed (default 0)")
+    sweep.add_argument("--seed", type=int, help="with --samples: sample seed (default 0)")
     sweep.add_argument("--metrics", help="comma-separated metric columns (default: all: "
                        f"{_SWEEP_METRICS})")
     sweep.set_defaults(run=sweep_command)
@@ -461,7 +461,7 @@ def sweep_command(arguments: argparse.Namespace) -> int:
             raise ModelError("--samples needs the ranges: --vary KEY=FROM:TO ...", "--samples")
         axes = located(label, lambda: [parse_range(t, "--vary") for t in arguments.vary])
         designs = located(label, lambda: sample_designs(axes, arguments.samples,
-                                                        arguments.seed, limit))
+                                                        arguments.seed or 0, limit))
     else:
         if not arguments.grid:
             raise ModelError("give --grid KEY=FROM:TO:N ..., or --samples N --vary "
@@ -469,6 +469,8 @@ def sweep_command(arguments: argparse.Namespace) -> int:
         if arguments.vary:
             raise ModelError("--vary goes with --samples; a grid is --grid KEY=FROM:TO:N",
                              "--vary")
+        if arguments.seed is not None:
+            raise ModelError("--seed goes with --samples; a grid has no randomness", "--seed")
         axes = located(label, lambda: [parse_grid(t, "--grid", limit)
                                        for t in arguments.grid])
         designs = located(label, lambda: grid_designs(axes, limit))

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import inspect
 import math
+import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -168,6 +169,7 @@ def _unknown_key(key: str, allowed, where: str) -> NetlistError:
 
 MAX_QUOTED = 60  # characters of a bad value or name quoted in a message
 MAX_MESSAGE = 400  # characters of a message's text, and of its 'where', at the most
+MAX_NAME = 200  # characters of a bond's end (an element or INSTANCE.PORT name)
 
 
 def _short(value: Any) -> str:
@@ -474,7 +476,7 @@ def _add_bond(graph: BondGraph, index: int, bond: Any) -> None:
     if isinstance(bond, list | tuple):
         if len(bond) != 2:
             raise NetlistError(f"a bond is [from, to], got {_short(bond)}", where)
-        graph.connect(str(bond[0]), str(bond[1]))
+        graph.connect(_endpoint(bond[0], where), _endpoint(bond[1], where))
         return
     spec = _mapping(bond, where)
     for key in spec:
@@ -482,7 +484,19 @@ def _add_bond(graph: BondGraph, index: int, bond: Any) -> None:
             raise _unknown_key(key, ("from", "to", "stroke"), where)
     if "from" not in spec or "to" not in spec:
         raise NetlistError("a bond needs 'from' and 'to'", where)
-    graph.connect(str(spec["from"]), str(spec["to"]), spec.get("stroke"))
+    graph.connect(_endpoint(spec["from"], where), _endpoint(spec["to"], where),
+                  spec.get("stroke"))
+
+
+_ENDPOINT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*")
+
+
+def _endpoint(value: Any, where: str) -> str:
+    """A bond's end: an element name or ``instance.port``, checked before it is used."""
+    text = str(value) if isinstance(value, str | int) and not isinstance(value, bool) else ""
+    if len(text) > MAX_NAME or not _ENDPOINT.fullmatch(text):
+        raise NetlistError(f"{_short(value)} is not an element name or INSTANCE.PORT", where)
+    return text
 
 
 # ---------------------------------------------------------------------- writing
