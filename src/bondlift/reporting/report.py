@@ -38,6 +38,12 @@ METRICS: dict[str, tuple[str, str]] = {
     "peak_pump_power": ("peak hydraulic pump power p Q", "W"),
     "peak_descent_speed": ("peak descent speed of the platform", "m/s"),
     "descent_speed_after_rupture": ("peak descent speed after the hose rupture", "m/s"),
+    "height_at_peak_cylinder_pressure": ("platform height at the peak cylinder pressure",
+                                         "m"),
+    "peak_rod_pressure": ("peak rod-side pressure (double acting)", "Pa"),
+    "lowest_rod_pressure": ("lowest rod-side pressure (double acting; < 0 a suction)",
+                            "Pa"),
+    "pump_energy": ("work of the pump, integral of p Q", "J"),
 }
 # keys of a summary that are not metrics (shown elsewhere)
 _NOT_METRICS = {"warnings", "status", "scenario", "lift", "formulation", "application",
