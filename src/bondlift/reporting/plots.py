@@ -123,7 +123,8 @@ def figure_processes() -> int:
     given = os.environ.get("BONDLIFT_FIGURE_PROCESSES", "").strip()
     if given.isdigit() and int(given) >= 1:
         return min(int(given), MAX_FIGURE_PROCESSES)
-    if sys.platform != "linux" or "fork" not in multiprocessing.get_all_start_methods():
+    if sys.platform != "linux" or "fork" not in multiprocessing.get_all_start_methods() \
+            or multiprocessing.current_process().daemon:  # a pool's worker has no children
         return 1
     return max(1, min(len(os.sched_getaffinity(0)), MAX_FIGURE_PROCESSES))
 
@@ -168,10 +169,15 @@ def save_figures(makers: FigureMakers, folder: str | Path, *,
     helpers = [context.Process(target=_helper, args=(makers, names, folder, formats, taken,
                                                      done), daemon=True)
                for _ in range(count - 1)]
+    started = []
     for helper in helpers:
-        helper.start()
+        try:
+            helper.start()
+        except (OSError, AssertionError):  # no process to be had: draw the rest here
+            break
+        started.append(helper)
     made = _draw_taken(makers, names, folder, formats, taken, None)
-    for helper in helpers:
+    for helper in started:
         helper.join()
     while not done.empty():
         name, applies = done.get()

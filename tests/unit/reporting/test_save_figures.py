@@ -59,3 +59,14 @@ def test_the_environment_sets_the_number_of_processes(monkeypatch):
     assert figure_processes() == 1
     monkeypatch.setenv("BONDLIFT_FIGURE_PROCESSES", "99")
     assert figure_processes() == 4
+
+
+def _in_a_pool_worker(folder: str) -> list[str]:
+    return sorted(save_figures(makers(), folder, formats=("png",)))
+
+
+def test_a_pool_worker_draws_the_figures_itself(tmp_path):
+    import multiprocessing
+
+    with multiprocessing.get_context("fork").Pool(1) as pool:  # daemonic workers
+        assert pool.apply(_in_a_pool_worker, (str(tmp_path),)) == ["a", "b", "c"]
