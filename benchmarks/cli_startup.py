@@ -79,7 +79,7 @@ def measure(repeats: int = 5) -> list[Measurement]:
     for label in order:
         target = next((t for key, t in TARGETS.items() if label == f"bondlift {key}"), None)
         measurements.append(Measurement(
-            WORKLOAD, label, statistics.median(walls[label]), 0.0, float("nan"),
+            WORKLOAD, label, statistics.median(walls[label]), 0.0, 0.0,  # no error: a command
             {"cpu_s": statistics.median(cpus[label]), "wall_min_s": min(walls[label]),
              "wall_max_s": max(walls[label]), "target_s": target, "runs": len(walls[label]),
              "load_average_1min": load, "cores": os.cpu_count()}))

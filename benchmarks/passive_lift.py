@@ -117,6 +117,7 @@ def exact_tools(repeats: int, jit: bool = False) -> list[Measurement]:
 
 
 WORK_PRECISION_RTOLS = (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
+WORK_PRECISION_REPEATS = 25
 PLOT = Path(__file__).resolve().parent / f"{WORKLOAD}_work_precision.png"
 
 
@@ -148,7 +149,8 @@ def work_precision(repeats: int) -> tuple[dict[str, list[tuple[float, float]]], 
         for label, make in runners.items():
             run = make(rtol)
             run()  # warm
-            wall, (_, height) = median_time(run, repeats)
+            # runs of a millisecond: enough of them that the median is not a load spike
+            wall, (_, height) = median_time(run, max(repeats, WORK_PRECISION_REPEATS))
             points[label].append((lift.max_error(height), wall))
     return points, {"rtols": WORK_PRECISION_RTOLS, "atol": "rtol / 100"}
 
