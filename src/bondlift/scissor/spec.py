@@ -753,7 +753,6 @@ class ControllerSpec:
     """
 
     type: str = choice(choices=CONTROLLER_TYPES, example="pid", default="pid",
-                       write=lambda value: None if value == "pid" else value,
                        doc="'pid' (default), 'feedforward_pid', 'scheduled_pid' or "
                            "'state_feedback'")
     kp: float = quantity(unit="V/m", example="200 V/m", minimum=0, strict=True,
