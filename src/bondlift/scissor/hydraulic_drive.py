@@ -3,9 +3,10 @@
 The circuit of a lifting table (issue 13), from the library's hydraulic domain
 (:mod:`bondlift.library.hydraulic`)::
 
-    pump -> [supply line, its hose] -> check valve -> [pressure line] -> cylinder cap
+    pump -> [supply line, its hose] -> check valve -> [pressure line] -> (rupture valve)
                   |                                        |  \\-> lowering valve -> tank
                   relief valve -> tank                     \\-> (burst line -> tank)
+    -> cylinder cap; (double acting) tank -> directional valve B-T -> cylinder annulus
 
 - Raising: the pump delivers its flow from t = 0 until the platform reaches the target
   height, where a level switch stops it (a tanh of width :data:`SWITCH_BAND`, off to 2 %
