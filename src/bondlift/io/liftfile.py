@@ -369,7 +369,7 @@ def mapping_at(data: Mapping, name: str, prefix: str, allowed: list[str], *,
         return None
     if not isinstance(value, Mapping):
         raise ModelError(f"expected a mapping (key: value), got {type(value).__name__} "
-                         f"{value!r}", path)
+                         f"{_quoted(value)}", path)
     check_keys(value, path, allowed)
     return dict(value)
 
@@ -417,7 +417,7 @@ def read_quantity(value: Any, path: str, key: Key) -> float:
     number = to_si(plain(value), path, unit)
     shown = "" if unit == "dimensionless" else f" {unit}"
     if not math.isfinite(number):
-        raise ModelError(f"must be a finite number, got {value!r}", path)
+        raise ModelError(f"must be a finite number, got {_quoted(value)}", path)
     low, high = key.minimum, key.maximum
     if high is not None:
         below = low is not None and (number <= low if key.strict else number < low)
@@ -454,7 +454,7 @@ def read_choice(value: Any, path: str, key: Key) -> str:
     if value not in key.choices:
         close = closest(value, key.choices)
         hint = f" (did you mean {close!r}?)" if close else ""
-        raise ModelError(f"must be one of {' | '.join(key.choices)}, got {value!r}{hint}",
+        raise ModelError(f"must be one of {' | '.join(key.choices)}, got {_quoted(value)}{hint}",
                          path)
     return str(value)
 
@@ -637,3 +637,9 @@ def load_yaml(text: str) -> Any:
         A syntax error, with its line, or input the strict loader refuses.
     """
     return yamlfile.load_yaml(text)
+
+
+def _quoted(value: object) -> str:
+    """``repr(value)``, cut to 60 characters: a message quotes an excerpt, not the input."""
+    text = repr(value)
+    return text if len(text) <= 60 else f"{text[:60]}... ({len(text)} characters)"

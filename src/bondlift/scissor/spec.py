@@ -167,7 +167,7 @@ def _sources(value: Any, where: str) -> tuple[str, ...]:
         raise ModelError("must be a list of texts saying where the numbers come from", where)
     for index, item in enumerate(value):
         if not isinstance(item, str):
-            raise ModelError(f"must be text, got {item!r}", f"{where}[{index}]")
+            raise ModelError(f"must be text, got {item!r:.60}", f"{where}[{index}]")
     return tuple(value)
 
 
@@ -192,7 +192,7 @@ def _force(value: Any, where: str) -> str | None:
         return None
     value = plain(value)
     if isinstance(value, bool) or not isinstance(value, str | int | float):
-        raise ModelError(f"must be an expression of t in N (text), got {value!r}", where)
+        raise ModelError(f"must be an expression of t in N (text), got {value!r:.60}", where)
     if isinstance(value, int | float):
         value = repr(float(value))
     elif is_quantity_text(value):
@@ -1203,7 +1203,7 @@ def override_path(key: str) -> str:
     valid = override_keys()
     close = closest(key, valid)
     hint = f"; did you mean {close!r}?" if close else f"; valid keys: {', '.join(valid)}"
-    raise ModelError(f"unknown parameter {key!r}{hint}", key)
+    raise ModelError(f"unknown parameter {key!r:.60}{hint}", key)
 
 
 ATTACHMENT_LEAVES = ("x", "z", "at", "offset")
