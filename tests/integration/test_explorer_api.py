@@ -149,14 +149,14 @@ def test_a_runaway_run_is_stopped_by_the_time_limit_and_the_next_one_runs():
     try:
         client = TestClient(create_app(explorer), base_url="http://127.0.0.1")
         worker.time_limit = 1e-4  # no run of the lift finishes in 0.1 ms
-        # a structure new to the worker: its first run compiles, so it is not stopped
-        # (regression: every first design of a new structure was stopped under load)
+        # a structure new to the worker: compiling it (and its first functions, by a
+        # short move) is not counted, the run itself is (regression: every first design
+        # of a new structure was stopped under load, the restart losing the cache)
         new = {"stages": 3, "scenario.duration": "1 s"}
-        assert client.post("/api/simulate", json={"overrides": new}).status_code == 200
-        stopped = client.post("/api/simulate",
-                              json={"overrides": {**new, "link.mass": "46 kg"}})
+        stopped = client.post("/api/simulate", json={"overrides": new})
         assert stopped.status_code == 408
-        assert "longer than the explorer's limit" in stopped.json()["error"]
+        assert "explorer: the run took longer than the explorer's limit" in \
+            stopped.json()["error"]
         assert worker.restarts == 1
         worker.time_limit = 120.0
         again = client.post("/api/simulate", json={"overrides": {"scenario.duration": "2 s"}})

@@ -22,7 +22,8 @@ Routes
 Errors answer ``{"error": LINE, "where": ..., "message": ...}`` where ``LINE`` is what
 the command line prints after ``bondlift: error:``: 400 for a bad design or request,
 408 for a run stopped by the time limit, 422 for a failed run (with what it computed,
-under ``partial``), 413 for a request body over :data:`MAX_BODY` bytes. No request
+under ``partial``), 500 for a bug met while running a design (``internal error: ...``),
+413 for a request body over :data:`MAX_BODY` bytes. No request
 names a file: the application reads only its own package files and writes none.
 """
 
@@ -43,7 +44,7 @@ from starlette.routing import Route
 
 from bondlift.errors import BondliftError, ModelError, SimulationError
 from bondlift.explorer.session import ExplorerSession
-from bondlift.explorer.worker import TimeLimitError
+from bondlift.explorer.worker import InternalError, TimeLimitError
 
 MAX_BODY = 65536
 """Largest request body (bytes) the API reads."""
@@ -81,7 +82,7 @@ class _JSON(JSONResponse):
 
 
 def error_response(exc: BondliftError) -> Response:
-    """The JSON answer for an error (400, 408 or 422; see the module docstring).
+    """The JSON answer for an error (400, 408, 422 or 500; see the module docstring).
 
     Parameters
     ----------
@@ -91,6 +92,8 @@ def error_response(exc: BondliftError) -> Response:
     body: dict[str, Any] = {"error": str(exc), "where": exc.where, "message": exc.message}
     if isinstance(exc, TimeLimitError):
         return _JSON(body, status_code=408)
+    if isinstance(exc, InternalError):
+        return _JSON(body, status_code=500)
     if isinstance(exc, SimulationError):
         partial = getattr(exc, "partial_run", None)
         if isinstance(partial, dict):

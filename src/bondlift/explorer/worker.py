@@ -10,9 +10,9 @@ fresh one is started (compiling again, from the native-code cache).
 
 The messages between the two are tuples: to the child ``(kind, spec, options)`` with
 ``kind`` one of ``"warm"``, ``"simulate"``, ``"sizing"``; back ``("running",)`` once
-the compiled model is ready (``("running", "ready")`` when the answer is computed
-already: a structure's first run, part of its compile), then ``("done", answer)`` or
-``("error", class name, message, where, partial)``.
+the compiled model is ready (a new structure's functions compiled by a short move), then
+``("done", answer)`` or ``("error", class name, message, where, partial)``: the time
+limit counts from ``"running"``.
 """
 
 from __future__ import annotations
@@ -43,6 +43,10 @@ compiler runs once per structure and machine, then the cache answers)."""
 
 class TimeLimitError(SimulationError):
     """A run took longer than the explorer's time limit and was stopped."""
+
+
+class InternalError(BondliftError):
+    """A bug met while running a design (not the design's fault); the worker goes on."""
 
 
 def run_answer(spec: LiftSpec, lift_run: Any) -> dict[str, Any]:
@@ -102,34 +106,37 @@ def every_column(spec: LiftSpec) -> list[str]:
 
 
 _WARM: set[tuple] = set()  # the structures this worker has run both ways
+WARM_DURATION = 0.05
+"""Simulated time (s) of the short runs that compile a new structure's functions."""
 
 
-def _warm_runs(spec: LiftSpec, prepared: Any) -> dict[bool, Any] | None:
-    """The first runs of a structure new to this worker, complete and quick, else None.
+def _warm(spec: LiftSpec, prepared: Any) -> None:
+    """Compile the output and rate functions of a structure new to this worker.
 
-    A structure's first runs compile its output and rate functions (native code: the C
-    compiler, seconds); they count as compiling, not against the time limit.
+    A structure's first runs compile them (native code: the C compiler, seconds); a
+    short move of the same design, complete and quick, does it, as part of compiling,
+    so the time limit is left for the run itself.
     """
     from bondlift.scissor.simulation import lift_structure, run
+    from bondlift.scissor.spec import with_overrides
 
     structure = lift_structure(spec)
     if structure in _WARM:
-        return None
+        return
+    scenario = spec.scenario
+    short = min(scenario.duration, max(WARM_DURATION, 4 * scenario.output_step))
+    brief = prepared.for_design(with_overrides(spec, {"scenario.duration": short}))
     # naming the columns (all of them) skips only the structural envelopes of the summary
-    runs = {False: run(prepared, columns=every_column(spec)), True: run(prepared)}
+    run(brief, columns=every_column(spec))
+    run(brief)
     _WARM.add(structure)
-    return runs
 
 
 def _simulate(spec: LiftSpec, structure: bool, connection: Connection) -> dict[str, Any]:
     from bondlift.scissor.simulation import run
 
     prepared = _prepared(spec)
-    first = _warm_runs(spec, prepared)
-    if first is not None:
-        answer = run_answer(spec, first[structure])
-        connection.send(("running", "ready"))  # the answer follows at once
-        return answer
+    _warm(spec, prepared)
     connection.send(("running",))
     lift_run = run(prepared) if structure else run(prepared, columns=every_column(spec))
     return run_answer(spec, lift_run)
@@ -138,7 +145,7 @@ def _simulate(spec: LiftSpec, structure: bool, connection: Connection) -> dict[s
 def _sizing(spec: LiftSpec, lengths: Sequence[float], connection: Connection) -> list[dict]:
     from bondlift.scissor.studies.evaluate import evaluate
 
-    _warm_runs(spec, _prepared(spec))
+    _warm(spec, _prepared(spec))
     task = {"kind": "size"}
     # the first design compiles the study run's functions: it counts as compiling
     done = {0: evaluate(spec, {"link.length": float(lengths[0])}, task)} if lengths else {}
@@ -162,7 +169,7 @@ def _serve(connection: Connection) -> None:
             return
         try:
             if kind == "warm":
-                _warm_runs(spec, _prepared(spec))
+                _warm(spec, _prepared(spec))
                 connection.send(("running",))
                 answer: Any = None
             elif kind == "simulate":
@@ -176,7 +183,7 @@ def _serve(connection: Connection) -> None:
                              run_answer(spec, partial) if partial is not None else None))
         except Exception as exc:  # a bug: say what it was, keep serving
             last = traceback.format_exception_only(type(exc), exc)[-1].strip()
-            connection.send(("error", "BondliftError", f"internal error: {last}",
+            connection.send(("error", "InternalError", f"internal error: {last}",
                              "explorer", None))
 
 
@@ -326,10 +333,8 @@ class SimulationWorker:
                     self._receive(self.compile_limit, "starting the simulation process")
             assert self._connection is not None
             self._connection.send((kind, spec, options))
-            started = self._receive(self.compile_limit, "compiling the lift")
-            # a structure's first run is part of its compile ("ready": answer computed)
-            ready = len(started) > 1 and started[1] == "ready"
-            reply = self._receive(self.compile_limit if ready else limit, "the run")
+            self._receive(self.compile_limit, "compiling the lift")
+            reply = self._receive(limit, "the run")
             return reply[1]
 
     def _receive(self, limit: float, phase: str) -> tuple:
@@ -352,7 +357,8 @@ class SimulationWorker:
                 "start 'bondlift explore' with a larger --time-limit", "explorer")
         if reply[0] == "error":
             _, name, message, where, partial = reply
-            kind = getattr(errors, name, BondliftError)
+            kind = InternalError if name == "InternalError" else \
+                getattr(errors, name, BondliftError)
             if not (isinstance(kind, type) and issubclass(kind, BondliftError)):
                 kind = BondliftError
             error = kind(message, where)
