@@ -46,3 +46,16 @@ def test_a_tracking_time_shared_the_compiled_model_of_a_lift_without_one():
     assert lift_structure(timed) != lift_structure(paper)
     with pytest.raises(ModelError, match="prepare it separately"):
         prepare(paper, jit=False).for_design(timed)
+
+
+@pytest.mark.parametrize("name", ["paper-2stage", "en1570-table", "simscape-3stage"])
+def test_tune_by_poles_checked_a_mirror_move_below_the_ground(name):
+    # found on en1570-table and simscape-3stage (commit 7db0d07): tune --method poles
+    # checked the tuned gains on the scenario's move and its mirror below the initial
+    # height, which ended at -0.1 m and 0 m. Fix: the scenario's move and back.
+    from bondlift.reporting.controller_comparison import there_and_back
+
+    spec = load_preset(name)
+    for move in there_and_back(spec):
+        for height in (move.initial_height, move.target_height):
+            assert height in (spec.scenario.initial_height, spec.scenario.target_height)

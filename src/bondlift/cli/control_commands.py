@@ -95,7 +95,7 @@ def tune_poles_command(arguments: argparse.Namespace) -> int:
 
     Writes ``tuned.yaml``, ``tuning.json`` (targets, the linear design's poles, the tuned
     nonlinear lift's poles, gains and both runs' metrics) and the comparison's table and
-    figure of the preset and the tuned gains on the scenario's move and its mirror.
+    figure of the preset and the tuned gains on the scenario's move and back.
 
     Parameters
     ----------
@@ -115,9 +115,9 @@ def tune_poles_command(arguments: argparse.Namespace) -> int:
     from bondlift.cli.study_commands import check_numbers, study_base
     from bondlift.io.files import atomic_write
     from bondlift.reporting.controller_comparison import (
-        Move,
         comparison_table,
         run_variants,
+        there_and_back,
         write_comparison,
     )
     from bondlift.scissor.spec import save_lift
@@ -131,10 +131,7 @@ def tune_poles_command(arguments: argparse.Namespace) -> int:
     tuning = located(label, lambda: tune_poles(base, arguments.settling_time,
                                                arguments.damping, schedule=arguments.schedule,
                                                controller=kind))
-    scenario = base.scenario
-    step = scenario.target_height - scenario.initial_height
-    moves = [Move("scenario", scenario.initial_height, scenario.target_height),
-             Move("mirror", scenario.initial_height, scenario.initial_height - step)]
+    moves = there_and_back(base)
     outcome = located(label, lambda: run_variants(
         base.name, {"preset": base, "tuned": tuning.tuned}, moves))
     written = write_comparison(outcome, out)

@@ -106,6 +106,23 @@ def comparison_moves(spec: LiftSpec) -> list[Move]:
             Move("high up", high - span, high)]
 
 
+def there_and_back(spec: LiftSpec) -> list[Move]:
+    """The scenario's move and the move back (both heights the lift file's own).
+
+    Parameters
+    ----------
+    spec
+        A lift.
+
+    Returns
+    -------
+    list of Move
+        ``scenario`` and ``back``.
+    """
+    start, end = spec.scenario.initial_height, spec.scenario.target_height
+    return [Move("scenario", start, end), Move("back", end, start)]
+
+
 def _tracking_error(series: Mapping[str, np.ndarray]) -> float:
     """RMS of reference minus height over the run (m), by the trapezoidal rule."""
     time = series["time"]
