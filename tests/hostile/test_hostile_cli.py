@@ -52,7 +52,8 @@ CASES = [
     (["tune", *LIFT, "--iterations", "100000000"], "--samples + --iterations"),
     (["kinematics", *LIFT, "--heights", "4:6:100000000"], "--heights"),
     (["kinematics", *LIFT, "--heights", "4:inf:3"], "finite"),
-    (["simulate", *LIFT, "--t-end", "1e9", "--out", "out"], "output points"),
+    (["simulate", "msd.yaml", "--t-end", "1e9", "--dt-out", "1e-3", "--out", "out"],
+     "1e+12 output points"),
     (["simulate", *LIFT, "--t-end", "inf", "--out", "out"], "finite"),
     (["simulate", "msd.yaml", "--t-end", "inf", "--out", "out"], "t_end"),
     (["simulate", "msd.yaml", "--rtol", "-1", "--out", "out"], "rtol"),
@@ -175,7 +176,8 @@ def _bounded() -> None:
 
 @pytest.mark.parametrize("arguments, culprit", [
     (["size", *LIFT, "--vary", "link_length=3:4:100000000", "--out", "out"], "designs"),
-    (["simulate", *LIFT, "--t-end", "1e9", "--out", "out"], "output points"),
+    (["simulate", "msd.yaml", "--t-end", "1e9", "--dt-out", "1e-3", "--out", "out"],
+     "1e+12 output points"),
     (["simulate", "alias-flood.yaml", "--out", "out"], "aliases"),
 ])
 def test_a_hostile_command_is_refused_in_bounded_memory_and_time(arguments, culprit, workdir):
