@@ -2,7 +2,8 @@
 
 Usage: ``python benchmarks/fuzz.py [--minutes M] [--examples N]`` (``make fuzz``, with
 ``FUZZ_MINUTES``). Runs the Hypothesis properties of ``tests/hostile/test_hostile_parsers.py``
-(netlists, lift files, expressions, quantities, YAML floods) in rounds of ``N`` examples
+(netlists, lift files, expressions, quantities, YAML floods) and
+``tests/hostile/test_hostile_options.py`` (command-line values) in rounds of ``N`` examples
 each until ``M`` minutes are over; every round draws new inputs, and an accepted netlist
 is also derived, compiled and run for a moment. Prints each failure (the falsifying
 example and the exception) and a summary; exits 1 if any property failed.
@@ -21,7 +22,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-TARGET = ROOT / "tests" / "hostile" / "test_hostile_parsers.py"
+TARGETS = [ROOT / "tests" / "hostile" / name
+           for name in ("test_hostile_parsers.py", "test_hostile_options.py")]
 
 
 def one_round(examples: int, timeout: float) -> tuple[bool, str, float]:
@@ -31,7 +33,7 @@ def one_round(examples: int, timeout: float) -> tuple[bool, str, float]:
     started = time.perf_counter()
     try:
         finished = subprocess.run(
-            [sys.executable, "-m", "pytest", str(TARGET), "-q", "-p", "no:cacheprovider",
+            [sys.executable, "-m", "pytest", *map(str, TARGETS), "-q", "-p", "no:cacheprovider",
              "-W", "ignore", "-x", "--tb=short"],
             capture_output=True, text=True, timeout=timeout, env=environment, cwd=ROOT)
     except subprocess.TimeoutExpired as exc:
@@ -69,7 +71,8 @@ def main() -> int:
             summary = failure_summary(output)
             failures.append(summary)
             print(summary, flush=True)
-    properties = len(re.findall(r"^def test_", TARGET.read_text(), re.MULTILINE))
+    properties = sum(len(re.findall(r"^@given", target.read_text(), re.MULTILINE))
+                     for target in TARGETS)
     print(f"fuzz: {rounds} rounds of {arguments.examples} examples x {properties} "
           f"properties in {arguments.minutes:g} min; {len(failures)} failing round(s)")
     return 1 if failures else 0

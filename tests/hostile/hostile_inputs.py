@@ -25,7 +25,8 @@ EXAMPLES = int(os.environ.get("BONDLIFT_FUZZ_EXAMPLES") or 25)
 FUZZING = "BONDLIFT_FUZZ_EXAMPLES" in os.environ
 HOSTILE = settings(max_examples=EXAMPLES, deadline=None if FUZZING else 5000,
                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
-                                          HealthCheck.filter_too_much],
+                                          HealthCheck.filter_too_much,
+                                          HealthCheck.function_scoped_fixture],
                    database=None)
 """Settings of every property of the corpus (few examples in the suite, many when fuzzing;
 no example database: nothing is written into the working tree)."""
