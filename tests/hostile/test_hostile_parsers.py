@@ -85,7 +85,11 @@ def test_any_text_as_a_netlist_is_accepted_or_refused_in_one_line(text):
 @given(st.sampled_from(sorted(PRESETS)), st.data())
 def test_a_damaged_lift_file_is_accepted_or_refused_in_one_line(name, data):
     document = data.draw(mutated(yaml.safe_load(PRESETS[name])))
-    refused_or_accepted(lambda: parse_lift(dump(document), name))
+    spec = refused_or_accepted(lambda: parse_lift(dump(document), name))
+    if spec is not None and FUZZING:  # the accepted lift is built and checked too
+        from bondlift.scissor.simulation import build_lift_graph
+
+        refused_or_accepted(lambda: build_lift_graph(spec).validate())
 
 
 @HOSTILE
