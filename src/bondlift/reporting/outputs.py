@@ -124,7 +124,8 @@ FIGURES: dict[str, tuple[str, FigureMaker]] = {
 
 
 def write_figures(series: Series, spec: LiftSpec, folder: str | Path, *,
-                  summary: Mapping | None = None, name: str = "") -> dict[str, Path]:
+                  summary: Mapping | None = None, name: str = "",
+                  meanwhile: Callable[[], object] | None = None) -> dict[str, Path]:
     """Draw the figures of :data:`FIGURES` that apply; PNG and SVG each.
 
     ``summary``: the run's summary (peaks of the continuous solution drawn as lines).
@@ -141,6 +142,9 @@ def write_figures(series: Series, spec: LiftSpec, folder: str | Path, *,
         The run's summary: peaks of the continuous solution are drawn as lines.
     name
         Prefix of the file names (``<name>_<role>.png``), or none.
+    meanwhile
+        Other work done by this process while helper processes start on the figures
+        (:func:`~bondlift.reporting.plots.save_figures`).
 
     Returns
     -------
@@ -150,7 +154,7 @@ def write_figures(series: Series, spec: LiftSpec, folder: str | Path, *,
     stem = f"{name}_" if name else ""
     makers = {f"{stem}{role}": functools.partial(make, series, spec, summary or {})
               for role, (_, make) in FIGURES.items()}
-    files = save_figures(makers, folder)  # shared among processes: see save_figures
+    files = save_figures(makers, folder, meanwhile=meanwhile)  # shared among processes
     return {role: files[f"{stem}{role}"][0] for role in FIGURES if f"{stem}{role}" in files}
 
 
@@ -170,10 +174,11 @@ def write_outputs(run: LiftRun, spec: LiftSpec, folder: str | Path, *, name: str
     name
         Prefix of every file name (``"up"`` writes ``up_timeseries.csv``, ...).
     animation
-        Also write the GIF of the mechanism (a few seconds).
+        Also write the GIF of the mechanism (a few seconds), drawn by this process while
+        helper processes draw the figures.
     phase
-        Called with the name of each step as it starts (``"data"``, ``"plots"``,
-        ``"animation"``), for progress.
+        Called with the name of each step as it starts (``"data"``, then ``"plots"`` or
+        ``"plots and animation"``), for progress.
 
     Returns
     -------
@@ -183,16 +188,17 @@ def write_outputs(run: LiftRun, spec: LiftSpec, folder: str | Path, *, name: str
     phase = phase or (lambda name: None)
     phase("data")
     artifacts = write_run_data(run, spec, folder, name=name)
-    phase("plots")
+    stem = f"{name}_" if name else ""
+    drawn: dict[str, Path] = {}
+
+    def draw_animation() -> None:  # by this process while helpers draw the figures
+        drawn["gif"] = animate_lift(run.series, spec.stages, spec.link.length,
+                                    artifacts.folder / f"{stem}animation.gif")
+
+    phase("plots and animation" if animation else "plots")
     figures = write_figures(run.plotted, spec, artifacts.folder, summary=run.summary,
-                            name=name)
-    gif = None
-    if animation:
-        phase("animation")
-        stem = f"{name}_" if name else ""
-        gif = animate_lift(run.series, spec.stages, spec.link.length,
-                           artifacts.folder / f"{stem}animation.gif")
-    return replace(artifacts, figures=figures, animation=gif)
+                            name=name, meanwhile=draw_animation if animation else None)
+    return replace(artifacts, figures=figures, animation=drawn.get("gif"))
 
 
 def caption(role: str) -> str:

@@ -131,7 +131,8 @@ def figure_processes() -> int:
 
 def save_figures(makers: FigureMakers, folder: str | Path, *,
                  formats: Sequence[str] = ("png", "svg"),
-                 processes: int | None = None) -> dict[str, list[Path]]:
+                 processes: int | None = None,
+                 meanwhile: Callable[[], object] | None = None) -> dict[str, list[Path]]:
     """Make and save every figure of ``makers``, drawn by several processes at once.
 
     A figure takes 0.1-0.5 s to lay out and render, nearly all of it in matplotlib's
@@ -151,6 +152,9 @@ def save_figures(makers: FigureMakers, folder: str | Path, *,
         File formats, as for :func:`save_figure`.
     processes
         Processes drawing, this one included; default :func:`figure_processes`.
+    meanwhile
+        Other work for this process (e.g. the animation), done while the helpers start
+        on the figures; this process then joins them. Alone, it is done first.
 
     Returns
     -------
@@ -162,6 +166,8 @@ def save_figures(makers: FigureMakers, folder: str | Path, *,
     count = min(processes or figure_processes(), len(names))
     folder = Path(folder)
     if count <= 1:
+        if meanwhile is not None:
+            meanwhile()
         return _save_in_turn(makers, names, folder, formats)
     context = multiprocessing.get_context("fork")
     taken = context.Value("i", 0)  # index of the next figure nobody has taken yet
@@ -176,9 +182,13 @@ def save_figures(makers: FigureMakers, folder: str | Path, *,
         except (OSError, AssertionError):  # no process to be had: draw the rest here
             break
         started.append(helper)
-    made = _draw_taken(makers, names, folder, formats, taken, None)
-    for helper in started:
-        helper.join()
+    try:
+        if meanwhile is not None:
+            meanwhile()
+        made = _draw_taken(makers, names, folder, formats, taken, None)
+    finally:  # the helpers finish what they took, also when this process failed
+        for helper in started:
+            helper.join()
     while not done.empty():
         name, applies = done.get()
         made[name] = applies

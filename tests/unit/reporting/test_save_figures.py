@@ -70,3 +70,23 @@ def test_a_pool_worker_draws_the_figures_itself(tmp_path):
 
     with multiprocessing.get_context("fork").Pool(1) as pool:  # daemonic workers
         assert pool.apply(_in_a_pool_worker, (str(tmp_path),)) == ["a", "b", "c"]
+
+
+@pytest.mark.parametrize("processes", [1, 2])
+def test_other_work_is_done_once_beside_the_figures(tmp_path, processes):
+    calls = []
+    files = save_figures(makers(), tmp_path, formats=("png",), processes=processes,
+                         meanwhile=lambda: calls.append(os.getpid()))
+    assert calls == [os.getpid()]  # in this process, once
+    assert list(files) == ["a", "b", "c"]
+
+
+def test_helpers_finish_when_the_other_work_fails(tmp_path):
+    def failing():
+        raise RuntimeError("the animation failed")
+
+    with pytest.raises(RuntimeError, match="animation failed"):
+        save_figures(makers(), tmp_path, formats=("png",), processes=2, meanwhile=failing)
+    import multiprocessing
+
+    assert not multiprocessing.active_children()
