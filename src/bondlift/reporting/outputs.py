@@ -1,7 +1,7 @@
 """Everything ``bondlift simulate`` writes for one lift run, as a library call.
 
 :func:`write_outputs` writes the data files (:func:`bondlift.scissor.outputs.write_run_data`:
-``timeseries.csv``, ``columns.json``, ``summary.json``), then the figures of
+``timeseries.csv``, ``columns.json``, ``summary.json``), the figures of
 :data:`FIGURES` and the animation, and returns the :class:`Artifacts` naming each file;
 the report is built from those Artifacts (:mod:`bondlift.reporting.lift_report`), never
 from the files that happen to be in the folder.
@@ -16,6 +16,7 @@ import functools
 from collections.abc import Callable, Mapping
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -177,7 +178,7 @@ def write_outputs(run: LiftRun, spec: LiftSpec, folder: str | Path, *, name: str
         Also write the GIF of the mechanism (a few seconds), drawn by this process while
         helper processes draw the figures.
     phase
-        Called with the name of each step as it starts (``"data"``, then ``"plots"`` or
+        Called with the name of each step as it starts (``"data and plots"``, then
         ``"plots and animation"``), for progress.
 
     Returns
@@ -186,19 +187,22 @@ def write_outputs(run: LiftRun, spec: LiftSpec, folder: str | Path, *, name: str
         Every file written, figures by role.
     """
     phase = phase or (lambda name: None)
-    phase("data")
-    artifacts = write_run_data(run, spec, folder, name=name)
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
     stem = f"{name}_" if name else ""
-    drawn: dict[str, Path] = {}
+    done: dict[str, Any] = {}
 
-    def draw_animation() -> None:  # by this process while helpers draw the figures
-        drawn["gif"] = animate_lift(run.series, spec.stages, spec.link.length,
-                                    artifacts.folder / f"{stem}animation.gif")
+    def data_and_animation() -> None:  # by this process while helpers draw the figures
+        done["artifacts"] = write_run_data(run, spec, folder, name=name)
+        if animation:
+            phase("plots and animation")
+            done["gif"] = animate_lift(run.series, spec.stages, spec.link.length,
+                                       folder / f"{stem}animation.gif")
 
-    phase("plots and animation" if animation else "plots")
-    figures = write_figures(run.plotted, spec, artifacts.folder, summary=run.summary,
-                            name=name, meanwhile=draw_animation if animation else None)
-    return replace(artifacts, figures=figures, animation=drawn.get("gif"))
+    phase("data and plots")
+    figures = write_figures(run.plotted, spec, folder, summary=run.summary, name=name,
+                            meanwhile=data_and_animation)
+    return replace(done["artifacts"], figures=figures, animation=done.get("gif"))
 
 
 def caption(role: str) -> str:
