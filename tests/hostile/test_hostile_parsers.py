@@ -130,3 +130,17 @@ def test_the_properties_see_refusals_of_each_kind():
             assert match in str(exc)
         else:
             raise AssertionError(f"accepted: {text[:80]}")
+
+
+@HOSTILE
+@given(st.sampled_from(sorted(COMPONENTS)), st.data())
+def test_a_library_component_with_any_arguments_is_built_or_refused_in_one_line(kind, data):
+    import inspect
+
+    from bondlift.library.registry import component
+
+    names = [n for n, p in inspect.signature(COMPONENTS[kind]).parameters.items()
+             if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+    arguments = data.draw(st.dictionaries(st.sampled_from([*names, "mas", "x", "type"]),
+                                          values, max_size=len(names) + 1))
+    refused_or_accepted(lambda: component(kind, **arguments))
