@@ -190,3 +190,29 @@ def test_a_bad_scheduler_address_is_one_line(address, match, tmp_path, capsys):
                  "--scheduler", address, "--out", str(tmp_path)])
     err = capsys.readouterr().err
     assert code == 2 and match in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_row_recording_a_lost_cluster_is_run_again(tmp_path):
+    # stores written before 0e77fc7 hold designs "failed" because the scheduler went away
+    from bondlift.scissor.studies.store import ResultStore
+
+    rows = [{"key": "a", "design": {"link_length": 3.5}, "metrics": {"x": 1.0},
+             "status": "ok"},
+            {"key": "b", "design": {"link_length": 4.0}, "metrics": {},
+             "status": "failed: FutureCancelledError: bondlift-designs-b cancelled for "
+                       "reason: scheduler-connection-lost."},
+            {"key": "c", "design": {"link_length": 4.5}, "metrics": {},
+             "status": "failed: the worker process died 3 times while running this design"}]
+    (tmp_path / "results.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    store = ResultStore(tmp_path)
+    try:
+        assert sorted(store.rows) == ["a", "c"]  # b is no result: it runs again
+        assert store.add("b", {"design": {"link_length": 4.0}, "metrics": {"x": 2.0},
+                               "status": "ok"})
+    finally:
+        store.close()
+    again = ResultStore(tmp_path)
+    try:
+        assert again.rows["b"]["status"] == "ok" and len(again) == 3
+    finally:
+        again.close()

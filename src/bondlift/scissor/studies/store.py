@@ -44,6 +44,26 @@ def _plain(value: Any) -> Any:
     return value
 
 
+_CLUSTER_LOSSES = ("failed: FutureCancelledError", "failed: CancelledError",
+                   "failed: CommClosedError", "failed: TimeoutError", "failed: OSError")
+
+
+def lost_to_the_cluster(row: Mapping[str, Any]) -> bool:
+    """True for a row that records the Dask cluster's failure, not the design's.
+
+    bondlift before 0e77fc7 stored a design whose future was cancelled when the scheduler
+    went away as ``failed: FutureCancelledError: ...``; such a row is no result, and the
+    store drops it on loading so that the design is run again.
+
+    Parameters
+    ----------
+    row
+        A row of the store.
+    """
+    status = str(row.get("status", ""))
+    return status.startswith(_CLUSTER_LOSSES) or "scheduler-connection-lost" in status
+
+
 class ResultStore:
     """Rows of finished designs by design key, backed by ``folder/results.jsonl``.
 
@@ -91,6 +111,9 @@ class ResultStore:
                 row = json.loads(line)
                 key = row["key"]
             except (ValueError, KeyError, TypeError):
+                self.dropped += 1
+                continue
+            if lost_to_the_cluster(row):  # not a result: run the design again
                 self.dropped += 1
                 continue
             self.rows.setdefault(key, row)
