@@ -21,7 +21,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
-import scipy.linalg
 
 RANK_TOLERANCE = 1e-9  # |R_kk| / |R_00| below this counts as rank deficient
 CONDITION_LIMIT = 1e8  # cond(C_D) above this: the recovered momenta lose 8 digits or more
@@ -104,6 +103,8 @@ def choose_partition(jacobian: np.ndarray, candidates: Sequence[int], state_coun
 def _pivoted_columns(jacobian: np.ndarray, pool: Sequence[int], count: int) -> list[int] | None:
     if len(pool) < count:
         return None
+    import scipy.linalg  # 0.2 s to import: only models with ideal constraints need it
+
     block = jacobian[:, list(pool)]
     scale = np.abs(block).max(axis=0)
     scale[scale == 0] = 1.0
