@@ -391,6 +391,13 @@ def build_component(kind: str, factory: ComponentFactory, arguments: Mapping[str
         return factory(**arguments)
     except BondliftError as exc:
         raise exc.located(location) from None
+    except (TypeError, ValueError, AttributeError) as exc:
+        # a value of the wrong kind (a number where a list goes) that the factory did not
+        # check: say which component and what it said, in one line
+        given = ", ".join(f"{key}={_short(value)}" for key, value in arguments.items())
+        raise NetlistError(f"{kind} cannot be built from {given or 'no arguments'} "
+                           f"({type(exc).__name__}: {' '.join(str(exc).split())[:120]}); "
+                           "check the arguments' kinds and units", location) from None
 
 
 def _check_finite(value: Any, path: str, seen: set[int] | None = None) -> None:
