@@ -59,8 +59,7 @@ def compare_command(arguments: argparse.Namespace) -> int:
     int
         The exit code, 0.
     """
-    from bondlift.cli.graph_commands import located
-    from bondlift.cli.lift_commands import lift_source
+    from bondlift.cli.inputs import lift_source, located
     from bondlift.reporting.controller_comparison import (
         compare_controllers,
         comparison_table,
@@ -110,9 +109,7 @@ def tune_poles_command(arguments: argparse.Namespace) -> int:
     import json
     from dataclasses import asdict
 
-    from bondlift.cli.graph_commands import located
-    from bondlift.cli.lift_commands import lift_source
-    from bondlift.cli.study_commands import check_numbers, study_base
+    from bondlift.cli.inputs import check_numbers, lift_source, located, study_base
     from bondlift.io.files import atomic_write
     from bondlift.reporting.controller_comparison import (
         comparison_table,

@@ -9,7 +9,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from bondlift.cli.graph_commands import graph_of, located
+from bondlift.cli.graph_commands import graph_of
+from bondlift.cli.inputs import located
 from bondlift.io.files import output_file
 
 

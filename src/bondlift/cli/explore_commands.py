@@ -40,7 +40,7 @@ def explore_command(arguments: argparse.Namespace) -> int:
     arguments
         The parsed command line.
     """
-    from bondlift.cli.lift_commands import lift_source
+    from bondlift.cli.inputs import lift_source
     from bondlift.errors import ModelError
     from bondlift.explorer.server import serve
     from bondlift.explorer.worker import TIME_LIMIT

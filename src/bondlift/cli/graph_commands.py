@@ -10,12 +10,12 @@ import json
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from bondlift.errors import BondliftError, ModelError, SimulationError, closest
+from bondlift.cli.inputs import is_lift_file, lift_source, located, read
+from bondlift.errors import ModelError, SimulationError, closest
 from bondlift.io.files import atomic_write, default_output, output_folder
 from bondlift.numerics.methods import METHODS
 
 if TYPE_CHECKING:  # heavy modules (sympy, casadi, pint) load in the commands that use them
-    from bondlift.io.netlist import Netlist
     from bondlift.numerics.compiled import CompiledModel
     from bondlift.numerics.result import Result
 
@@ -58,42 +58,6 @@ def register(commands: argparse._SubParsersAction) -> None:
     equations.set_defaults(run=equations_command)
 
 
-def component_library() -> dict:
-    """Library components available to netlists by type name."""
-    from bondlift.library.registry import COMPONENTS
-
-    return COMPONENTS
-
-
-def read(path: Path) -> Netlist:
-    """The netlist at ``path``, with the component library.
-
-    Parameters
-    ----------
-    path
-        A netlist file (YAML).
-    """
-    from bondlift.io.netlist import load_netlist
-
-    return load_netlist(path, component_library())
-
-
-def located(path: Path | str, action):
-    """Run ``action()``; prefix any bondlift error with the file name.
-
-    Parameters
-    ----------
-    path
-        The file being worked on, named in the message.
-    action
-        A function of no arguments.
-    """
-    try:
-        return action()
-    except BondliftError as exc:
-        raise exc.located(str(path)) from None
-
-
 def graph_of(arguments: argparse.Namespace):
     """The bond graph named on the command line, a label and the preferred states.
 
@@ -106,12 +70,11 @@ def graph_of(arguments: argparse.Namespace):
     arguments
         The parsed command line.
     """
-    from bondlift.cli import lift_commands
     from bondlift.scissor.simulation import build_lift_graph
 
-    if arguments.preset or (arguments.file is not None and lift_commands.is_lift_file(
+    if arguments.preset or (arguments.file is not None and is_lift_file(
             arguments.file)):
-        spec, label = lift_commands.lift_source(arguments)
+        spec, label = lift_source(arguments)
         return located(label, lambda: build_lift_graph(spec)), label, []
     if arguments.file is None:
         raise ModelError("give a netlist, a lift file or --preset NAME", "command line")
@@ -199,7 +162,7 @@ def simulate_command(arguments: argparse.Namespace) -> int:
     """
     from bondlift.cli import lift_commands
 
-    if arguments.preset or (arguments.file is not None and lift_commands.is_lift_file(
+    if arguments.preset or (arguments.file is not None and is_lift_file(
             arguments.file)):
         return lift_commands.simulate_command(arguments)
     from bondlift.cli.progress import SimulationProgress

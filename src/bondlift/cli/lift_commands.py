@@ -14,8 +14,8 @@ import os
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from bondlift.cli.graph_commands import located
-from bondlift.errors import BondliftError, ModelError
+from bondlift.cli.inputs import is_lift_file, lift_source, located, read
+from bondlift.errors import ModelError
 from bondlift.io.files import atomic_write, default_output, output_file, output_folder
 
 if TYPE_CHECKING:  # heavy modules (numpy, sympy, casadi, pint) load in the commands
@@ -73,46 +73,6 @@ def register(commands: argparse._SubParsersAction) -> None:
 def _add_lift_source(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("lift", type=Path, nargs="?", help="lift file (.yaml)")
     parser.add_argument("--preset", help="a preset instead of a file (see 'bondlift presets')")
-
-
-def lift_source(arguments: argparse.Namespace) -> tuple[LiftSpec, str]:
-    """The lift description named on the command line, and a label for messages.
-
-    Parameters
-    ----------
-    arguments
-        The parsed command line.
-    """
-    from bondlift.scissor.presets import load_preset
-    from bondlift.scissor.spec import load_lift
-
-    if getattr(arguments, "preset", None):
-        given = getattr(arguments, "lift", None) or getattr(arguments, "file", None)
-        if given is not None:
-            raise ModelError(f"give a lift file ({given}) or --preset "
-                             f"{arguments.preset}, not both", "command line")
-        return load_preset(arguments.preset), f"preset {arguments.preset!r}"
-    path = getattr(arguments, "lift", None) or getattr(arguments, "file", None)
-    if path is None:
-        raise ModelError("give a lift file or --preset NAME", "command line")
-    return load_lift(path), str(path)
-
-
-def is_lift_file(path: Path) -> bool:
-    """True if ``path`` is a YAML mapping with a top-level ``scissor_lift`` key.
-
-    Parameters
-    ----------
-    path
-        A YAML file.
-    """
-    from bondlift.io.yamlfile import load_yaml, read_text
-
-    try:
-        data = load_yaml(read_text(path))
-    except BondliftError:
-        return False
-    return isinstance(data, dict) and "scissor_lift" in data
 
 
 # ------------------------------------------------------------------ simulate
@@ -459,7 +419,6 @@ def export_fmu_command(arguments: argparse.Namespace) -> int:
     elif arguments.lift is None:
         raise ModelError("give a lift file, a netlist or --preset NAME", "command line")
     else:
-        from bondlift.cli.graph_commands import read
 
         label, source = str(arguments.lift), read(arguments.lift)
     exported = located(label, lambda: exported_model(source, arguments.fmu_input,

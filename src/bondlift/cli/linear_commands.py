@@ -71,7 +71,7 @@ def linearize_command(arguments: argparse.Namespace) -> int:
     int
         The exit code, 0.
     """
-    from bondlift.cli.lift_commands import is_lift_file
+    from bondlift.cli.inputs import is_lift_file
 
     for option in ("height", "time"):
         value = getattr(arguments, option)
@@ -85,8 +85,8 @@ def linearize_command(arguments: argparse.Namespace) -> int:
 
 
 def _lift_command(arguments: argparse.Namespace) -> int:
-    from bondlift.cli.graph_commands import located
-    from bondlift.cli.lift_commands import lift_source, parse_heights
+    from bondlift.cli.inputs import lift_source, located
+    from bondlift.cli.lift_commands import parse_heights
     from bondlift.reporting.linear_plots import write_linear_analysis
     from bondlift.scissor.linear import linearize_heights, linearize_lift, step_comparison
     from bondlift.scissor.simulation import prepare
@@ -125,7 +125,7 @@ def _lift_command(arguments: argparse.Namespace) -> int:
 
 
 def _netlist_command(arguments: argparse.Namespace) -> int:
-    from bondlift.cli.graph_commands import located, read
+    from bondlift.cli.inputs import located, read
     from bondlift.core.equations import derive_equations
     from bondlift.numerics.compiled import compile_system
     from bondlift.numerics.linear import LinearInput, linearize, operating_state

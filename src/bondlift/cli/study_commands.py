@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from bondlift.cli.lift_commands import lift_source, located
+from bondlift.cli.inputs import check_numbers, lift_source, located, study_base
 from bondlift.errors import ModelError
 from bondlift.io.files import atomic_write, default_output, output_folder
 
@@ -165,73 +165,7 @@ def design_limit_of(arguments: argparse.Namespace) -> int:
     return design_limit(getattr(arguments, "max_designs", None))
 
 
-def check_numbers(arguments: argparse.Namespace, positive: tuple[str, ...] = (),
-                  at_least_zero: tuple[str, ...] = ()) -> None:
-    """Refuse a numeric option that is not finite, or outside its range.
-
-    Parameters
-    ----------
-    arguments
-        The parsed command line.
-    positive
-        Options (attribute names) that must be > 0 where given.
-    at_least_zero
-        Options that must be >= 0 where given.
-    """
-    for name in (*positive, *at_least_zero):
-        value = getattr(arguments, name, None)
-        if value is None:
-            continue
-        option = "--" + name.replace("_", "-")
-        if not math.isfinite(value):
-            raise ModelError(f"must be a finite number, got {value}", option)
-        if name in positive and not value > 0:
-            raise ModelError(f"must be positive, got {value:g}", option)
-        if not value >= 0:
-            raise ModelError(f"must be zero or more, got {value:g}", option)
-
-
 # ------------------------------------------------------------------ shared steps
-def study_base(spec: LiftSpec, arguments: argparse.Namespace) -> LiftSpec:
-    """The lift every design starts from: ``--set``, then ``--move``/``--profile``.
-
-    Parameters
-    ----------
-    spec
-        The lift file's lift.
-    arguments
-        The parsed command line.
-    """
-    from bondlift.scissor.spec import with_overrides
-
-    overrides: dict[str, Any] = {}
-    for text in arguments.set:
-        key, sep, value = text.partition("=")
-        if not sep or not key.strip():
-            raise ModelError(f"{text!r} is not KEY=VALUE", "--set")
-        overrides[key.strip()] = value.strip()
-    move = getattr(arguments, "move", None)
-    if move:
-        parts = move.split(":")
-        if len(parts) != 2:
-            raise ModelError(f"{move!r} is not FROM:TO (heights in m, e.g. 5:6)", "--move")
-        overrides["scenario.initial_height"], overrides["scenario.target_height"] = parts
-    if getattr(arguments, "profile", None):
-        overrides["scenario.reference"] = arguments.profile
-    if getattr(arguments, "max_speed", None):
-        overrides["scenario.max_speed"] = arguments.max_speed
-    if getattr(arguments, "max_acceleration", None):
-        overrides["scenario.max_acceleration"] = arguments.max_acceleration
-    if overrides.get("scenario.reference") == "scurve" and \
-            "scenario.max_acceleration" not in overrides and \
-            spec.scenario.max_acceleration is None:
-        speed = with_overrides(spec, {k: v for k, v in overrides.items()
-                                      if k == "scenario.max_speed"}).scenario.max_speed
-        if speed is not None:
-            overrides["scenario.max_acceleration"] = speed  # full speed in 1 s
-    return with_overrides(spec, overrides) if overrides else spec
-
-
 def _rate_column():
     from rich.progress import ProgressColumn
     from rich.text import Text

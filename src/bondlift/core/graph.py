@@ -26,6 +26,7 @@ from bondlift.core.elements import (
     Bond,
     Element,
     ElementType,
+    check_law_value,
     exposed_variables,
 )
 from bondlift.core.expressions import FUNCTIONS, RESERVED, TIME, names_in, parse_expression, symbol
@@ -167,6 +168,9 @@ class BondGraph:
                              f"(given: {given})", where)
         parsed = {key: self._localised(name, element_type, key, value, where)
                   for key, value in laws.items()}
+        for key, law in parsed.items():
+            if law.is_Number:  # a constant law: physical? (a law in symbols: at compile)
+                check_law_value(element_type, key, float(law), f"{where}, {key}")
         if constraint and element_type not in (ElementType.SF, ElementType.MSF):
             raise ModelError("only Sf and MSf can be ideal constraints", where)
         self.elements[name] = Element(name, element_type, parsed, description, bool(constraint))

@@ -18,12 +18,11 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-import yaml
 
 from bondlift.errors import BondliftError, ModelError
 from bondlift.explorer.controls import controls
 from bondlift.explorer.worker import SimulationWorker
-from bondlift.scissor.spec import LiftSpec, lift_to_dict, parse_lift, with_overrides
+from bondlift.scissor.spec import LiftSpec, lift_text, parse_lift, with_overrides
 
 MAX_OVERRIDES = 200
 """Overrides one request may give."""
@@ -35,27 +34,6 @@ SIZING_POINTS = 9
 """Link lengths of the sizing curve by default."""
 MAX_SIZING_POINTS = 41
 """Link lengths one sizing request may ask for."""
-HEADER = "# bondlift lift file; numbers in SI units (m, kg, s, N, V, A, ohm, H)\n"
-"""First line of a lift file the explorer writes (as :func:`~bondlift.scissor.spec.save_lift`)."""
-
-
-def lift_text(spec: LiftSpec) -> str:
-    """The lift file of ``spec`` as text, as :func:`~bondlift.scissor.spec.save_lift` writes it.
-
-    Parameters
-    ----------
-    spec
-        The lift.
-
-    Returns
-    -------
-    str
-        YAML (SI numbers) that :func:`~bondlift.scissor.spec.parse_lift` reads back to
-        ``spec``.
-    """
-    body = yaml.safe_dump(lift_to_dict(spec), sort_keys=False, default_flow_style=False,
-                          width=100, allow_unicode=True)
-    return HEADER + body
 
 
 def checked_overrides(overrides: Any) -> dict[str, Any]:

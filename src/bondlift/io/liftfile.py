@@ -588,9 +588,22 @@ def record_parameters(record: Any, root: Any) -> dict[str, float]:
             continue
         wanted = key.when(root) if key.when is not None else value is not None
         if wanted:
-            parameters[key.parameter] = float(key.fallback(root) if value is None
-                                              and key.fallback is not None else value)
+            parameters[key.parameter] = _parameter_value(key, value, root)
     return parameters
+
+
+def _parameter_value(key: Key, value: Any, root: Any) -> float:
+    """A field's parameter value: its own, or its default derived from the others."""
+    derived = value is None and key.fallback is not None
+    try:
+        number = float(key.fallback(root) if derived else value)  # type: ignore[misc]
+    except (OverflowError, ZeroDivisionError):
+        number = math.nan
+    if not math.isfinite(number):
+        raise ModelError(f"{'its default, derived from the other values,' if derived else 'it'}"
+                         " is not a finite number: check the sizes given (a value "
+                         "of an absurd magnitude?)", key.parameter or key.name or "?")
+    return number
 
 
 def record_fields(record: type, prefix: str = "") -> Iterator[tuple[str, Any]]:

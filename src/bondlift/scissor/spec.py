@@ -1164,11 +1164,30 @@ def save_lift(spec: LiftSpec, path: str | Path) -> None:
     path
         The file to write.
     """
-    data = lift_to_dict(spec)
     with atomic_write(path) as handle:
-        handle.write("# bondlift lift file; numbers in SI units (m, kg, s, N, V, A, ohm, H)\n")
-        yaml.safe_dump(data, handle, sort_keys=False, default_flow_style=False, width=100,
-                       allow_unicode=True)
+        handle.write(lift_text(spec))
+
+
+LIFT_FILE_HEADER = "# bondlift lift file; numbers in SI units (m, kg, s, N, V, A, ohm, H)\n"
+"""First line of a lift file bondlift writes."""
+
+
+def lift_text(spec: LiftSpec) -> str:
+    """The lift file of ``spec`` as text (SI numbers), as :func:`save_lift` writes it.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+
+    Returns
+    -------
+    str
+        YAML that :func:`parse_lift` reads back to ``spec``.
+    """
+    body = yaml.safe_dump(lift_to_dict(spec), sort_keys=False, default_flow_style=False,
+                          width=100, allow_unicode=True)
+    return LIFT_FILE_HEADER + body
 
 
 # ------------------------------------------------------------------ overrides
