@@ -123,12 +123,22 @@ def test_a_zero_inertia_is_named_not_a_compiler_error():
     from bondlift import BondGraph, derive_equations
     from bondlift.errors import ModelError
 
+    from bondlift import compile_system, simulate
+
     bg = BondGraph("zero")
     bg.add("force", "Se", effort=1.0)
-    bg.add("mass", "I", inertia=0)
+    with pytest.raises(ModelError, match="'mass'.*inertia must be > 0"):  # a constant
+        bg.add("mass", "I", inertia=0)
+    bg.parameter("zero", 0.0)
+    with pytest.raises(ModelError, match="'mass', inertia = zero.*must be > 0"):  # a parameter
+        bg.add("mass", "I", inertia="zero")
+    # later (0.1.0.dev0, issue 14 again): a parameter set to zero at run time ran to inf
+    bg.parameter("m", 2.0)
+    bg.add("mass", "I", inertia="m")
     bg.connect("force", "mass")
-    with pytest.raises(ModelError, match="'mass'.*division by zero"):
-        derive_equations(bg)
+    model = compile_system(derive_equations(bg))
+    with pytest.raises(ModelError, match="'m'"):
+        simulate(model, 1.0, 0.1, parameters={"m": 0.0})
 
 
 def test_simulate_honours_or_refuses_every_option_for_lifts(tmp_path, capsys):

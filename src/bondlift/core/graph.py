@@ -22,6 +22,7 @@ import sympy as sp
 
 from bondlift.core.elements import (
     CONSTITUTIVE_LAWS,
+    LAW_BOUNDS,
     LOCAL_VARIABLES,
     Bond,
     Element,
@@ -169,11 +170,29 @@ class BondGraph:
         parsed = {key: self._localised(name, element_type, key, value, where)
                   for key, value in laws.items()}
         for key, law in parsed.items():
-            if law.is_Number:  # a constant law: physical? (a law in symbols: at compile)
-                check_law_value(element_type, key, float(law), f"{where}, {key}")
+            self._check_constant_law(element_type, key, law, f"{where}, {key}")
         if constraint and element_type not in (ElementType.SF, ElementType.MSF):
             raise ModelError("only Sf and MSf can be ideal constraints", where)
         self.elements[name] = Element(name, element_type, parsed, description, bool(constraint))
+
+    def _check_constant_law(self, kind: ElementType, key: str, law: sp.Expr,
+                            where: str) -> None:
+        """A law that is a number, or depends on declared parameters only, must be
+        physical (:func:`~bondlift.core.elements.check_law_value`); a law that is one
+        parameter bounds it, so a run-time override is checked too. A law of states,
+        time or signals is left to the solver."""
+        names = {str(s) for s in law.free_symbols}
+        if not names <= set(self.parameters):
+            return
+        try:
+            number = float(law.xreplace({symbol(n): self.parameters[n] for n in names}))
+        except (TypeError, ValueError):  # not real (zoo, nan of 0/0): the compiler names it
+            return
+        shown = where if not names else f"{where} = {', '.join(sorted(names))}"
+        check_law_value(kind, key, number, shown)
+        if key in LAW_BOUNDS and law.is_Symbol and str(law) not in self.bounds:
+            bound, strict, _ = LAW_BOUNDS[key]
+            self.bounds[str(law)] = (bound, strict)
 
     @staticmethod
     def _localised(name: str, kind: ElementType, key: str, value: str | float,

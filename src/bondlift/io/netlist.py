@@ -36,12 +36,10 @@ from typing import Any
 import yaml
 
 from bondlift.core.elements import (
-    LAW_BOUNDS,
     LAW_UNITS,
     LOCAL_VARIABLES,
     ElementType,
     article,
-    check_law_value,
     law_units_text,
 )
 from bondlift.core.expressions import symbol
@@ -454,8 +452,9 @@ def _check_law(graph: BondGraph, name: str, kind: ElementType, key: str, value: 
     A quantity text (``"5 kg"``) or a parameter declared with units (``k: "5 kg"``,
     ``stiffness: k``) must have the units of the law in one of the energy domains; a law
     that is a constant, or depends on parameters only, must be physical
-    (:data:`~bondlift.core.elements.LAW_BOUNDS`). A law that is one parameter bounds that
-    parameter, so a run-time override (``simulate(..., parameters=...)``) is checked too.
+    (:data:`~bondlift.core.elements.LAW_BOUNDS`): :meth:`BondGraph.add` checks that, and
+    bounds a parameter that is a whole law, so a run-time override
+    (``simulate(..., parameters=...)``) is checked too.
     """
     where = f"element {name!r}, {key}"
     parameter = value.strip() if isinstance(value, str) else ""
@@ -466,16 +465,7 @@ def _check_law(graph: BondGraph, name: str, kind: ElementType, key: str, value: 
             else _short(text)
         raise UnitError(f"{source}, not in the units of {article(kind)} {kind.value}'s {key}: "
                         f"{law_units_text(key)}", where)
-    law = graph.elements[name].laws[key]
-    names = {str(s) for s in law.free_symbols}
-    if not names <= set(graph.parameters):
-        return  # depends on the state, time or signals: checked by the solver as it runs
-    number = float(law.xreplace({symbol(n): graph.parameters[n] for n in names}))
-    shown = where if not names else f"{where} = {', '.join(sorted(names))}"
-    check_law_value(kind, key, number, shown)
-    if key in LAW_BOUNDS and law.is_Symbol and str(law) not in graph.bounds:
-        bound, strict, _ = LAW_BOUNDS[key]
-        graph.bounds[str(law)] = (bound, strict)
+    # the law's value and sign: BondGraph.add (core.graph) checked them
 
 
 def _add_bond(graph: BondGraph, index: int, bond: Any) -> None:
