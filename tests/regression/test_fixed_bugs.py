@@ -157,6 +157,8 @@ def test_simulate_honours_or_refuses_every_option_for_lifts(tmp_path, capsys):
     assert "not both" in capsys.readouterr().err
     assert main(["simulate", str(path), "--method", "RK45"]) == 2
     assert "--method" in capsys.readouterr().err
+    assert main(["simulate", str(path), "--plot"]) == 2  # later: --plot did nothing for lifts
+    assert "--plot" in capsys.readouterr().err
     assert main(["simulate", str(path), "--rtol", "-1"]) == 2
     assert "scenario.rtol" in capsys.readouterr().err
     out = tmp_path / "out"

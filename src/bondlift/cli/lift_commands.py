@@ -123,6 +123,9 @@ def with_command_line(spec: LiftSpec, arguments: argparse.Namespace) -> LiftSpec
     if getattr(arguments, "method", None) is not None:
         raise ModelError("lift runs use CVODES BDF, tuned for them; --method applies to "
                          "netlists only (set --rtol/--atol instead)", "--method")
+    if getattr(arguments, "plot", False):
+        raise ModelError("a lift run always writes its figures (PNG and SVG, listed in "
+                         "report.html); --plot applies to netlists only", "--plot")
     overrides = {key: getattr(arguments, option) for option, key in SCENARIO_OPTIONS.items()
                  if getattr(arguments, option, None) is not None}
     return with_overrides(spec, overrides) if overrides else spec
