@@ -29,8 +29,8 @@ from collections.abc import Sequence
 from multiprocessing.connection import Connection
 from typing import Any
 
-from bondlift import errors
-from bondlift.errors import BondliftError, SimulationError
+import bondlift.errors as error_types
+from bondlift.errors import BondliftError, ModelError, SimulationError
 from bondlift.scissor.spec import LiftSpec
 
 TIME_LIMIT = 10.0
@@ -79,7 +79,7 @@ def _prepared(spec: LiftSpec) -> Any:
 
     try:
         return prepared_for(spec)
-    except errors.ModelError as exc:
+    except ModelError as exc:
         if "prepare it separately" not in exc.message:
             raise
         # the cached model's coordinate partition does not suit this design: its own
@@ -358,7 +358,7 @@ class SimulationWorker:
         if reply[0] == "error":
             _, name, message, where, partial = reply
             kind = InternalError if name == "InternalError" else \
-                getattr(errors, name, BondliftError)
+                getattr(error_types, name, BondliftError)
             if not (isinstance(kind, type) and issubclass(kind, BondliftError)):
                 kind = BondliftError
             error = kind(message, where)
