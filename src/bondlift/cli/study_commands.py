@@ -289,7 +289,7 @@ def size_command(arguments: argparse.Namespace) -> int:
     check_numbers(arguments, positive=("rated_torque", "max_torque", "max_current",
                                        "max_power"))
     limit = design_limit_of(arguments)
-    from bondlift.scissor.studies.designs import check_keys, grid_designs, parse_grid
+    from bondlift.scissor.studies.designs import check_axes, grid_designs, parse_grid
     from bondlift.scissor.studies.study import size_study
 
     spec, label = lift_source(arguments)
@@ -307,7 +307,7 @@ def size_command(arguments: argparse.Namespace) -> int:
                          "--profile scurve with --max-speed", f"{label}: --inverse")
     axes = located(label, lambda: [parse_grid(text, "--vary", limit)
                                        for text in arguments.vary])
-    located(label, lambda: check_keys(base, [a.key for a in axes]))
+    located(label, lambda: check_axes(base, axes))
     study = size_study(base, grid_designs(axes, limit), rated_torque=arguments.rated_torque,
                        max_torque=arguments.max_torque, max_current=arguments.max_current,
                        max_power=arguments.max_power, inverse=arguments.inverse or None)
@@ -377,7 +377,7 @@ def sweep_command(arguments: argparse.Namespace) -> int:
     """
     limit = design_limit_of(arguments)
     from bondlift.scissor.studies.designs import (
-        check_keys,
+        check_axes,
         grid_designs,
         parse_grid,
         parse_range,
@@ -408,7 +408,8 @@ def sweep_command(arguments: argparse.Namespace) -> int:
         axes = located(label, lambda: [parse_grid(t, "--grid", limit)
                                        for t in arguments.grid])
         designs = located(label, lambda: grid_designs(axes, limit))
-    located(label, lambda: check_keys(base, [a.key for a in axes]))
+    located(label, lambda: check_axes(base, axes, "--grid" if arguments.samples is None
+                                       else "--vary"))
     columns = SWEEP_METRICS
     if arguments.metrics:
         columns = tuple(m.strip() for m in arguments.metrics.split(",") if m.strip())

@@ -21,7 +21,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from bondlift.errors import ModelError
-from bondlift.scissor.spec import ALIASES, LiftSpec, lift_to_dict, with_overrides
+from bondlift.io.liftfile import key_of, read_quantity, record_fields
+from bondlift.scissor.spec import (
+    ALIASES,
+    ROOT,
+    LiftSpec,
+    lift_to_dict,
+    override_path,
+    with_overrides,
+)
 from bondlift.units import to_si
 
 Design = dict[str, float]
@@ -283,6 +291,43 @@ def check_keys(base: LiftSpec, keys: Sequence[str]) -> None:
             if exc.where == key and "unknown parameter" in exc.message:
                 raise
         # any other complaint is about the value (shown per design)
+
+
+def check_axes(base: LiftSpec, axes: Sequence[Axis], option: str = "--vary") -> None:
+    """Refuse a varied key the lift does not have, or a range its key never accepts.
+
+    A value refused by its own key (out of the key's bounds: ``bore=50:80:7`` is 50-80 m)
+    is a mistake in the command, refused before any design runs; a value refused because
+    of the other keys (a stroke the cylinder does not have at that attachment) is a
+    design that fails, kept as such in the table.
+
+    Parameters
+    ----------
+    base
+        The study's lift.
+    axes
+        The varied keys with their values or ranges (SI).
+    option
+        The option that gave them, for messages.
+
+    Raises
+    ------
+    ModelError
+        An unknown key, or an end of an axis outside its key's bounds.
+    """
+    check_keys(base, [axis.key for axis in axes])
+    leaves = dict(record_fields(LiftSpec, ROOT))
+    for axis in axes:
+        item = leaves.get(override_path(axis.key))
+        if item is None or key_of(item).kind != "quantity":
+            continue
+        ends = (axis.values[0], axis.values[-1]) if axis.values else (axis.low, axis.high)
+        for value in ends:
+            if value is not None:
+                try:
+                    read_quantity(value, axis.key, key_of(item))  # its own bounds only
+                except ModelError as exc:
+                    raise ModelError(exc.message, f"{option} {axis.key}") from None
 
 
 def _current(data: Mapping, key: str) -> object:
