@@ -120,10 +120,8 @@ def test_hostile_quantity_text_is_refused(text):
 def test_a_zero_inertia_is_named_not_a_compiler_error():
     # found in 0.1.0.dev0 (issue 14): "cannot compile ComplexInfinity in zoo" named no
     # element
-    from bondlift import BondGraph, derive_equations
+    from bondlift import BondGraph, compile_system, derive_equations, simulate
     from bondlift.errors import ModelError
-
-    from bondlift import compile_system, simulate
 
     bg = BondGraph("zero")
     bg.add("force", "Se", effort=1.0)
