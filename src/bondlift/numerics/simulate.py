@@ -15,9 +15,10 @@ from __future__ import annotations
 
 import math
 import time as clock
+import weakref
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import replace
 
+import casadi as ca
 import numpy as np
 
 from bondlift.errors import ModelError, SimulationError
@@ -25,6 +26,7 @@ from bondlift.numerics.compiled import CompiledModel, StopEvent
 from bondlift.numerics.evaluation import at_points
 from bondlift.numerics.methods import CASADI_METHODS, METHODS
 from bondlift.numerics.result import Result
+from bondlift.numerics.switching import PointMaps
 
 MAX_OUTPUT_POINTS = 10_000_000  # output times of one run at the most (memory)
 CHUNK = 5000  # output intervals per integrator call (progress and events are checked between)
@@ -141,9 +143,9 @@ def simulate(model: CompiledModel, t_end: float, dt_out: float | None = None, *,
     else:
         run = _ScipyRun(model, grid, p, x0, method, rtol, atol, events, progress, max_steps)
     result = run.execute()
-    result = replace(result, statistics={
-        **result.statistics, "solver": method, "rtol": rtol, "atol": atol, "states": len(x0),
-        "wall_time": clock.perf_counter() - started})
+    # the run's own, fresh dictionary: completed here rather than copying the result
+    result.statistics.update({"solver": method, "rtol": rtol, "atol": atol,
+                              "states": len(x0), "wall_time": clock.perf_counter() - started})
     if result.status == "failed":
         error = SimulationError(result.message, f"model {model.system.name!r}")
         error.partial = result
@@ -178,15 +180,16 @@ class _CasadiRun:
                                                self.max_steps, shifted=True,
                                                max_order=self.max_order)
             try:
-                out = integrator(x0=x, p=np.append(self.p, start))
+                on_grid, statistics = _states_on_grid(integrator, x,
+                                                      np.append(self.p, start), len(segment))
             except RuntimeError as exc:
                 hit = self.advance_to_failure(times, states, segment, x, stop_is_output)
                 if hit is not None:  # the run stops at an event before the failure
                     return self.stopped(times, states, *hit)
                 return self.result(times, states, "failed",
                                    _solver_failure(exc, float(times[-1][-1])))
-            self.steps += int(integrator.stats().get("nsteps", 0))
-            values = np.array(out["xf"]).T[1:]
+            self.steps += int(statistics.get("nsteps", 0))
+            values = on_grid[1:]
             if self.event_function is not None:
                 hit = self.first_event(start, x, segment[1:], values)
                 if hit is not None:
@@ -210,6 +213,8 @@ class _CasadiRun:
         end is one unless it is a switching time only.
         """
         grid = self.grid
+        if self.model.breakpoints.function is None and len(grid) - 1 <= CHUNK:
+            return [(float(grid[0]), float(grid[-1]), grid, True)]  # one call, no switch
         boundaries = {float(grid[0]), float(grid[-1])}
         boundaries |= set(grid[CHUNK:-1:CHUNK].tolist())
         switches = self.model.breakpoints(self.p, grid)
@@ -267,7 +272,7 @@ class _CasadiRun:
     def first_event(self, t_prev, x_prev, chunk_times, chunk):
         """The first output interval of ``chunk`` in which an event fires, located inside."""
         times = np.concatenate([[t_prev], chunk_times])
-        mapped = self.model.event_function(self.events, len(times))
+        mapped = _event_maps(self.model, self.events)(len(times))
         values = at_points(mapped, times, self.p, np.vstack([x_prev, chunk]))
         first, which = len(chunk_times), None
         for i, event in enumerate(self.events):
@@ -316,6 +321,43 @@ class _CasadiRun:
                     gb /= 2
                 side = 1
         return b, xb
+
+
+def _states_on_grid(integrator: ca.Function, x0: np.ndarray, parameters: np.ndarray,
+                    count: int) -> tuple[np.ndarray, dict]:
+    """The states at the ``count`` times of a grid integrator, shape (count, states),
+    and the solver's statistics of the call.
+
+    Numpy memory is handed to CasADi directly (its function buffers): converting the
+    states of thousands of output points through CasADi's own matrices costs more than
+    a short run integrates. Raises ``RuntimeError`` where the solver fails.
+    """
+    initial = np.ascontiguousarray(x0, float)
+    parameters = np.ascontiguousarray(parameters, float)
+    # CasADi's matrices are column-major: the state at each time is one contiguous row
+    states = np.empty((count, initial.size))
+    buffer, evaluate = integrator.buffer()
+    buffer.set_arg(0, initial.data)  # type: ignore[call-arg]
+    buffer.set_arg(2, parameters.data)  # type: ignore[call-arg]
+    buffer.set_res(0, states.data)  # type: ignore[call-arg]
+    evaluate()
+    if buffer.ret() != 0:
+        integrator(x0=initial, p=parameters)  # raises the solver's own message
+        raise RuntimeError("the integrator failed")
+    return states, buffer.stats()
+
+
+_EVENT_MAPS: weakref.WeakKeyDictionary[CompiledModel, dict[tuple, PointMaps]] = \
+    weakref.WeakKeyDictionary()
+
+
+def _event_maps(model: CompiledModel, events: Sequence[StopEvent]) -> PointMaps:
+    """The stop events' function of ``model`` over any number of points, kept per model."""
+    maps = _EVENT_MAPS.setdefault(model, {})
+    key = tuple(events)
+    if key not in maps:
+        maps[key] = PointMaps(model.event_function(events))
+    return maps[key]
 
 
 def _crossings(values: np.ndarray, direction: int) -> np.ndarray:

@@ -57,6 +57,47 @@ def switching_function(expressions: Sequence[sp.Expr], translator: CasadiTransla
     return ca.Function("switching", [t, p], [ca.vertcat(*functions)])
 
 
+EXPANSION_LIMIT = 400_000
+"""Instructions of an expanded map at the most (about 0.2 s to build, a few MB)."""
+
+
+class PointMaps:
+    """A function of one point ``f(t, ..., p)`` mapped over N points, for any N.
+
+    A map evaluates its function point by point (a fixed cost of about 0.1 us a point
+    in CasADi's virtual machine, more than a small function itself costs). The second
+    time a count is asked for, an SX function's map is expanded into one function of
+    all the points (the same operations in the same order, so the same numbers, 10-15
+    times faster); a count used once, as in a single run from the command line, never
+    pays for building the expansion. MX functions, and maps larger than
+    :data:`EXPANSION_LIMIT` instructions, stay point by point.
+
+    Parameters
+    ----------
+    function
+        A CasADi function whose last input is the parameter vector (shared).
+    """
+
+    def __init__(self, function: ca.Function) -> None:
+        self.function = function
+        self._maps: dict[int, tuple[ca.Function, bool]] = {}
+
+    def __call__(self, count: int) -> ca.Function:
+        """The function mapped over ``count`` points (see :func:`over_points`)."""
+        cached = self._maps.get(count)
+        if cached is None:
+            mapped = over_points(self.function, count)
+            self._maps[count] = (mapped, False)
+            return mapped
+        mapped, final = cached
+        if not final:
+            expandable = self.function.is_a("SXFunction") and \
+                count * self.function.n_instructions() <= EXPANSION_LIMIT
+            mapped = mapped.expand() if expandable else mapped
+            self._maps[count] = (mapped, True)
+        return mapped
+
+
 class Breakpoints:
     """The switching times of one model, found on any grid (mapped functions cached).
 
@@ -69,7 +110,7 @@ class Breakpoints:
 
     def __init__(self, function: ca.Function | None) -> None:
         self.function = function
-        self._maps: dict[int, ca.Function] = {}
+        self._maps = PointMaps(function) if function is not None else None
 
     def __call__(self, parameters: np.ndarray, grid: np.ndarray) -> np.ndarray:
         """Times (s) in ``grid``'s span where an input of time alone switches.
@@ -77,12 +118,9 @@ class Breakpoints:
         Found as sign changes of the switching functions between grid points, refined by
         bisection; two switches within one output interval are not resolved.
         """
-        if self.function is None:
+        if self._maps is None:
             return np.zeros(0)
-        key = len(grid)
-        if key not in self._maps:
-            self._maps[key] = over_points(self.function, key)
-        values = at_points(self._maps[key], grid, parameters)
+        values = at_points(self._maps(len(grid)), grid, parameters)
         times: list[float] = []
         for row, series in enumerate(values):
             sign = np.sign(series)
