@@ -156,7 +156,77 @@ class DenseSolution:
                 + h * h * self.left_curvatures[index + 1, k] * basis[3]
                 + h * self.left_rates[index + 1, k] * basis[4] + y[index + 1] * basis[5])
 
+    @functools.cached_property
+    def _extremes(self) -> dict[float, list[Extreme | None]]:
+        """The maximum (``1.0``) and the minimum (``-1.0``) of every quantity, found
+        together: the same arithmetic as :meth:`_extreme`, one pass over the pieces;
+        ``None`` for a quantity without a candidate interval (NaN values)."""
+        s = np.linspace(0.0, 1.0, SUBSAMPLES + 1)
+        basis = _quintic(s[None, :])
+        h = np.diff(self.time)
+        y, d, c = self.values, self.rates, self.curvatures
+        d_left, c_left = self.left_rates, self.left_curvatures
+        rate = h[:, None] * (np.abs(d[:-1]) + np.abs(d_left[1:])) * _SUP_RATE
+        curvature = (h * h)[:, None] * (np.abs(c[:-1]) + np.abs(c_left[1:])) * _SUP_CURVATURE
+        found: dict[float, list[Extreme | None]] = {}
+        for sign in (1.0, -1.0):
+            signed = sign * y
+            bound = np.maximum(signed[:-1], signed[1:]) + rate + curvature
+            best_node = np.max(signed, axis=0)
+            rows, columns = np.nonzero(bound >= best_node[None, :])
+            order = np.argsort(columns, kind="stable")  # by quantity, rows ascending
+            rows, columns = rows[order], columns[order]
+            width = h[rows, None]
+            samples = sign * (y[rows, columns, None] * basis[0]
+                              + width * d[rows, columns, None] * basis[1]
+                              + width * width * c[rows, columns, None] * basis[2]
+                              + width * width * c_left[rows + 1, columns, None] * basis[3]
+                              + width * d_left[rows + 1, columns, None] * basis[4]
+                              + y[rows + 1, columns, None] * basis[5])
+            starts = np.searchsorted(columns, np.arange(len(self.names) + 1))
+            chosen: list[tuple[int, int, float, float]] = []
+            for k in range(len(self.names)):
+                group = samples[starts[k]:starts[k + 1]]
+                if not len(group):
+                    chosen.append((k, -1, 0.0, 0.0))
+                    continue
+                candidate, col = np.unravel_index(int(np.argmax(group)), group.shape)
+                row = int(rows[starts[k] + candidate])
+                fraction = s[col]
+                if 0 < col < SUBSAMPLES:  # a parabola through the best sample and neighbours
+                    left, mid, right = group[candidate, col - 1], group[candidate, col], \
+                        group[candidate, col + 1]
+                    bend = left - 2 * mid + right
+                    if bend < 0:
+                        fraction += 0.5 * (left - right) / bend / SUBSAMPLES
+                time = float(self.time[row] + fraction * (self.time[row + 1] - self.time[row]))
+                chosen.append((k, row, time, float(group[candidate, col])))
+            valid = [entry for entry in chosen if entry[1] >= 0]
+            at = self._interpolate(np.array([e[2] for e in valid]),
+                                   np.array([e[0] for e in valid], dtype=int))
+            values = iter(at)
+            found[sign] = [Extreme(float(sign * max(sign * next(values), best)), time)
+                           if row >= 0 else None for _, row, time, best in chosen]
+        return found
+
+    def _interpolate(self, times: np.ndarray, columns: np.ndarray) -> np.ndarray:
+        """The interpolant of quantity ``columns[i]`` at ``times[i]`` (s)."""
+        index = np.clip(np.searchsorted(self.time, times, side="right") - 1, 0,
+                        len(self.time) - 2)
+        h = self.time[index + 1] - self.time[index]
+        s = (times - self.time[index]) / h
+        basis = _quintic(s)
+        k = columns
+        y, d, c = self.values, self.rates, self.curvatures
+        return (y[index, k] * basis[0] + h * d[index, k] * basis[1]
+                + h * h * c[index, k] * basis[2]
+                + h * h * self.left_curvatures[index + 1, k] * basis[3]
+                + h * self.left_rates[index + 1, k] * basis[4] + y[index + 1, k] * basis[5])
+
     def _extreme(self, name: str, sign: float) -> Extreme:
+        found = self._extremes[sign][self._column(name)]
+        if found is not None:
+            return found
         s = np.linspace(0.0, 1.0, SUBSAMPLES + 1)
         # only the intervals that can hold the extreme are sampled inside
         best_node = float(np.max(sign * self.values[:, self._column(name)]))

@@ -72,18 +72,18 @@ class Extreme:
     position: float | None = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class LinkLoads:
-    """Internal loads of one link along a move (JSON-ready lists).
+    """Internal loads of one link along a move (arrays; lists in :meth:`LiftLoads.as_dict`).
 
     Attributes
     ----------
     link
         ``A<i>`` or ``B<i>``.
     stations
-        Cut positions u (m from the centre towards the top end).
+        Cut positions u (m from the centre towards the top end), shape (stations,).
     axial_force, shear_force, bending_moment
-        ``[time][station]``: N (N, tension positive), V (N), M (N m); see the module.
+        Shape (times, stations): N (N, tension positive), V (N), M (N m); see the module.
     max_bending_moment, max_axial_force, max_shear_force
         Their largest magnitudes over the move and stations.
     imbalance
@@ -92,10 +92,10 @@ class LinkLoads:
     """
 
     link: str
-    stations: list[float]
-    axial_force: list[list[float]]
-    shear_force: list[list[float]]
-    bending_moment: list[list[float]]
+    stations: np.ndarray
+    axial_force: np.ndarray
+    shear_force: np.ndarray
+    bending_moment: np.ndarray
     max_bending_moment: Extreme
     max_axial_force: Extreme
     max_shear_force: Extreme
@@ -141,14 +141,15 @@ class LiftLoads:
 
     def as_dict(self, distributions: bool = True) -> dict:
         """Plain dict (lists and floats); without the per-station ``distributions``,
-        only the extremes (a summary)."""
-        if distributions:
-            return asdict(self)
-        # without the per-station lists: only the small records are copied (asdict would
-        # deep-copy every distribution first)
-        links = {name: {"link": loads.link, "imbalance": loads.imbalance,
-                        **{key: asdict(getattr(loads, key)) for key in
-                           ("max_bending_moment", "max_axial_force", "max_shear_force")}}
+        only the extremes (a summary). The arrays become lists only here."""
+        # only the small records are copied (asdict would deep-copy every distribution)
+        arrays = ("stations", "axial_force", "shear_force", "bending_moment")
+        records = ("max_bending_moment", "max_axial_force", "max_shear_force")
+        links = {name: {"link": loads.link,
+                        **({key: getattr(loads, key).tolist() for key in arrays}
+                           if distributions else {}),
+                        **{key: asdict(getattr(loads, key)) for key in records},
+                        "imbalance": loads.imbalance}
                  for name, loads in self.links.items()}
         pins = {name: {"joint": pin.joint, "max_force": asdict(pin.max_force)}
                 for name, pin in self.pins.items()}
@@ -365,8 +366,7 @@ def lift_loads(series: Mapping[str, np.ndarray], spec, *, stations: int = 21,
             largest = max((np.nanmax(np.hypot(fx, fy)) for _, fx, fy in point_loads[name]),
                           default=1.0)
             links[name] = LinkLoads(
-                name, cuts.tolist(), loads.axial_force.tolist(), loads.shear_force.tolist(),
-                loads.bending_moment.tolist(),
+                name, cuts, loads.axial_force, loads.shear_force, loads.bending_moment,
                 _extreme(loads.bending_moment, time, height, cuts),
                 _extreme(loads.axial_force, time, height, cuts),
                 _extreme(loads.shear_force, time, height, cuts),

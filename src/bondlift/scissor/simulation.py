@@ -26,7 +26,6 @@ from bondlift.numerics import native
 from bondlift.numerics.compiled import CompiledModel, StopEvent, compile_system
 from bondlift.numerics.dense import DenseSolution, dense_solution
 from bondlift.numerics.equilibrium import equilibrium
-from bondlift.numerics.evaluation import at_points
 from bondlift.numerics.partition import CONDITION_LIMIT
 from bondlift.numerics.result import Result
 from bondlift.numerics.simulate import simulate
@@ -38,7 +37,11 @@ from bondlift.scissor.drives import (
     holding_voltage_text,
     motor_drive_of,
 )
-from bondlift.scissor.envelopes import StructuralLoads, structural_summary
+from bondlift.scissor.envelopes import (
+    StructuralLoads,
+    structural_quantities,
+    structural_summary,
+)
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
 from bondlift.scissor.hydraulic_drive import add_hydraulic_drive, hydraulic_structure
 from bondlift.scissor.metrics import FLOORS, MoveContext, lift_summary, monitored_quantities
@@ -563,17 +566,21 @@ def _lift_run(prepared: PreparedLift, result: Result,
     summary: dict[str, Any] = {"warnings": []}
     try:
         if len(result.time) >= 2:
+            quantities = monitored_quantities(motor, spec.drive.type == "hydraulic",
+                                              "rod_pressure" in series)
+            floors = dict(FLOORS)
+            if columns is None:  # the full run: the pin forces share the drive's refinement
+                pins, pin_floors = structural_quantities(spec)
+                quantities, floors = {**quantities, **pins}, {**pin_floors, **FLOORS}
             dense = dense_solution(result.model, result.time, result.states,
-                                   result.parameters,
-                                   monitored_quantities(motor, spec.drive.type == "hydraulic",
-                                                        "rod_pressure" in series),
-                                   floors=FLOORS, **tolerances)
+                                   result.parameters, quantities, floors=floors, **tolerances)
             summary = lift_summary(series, dense, move_context(spec))
             summary["warnings"] += rating_warnings(summary, spec)
             if columns is None:  # the full run: pin forces resolved between output points too
-                structure = structural_summary(result, spec, **tolerances)
+                structure = structural_summary(result, spec, dense=dense, columns=list(series),
+                                               **tolerances)
                 summary["structure"] = structure.summary
-                resolved = _resolved_series(result, list(series), dense, structure)
+                resolved = _resolved_series(list(series), structure)
     except SimulationError:
         if result.status == "complete":
             raise
@@ -585,19 +592,13 @@ def _lift_run(prepared: PreparedLift, result: Result,
     return LiftRun(series, summary, result, dense, resolved)
 
 
-def _resolved_series(result: Result, columns: list[str], dense: DenseSolution,
-                     structure: StructuralLoads) -> dict[str, np.ndarray]:
-    """``columns`` at the nodes of both dense solutions (output points and the times the
-    refinement added where the drive or the pin forces change fast)."""
-    time = np.concatenate([dense.time, structure.time])
-    time, first = np.unique(time, return_index=True)
-    states = np.vstack([dense.states, structure.states])[first]
-    names = tuple(c for c in columns if c != "time" and c in result.model.output_names)
-    values = at_points(result.model.output_subset(names, len(time)), time, result.parameters,
-                       states)
-    blank = np.full(len(time), np.nan)
-    resolved = {"time": time, **{name: values[i] for i, name in enumerate(names)}}
-    return {c: resolved.get(c, blank) for c in columns}
+def _resolved_series(columns: list[str], structure: StructuralLoads
+                     ) -> dict[str, np.ndarray]:
+    """``columns`` at the nodes of the dense solution (output points and the times the
+    refinement added where the drive or the pin forces change fast) and the pin peaks:
+    evaluated there once by :func:`structural_summary`."""
+    blank = np.full(len(structure.time), np.nan)
+    return {c: structure.series.get(c, blank) for c in columns}
 
 
 def move_context(spec: LiftSpec) -> MoveContext:

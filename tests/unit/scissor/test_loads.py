@@ -122,7 +122,7 @@ def test_lift_loads_of_a_one_stage_lift_against_the_hand_statics():
     loads = lift_loads(series, spec, stations=5, inertia=False)
     theta = series["link_angle"]
     link = loads.links["A1"]
-    assert link.stations == [-1.0, -0.5, 0.0, 0.5, 1.0]
+    assert link.stations.tolist() == [-1.0, -0.5, 0.0, 0.5, 1.0]
     moment = np.array(link.bending_moment)
     assert np.allclose(moment[:, 2], -W * L * np.cos(theta) / 4, rtol=REL)
     assert np.allclose(moment[:, [0, -1]], 0.0, atol=1e-9)
