@@ -74,7 +74,7 @@ def test_simulate_answers_the_numbers_of_bondlift_simulate(client, tmp_path):
     assert _without_wall_time(body["summary"]) == _without_wall_time(written)
     assert body["warnings"] == written["warnings"]
     assert body["rows"] == {"total": len(files["time"]), "sent": len(files["time"]),
-                            "stride": 1}
+                            "stride": 1, "extremes": False}
 
 
 def test_thinned_series_are_rows_of_the_full_one(client):
@@ -85,6 +85,24 @@ def test_thinned_series_are_rows_of_the_full_one(client):
     for column, values in thin["series"].items():
         assert values[:-1] == full["series"][column][::stride][:len(values) - 1], column
         assert values[-1] == full["series"][column][-1]
+
+
+def test_extremes_rows_are_rows_of_the_full_one_with_each_columns_peaks(client):
+    full = client.post("/api/simulate", json={"overrides": DESIGN}).json()
+    thin = client.post("/api/simulate", json={"overrides": DESIGN, "max_points": 60,
+                                              "extremes": True}).json()
+    assert thin["rows"]["extremes"] is True and thin["rows"]["sent"] <= 60
+    times = full["series"]["time"]
+    rows = [times.index(t) for t in thin["series"]["time"]]
+    assert rows == sorted(set(rows)) and rows[0] == 0 and rows[-1] == len(times) - 1
+    for column, values in thin["series"].items():
+        assert values == [full["series"][column][k] for k in rows], column  # unchanged
+        finite = [v for v in full["series"][column] if v is not None]
+        if finite:  # the extremes of the whole move are among the rows sent
+            assert max(finite) in values and min(finite) in values, column
+    bad = client.post("/api/simulate", json={"overrides": DESIGN, "extremes": "yes"})
+    assert bad.status_code == 400 and bad.json()["error"] == \
+        "extremes: must be true or false, got 'yes'"
 
 
 def test_bad_value_is_400_with_the_command_lines_message_then_serving_goes_on(

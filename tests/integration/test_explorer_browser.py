@@ -111,6 +111,48 @@ def test_a_slider_change_updates_plots_and_numbers(page):
     assert final != height_before
 
 
+def _drag_step(page, position):
+    drawn = page.evaluate("window.explorer.stats.drawn")
+    page.evaluate("position => { const s = document.querySelector("
+                  "'.control[data-key=\"link.length\"] input[type=range]'); "
+                  "s.value = position; s.dispatchEvent(new Event('input')); }", position)
+    page.wait_for_function(f"window.explorer.stats.drawn > {drawn} && "
+                           "!window.explorer.inFlight", timeout=60_000)
+
+
+def test_a_drag_step_redraws_the_lines_in_view_within_their_axes(page):
+    lines = page.evaluate("window.explorer.stats.linesOnly")
+    for position in (300, 320, 500):  # 3.8 m, 3.92 m, 5 m: a line leaves its range
+        _drag_step(page, position)
+        length = 2 + position / 1000 * 6
+        text = page.locator('.control[data-key="link.length"] input[type=text]')
+        assert text.input_value() == f"{length:.4g} m"
+        plot = page.evaluate("(() => { const d = document.getElementById('plot-slider'); "
+                             "return {y: d.data[0].y, h: document.getElementById("
+                             "'plot-height').data[0].y, range: d._fullLayout.yaxis.range}; "
+                             "})()")
+        # the lines drawn are the new design's: s = L cos(theta), H = n L sin(theta)
+        theta = math.asin(plot["h"][-1] / (2 * length))
+        assert plot["y"][-1] == pytest.approx(length * math.cos(theta), rel=1e-6)
+        low, high = plot["range"]  # ... and inside the axis drawn
+        assert low < min(plot["y"]) and max(plot["y"]) < high
+    # each visible plot's lines were redrawn without rebuilding its figure
+    assert page.evaluate("window.explorer.stats.linesOnly") >= lines + 3 * 4
+    assert "updates on release" in page.locator(
+        '.metric[data-metric="max_pin_force"] .when').inner_text()
+    drawn = page.evaluate("window.explorer.stats.drawn")
+    page.evaluate("document.querySelector('.control[data-key=\"link.length\"] "
+                  "input[type=range]').dispatchEvent(new Event('change'))")
+    page.wait_for_function(f"window.explorer.stats.drawn > {drawn} && "
+                           "!window.explorer.inFlight", timeout=60_000)
+    # released: the complete run, every plot drawn afresh and autoscaled by Plotly
+    assert page.evaluate("document.getElementById('plot-slider')._fullLayout.yaxis"
+                         ".autorange") is True
+    assert "updates on release" not in page.locator(
+        '.metric[data-metric="max_pin_force"] .when').inner_text()
+    assert page.errors == []
+
+
 def test_a_bad_value_shows_its_message_and_the_next_good_one_runs(page):
     text = page.locator('.control[data-key="link.mass"] input[type=text]')
     errors = page.evaluate("window.explorer.stats.errors")

@@ -13,7 +13,8 @@ Routes
 ``GET /api/controls``
     The controls of the base lift (:func:`~bondlift.explorer.controls.controls`).
 ``POST /api/simulate``
-    ``{"overrides": {"link.length": "4.3 m"}, "max_points": 800, "structure": true}`` ->
+    ``{"overrides": {"link.length": "4.3 m"}, "max_points": 800, "structure": true,
+    "extremes": false}`` ->
     ``{"series", "summary", "warnings", ...}``
     (:meth:`~bondlift.explorer.session.ExplorerSession.simulate`).
 ``POST /api/sizing``
@@ -179,7 +180,8 @@ def create_app(session: ExplorerSession) -> Starlette:
 
     async def simulate(request: Request) -> Response:
         return await api(request, lambda data: _JSON(session.simulate(
-            data.get("overrides"), data.get("max_points"), data.get("structure", True))))
+            data.get("overrides"), data.get("max_points"), data.get("structure", True),
+            data.get("extremes", False))))
 
     async def sizing(request: Request) -> Response:
         return await api(request, lambda data: _JSON(session.sizing(

@@ -73,11 +73,55 @@ def checked_overrides(overrides: Any) -> dict[str, Any]:
     return checked
 
 
-def thinned(series: Mapping[str, np.ndarray], max_points: int | None) -> tuple[dict, int]:
-    """Every k-th row of ``series`` (first and last kept) so at most ``max_points`` remain.
+def extreme_rows(series: Mapping[str, np.ndarray], max_points: int) -> tuple[np.ndarray, int]:
+    """Rows that keep every column's highest and lowest value in each stretch of rows.
 
-    The rows kept are rows of ``timeseries.csv`` unchanged; NaN (no motor) becomes
-    ``None``.
+    The output grid is cut into stretches of ``w`` consecutive rows; of each stretch
+    the first row is kept, and for every column the rows of its largest and smallest
+    (finite) value. ``w`` is the smallest for which at most ``max_points`` rows remain
+    (the last row always kept), so a short spike (a current or acceleration peak between
+    every-k-th rows) is drawn at its height.
+
+    Parameters
+    ----------
+    series
+        Column -> values on the output grid (NaN for an empty cell).
+    max_points
+        Most rows to keep (at least 2).
+
+    Returns
+    -------
+    tuple
+        ``(rows, w)``: the row indices kept (ascending) and the stretch length (rows).
+    """
+    columns = [np.asarray(v, float) for v in series.values()]
+    count = len(columns[0]) if columns else 0
+    if count <= max_points:
+        return np.arange(count), 1
+    table = np.column_stack(columns)
+    width = max(2, math.ceil(4 * (count - 1) / max(1, max_points - 1)))
+    while True:
+        stretches = math.ceil(count / width)
+        padded = np.full((stretches * width, table.shape[1]), np.nan)
+        padded[:count] = table
+        blocks = padded.reshape(stretches, width, table.shape[1])
+        starts = np.arange(stretches) * width
+        high = np.where(np.isnan(blocks), -np.inf, blocks).argmax(axis=1)
+        low = np.where(np.isnan(blocks), np.inf, blocks).argmin(axis=1)
+        rows = np.unique(np.concatenate([starts, (starts[:, None] + high).ravel(),
+                                         (starts[:, None] + low).ravel(), [count - 1]]))
+        rows = rows[rows < count]
+        if len(rows) <= max_points or width >= count:
+            return rows, width
+        width = max(width + 1, math.ceil(width * len(rows) / max_points))
+
+
+def thinned(series: Mapping[str, np.ndarray], max_points: int | None,
+            extremes: bool = False) -> tuple[dict, int]:
+    """Rows of ``series`` (first and last kept) so at most ``max_points`` remain.
+
+    Every k-th row, or with ``extremes`` the rows of :func:`extreme_rows`. The rows
+    kept are rows of ``timeseries.csv`` unchanged; NaN (no motor) becomes ``None``.
 
     Parameters
     ----------
@@ -85,22 +129,30 @@ def thinned(series: Mapping[str, np.ndarray], max_points: int | None) -> tuple[d
         Column -> values on the output grid.
     max_points
         Most rows to keep (at least 2), or ``None`` for all.
+    extremes
+        Keep each column's highest and lowest value of every stretch of rows instead
+        of every k-th row.
 
     Returns
     -------
     tuple
-        ``({column: list}, k)``.
+        ``({column: list}, k)``: k is the stride (rows), or with ``extremes`` the
+        stretch length (rows).
     """
     count = len(next(iter(series.values()))) if series else 0
     stride = 1
-    if max_points is not None and count > max_points:
-        stride = math.ceil((count - 1) / (max_points - 1))
-    rows = np.arange(0, count, stride)
-    if count and rows[-1] != count - 1:
-        rows = np.append(rows, count - 1)
+    if extremes and max_points is not None and count > max_points:
+        rows, stride = extreme_rows(series, max_points)
+    else:
+        if max_points is not None and count > max_points:
+            stride = math.ceil((count - 1) / (max_points - 1))
+        rows = np.arange(0, count, stride)
+        if count and rows[-1] != count - 1:
+            rows = np.append(rows, count - 1)
     lists = {}
     for name, values in series.items():
-        picked = np.asarray(values, float)[rows] if stride > 1 else np.asarray(values, float)
+        picked = np.asarray(values, float)
+        picked = picked[rows] if len(rows) < len(picked) else picked
         if np.isfinite(picked).all():
             lists[name] = picked.tolist()
         else:
@@ -269,7 +321,7 @@ class ExplorerSession:
                                       if k != "structure"}}
 
     def simulate(self, overrides: Any, max_points: Any = None, structure: Any = True,
-                 ) -> dict[str, Any]:
+                 extremes: Any = False) -> dict[str, Any]:
         """The answer of ``POST /api/simulate``.
 
         Parameters
@@ -283,13 +335,18 @@ class ExplorerSession:
             ``False`` leaves out the summary's pin-force and link-load envelopes
             (``structure``; the page's choice while a slider is dragged: about half the
             time); every other number is the same.
+        extremes
+            With ``max_points``: send the rows that keep each column's highest and
+            lowest value of every stretch of rows (:func:`extreme_rows`, the page's
+            choice: a short peak stays visible) instead of every k-th row.
 
         Returns
         -------
         dict
             ``series`` (column -> list, SI, ``None`` for an empty CSV cell), ``summary``
             (``summary.json``), ``warnings`` (the summary's), ``columns`` (unit and
-            meaning), ``rows`` (``total``, ``sent``, ``stride``), ``mechanism``
+            meaning), ``rows`` (``total``, ``sent``, ``stride``: k, or the stretch
+            length with ``extremes``; ``extremes``), ``mechanism``
             (:func:`mechanism`), ``limits`` (:func:`motor_limits`), ``seconds`` (time to
             answer, s).
 
@@ -302,8 +359,9 @@ class ExplorerSession:
         """
         started = time.perf_counter()
         limit = _max_points(max_points)
-        if not isinstance(structure, bool):
-            raise ModelError(f"must be true or false, got {structure!r}", "structure")
+        for name, flag in (("structure", structure), ("extremes", extremes)):
+            if not isinstance(flag, bool):
+                raise ModelError(f"must be true or false, got {flag!r}", name)
         spec = self.design(overrides)
         try:
             answer = self.run(spec, structure)
@@ -312,13 +370,13 @@ class ExplorerSession:
             located = exc.located(self.label)
             if partial is not None:
                 located.partial_run = self.document(spec, partial, limit,  # type: ignore[attr-defined]
-                                                    started)
+                                                    started, extremes)
             raise located from None
         self.current = spec
-        return self.document(spec, answer, limit, started)
+        return self.document(spec, answer, limit, started, extremes)
 
     def document(self, spec: LiftSpec, answer: Mapping[str, Any], max_points: int | None,
-                 started: float) -> dict[str, Any]:
+                 started: float, extremes: bool = False) -> dict[str, Any]:
         """The JSON-ready answer of one run (see :meth:`simulate`).
 
         Parameters
@@ -331,14 +389,16 @@ class ExplorerSession:
             Most rows to send, or ``None``.
         started
             When the request arrived (``time.perf_counter``, s).
+        extremes
+            Rows of :func:`extreme_rows` rather than every k-th.
         """
-        series, stride = thinned(answer["series"], max_points)
+        series, stride = thinned(answer["series"], max_points, extremes)
         total = len(next(iter(answer["series"].values()))) if answer["series"] else 0
         summary = answer["summary"]
         return {"lift": spec.name, "series": series, "summary": summary,
                 "warnings": list(summary.get("warnings", [])), "columns": answer["columns"],
                 "rows": {"total": total, "sent": len(series.get("time", [])),
-                         "stride": stride},
+                         "stride": stride, "extremes": extremes and stride > 1},
                 "mechanism": mechanism(spec, series), "limits": motor_limits(spec),
                 "seconds": time.perf_counter() - started}
 

@@ -118,6 +118,31 @@ def test_thinning_keeps_rows_unchanged_first_and_last_included():
     assert full["motor_torque"][1] is None  # NaN (an empty CSV cell) as null
 
 
+def test_extreme_rows_keep_a_spike_that_every_kth_row_misses():
+    count = 3001
+    series = {"time": np.linspace(0, 30, count), "current": np.zeros(count),
+              "torque": np.full(count, np.nan)}
+    series["current"][1237] = 9.0    # one-row spikes, off every stride's grid
+    series["current"][2222] = -4.0
+    series["torque"][100:200] = np.linspace(1.0, 2.0, 100)   # NaN elsewhere (no motor)
+    every, stride = thinned(series, 300)
+    assert 9.0 not in every["current"] and stride == 11
+    lists, width = thinned(series, 300, extremes=True)
+    assert len(lists["time"]) <= 300 and width > 1
+    assert 9.0 in lists["current"] and -4.0 in lists["current"]
+    assert 2.0 in lists["torque"] and 1.0 in lists["torque"]
+    assert lists["time"][0] == 0.0 and lists["time"][-1] == 30.0
+    rows = [round(t * 100) for t in lists["time"]]
+    assert rows == sorted(set(rows))  # rows of the grid, in order, each once
+    for name in ("current", "torque"):  # values unchanged (NaN as null)
+        expected = [None if np.isnan(series[name][k]) else series[name][k] for k in rows]
+        assert lists[name] == expected
+    # the first row of every stretch of 'width' rows is kept
+    assert set(range(0, count, width)) <= set(rows)
+    short = {"time": np.linspace(0, 1, 50)}
+    assert thinned(short, 300, extremes=True)[0]["time"] == short["time"].tolist()
+
+
 def test_mechanism_actuator_ends_follow_the_link_angle():
     spec = load_preset("electric-actuator")
     theta = 0.5

@@ -3,11 +3,12 @@
 // a lift file's value is; the page never computes physics, it only draws the answers.
 "use strict";
 
-const MAX_POINTS = 800;           // rows of the series drawn (every k-th output point)
+const MAX_POINTS = 800;           // rows of the series drawn (each column's extremes kept)
 const DRAG_POINTS = 300;          // ... while a slider is dragged
 const state = {
   controls: [], overrides: {}, inFlight: false, pending: false, last: null, frame: 0,
-  playing: false, stats: {requests: 0, drawn: 0, lastMs: null, serverMs: null, errors: 0},
+  playing: false, stats: {requests: 0, drawn: 0, lastMs: null, serverMs: null, errors: 0,
+    afresh: 0, linesOnly: 0, ranged: 0},  // plots drawn afresh, lines only, axes ranged
 };
 window.explorer = state;          // for scripts and the browser tests
 
@@ -141,7 +142,7 @@ async function simulate() {
     response = await fetch("/api/simulate", {
       method: "POST", headers: {"Content-Type": "application/json"},
       body: JSON.stringify({overrides: state.overrides, max_points: complete ? MAX_POINTS : DRAG_POINTS,
-        structure: complete}),
+        structure: complete, extremes: true}),
     });
     body = await response.json();
   } catch (error) {
@@ -151,9 +152,14 @@ async function simulate() {
   clearTimeout(slow);
   const answered = performance.now();
   if (response.ok) {
+    // the mechanism stays at the instant it showed (the rows sent differ between runs)
+    const at = state.last ? state.last.series.time[state.frame] : 0, times = body.series.time;
+    let k = 0;
+    while (k < times.length - 1 && Math.abs(times[k + 1] - at) <= Math.abs(times[k] - at)) k++;
+    state.frame = state.frame > 0 ? k : 0;
     state.last = body;
     showError(null);
-    draw(body, complete);
+    await draw(body, complete);   // every plot drawn (a drag step's lines in the next frame)
     const elapsed = performance.now() - started;
     state.stats.drawn += 1; state.stats.lastMs = elapsed; state.stats.serverMs = body.seconds * 1000;
     state.stats.fetchMs = answered - started; state.stats.drawMs = performance.now() - answered;
@@ -250,7 +256,7 @@ function layout(title, ytitle, extra = {}) {
 const line = (x, y, name, color, extra = {}) => Object.assign(
   {x, y, name, type: "scatter", mode: "lines", line: {color, width: 1.6}}, extra);
 const marker = (t, v, name, color) => ({x: [t], y: [v], name, type: "scatter", mode: "markers",
-  marker: {color, size: 8, symbol: "x"}, hovertemplate: `${name}: %{y:.4g} at t = %{x:.4g} s<extra></extra>`});
+  marker: {color, size: 8, symbol: "x"}, cliponaxis: false, hovertemplate: `${name}: %{y:.4g} at t = %{x:.4g} s<extra></extra>`});
 
 function nowLine() {
   const t = state.last ? state.last.series.time[state.frame] : 0;
@@ -275,21 +281,122 @@ document.querySelectorAll(".plot").forEach((div) => observer.observe(div));
 function flushPlot(id) {
   const [traces, lay] = deferred.get(id);
   deferred.delete(id);
-  Plotly.react($(id), traces, lay, CONFIG);
+  redraw(id, traces, lay, false);
 }
 function flushDeferred() {
   if (state.inFlight) { deferTimer = setTimeout(flushDeferred, 200); return; }
   for (const id of [...deferred.keys()]) flushPlot(id);
 }
 
+// A drag step redraws a plot's lines only (Plotly.animate without a redraw: no axes,
+// legend or layout rebuilt; a third of Plotly.react's time). Its axis ranges are fixed
+// while what it draws fits them; when a line leaves them or shrinks to under half of them
+// they are set again (Plotly.relayout of the ranges alone, about as quick), 15 % to spare
+// each side and 50 % on a side a line left by (it moves on that way as the drag goes on).
+// A complete run (a slider let go, a typed value) draws every plot afresh with Plotly's
+// own autoscaling.
+const FAST = {transition: {duration: 0}, frame: {duration: 0, redraw: false}, mode: "immediate"};
+const AXES = [["xaxis", "x"], ["yaxis", "y"], ["yaxis2", "y2"]];
+
+function extents(traces, lay) {
+  // per axis, what must be seen: the layout's own range where it gives one, else the data's
+  const found = {};
+  for (const [name, ref] of AXES) {
+    const given = lay[name] && lay[name].range;
+    if (given) { found[name] = given.slice(); continue; }
+    let low = Infinity, high = -Infinity;
+    for (const trace of traces) {
+      const on = ref[0] === "x" ? (trace.xaxis || "x") : (trace.yaxis || "y");
+      if (on !== ref) continue;
+      for (const v of ref[0] === "x" ? trace.x : trace.y) {
+        if (v !== null && isFinite(v)) { if (v < low) low = v; if (v > high) high = v; }
+      }
+    }
+    if (low <= high) found[name] = [low, high];
+  }
+  return found;
+}
+
+function fits(fixed, wanted) {
+  for (const [name, [low, high]] of Object.entries(wanted)) {
+    const range = fixed[name];
+    if (!range) return false;
+    const span = range[1] - range[0], edge = name === "xaxis" ? 0 : 0.02 * span;
+    if (low < range[0] + edge || high > range[1] - edge || (high - low) < 0.5 * span) return false;
+  }
+  return Object.keys(fixed).length === Object.keys(wanted).length;
+}
+
+function ranges(div, wanted) {
+  const fixed = {};
+  for (const [name, [low, high]] of Object.entries(wanted)) {
+    const span = (high - low) || Math.abs(high) || 1, old = div.fixed && div.fixed[name];
+    const below = old && low < old[0] ? 0.5 : 0.15, above = old && high > old[1] ? 0.5 : 0.15;
+    fixed[name] = name === "xaxis" ? [low, high] : [low - below * span, high + above * span];
+  }
+  return fixed;
+}
+
+function redraw(id, traces, lay, dragging) {
+  const div = $(id);
+  watchZoom(div);
+  if (!dragging) {
+    // autoscaled again: the drag's ranges were set by relayout, which uirevision keeps
+    // as it keeps a zoom, so a plot the drag ranged starts a new revision (a zoom the
+    // user made, where no drag ranged the plot since, is kept)
+    if (div.fixed) div.revision = (div.revision || 0) + 1;
+    div.fixed = null; state.stats.afresh += 1;
+    return Plotly.react(div, traces, Object.assign({}, lay, {uirevision: div.revision || 0}), CONFIG);
+  }
+  const wanted = extents(traces, lay);
+  const same = div.data && div.data.length === traces.length &&
+    traces.every((trace, i) => (div.data[i].type || "scatter") === trace.type &&
+      (div.data[i].yaxis || "y") === (trace.yaxis || "y"));
+  if (!same) {   // other lines than those drawn (a first drawing, a motor added): afresh
+    div.fixed = ranges(div, wanted);
+    const axes = Object.assign({}, lay);
+    for (const [name, range] of Object.entries(div.fixed)) {
+      axes[name] = Object.assign({}, lay[name] || {}, {range, autorange: false});
+    }
+    axes.uirevision = div.revision || 0;
+    state.stats.afresh += 1;
+    return Plotly.react(div, traces, axes, CONFIG);
+  }
+  const lines = () => Plotly.animate(div, {data: traces.map((trace) => trace.customdata ?
+    {x: trace.x, y: trace.y, customdata: trace.customdata} : {x: trace.x, y: trace.y}),
+  traces: traces.map((_, i) => i)}, FAST);
+  state.stats.linesOnly += 1;
+  if (div.zoomed || (div.fixed && fits(div.fixed, wanted))) return lines();  // the user's zoom stays
+  div.fixed = ranges(div, wanted);
+  const update = {};
+  for (const [name, range] of Object.entries(div.fixed)) update[`${name}.range`] = range;
+  state.stats.ranged += 1;
+  div.ranging = true;
+  return Plotly.relayout(div, update).then(() => { div.ranging = false; return lines(); });
+}
+
+function watchZoom(div) {
+  // a zoom or pan of the user's ('plotly_relayout' not of this script): the drag keeps it;
+  // a double click (autoscale) gives the plot back to the drag's ranges
+  if (div.watched || !div.on) return;
+  div.watched = true;
+  div.on("plotly_relayout", (change) => {
+    if (div.ranging) return;
+    const keys = Object.keys(change || {});
+    if (keys.some((k) => /axis\d*\.autorange$/.test(k) && change[k])) div.zoomed = false;
+    else if (keys.some((k) => /axis\d*\.range/.test(k))) div.zoomed = true;
+  });
+}
+
 function draw(body, every = true) {
   const s = body.series, summary = body.summary, t = s.time;
+  const drawing = [];
   $("lift-name").textContent = `${body.lift} — ${summary.scenario || ""}`;
   drawMetrics(summary);
   drawWarnings(body.warnings);
   const motor = s.motor_torque && s.motor_torque.some((v) => v !== null);
   const react = (id, traces, lay) => {
-    if (every || visible.has(id) || !$(id).data) { deferred.delete(id); Plotly.react($(id), traces, lay, CONFIG); }
+    if (every || visible.has(id) || !$(id).data) { deferred.delete(id); drawing.push(redraw(id, traces, lay, !every)); }
     else deferred.set(id, [traces, lay]);
   };
   react("plot-height", [
@@ -323,9 +430,9 @@ function draw(body, every = true) {
     const speeds = rpm.filter((v) => isFinite(v));
     react("plot-torque-speed", [line(rpm, s.motor_torque, "operating path", "#2563eb", {customdata: t,
       hovertemplate: "%{x:.0f} rpm, %{y:.3g} N·m at t = %{customdata:.3g} s<extra></extra>"}),
-      {x: [rpm[0]], y: [s.motor_torque[0]], type: "scatter", mode: "markers", name: "start",
+      {x: [rpm[0]], y: [s.motor_torque[0]], type: "scatter", mode: "markers", name: "start", cliponaxis: false,
         marker: {color: "#059669", size: 8}},
-      {x: [rpm[rpm.length - 1]], y: [s.motor_torque[rpm.length - 1]], type: "scatter", mode: "markers",
+      {x: [rpm[rpm.length - 1]], y: [s.motor_torque[rpm.length - 1]], type: "scatter", mode: "markers", cliponaxis: false,
         name: "end", marker: {color: "#1d2433", size: 8, symbol: "square"}},
       ...envelopes(body.limits || {})],
     layout("Torque-speed plane", "torque (N·m)", {
@@ -352,9 +459,13 @@ function draw(body, every = true) {
   if (deferred.size) deferTimer = setTimeout(flushDeferred, 200);
   state.frame = Math.min(state.frame, t.length - 1);
   drawMechanism();
-  $("footer").textContent = `${body.rows.total} output points; drawn every ${body.rows.stride}` +
-    ` (peaks marked × come from the continuous solution, as in summary.json). Solver: ` +
+  const rows = body.rows;
+  $("footer").textContent = `${rows.sent} of ${rows.total} output points drawn` +
+    (rows.extremes ? ` (each column's highest and lowest of every ${rows.stride} kept)` :
+      rows.stride > 1 ? ` (every ${rows.stride})` : "") +
+    `; peaks marked × come from the continuous solution, as in summary.json. Solver: ` +
     `${summary.solver ? summary.solver.steps || "" : ""} steps. Status: ${summary.status}.`;
+  return Promise.all(drawing);
 }
 
 function envelopes(limits) {
