@@ -39,9 +39,26 @@ class OdeFunctions:
     sparse: bool
 
 
+ADAMS_CORRECTOR_COEFFICIENT = 0.01
+"""Functional iteration of the Adams corrector stops when its estimated remaining
+correction is below this fraction of the local error tolerance (CVODES' default 0.1).
+
+The remainder left at each step has the same sign step after step (the iteration starts
+from the predictor, on the same side of a smooth solution), so it adds up instead of
+averaging out. At 0.1 it made the passive lift's global error 11 times the tolerance at
+rtol 1e-7 (1.15e-6 m, no better than at 1e-6) and 33 times at 1e-9 (3.3e-8 m, worse than
+at 1e-8); at 0.01 it is 0.2 to 2.2 times rtol from 1e-3 to 1e-9 (atol = rtol / 100) for
+10-20 % more right-hand side evaluations. (At 1e-10 it stays 14 times, alike at 0.1 and
+0.01: the same steps, so not the corrector.) Newton iteration converges fully too
+(0.5 to 2.2 times rtol) but its Jacobians made it 30-50 % slower there.
+"""
+
+
 def solver_options(method: str, rtol: float, atol: float, max_steps: int,
                    max_order: int | None, sparse: bool) -> dict:
     """CVODES options: BDF with Newton or Adams with functional iteration.
+
+    The Adams corrector is iterated to :data:`ADAMS_CORRECTOR_COEFFICIENT`.
 
     Parameters
     ----------
@@ -60,7 +77,8 @@ def solver_options(method: str, rtol: float, atol: float, max_steps: int,
                "print_stats": False, "disable_internal_warnings": True,
                "show_eval_warnings": False}
     if method == "adams":
-        options.update(linear_multistep_method="adams", nonlinear_solver_iteration="functional")
+        options.update(linear_multistep_method="adams", nonlinear_solver_iteration="functional",
+                       nonlin_conv_coeff=ADAMS_CORRECTOR_COEFFICIENT)
     if sparse:
         options["linear_solver"] = "csparse"
     if max_order is not None:
