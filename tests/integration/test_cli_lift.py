@@ -52,7 +52,8 @@ def test_simulate_writes_the_documented_columns_and_summary(simulated):
     assert summary["peak_motor_torque"] > 0
     for name in ("paper", "speed_limits", "motor", "torque_speed", "energy", "pin_envelope",
                  "pin_forces"):  # the figures by role (bondlift.reporting.outputs.FIGURES)
-        assert (out / f"{name}.png").stat().st_size > 2000 and (out / f"{name}.svg").exists()
+        assert (out / f"{name}.png").stat().st_size > 2000
+        assert not (out / f"{name}.svg").exists()  # SVG on request (--svg)
     columns = json.loads((out / "columns.json").read_text())
     assert list(columns) == header
     assert (out / "animation.gif").stat().st_size > 2000

@@ -80,3 +80,22 @@ def test_every_public_name_of_the_package_resolves():
 
     for name in bondlift.__all__:
         assert getattr(bondlift, name) is not None, name
+
+
+def test_simulate_draws_its_figures_in_other_processes(tmp_path):
+    # the figures and the animation are drawn by forked workers (reporting.figure_workers):
+    # the process that simulates and writes the data and the report never loads matplotlib
+    out = tmp_path / "out"
+    outcome = imported_after(f"""
+        import os
+        os.environ["BONDLIFT_FIGURE_PROCESSES"] = "2"
+        import bondlift.cli
+        code = bondlift.cli.main(["simulate", "--preset", "paper-2stage", "--t-end", "1",
+                                  "--quiet", "--out", {str(out)!r}])
+        assert code == 0, code
+    """)
+    assert outcome["exit"] == 0
+    assert "matplotlib" not in outcome["heavy"], outcome["heavy"]
+    written = {path.name for path in out.iterdir()}
+    assert {"schematic.png", "bond_graph.png", "paper.png", "animation.gif",
+            "report.html"} <= written

@@ -68,6 +68,29 @@ def register(commands: argparse._SubParsersAction) -> None:
     demo.add_argument("--out", type=Path, default=Path("bondlift-demo"), help="output folder")
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
     demo.set_defaults(run=demo_command)
+    _add_simulate_options(commands)
+
+
+def _add_simulate_options(commands: argparse._SubParsersAction) -> None:
+    # 'simulate' (registered by graph_commands, which runs netlists and hands lift files
+    # and presets to simulate_command here) gets the options of lift runs only here;
+    # on a netlist they are refused
+    simulate = commands.choices.get("simulate")
+    if simulate is None:
+        return
+    simulate.add_argument("--svg", action="store_true",
+                          help="lift: also write every figure as SVG (vector) beside its "
+                               "PNG (takes a third longer)")
+    netlist_or_lift = simulate.get_default("run")
+
+    def run(arguments: argparse.Namespace) -> int:
+        if arguments.svg and not (arguments.preset or (arguments.file is not None and
+                                                       is_lift_file(arguments.file))):
+            raise ModelError("applies to lift files and presets (a netlist's --plot "
+                             "writes timeseries.png and .svg)", "--svg")
+        return netlist_or_lift(arguments)
+
+    simulate.set_defaults(run=run)
 
 
 def _add_lift_source(parser: argparse.ArgumentParser) -> None:
@@ -89,10 +112,11 @@ def simulate_command(arguments: argparse.Namespace) -> int:
     spec, label = lift_source(arguments)
     spec = located(label, lambda: with_command_line(spec, arguments))
     out = output_folder(arguments.out or default_output(spec.name))
+    formats = ("png", "svg") if getattr(arguments, "svg", False) else ("png",)
     with PhaseProgress(spec.name, spec.scenario.duration, arguments.quiet) as progress:
         lift_run, artifacts = run_and_write(spec, label, out, quiet=arguments.quiet,
                                             animation=not arguments.no_animation,
-                                            progress=progress)
+                                            formats=formats, progress=progress)
         progress.phase("report")
         report = write_report(out, spec, {"run": artifacts})
     if not arguments.quiet:
@@ -124,8 +148,8 @@ def with_command_line(spec: LiftSpec, arguments: argparse.Namespace) -> LiftSpec
         raise ModelError("lift runs use CVODES BDF, tuned for them; --method applies to "
                          "netlists only (set --rtol/--atol instead)", "--method")
     if getattr(arguments, "plot", False):
-        raise ModelError("a lift run always writes its figures (PNG and SVG, listed in "
-                         "report.html); --plot applies to netlists only", "--plot")
+        raise ModelError("a lift run always writes its figures (PNG, and SVG with --svg; "
+                         "listed in report.html); --plot applies to netlists only", "--plot")
     overrides = {key: getattr(arguments, option) for option, key in SCENARIO_OPTIONS.items()
                  if getattr(arguments, option, None) is not None}
     return with_overrides(spec, overrides) if overrides else spec
@@ -133,11 +157,14 @@ def with_command_line(spec: LiftSpec, arguments: argparse.Namespace) -> LiftSpec
 
 def run_and_write(spec: LiftSpec, label: str, out: Path, *, quiet: bool,
                   animation: bool = True, name: str = "", figures: bool = True,
+                  formats: tuple[str, ...] = ("png",),
                   progress: PhaseProgress | None = None):
     """Simulate with a progress bar; the library writes the outputs.
 
     Simulate with a progress bar; the library writes the outputs (and, on failure, the
-    partial files). Returns the run and its :class:`Artifacts`.
+    partial files). Returns the run and its :class:`Artifacts`. The processes drawing
+    the figures start before the build, drawing the lift's schematic and bond graph
+    while this process compiles and solves.
 
     Parameters
     ----------
@@ -155,6 +182,8 @@ def run_and_write(spec: LiftSpec, label: str, out: Path, *, quiet: bool,
         Name of the run, prefixing its files.
     figures
         Also write the figures.
+    formats
+        Formats of the figures: ``("png",)`` or ``("png", "svg")``.
     progress
         The command's progress line, showing each phase (build, compile, solve, plots,
         animation); default a line of its own.
@@ -162,19 +191,22 @@ def run_and_write(spec: LiftSpec, label: str, out: Path, *, quiet: bool,
     from contextlib import nullcontext
 
     from bondlift.cli.progress import PhaseProgress
-    from bondlift.reporting.outputs import simulate_and_write
+    from bondlift.reporting.outputs import simulate_and_write, start_figures
     from bondlift.scissor.simulation import build_lift_graph, prepare
 
     title = f"{spec.name} {name}".strip()
     with nullcontext(progress) if progress is not None else \
-            PhaseProgress(title, spec.scenario.duration, quiet) as shown:
+            PhaseProgress(title, spec.scenario.duration, quiet) as shown, \
+            start_figures(spec, out, name=name, animation=animation, formats=formats) \
+            if figures else nullcontext(None) as drawing:
         shown.phase("build")
         graph = located(label, lambda: build_lift_graph(spec))
         shown.phase("compile")
         prepared = located(label, lambda: prepare(spec, graph))
         return located(label, lambda: simulate_and_write(
-            spec, out, name=name, animation=animation, figures=figures, prepared=prepared,
-            progress=shown, phase=shown.phase))
+            spec, out, name=name, animation=animation, figures=figures, formats=formats,
+            prepared=prepared, drawing=drawing, progress=shown, phase=shown.phase,
+            step=shown.step))
 
 
 def write_report(out: Path, spec: LiftSpec, runs: dict, **options) -> Path:

@@ -16,7 +16,6 @@ the move and shows the spike in an inset.
 
 from __future__ import annotations
 
-import re
 from collections.abc import Mapping, Sequence
 from typing import Any, TypeGuard
 
@@ -28,6 +27,12 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
 from matplotlib.typing import ColorType
 
+from bondlift.reporting.pin_forces import (  # noqa: F401 - re-exported
+    PIN_FORCE,
+    pin_force_envelope,
+    pin_force_groups,
+    pin_force_magnitudes,
+)
 from bondlift.reporting.plots import new_figure
 
 Series = Mapping[str, np.ndarray]
@@ -48,7 +53,6 @@ PAPER_PANELS = (
 """The paper's four plots of each move (Figs. 10-13 up, 14-17 down): column, what the
 paper plots, axis label."""
 PAPER_FIRST_FIGURE = {"up": 10, "down": 14}
-PIN_FORCE = re.compile(r"^pin_force_(?P<joint>.+)_(?P<axis>[xy])$")
 SPIKE_RATIO = 4.0
 """An acceleration peak this many times the 98th percentile of the move's is a spike."""
 
@@ -324,63 +328,6 @@ def plot_speed_limits(series: Series, *, speed_limit: float | None = None,
     figure.align_ylabels([speed, acceleration])
     figure.tight_layout()
     return figure
-
-
-def pin_force_groups(series: Series) -> dict[str, dict[str, str]]:
-    """``{joint: {"x": column, "y": column}}`` for every ``pin_force_<joint>_<axis>`` column.
-
-    Joints keep the order of the columns (base to platform for a lift's time series); a
-    joint may have one axis only (the platform roller carries vertical force only).
-
-    Parameters
-    ----------
-    series
-        The run's time series: column name to values (``timeseries.csv``'s columns).
-    """
-    joints: dict[str, dict[str, str]] = {}
-    for name in series:
-        match = PIN_FORCE.match(name)
-        if match:
-            joints.setdefault(match["joint"], {})[match["axis"]] = name
-    return joints
-
-
-def pin_force_magnitudes(series: Series) -> dict[str, np.ndarray]:
-    """``{joint: |F| over time}`` (N), the resultant of each joint's components.
-
-    Parameters
-    ----------
-    series
-        The run's time series: column name to values (``timeseries.csv``'s columns).
-    """
-    return {joint: np.sqrt(sum(_column(series, c) ** 2 for c in axes.values()))
-            for joint, axes in pin_force_groups(series).items()}
-
-
-def pin_force_envelope(series: Series) -> list[dict[str, Any]]:
-    """The largest resultant force of every joint over the output samples.
-
-    Parameters
-    ----------
-    series
-        The run's time series: column name to values (``timeseries.csv``'s columns).
-
-    Returns
-    -------
-    list of dict
-        Base to platform: ``joint``, ``peak`` (N), ``time`` (s) and ``height`` (m, the
-        platform height then), ``minimum`` (N, the smallest resultant over the run).
-    """
-    time = _column(series, "time")
-    height = _optional(series, "platform_height")
-    rows = []
-    for joint, magnitude in pin_force_magnitudes(series).items():
-        index = int(np.nanargmax(magnitude))
-        rows.append({"joint": joint, "peak": float(magnitude[index]),
-                     "time": float(time[index]),
-                     "height": float(height[index]) if height is not None else float("nan"),
-                     "minimum": float(np.nanmin(magnitude))})
-    return rows
 
 
 def _joint_style(index: int) -> dict:

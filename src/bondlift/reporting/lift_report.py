@@ -23,8 +23,8 @@ from typing import Any
 import numpy as np
 
 from bondlift.io.files import atomic_write
-from bondlift.reporting.lift_plots import pin_force_envelope
 from bondlift.reporting.outputs import caption
+from bondlift.reporting.pin_forces import pin_force_envelope
 from bondlift.reporting.report import (
     figure_html,
     flatten,

@@ -7,25 +7,23 @@ the report is built from those Artifacts (:mod:`bondlift.reporting.lift_report`)
 from the files that happen to be in the folder.
 
 It lives here, above :mod:`bondlift.scissor` (cli/reporting import scissor, never the
-reverse), because it draws with matplotlib.
+reverse), because it draws with matplotlib, in other processes
+(:mod:`bondlift.reporting.figure_workers`): importing this module loads no matplotlib.
 """
 
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
+from contextlib import nullcontext
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from bondlift.errors import SimulationError
-from bondlift.reporting import drive_plots, lift_plots
-from bondlift.reporting.animation import animate_lift
-from bondlift.reporting.diagram import diagram_figure
-from bondlift.reporting.plots import save_figures
+from bondlift.reporting.figure_workers import Drawings, FigureWorkers
 from bondlift.scissor.metrics import EN1570_SPEED, UL2344_LOWERING
 from bondlift.scissor.model import joint_connections
 from bondlift.scissor.outputs import Artifacts, write_partial_run, write_run_data
@@ -33,8 +31,13 @@ from bondlift.scissor.ratings import torque_speed_envelope
 from bondlift.scissor.simulation import LiftRun, PreparedLift, prepare, run
 from bondlift.scissor.spec import LiftSpec
 
+if TYPE_CHECKING:  # matplotlib loads in the processes that draw (figure_workers)
+    from matplotlib.figure import Figure
+
+    from bondlift.reporting import drive_plots
+
 Series = Mapping[str, np.ndarray]
-FigureMaker = Callable[[Series, LiftSpec, Mapping], Figure | None]
+FigureMaker = Callable[[Series, LiftSpec, Mapping], "Figure | None"]
 
 
 def motor_limits(spec: LiftSpec) -> drive_plots.MotorLimits:
@@ -45,6 +48,8 @@ def motor_limits(spec: LiftSpec) -> drive_plots.MotorLimits:
     spec
         The lift whose drive is drawn.
     """
+    from bondlift.reporting import drive_plots
+
     motor, drive, controller = spec.drive.motor, spec.drive, spec.controller
     if motor is None:
         return drive_plots.MotorLimits()
@@ -57,7 +62,34 @@ def motor_limits(spec: LiftSpec) -> drive_plots.MotorLimits:
         max_speed=getattr(motor, "max_speed", None))
 
 
+# the figure makers import the plotting modules (and so matplotlib) when they draw: the
+# process that simulates and writes the data files never needs them
+def _schematic(series: Series, spec: LiftSpec, summary: Mapping) -> Figure:
+    from bondlift.reporting import lift_plots
+
+    load = spec.platform.load_position
+    return lift_plots.plot_schematic(
+        spec.stages, spec.link.length, spec.scenario.initial_height,
+        joint_connections(spec.stages),
+        load_position=load if load is not None else spec.link.length / 2,
+        actuator=spec.drive.placement)
+
+
+def _bond_graph(series: Series, spec: LiftSpec, summary: Mapping) -> Figure:
+    from bondlift.reporting.diagram import diagram_figure
+
+    return diagram_figure(spec)
+
+
+def _paper(series: Series, spec: LiftSpec, summary: Mapping) -> Figure:
+    from bondlift.reporting import lift_plots
+
+    return lift_plots.plot_paper_figures(series)
+
+
 def _speed_limits(series: Series, spec: LiftSpec, summary: Mapping) -> Figure:
+    from bondlift.reporting import lift_plots
+
     table = getattr(spec, "application", "lifting_table") == "lifting_table"
     lowering = spec.scenario.target_height < spec.scenario.initial_height
     speed, when = summary.get("peak_platform_speed"), summary.get("time_of_peak_platform_speed")
@@ -71,18 +103,55 @@ def _speed_limits(series: Series, spec: LiftSpec, summary: Mapping) -> Figure:
         peak=(when, speed) if speed is not None and when is not None else None)
 
 
+def _motor(series: Series, spec: LiftSpec, summary: Mapping) -> Figure | None:
+    from bondlift.reporting import drive_plots
+
+    return drive_plots.plot_motor(series, motor_limits(spec))
+
+
+def _hydraulics(series: Series, spec: LiftSpec, summary: Mapping) -> Figure | None:
+    from bondlift.reporting import drive_plots
+
+    pump = spec.drive.pump
+    return drive_plots.plot_hydraulics(series, pump.relief_pressure if pump is not None
+                                       else None)
+
+
 def _envelope(spec: LiftSpec):
     motor = spec.drive.type == "motor" and spec.drive.motor is not None
     return torque_speed_envelope(spec) if motor and spec.controller is not None else None
 
 
-def _schematic(series: Series, spec: LiftSpec, summary: Mapping) -> Figure:
-    load = spec.platform.load_position
-    return lift_plots.plot_schematic(
-        spec.stages, spec.link.length, spec.scenario.initial_height,
-        joint_connections(spec.stages),
-        load_position=load if load is not None else spec.link.length / 2,
-        actuator=spec.drive.placement)
+def _torque_speed(series: Series, spec: LiftSpec, summary: Mapping) -> Figure | None:
+    from bondlift.reporting import drive_plots
+
+    return drive_plots.plot_torque_speed(series, motor_limits(spec), envelope=_envelope(spec),
+                                         peak_torque=summary.get("peak_motor_torque"))
+
+
+def _energy(series: Series, spec: LiftSpec, summary: Mapping) -> Figure | None:
+    from bondlift.reporting import drive_plots
+
+    return drive_plots.plot_energy(series)
+
+
+def _pin_envelope(series: Series, spec: LiftSpec, summary: Mapping) -> Figure | None:
+    from bondlift.reporting import lift_plots
+
+    return lift_plots.plot_pin_force_envelope(
+        series, (summary.get("structure") or {}).get("pin_forces"))
+
+
+def _link_loads(series: Series, spec: LiftSpec, summary: Mapping) -> Figure | None:
+    from bondlift.reporting import lift_plots
+
+    return lift_plots.plot_link_loads((summary.get("structure") or {}).get("links") or {})
+
+
+def _pin_forces(series: Series, spec: LiftSpec, summary: Mapping) -> Figure | None:
+    from bondlift.reporting import lift_plots
+
+    return lift_plots.plot_pin_forces(series)
 
 
 FIGURES: dict[str, tuple[str, FigureMaker]] = {
@@ -91,45 +160,112 @@ FIGURES: dict[str, tuple[str, FigureMaker]] = {
     "bond_graph": ("the bond graph at component level: links, joints, slider, platform, "
                    "motor, screw and PID joined by power bonds (half-arrows), causal strokes at "
                    "the end the effort acts on, signals as full arrows ('bondlift diagram')",
-                   lambda series, spec, summary: diagram_figure(spec)),
+                   _bond_graph),
     "paper": ("the paper's four plots of the move: platform height, driving-link "
-              "(slider) displacement, velocity and acceleration",
-              lambda series, spec, summary: lift_plots.plot_paper_figures(series)),
+              "(slider) displacement, velocity and acceleration", _paper),
     "speed_limits": ("platform velocity and acceleration against the speed limits",
                      _speed_limits),
-    "motor": ("motor torque, current, voltage and speed with their limits",
-              lambda series, spec, summary: drive_plots.plot_motor(series,
-                                                                   motor_limits(spec))),
+    "motor": ("motor torque, current, voltage and speed with their limits", _motor),
     "hydraulics": ("cylinder pressure, pump and lowering-valve flows, cylinder force",
-                   lambda series, spec, summary: drive_plots.plot_hydraulics(
-                       series, spec.drive.pump.relief_pressure
-                       if spec.drive.pump is not None else None)),
-    "torque_speed": ("operating points on the motor's torque-speed plane",
-                     lambda series, spec, summary: drive_plots.plot_torque_speed(
-                         series, motor_limits(spec), envelope=_envelope(spec),
-                         peak_torque=summary.get("peak_motor_torque"))),
-    "energy": ("electrical and shaft power, energy drawn",
-               lambda series, spec, summary: drive_plots.plot_energy(series)),
-    "pin_envelope": ("largest resultant force of every pin over the move",
-                     lambda series, spec, summary: lift_plots.plot_pin_force_envelope(
-                         series, (summary.get("structure") or {}).get("pin_forces"))),
+                   _hydraulics),
+    "torque_speed": ("operating points on the motor's torque-speed plane", _torque_speed),
+    "energy": ("electrical and shaft power, energy drawn", _energy),
+    "pin_envelope": ("largest resultant force of every pin over the move", _pin_envelope),
     "link_loads": ("axial force, shear force and bending moment along every link at the "
-                   "instant of its largest bending moment",
-                   lambda series, spec, summary: lift_plots.plot_link_loads(
-                       (summary.get("structure") or {}).get("links") or {})),
-    "pin_forces": ("pin forces over time (x, y, resultant)",
-                   lambda series, spec, summary: lift_plots.plot_pin_forces(series)),
+                   "instant of its largest bending moment", _link_loads),
+    "pin_forces": ("pin forces over time (x, y, resultant)", _pin_forces),
 }
 """Role -> (caption, maker) of the figures of one run, in report order. A maker returns
 ``None`` where its figure does not apply (no motor, no pin forces)."""
 
+LIFT_FIGURES = ("schematic", "bond_graph")
+"""The roles of :data:`FIGURES` drawn from the lift alone (its makers are given no series
+and no summary): they are drawn while the lift is compiled and simulated."""
+
+FORMATS = ("png", "svg")
+"""The file formats figures can be written in; PNG alone by default (``--svg`` adds SVG,
+which takes a third as long again to write)."""
+
+ANIMATION_COLUMNS = ("time", "link_angle", "platform_height", "reference_height")
+"""The columns of a run's series the animation draws."""
+
+
+def start_figures(spec: LiftSpec, folder: str | Path, *, name: str = "",
+                  animation: bool = True, formats: Sequence[str] = ("png",),
+                  processes: int | None = None) -> FigureWorkers:
+    """Processes that draw the figures (and animation) of a run of ``spec``, started now.
+
+    Use it as a context manager around the compile and the run: the figures of
+    :data:`LIFT_FIGURES` are drawn meanwhile; :func:`write_outputs` with ``figures=`` it
+    hands the run to them. If the run fails, leaving the context stops the workers and
+    nothing is written.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+    folder
+        Output folder.
+    name
+        Prefix of the file names, as for :func:`write_outputs`.
+    animation
+        Also draw the GIF.
+    formats
+        Formats of the figures (of :data:`FORMATS`).
+    processes
+        Processes drawing; default one per processor
+        (:func:`~bondlift.reporting.figure_workers.figure_processes`).
+    """
+    unknown = [extension for extension in formats if extension not in FORMATS]
+    if unknown or not formats:
+        raise ValueError(f"figure formats must be some of {FORMATS}, got {tuple(formats)}")
+    stem = f"{name}_" if name else ""
+    early = {f"{stem}{role}": functools.partial(FIGURES[role][1], {}, spec, {})
+             for role in LIFT_FIGURES}
+    late = ([f"{stem}animation"] if animation else []) + \
+        [f"{stem}{role}" for role in FIGURES if role not in LIFT_FIGURES]  # longest first
+    return FigureWorkers(early, folder, late_names=late,
+                         late=functools.partial(_run_drawings, spec, Path(folder), stem,
+                                                animation),
+                         formats=formats, processes=processes, warm=_import_plotting)
+
+
+def _run_drawings(spec: LiftSpec, folder: Path, stem: str, animation: bool,
+                  data: tuple[Series, Series, Mapping]) -> Drawings:
+    plotted, moving, summary = data
+    drawings: dict[str, Any] = {}
+    if animation:
+        drawings[f"{stem}animation"] = functools.partial(
+            _animation, moving, spec, folder / f"{stem}animation.gif")
+    drawings.update({f"{stem}{role}": functools.partial(make, plotted, spec, summary)
+                     for role, (_, make) in FIGURES.items() if role not in LIFT_FIGURES})
+    return drawings
+
+
+def _animation(series: Series, spec: LiftSpec, path: Path) -> Path:
+    from bondlift.reporting.animation import animate_lift
+
+    return animate_lift(series, spec.stages, spec.link.length, path)
+
+
+def _import_plotting() -> None:
+    # by the first worker, before it forks the others: each starts with them loaded
+    from bondlift.reporting import animation, diagram, drive_plots, lift_plots  # noqa: F401
+
+
+def _run_data(run: LiftRun) -> tuple[dict, dict, Mapping]:
+    series = run.series
+    moving = {column: np.asarray(series[column]) for column in ANIMATION_COLUMNS
+              if column in series}
+    plotted = {column: np.asarray(values) for column, values in run.plotted.items()}
+    return plotted, moving, run.summary
+
 
 def write_figures(series: Series, spec: LiftSpec, folder: str | Path, *,
                   summary: Mapping | None = None, name: str = "",
+                  formats: Sequence[str] = ("png",),
                   meanwhile: Callable[[], object] | None = None) -> dict[str, Path]:
-    """Draw the figures of :data:`FIGURES` that apply; PNG and SVG each.
-
-    ``summary``: the run's summary (peaks of the continuous solution drawn as lines).
+    """Draw the figures of :data:`FIGURES` that apply, in each format.
 
     Parameters
     ----------
@@ -138,31 +274,41 @@ def write_figures(series: Series, spec: LiftSpec, folder: str | Path, *,
     spec
         The lift the run is of.
     folder
-        Folder the PNG and SVG files are written to.
+        Folder the files are written to.
     summary
         The run's summary: peaks of the continuous solution are drawn as lines.
     name
         Prefix of the file names (``<name>_<role>.png``), or none.
+    formats
+        Formats of the figures (of :data:`FORMATS`): PNG alone by default.
     meanwhile
-        Other work done by this process while helper processes start on the figures
-        (:func:`~bondlift.reporting.plots.save_figures`).
+        Other work done by this process while the workers draw.
 
     Returns
     -------
     dict
-        Role -> PNG path (the SVG beside it), in :data:`FIGURES` order.
+        Role -> PNG path (or the first format's; any other beside it), in
+        :data:`FIGURES` order.
     """
     stem = f"{name}_" if name else ""
-    makers = {f"{stem}{role}": functools.partial(make, series, spec, summary or {})
-              for role, (_, make) in FIGURES.items()}
-    files = save_figures(makers, folder, meanwhile=meanwhile)  # shared among processes
+    plotted = {column: np.asarray(values) for column, values in series.items()}
+    with start_figures(spec, folder, name=name, animation=False, formats=formats) as workers:
+        if meanwhile is not None:
+            meanwhile()
+        workers.submit((plotted, {}, summary or {}))
+        files = workers.finish()
     return {role: files[f"{stem}{role}"][0] for role in FIGURES if f"{stem}{role}" in files}
 
 
 def write_outputs(run: LiftRun, spec: LiftSpec, folder: str | Path, *, name: str = "",
-                  animation: bool = True,
-                  phase: Callable[[str], None] | None = None) -> Artifacts:
+                  animation: bool = True, formats: Sequence[str] = ("png",),
+                  figures: FigureWorkers | None = None,
+                  phase: Callable[[str], None] | None = None,
+                  step: Callable[[int, int], None] | None = None) -> Artifacts:
     """Write the data files, figures and animation of one lift run.
+
+    The figures and the animation are drawn by other processes (:func:`start_figures`)
+    while this one writes the data files.
 
     Parameters
     ----------
@@ -175,11 +321,17 @@ def write_outputs(run: LiftRun, spec: LiftSpec, folder: str | Path, *, name: str
     name
         Prefix of every file name (``"up"`` writes ``up_timeseries.csv``, ...).
     animation
-        Also write the GIF of the mechanism (a few seconds), drawn by this process while
-        helper processes draw the figures.
+        Also write the GIF of the mechanism.
+    formats
+        Formats of the figures (of :data:`FORMATS`): PNG alone by default.
+    figures
+        The workers of :func:`start_figures` started before the run (then ``name``,
+        ``animation`` and ``formats`` are theirs); default: started now.
     phase
-        Called with the name of each step as it starts (``"data and plots"``, then
+        Called with the name of each step as it starts (``"data"``, then ``"plots"`` or
         ``"plots and animation"``), for progress.
+    step
+        Called with (figures finished, figures in all) as they finish, for progress.
 
     Returns
     -------
@@ -190,19 +342,17 @@ def write_outputs(run: LiftRun, spec: LiftSpec, folder: str | Path, *, name: str
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     stem = f"{name}_" if name else ""
-    done: dict[str, Any] = {}
-
-    def data_and_animation() -> None:  # by this process while helpers draw the figures
-        done["artifacts"] = write_run_data(run, spec, folder, name=name)
-        if animation:
-            phase("plots and animation")
-            done["gif"] = animate_lift(run.series, spec.stages, spec.link.length,
-                                       folder / f"{stem}animation.gif")
-
-    phase("data and plots")
-    figures = write_figures(run.plotted, spec, folder, summary=run.summary, name=name,
-                            meanwhile=data_and_animation)
-    return replace(done["artifacts"], figures=figures, animation=done.get("gif"))
+    context = nullcontext(figures) if figures is not None else \
+        start_figures(spec, folder, name=name, animation=animation, formats=formats)
+    with context as workers:
+        workers.submit(_run_data(run))
+        phase("data")
+        artifacts = write_run_data(run, spec, folder, name=name)
+        phase("plots and animation" if f"{stem}animation" in workers.names else "plots")
+        files = workers.finish(step)
+    drawn = {role: files[f"{stem}{role}"][0] for role in FIGURES if f"{stem}{role}" in files}
+    gif = files.get(f"{stem}animation")
+    return replace(artifacts, figures=drawn, animation=gif[0] if gif else None)
 
 
 def caption(role: str) -> str:
@@ -218,9 +368,12 @@ def caption(role: str) -> str:
 
 def simulate_and_write(spec: LiftSpec, folder: str | Path, *, name: str = "",
                        animation: bool = True, figures: bool = True,
+                       formats: Sequence[str] = ("png",),
                        prepared: PreparedLift | None = None,
+                       drawing: FigureWorkers | None = None,
                        progress: Callable[[float], None] | None = None,
                        phase: Callable[[str], None] | None = None,
+                       step: Callable[[int, int], None] | None = None,
                        ) -> tuple[LiftRun, Artifacts]:
     """Simulate ``spec`` and write its outputs; on failure write what was computed.
 
@@ -228,24 +381,29 @@ def simulate_and_write(spec: LiftSpec, folder: str | Path, *, name: str = "",
     ----------
     spec
         The lift and its scenario.
-    folder, name, animation
+    folder, name, animation, formats
         As for :func:`write_outputs`.
     figures
         Draw the figures (and the animation); ``False`` writes the data files only.
     prepared
         The compiled lift to run (e.g. :meth:`PreparedLift.for_design` of another
         design's); default :func:`~bondlift.scissor.simulation.prepare` of ``spec``.
+    drawing
+        The workers of :func:`start_figures` started before (e.g. before the compile),
+        given the run once it is done; default: started after the run.
     progress
         Called with the simulated time reached (s).
     phase
         Called with the name of each step as it starts (``"solve"``, then as for
         :func:`write_outputs`), for progress.
+    step
+        As for :func:`write_outputs`.
 
     Raises
     ------
     SimulationError
         The run failed; its partial files (:func:`~bondlift.scissor.outputs.write_partial_run`)
-        are written first.
+        are written first (and no figure).
     """
     prepared = prepared if prepared is not None else prepare(spec)
     if phase is not None:
@@ -260,4 +418,4 @@ def simulate_and_write(spec: LiftSpec, folder: str | Path, *, name: str = "",
             phase("data")
         return lift_run, write_run_data(lift_run, spec, folder, name=name)
     return lift_run, write_outputs(lift_run, spec, folder, name=name, animation=animation,
-                                   phase=phase)
+                                   formats=formats, figures=drawing, phase=phase, step=step)

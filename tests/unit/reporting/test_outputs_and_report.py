@@ -75,7 +75,8 @@ def test_a_stale_png_in_the_folder_stays_out_of_the_report(spec, tmp_path):
 
 
 def test_every_output_file_is_written_with_normal_permissions(spec, tmp_path):
-    artifacts = write_outputs(motion(spec, samples=40), spec, tmp_path, name="up")
+    artifacts = write_outputs(motion(spec, samples=40), spec, tmp_path, name="up",
+                              formats=("png", "svg"))
     assert artifacts.animation == tmp_path / "up_animation.gif"
     for path in artifacts.paths:
         assert path.exists() and path.stat().st_mode & 0o777 == FILE_MODE, path

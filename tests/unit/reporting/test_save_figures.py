@@ -1,4 +1,5 @@
-"""save_figures: a run's figures shared among forked processes, the same files as in turn."""
+"""save_figures and FigureWorkers: figures shared among forked processes, the same files as
+in turn, drawn before their data come and written only once they do."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import os
 import numpy as np
 import pytest
 
+from bondlift.reporting.figure_workers import FigureWorkers
 from bondlift.reporting.plots import figure_processes, new_figure, save_figures
 
 
@@ -90,3 +92,41 @@ def test_helpers_finish_when_the_other_work_fails(tmp_path):
     import multiprocessing
 
     assert not multiprocessing.active_children()
+
+
+def _png_of(figure) -> bytes:
+    from bondlift.reporting.plots import render_figure
+
+    return render_figure(figure, ("png",))["png"]
+
+
+@pytest.mark.parametrize("processes", [1, 2, 3])
+def test_late_figures_are_drawn_from_the_submitted_data(tmp_path, processes):
+    def late(data):
+        return {"x": lambda: line_figure(data["slope"]), "never": lambda: None}
+
+    with FigureWorkers(makers(), tmp_path, late_names=["x", "never"], late=late,
+                       processes=processes) as workers:
+        workers.submit({"slope": 5.0})
+        files = workers.finish()
+    assert list(files) == ["a", "b", "c", "x"]
+    assert files["x"] == [tmp_path / "x.png"]
+    assert (tmp_path / "x.png").read_bytes() == _png_of(line_figure(5.0))
+    assert not (tmp_path / "never.png").exists()
+
+
+@pytest.mark.parametrize("processes", [1, 2])
+def test_no_figure_is_written_when_the_data_never_come(tmp_path, processes):
+    with pytest.raises(RuntimeError, match="the run failed"), \
+            FigureWorkers(makers(), tmp_path, late_names=["x"], late=lambda data: {},
+                          processes=processes):
+        raise RuntimeError("the run failed")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_finish_reports_progress_of_every_figure(tmp_path):
+    steps = []
+    with FigureWorkers(makers(), tmp_path, processes=2) as workers:
+        workers.submit(None)
+        workers.finish(step=lambda done, total: steps.append((done, total)))
+    assert steps[-1] == (4, 4) and [done for done, _ in steps] == [1, 2, 3, 4]
