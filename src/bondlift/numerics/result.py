@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,6 +18,21 @@ from bondlift.numerics.evaluation import at_points, over_points
 
 if TYPE_CHECKING:
     from bondlift.numerics.compiled import CompiledModel
+
+
+_COLUMNS: weakref.WeakKeyDictionary[CompiledModel, tuple[dict[str, int], dict[str, int]]] = \
+    weakref.WeakKeyDictionary()
+
+
+def _columns(model: CompiledModel) -> tuple[dict[str, int], dict[str, int]]:
+    """Column of each state name and each output name of ``model`` (looked up per run,
+    a search of hundreds of names otherwise), kept per model."""
+    columns = _COLUMNS.get(model)
+    if columns is None:
+        columns = ({name: i for i, name in enumerate(model.state_names)},
+                   {name: i for i, name in reversed(list(enumerate(model.output_names)))})
+        _COLUMNS[model] = columns
+    return columns
 
 
 @dataclass(frozen=True, eq=False)
@@ -80,12 +96,12 @@ class Result:
 
     def select(self, names: Sequence[str]) -> dict[str, np.ndarray]:
         """Several variables at once, evaluating only those outputs (fast for big models)."""
-        wanted = tuple(n for n in dict.fromkeys(names)
-                       if n != "time" and n not in self.model.state_names)
+        states, outputs = _columns(self.model)
+        wanted = tuple(n for n in dict.fromkeys(names) if n != "time" and n not in states)
         values: dict[str, np.ndarray] = {}
         if wanted and self._outputs is None and len(self.time):
             for name in wanted:
-                if name not in self.model.output_names:
+                if name not in outputs:
                     self[name]  # raises the helpful error
             mapped = self.model.output_subset(wanted, len(self.time))
             block = at_points(mapped, self.time, self.parameters,
@@ -96,13 +112,14 @@ class Result:
     def __getitem__(self, name: str) -> np.ndarray:
         if name == "time":
             return self.time
-        if name in self.model.state_names:
-            return self.states[:, self.model.state_names.index(name)]
-        if name in self.model.output_names and self._outputs is None and len(self.time):
+        states, outputs = _columns(self.model)
+        if name in states:
+            return self.states[:, states[name]]
+        if name in outputs and self._outputs is None and len(self.time):
             return self.select([name])[name]
         try:
-            column = self.model.output_names.index(name)
-        except ValueError:
+            column = outputs[name]
+        except KeyError:
             hint = did_you_mean(name, self.names)
             raise ModelError(f"no such variable in the result{hint}; use ELEMENT.e, .f, "
                              ".power, .p (I), .q (C), a signal or an integrator",
