@@ -87,7 +87,7 @@ def test_thinned_series_are_rows_of_the_full_one(client):
         assert values[-1] == full["series"][column][-1]
 
 
-def test_extremes_rows_are_rows_of_the_full_one_with_each_columns_peaks(client):
+def test_extremes_rows_and_fewer_columns_are_the_full_series_values(client):
     full = client.post("/api/simulate", json={"overrides": DESIGN}).json()
     thin = client.post("/api/simulate", json={"overrides": DESIGN, "max_points": 60,
                                               "extremes": True}).json()
@@ -100,6 +100,17 @@ def test_extremes_rows_are_rows_of_the_full_one_with_each_columns_peaks(client):
         finite = [v for v in full["series"][column] if v is not None]
         if finite:  # the extremes of the whole move are among the rows sent
             assert max(finite) in values and min(finite) in values, column
+    few = client.post("/api/simulate", json={"overrides": DESIGN, "max_points": 60,
+                                             "extremes": True, "columns": ["motor_current"]})
+    body = few.json()  # the columns asked for (and time), their rows' values as before
+    assert list(body["series"]) == ["time", "motor_current"] == list(body["columns"])
+    rows = [times.index(t) for t in body["series"]["time"]]
+    assert body["series"]["motor_current"] == [full["series"]["motor_current"][k]
+                                               for k in rows]
+    assert body["summary"] == thin["summary"]
+    unknown = client.post("/api/simulate", json={"overrides": DESIGN, "columns": ["torque"]})
+    assert unknown.status_code == 400 and unknown.json()["error"].startswith(
+        "columns: no column 'torque' in this lift's series; its columns are time, ")
     bad = client.post("/api/simulate", json={"overrides": DESIGN, "extremes": "yes"})
     assert bad.status_code == 400 and bad.json()["error"] == \
         "extremes: must be true or false, got 'yes'"

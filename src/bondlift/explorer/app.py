@@ -14,7 +14,7 @@ Routes
     The controls of the base lift (:func:`~bondlift.explorer.controls.controls`).
 ``POST /api/simulate``
     ``{"overrides": {"link.length": "4.3 m"}, "max_points": 800, "structure": true,
-    "extremes": false}`` ->
+    "extremes": false, "columns": null}`` ->
     ``{"series", "summary", "warnings", ...}``
     (:meth:`~bondlift.explorer.session.ExplorerSession.simulate`).
 ``POST /api/sizing``
@@ -181,7 +181,7 @@ def create_app(session: ExplorerSession) -> Starlette:
     async def simulate(request: Request) -> Response:
         return await api(request, lambda data: _JSON(session.simulate(
             data.get("overrides"), data.get("max_points"), data.get("structure", True),
-            data.get("extremes", False))))
+            data.get("extremes", False), data.get("columns"))))
 
     async def sizing(request: Request) -> Response:
         return await api(request, lambda data: _JSON(session.sizing(

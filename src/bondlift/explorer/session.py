@@ -78,9 +78,10 @@ def extreme_rows(series: Mapping[str, np.ndarray], max_points: int) -> tuple[np.
 
     The output grid is cut into stretches of ``w`` consecutive rows; of each stretch
     the first row is kept, and for every column the rows of its largest and smallest
-    (finite) value. ``w`` is the smallest for which at most ``max_points`` rows remain
-    (the last row always kept), so a short spike (a current or acceleration peak between
-    every-k-th rows) is drawn at its height.
+    (finite) value, and the last row. ``w`` starts at four times the stride that
+    every-k-th thinning would take (room for a first row, a highest and a lowest per
+    stretch and more) and grows until at most ``max_points`` rows remain. A short spike
+    (a current or acceleration peak between every-k-th rows) is so drawn at its height.
 
     Parameters
     ----------
@@ -321,7 +322,7 @@ class ExplorerSession:
                                       if k != "structure"}}
 
     def simulate(self, overrides: Any, max_points: Any = None, structure: Any = True,
-                 extremes: Any = False) -> dict[str, Any]:
+                 extremes: Any = False, columns: Any = None) -> dict[str, Any]:
         """The answer of ``POST /api/simulate``.
 
         Parameters
@@ -339,14 +340,18 @@ class ExplorerSession:
             With ``max_points``: send the rows that keep each column's highest and
             lowest value of every stretch of rows (:func:`extreme_rows`, the page's
             choice: a short peak stays visible) instead of every k-th row.
+        columns
+            Names of the series columns to send (``time`` always sent; the page's
+            choice while a slider is dragged: those its plots in view draw), or
+            ``None`` for all; the values sent are the same.
 
         Returns
         -------
         dict
             ``series`` (column -> list, SI, ``None`` for an empty CSV cell), ``summary``
             (``summary.json``), ``warnings`` (the summary's), ``columns`` (unit and
-            meaning), ``rows`` (``total``, ``sent``, ``stride``: k, or the stretch
-            length with ``extremes``; ``extremes``), ``mechanism``
+            meaning of each column sent), ``rows`` (``total``, ``sent``, ``stride``: k,
+            or the stretch length with ``extremes``; ``extremes``), ``mechanism``
             (:func:`mechanism`), ``limits`` (:func:`motor_limits`), ``seconds`` (time to
             answer, s).
 
@@ -362,6 +367,7 @@ class ExplorerSession:
         for name, flag in (("structure", structure), ("extremes", extremes)):
             if not isinstance(flag, bool):
                 raise ModelError(f"must be true or false, got {flag!r}", name)
+        wanted = _columns(columns)
         spec = self.design(overrides)
         try:
             answer = self.run(spec, structure)
@@ -373,6 +379,15 @@ class ExplorerSession:
                                                     started, extremes)
             raise located from None
         self.current = spec
+        if wanted is not None:
+            unknown = sorted(name for name in wanted if name not in answer["series"])
+            if unknown:
+                raise ModelError(f"no column {unknown[0]!r} in this lift's series; its "
+                                 f"columns are {', '.join(answer['series'])}", "columns")
+            kept = [name for name in answer["series"] if name == "time" or name in wanted]
+            answer = {**answer, "series": {name: answer["series"][name] for name in kept},
+                      "columns": {name: answer["columns"][name] for name in kept
+                                  if name in answer["columns"]}}
         return self.document(spec, answer, limit, started, extremes)
 
     def document(self, spec: LiftSpec, answer: Mapping[str, Any], max_points: int | None,
@@ -429,6 +444,16 @@ class ExplorerSession:
         except BondliftError as exc:
             raise exc.located(self.label) from None
         return {"rows": rows, "link_length": spec.link.length}
+
+
+def _columns(value: Any) -> set[str] | None:
+    if value is None:
+        return None
+    if not isinstance(value, list) or len(value) > MAX_OVERRIDES or not all(
+            isinstance(name, str) and len(name) <= MAX_TEXT for name in value):
+        raise ModelError('give the columns as a list of names, e.g. ["time", '
+                         '"platform_height"]', "columns")
+    return set(value)
 
 
 def _max_points(value: Any) -> int | None:

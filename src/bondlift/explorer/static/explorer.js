@@ -142,7 +142,7 @@ async function simulate() {
     response = await fetch("/api/simulate", {
       method: "POST", headers: {"Content-Type": "application/json"},
       body: JSON.stringify({overrides: state.overrides, max_points: complete ? MAX_POINTS : DRAG_POINTS,
-        structure: complete, extremes: true}),
+        structure: complete, extremes: true, columns: complete ? null : dragColumns()}),
     });
     body = await response.json();
   } catch (error) {
@@ -158,6 +158,7 @@ async function simulate() {
     while (k < times.length - 1 && Math.abs(times[k + 1] - at) <= Math.abs(times[k] - at)) k++;
     state.frame = state.frame > 0 ? k : 0;
     state.last = body;
+    if (complete) state.columns = Object.keys(body.series);
     showError(null);
     await draw(body, complete);   // every plot drawn (a drag step's lines in the next frame)
     const elapsed = performance.now() - started;
@@ -176,6 +177,13 @@ async function simulate() {
   if (state.pending) simulate();
 }
 
+
+function dragColumns() {
+  // while dragging, the pin forces (half the columns) only when their plot is in view:
+  // otherwise it is drawn when the slider is let go
+  if (!state.columns) return null;
+  return state.columns.filter((c) => !c.startsWith("pin_force_") || visible.has("plot-pins"));
+}
 
 function setStatus(kind, text) { const s = $("status"); s.dataset.state = kind; s.textContent = text; }
 
@@ -449,12 +457,14 @@ function draw(body, every = true) {
   }
   const pins = Object.keys(s).filter((c) => c.startsWith("pin_force_")).map((c) => c.replace(/^pin_force_/, "").replace(/_[xy]$/, ""));
   const joints = [...new Set(pins)];
-  const palette = ["#2563eb", "#d97706", "#059669", "#b42318", "#7c3aed", "#0891b2", "#be185d", "#4d7c0f", "#92400e", "#334155"];
-  react("plot-pins", joints.map((joint, i) => {
-    const x = s[`pin_force_${joint}_x`], y = s[`pin_force_${joint}_y`];
-    const r = t.map((_, k) => Math.hypot(x ? x[k] || 0 : 0, y ? y[k] || 0 : 0) / 1e3);
-    return line(t, r, joint, palette[i % palette.length]);
-  }), layout("Pin forces (resultant of x and y)", "kN", {legend: {orientation: "v", x: 1.01, y: 1}}));
+  if (joints.length || every) {   // a drag step leaves them out while their plot is hidden
+    const palette = ["#2563eb", "#d97706", "#059669", "#b42318", "#7c3aed", "#0891b2", "#be185d", "#4d7c0f", "#92400e", "#334155"];
+    react("plot-pins", joints.map((joint, i) => {
+      const x = s[`pin_force_${joint}_x`], y = s[`pin_force_${joint}_y`];
+      const r = t.map((_, k) => Math.hypot(x ? x[k] || 0 : 0, y ? y[k] || 0 : 0) / 1e3);
+      return line(t, r, joint, palette[i % palette.length]);
+    }), layout("Pin forces (resultant of x and y)", "kN", {legend: {orientation: "v", x: 1.01, y: 1}}));
+  } else deferred.delete("plot-pins");
   clearTimeout(deferTimer);
   if (deferred.size) deferTimer = setTimeout(flushDeferred, 200);
   state.frame = Math.min(state.frame, t.length - 1);
