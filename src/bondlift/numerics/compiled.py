@@ -383,7 +383,12 @@ class CompiledModel:
             rates = ca.jacobian(values, self.t) + ca.jtimes(values, self.x, self.rhs_expression)
             curvatures = ca.jacobian(rates, self.t) + ca.jtimes(rates, self.x,
                                                                  self.rhs_expression)
+            # the derivatives repeat many subexpressions (those of the constraint forces):
+            # merged once (2-stage exact lift, drive and pins: 46k -> 36k instructions,
+            # the same operations, the same numbers)
             stacked: Symbolic = ca.vertcat(values, rates, curvatures)
+            if isinstance(stacked, ca.SX):
+                stacked = ca.cse(stacked)
             inputs = [self.t, self.x, self.p]
             function = None
             if self.native is not None:
@@ -397,13 +402,14 @@ class CompiledModel:
 
     def integrator(self, method: str, grid: np.ndarray, rtol: float, atol: float,
                    max_steps: int, shifted: bool = False,
-                   max_order: int | None = None) -> ca.Function:
+                   max_order: int | None = None, step0: float | None = None) -> ca.Function:
         """A cached CVODES integrator over ``grid`` (relative to a start time if
         ``shifted``), see :func:`~bondlift.numerics.integrators.grid_integrator`."""
-        key = (method, shifted, grid[0], grid[-1], len(grid), rtol, atol, max_steps, max_order)
+        key = (method, shifted, grid[0], grid[-1], len(grid), rtol, atol, max_steps, max_order,
+               step0)
         if key not in self._integrators:
             self._integrators[key] = grid_integrator(self._ode, method, grid, rtol, atol,
-                                                     max_steps, shifted, max_order)
+                                                     max_steps, shifted, max_order, step0)
         return self._integrators[key]
 
     def step_integrator(self, method: str, rtol: float, atol: float,

@@ -454,17 +454,22 @@ def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
         left[at_switch] = evaluate(time[at_switch] - shift, states[at_switch])[:, 1:]
     floor = np.array([(floors or {}).get(name, 0.0) for name in names]) + 1e-300
     minimum_width = 1e-12 * max(1.0, float(np.max(np.abs(time))))
+    # an accepted interval stays accepted (its nodes stay, the scale only grows): only
+    # the intervals made by the last split are checked again
+    unchecked = np.ones(len(time) - 1, bool)
     for _ in range(MAX_LEVELS):
-        h = np.diff(time)[:, None]
+        rows = np.nonzero(unchecked)[0]
+        h = (time[rows + 1] - time[rows])[:, None]
         y, d, c = nodes[:, 0], nodes[:, 1], nodes[:, 2]
         d_left, c_left = left[:, 0], left[:, 1]
-        cubic = 0.5 * (y[:-1] + y[1:]) + h * (d[:-1] - d_left[1:]) / 8
-        quintic = 0.5 * (y[:-1] + y[1:]) + 5 * h * (d[:-1] - d_left[1:]) / 32 \
-            + h * h * (c[:-1] + c_left[1:]) / 64
+        mean = 0.5 * (y[rows] + y[rows + 1])
+        slope = d[rows] - d_left[rows + 1]
+        cubic = mean + h * slope / 8
+        quintic = mean + 5 * h * slope / 32 + h * h * (c[rows] + c_left[rows + 1]) / 64
         scale = np.maximum(np.max(np.abs(y), axis=0), floor)
         coarse = np.any(np.abs(cubic - quintic) > rtol * scale, axis=1) \
             & (h[:, 0] > minimum_width)
-        flagged = np.nonzero(coarse)[0]
+        flagged = rows[coarse]
         if not len(flagged) or len(time) + len(flagged) > MAX_NODES:
             break
         first, last = index[flagged], index[flagged + 1]
@@ -474,7 +479,7 @@ def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
         # neighbouring points is quartered by one integration from its left end
         middle_index = (first[on_grid] + last[on_grid]) // 2
         quarters = np.asarray(QUARTERS)
-        widths = h[between, 0]
+        widths = time[between + 1] - time[between]
         added_times = np.concatenate([grid[middle_index],
                                       (time[between, None] + widths[:, None] * quarters).ravel()])
         added_states = np.vstack([grid_states[middle_index],
@@ -492,6 +497,9 @@ def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
         index = np.insert(index, position, added_index)
         nodes = np.insert(nodes, position, added, axis=0)
         left = np.insert(left, position, added[:, 1:], axis=0)
+        unchecked = np.zeros(len(unchecked), bool)
+        unchecked[flagged] = True
+        unchecked = np.insert(unchecked, position, True)
     return DenseSolution(names, time, nodes[:, 0].copy(), nodes[:, 1].copy(),
                          nodes[:, 2].copy(), left[:, 0].copy(), left[:, 1].copy(), rtol, states)
 

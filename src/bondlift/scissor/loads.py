@@ -242,17 +242,20 @@ def link_internal_loads(length: float, mass: float, angle: np.ndarray | float,
     total_e = c0_e * L
     total_n = c0_n * L
     total_moment = c1_n * L**3 / 12
-    for position, fx, fy in point_loads:
-        a = float(position)
-        force = np.stack([per_time(fx), per_time(fy)], axis=1)
-        f_e = np.einsum("ti,ti->t", force, e)
-        f_n = np.einsum("ti,ti->t", force, normal)
-        on_a_side = ((a <= u) & (a < half)).astype(float)
-        along += np.outer(f_e, on_a_side)
-        across += np.outer(f_n, on_a_side)
-        moment += np.outer(f_n, (a - u) * on_a_side)
-        total_e, total_n = total_e + f_e, total_n + f_n
-        total_moment = total_moment + a * f_n
+    if len(point_loads):
+        # every pin at once: its force along e and n per time, times which stations it is
+        # on the A side of (and its lever arm there)
+        a = np.array([float(position) for position, _, _ in point_loads])
+        fx = np.stack([per_time(value) for _, value, _ in point_loads], axis=1)
+        fy = np.stack([per_time(value) for _, _, value in point_loads], axis=1)
+        f_e = fx * e[:, :1] + fy * e[:, 1:]
+        f_n = fx * normal[:, :1] + fy * normal[:, 1:]
+        on_a_side = ((a[:, None] <= u[None, :]) & (a[:, None] < half)).astype(float)
+        along += f_e @ on_a_side
+        across += f_n @ on_a_side
+        moment += f_n @ ((a[:, None] - u[None, :]) * on_a_side)
+        total_e, total_n = total_e + f_e.sum(axis=1), total_n + f_n.sum(axis=1)
+        total_moment = total_moment + f_n @ a
     imbalance = np.sqrt(total_e**2 + total_n**2 + (total_moment / half) ** 2)
     return InternalLoads(u, -along, across, -moment, imbalance)
 
