@@ -402,14 +402,13 @@ class CompiledModel:
 
     def integrator(self, method: str, grid: np.ndarray, rtol: float, atol: float,
                    max_steps: int, shifted: bool = False,
-                   max_order: int | None = None, step0: float | None = None) -> ca.Function:
+                   max_order: int | None = None) -> ca.Function:
         """A cached CVODES integrator over ``grid`` (relative to a start time if
         ``shifted``), see :func:`~bondlift.numerics.integrators.grid_integrator`."""
-        key = (method, shifted, grid[0], grid[-1], len(grid), rtol, atol, max_steps, max_order,
-               step0)
+        key = (method, shifted, grid[0], grid[-1], len(grid), rtol, atol, max_steps, max_order)
         if key not in self._integrators:
             self._integrators[key] = grid_integrator(self._ode, method, grid, rtol, atol,
-                                                     max_steps, shifted, max_order, step0)
+                                                     max_steps, shifted, max_order)
         return self._integrators[key]
 
     def step_integrator(self, method: str, rtol: float, atol: float,
