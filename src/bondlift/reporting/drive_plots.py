@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from bondlift.reporting.lift_plots import panels, plot_readable
+from bondlift.reporting.lift_plots import fit_panels, panels, plot_readable
 from bondlift.reporting.plots import new_figure
 from bondlift.scissor.simulation import MOTOR_QUANTITIES
 
@@ -115,8 +115,7 @@ def plot_motor(series: Series, limits: MotorLimits | None = None,
             axis.axhline(value, label=f"{label} ±{value:.3g}", **style)
             axis.axhline(-value, **style)
             axis.legend(loc="lower right", fontsize="x-small")
-    figure.align_ylabels(axes)
-    figure.tight_layout()
+    fit_panels(figure, axes)
     return figure
 
 
@@ -290,8 +289,7 @@ def plot_energy(series: Series, title: str | None = "Power and energy") -> Figur
     energy.plot(time, _cumulative(time, shaft) / 1e3, lw=1.2, ls="--", label="shaft")
     energy.set_ylabel("energy since t = 0 (kJ)")
     energy.legend(loc="best", fontsize="x-small")
-    figure.align_ylabels([power, energy])
-    figure.tight_layout()
+    fit_panels(figure, [power, energy])
     return figure
 
 
@@ -332,6 +330,5 @@ def plot_hydraulics(series: Series, relief_pressure: float | None = None,
     axes[2].plot(time, np.asarray(series["actuator_force"]) / 1e3, lw=1.3)
     axes[2].set_ylabel("cylinder force (kN)")
     axes[2].set_xlabel("time (s)")
-    figure.align_ylabels(axes)
-    figure.tight_layout()
+    fit_panels(figure, axes)
     return figure

@@ -102,6 +102,89 @@ def panels(count: int, title: str | None, height: float = 1.9,
     return figure, column
 
 
+_MARGIN = 0.06  # inches of white around the outermost text of a panel figure
+_POINT = 1 / 72  # inches
+
+
+def fit_panels(figure: Figure, axes: Sequence[Axes],
+               rect: tuple[float, float, float, float] = (0.0, 0.0, 1.0, 1.0)) -> None:
+    """Lay out the stacked panels of :func:`panels` around their text, y labels aligned.
+
+    What ``figure.align_ylabels(axes)`` and ``figure.tight_layout(rect=rect)`` give, in
+    about a third of their time: the margins come from the sizes of the texts around the
+    panels (the widest y tick label of any panel, the y labels, the x tick labels and x
+    label of the bottom panel, the titles and offset texts above each panel) measured
+    once at the figure's resolution, and the y labels are placed at one distance from
+    the axes rather than recomputed from every sibling's ticks each time the figure is
+    drawn. Call it once everything is drawn (the ticks follow the data limits).
+
+    Parameters
+    ----------
+    figure
+        The figure of :func:`panels`.
+    axes
+        Its panels, top to bottom, sharing the x axis.
+    rect
+        The part of the figure (fractions: left, bottom, right, top) the panels and
+        their labels fill, e.g. leaving room for a legend beside them.
+    """
+    renderer = figure.canvas.get_renderer()  # type: ignore[attr-defined]  # Agg canvas
+    dpi = figure.dpi
+    width, height = figure.get_size_inches()
+
+    def size(text) -> tuple[float, float]:  # inches; nothing for an empty or hidden text
+        if not text.get_visible() or not text.get_text():
+            return 0.0, 0.0
+        box = text.get_window_extent(renderer)
+        return box.width / dpi, box.height / dpi
+
+    def tick_space(tick_axis) -> float:  # tick length and the pad between it and its label
+        ticks = tick_axis.get_major_ticks()
+        return (ticks[0].get_tick_padding() + ticks[0].get_pad()) * _POINT if ticks else 0.0
+
+    def drawn(tick_axis) -> list:  # the tick labels inside the view (the others are not)
+        tick_axis.get_majorticklabels()  # brings the ticks up to date with the limits
+        low, high = sorted(tick_axis.get_view_interval())
+        slack = 1e-9 * max(abs(low), abs(high), 1e-300)
+        ticks = tick_axis.get_major_ticks(len(tick_axis.get_majorticklocs()))
+        return [tick.label1 for tick in ticks if low - slack <= tick.get_loc() <= high + slack]
+
+    tick_labels = max((size(label)[0] for axis in axes for label in drawn(axis.yaxis)),
+                      default=0.0)
+    y_labels = max((size(axis.yaxis.label)[0] for axis in axes), default=0.0)
+    label_pad = max(axis.yaxis.labelpad for axis in axes) * _POINT
+    reach = tick_space(axes[0].yaxis) + tick_labels + label_pad  # axes to y label
+    left = reach + y_labels + _MARGIN
+
+    bottom_axis = axes[-1]
+    x_ticks = max((size(label)[1] for label in drawn(bottom_axis.xaxis)), default=0.0)
+    bottom = tick_space(bottom_axis.xaxis) + x_ticks + \
+        bottom_axis.xaxis.labelpad * _POINT + size(bottom_axis.xaxis.label)[1] + _MARGIN
+
+    def above(axis) -> float:  # what stands above a panel: its title or its offset text
+        title = max(size(text)[1] for text in (axis.title, axis._left_title,  # loc=left
+                                                axis._right_title))
+        offset = size(axis.yaxis.get_offset_text())[1]
+        pad = axis.titleOffsetTrans.get_matrix()[1, 2] / dpi if title else 0.0
+        return max(title + pad, offset) + _MARGIN
+
+    suptitle = getattr(figure, "_suptitle", None)  # the figure's title (suptitle), if any
+    top = above(axes[0])
+    if suptitle is not None and suptitle.get_text():
+        top += (1.0 - suptitle.get_position()[1]) * height + size(suptitle)[1] + _MARGIN
+    gap = max((above(axis) + _MARGIN for axis in axes[1:]), default=0.0)
+
+    x0, y0, x1, y1 = rect
+    right = 0.3  # the last x tick label reaches half its width past the axes
+    inner = (y1 - y0) * height - bottom - top - gap * (len(axes) - 1)
+    panel = max(inner / len(axes), 0.1)
+    figure.subplots_adjust(left=x0 + left / width, right=x1 - right / width,
+                           bottom=y0 + bottom / height, top=y1 - top / height,
+                           hspace=gap / panel)
+    for axis in axes:  # aligned, and not recomputed from the siblings at every draw
+        axis.yaxis.set_label_coords(-reach / ((x1 - x0) * width - left - right), 0.5)
+
+
 def plot_readable(axis: Axes, time: np.ndarray, values: np.ndarray, **style) -> bool:
     """Plot ``values`` against ``time``, scaled to the move rather than a start-up spike.
 
@@ -190,7 +273,7 @@ def plot_height(series: Series, title: str | None = "Platform height") -> Figure
     figure, (axis,) = panels(1, title, height=3.0)
     _plot_height_on(axis, series)
     axis.legend(loc="best", fontsize="small")
-    figure.tight_layout()
+    fit_panels(figure, [axis])
     return figure
 
 
@@ -214,8 +297,7 @@ def plot_slider(series: Series, title: str | None = "Driving link (slider)") -> 
     for axis, (name, label) in zip(axes, SLIDER_PANELS, strict=True):
         plot_readable(axis, time, _column(series, name))
         axis.set_ylabel(label)
-    figure.align_ylabels(axes)
-    figure.tight_layout()
+    fit_panels(figure, axes)
     return figure
 
 
@@ -268,8 +350,7 @@ def plot_paper_figures(series: Series, title: str | None = None) -> Figure:
         axis.set_ylabel(label)
         axis.set_title(f"({'abcd'[index]}) {what}, as the paper's Fig. {first + index}",
                        fontsize="small", loc="left")
-    figure.align_ylabels(axes)
-    figure.tight_layout()
+    fit_panels(figure, axes)
     return figure
 
 
@@ -325,8 +406,7 @@ def plot_speed_limits(series: Series, *, speed_limit: float | None = None,
         acceleration.axhline(max_acceleration, **_REFERENCE)
         acceleration.axhline(-max_acceleration, **_REFERENCE)
     acceleration.set_ylabel("platform accel. (m/s²)")
-    figure.align_ylabels([speed, acceleration])
-    figure.tight_layout()
+    fit_panels(figure, [speed, acceleration])
     return figure
 
 
@@ -372,8 +452,7 @@ def plot_pin_forces(series: Series, title: str | None = "Pin forces") -> Figure 
     axes[2].set_ylabel("magnitude |F| (N)")
     for axis in axes:
         axis.axhline(0.0, color="0.6", lw=0.8)
-    figure.align_ylabels(axes)
-    figure.tight_layout(rect=(0.0, 0.0, 0.8, 1.0))
+    fit_panels(figure, axes, rect=(0.0, 0.0, 0.8, 1.0))
     figure.legend(handles=handles, title="joint", loc="center left",
                   bbox_to_anchor=(0.8, 0.5), fontsize="small", frameon=False,
                   ncols=1 if len(handles) <= 16 else 2)
@@ -472,8 +551,7 @@ def plot_comparison(runs: Mapping[str, Series],
     for axis, (_, label) in zip(axes[1:], SLIDER_PANELS, strict=True):
         axis.set_ylabel(label)
     axes[0].legend(handles=handles, loc="best", fontsize="small")
-    figure.align_ylabels(axes)
-    figure.tight_layout()
+    fit_panels(figure, axes)
     return figure
 
 
@@ -543,8 +621,7 @@ def plot_formulations(runs: Mapping[str, Series], *, window: float = 1.0,
     axes[2].set_ylabel(f"|F| {', '.join(joints)} (kN)" if joints else "pin force (kN)")
     for axis in axes:
         axis.legend(loc="best", fontsize="x-small")
-    figure.align_ylabels(axes)
-    figure.tight_layout()
+    fit_panels(figure, axes)
     return figure
 
 
@@ -690,6 +767,5 @@ def plot_link_loads(links: Mapping[str, Mapping]) -> Figure | None:
         axis.axvline(0.0, color="#bbb", lw=0.8, ls=":")
     axes[-1].set_xlabel("station along the link (m from its centre; cross pin at 0)")
     axes[0].legend(loc="best", fontsize="small", ncol=2)
-    figure.align_ylabels(axes)
-    figure.tight_layout()
+    fit_panels(figure, axes)
     return figure

@@ -37,7 +37,9 @@ def new_figure(width: float, height: float, **kwargs) -> Figure:
     width, height
         Size of the figure (inches).
     """
-    figure = Figure(figsize=(width, height), **kwargs)
+    # drawn at the resolution it is saved at: text laid out (tight_layout, fit_panels)
+    # is measured once and the measures are reused when the file is rendered
+    figure = Figure(figsize=(width, height), **{"dpi": DPI, **kwargs})
     FigureCanvasAgg(figure)
     return figure
 
