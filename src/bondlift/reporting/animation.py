@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any, cast
 
@@ -19,7 +19,7 @@ import numpy as np
 from matplotlib.animation import PillowWriter
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.patches import Rectangle
-from PIL import Image  # a matplotlib dependency
+from PIL import Image, ImageDraw, ImageFont  # a matplotlib dependency
 
 from bondlift.io.files import FILE_MODE
 from bondlift.reporting.plots import new_figure
@@ -130,6 +130,7 @@ def animate_lift(series: Series, stages: int, length: float, path: str | Path,
         os.close(descriptor)
         os.chmod(temporary, FILE_MODE)  # mkstemp makes it owner-only
         writer = _BlitPillowWriter(fps=fps)
+        writer.caption = figure.caption
         with writer.saving(figure.figure, temporary, dpi):
             figure.draw_background()
             for angle, index in zip(theta[indices], indices, strict=True):
@@ -148,10 +149,14 @@ class _BlitPillowWriter(PillowWriter):
     whole figure, and maps every frame onto the palette of the first one.
 
     Redrawing only the moving artists over a cached background, and one shared palette
-    instead of a per-frame adaptive one, make a 120-frame GIF several times faster.
+    instead of a per-frame adaptive one, make a 120-frame GIF several times faster. The
+    line of numbers above the mechanism is written on each frame by ``caption`` (Pillow
+    renders a line of text in a fraction of the time matplotlib takes, which was half
+    of all the GIF's time).
     """
 
     _palette: Image.Image | None = None
+    caption: Callable[[Image.Image], None] | None = None
 
     def grab_frame(self, **savefig_kwargs) -> None:
         if savefig_kwargs:
@@ -159,6 +164,8 @@ class _BlitPillowWriter(PillowWriter):
         canvas = cast(FigureCanvasAgg, self.fig.canvas)  # figures here have their own Agg
         pixels = np.asarray(canvas.buffer_rgba())[..., :3]
         frame = Image.fromarray(np.ascontiguousarray(pixels), "RGB")
+        if self.caption is not None:
+            self.caption(frame)
         if self._palette is None:
             self._palette = frame.quantize(colors=96, method=Image.Quantize.MEDIANCUT,
                                            dither=Image.Dither.NONE)
@@ -167,6 +174,22 @@ class _BlitPillowWriter(PillowWriter):
             self._frames.append(frame.quantize(  # type: ignore[attr-defined]  # from setup()
                 palette=self._palette,
                                                dither=Image.Dither.NONE))
+
+
+CAPTION_TOP = 0.065
+"""Top of the line of numbers above the mechanism, a fraction of the frame's height."""
+CAPTION_POINTS = 8.3  # matplotlib's "small" of its 10 pt default
+
+
+def _caption_font(dpi: int) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
+    # matplotlib's monospace font (DejaVu Sans Mono, shipped with it) at the frame's scale
+    from matplotlib import font_manager
+
+    path = font_manager.findfont(font_manager.FontProperties(family="monospace"))
+    try:
+        return ImageFont.truetype(path, size=max(round(CAPTION_POINTS * dpi / 72), 6))
+    except OSError:  # not a font Pillow reads: its own
+        return ImageFont.load_default()
 
 
 class _Frame:
@@ -218,8 +241,8 @@ class _Frame:
         self.top_pin = ax.plot([], [], **pin_style)[0]
         self.roller = ax.plot([], [], ls="none", marker="o", ms=9, mfc="0.4", mec=STEEL,
                               zorder=5)[0]
-        self.label = self.figure.text(0.5, 0.935, "", ha="center", va="top",
-                                      family="monospace", fontsize="small")
+        self.label = ""  # written on each frame by caption(), the numbers of the frame
+        self._font = _caption_font(dpi)
         self.block = block
 
         strip = self.figure.add_subplot(grid[1])
@@ -234,8 +257,7 @@ class _Frame:
         self.cursor = strip.axvline(time[0], color="tab:red", lw=1.2)
         self.marker = strip.plot([], [], "o", color="tab:red", ms=5)[0]
         self.moving = [*self.links_a, *self.links_b, self.slider, self.pins, self.cross,
-                       self.platform, self.top_pin, self.roller, self.label, self.cursor,
-                       self.marker]
+                       self.platform, self.top_pin, self.roller, self.cursor, self.marker]
         for artist in self.moving:
             artist.set_animated(True)  # left out of the background, drawn per frame
         self._background = None
@@ -245,6 +267,18 @@ class _Frame:
         canvas = cast(FigureCanvasAgg, self.figure.canvas)  # its own Agg (new_figure)
         canvas.draw()
         self._background = canvas.copy_from_bbox(self.figure.bbox)
+
+    def caption(self, frame: Image.Image) -> None:
+        """Write the numbers of the current frame centred above the mechanism.
+
+        Parameters
+        ----------
+        frame
+            The frame as drawn (RGB), written on in place.
+        """
+        width, height = frame.size
+        ImageDraw.Draw(frame).text((width / 2, CAPTION_TOP * height), self.label,
+                                   fill=(0, 0, 0), font=self._font, anchor="mt")
 
     def update(self, theta: float, index: int) -> None:
         points = mechanism_segments(theta, self.stages, self.length)
@@ -261,8 +295,8 @@ class _Frame:
         self.top_pin.set_data([0.0], [top])
         self.roller.set_data([s], [top])
         t, height = self.time[index], self.height[index]
-        self.label.set_text(f"t = {t:.3f} s   H = {height:.4f} m   s = {s:.4f} m   "
-                            f"θ = {np.degrees(theta):.2f}°")
+        self.label = (f"t = {t:.3f} s   H = {height:.4f} m   s = {s:.4f} m   "
+                      f"θ = {np.degrees(theta):.2f}°")
         self.cursor.set_xdata([t, t])
         self.marker.set_data([t], [height])
         if self._background is None:

@@ -217,6 +217,22 @@ def test_animation_has_one_frame_per_sample(tmp_path, samples, max_frames):
     assert path.stat().st_mode & 0o777 == FILE_MODE  # as open() gives, not mkstemp's 0600
 
 
+def test_every_frame_carries_its_numbers_above_the_mechanism(tmp_path):
+    path = animate_lift(synthetic_series(samples=3), STAGES, LENGTH, tmp_path / "lift.gif")
+    with PIL.open(path) as image:
+        bands = []
+        for index in range(image.n_frames):
+            image.seek(index)
+            frame = np.asarray(image.convert("L"), dtype=float)
+            height, width = frame.shape
+            top = round(0.065 * height)
+            band = frame[top:top + round(0.03 * height), width // 4: 3 * width // 4]
+            assert band.min() < 80, index  # dark text on the white band
+            bands.append(band)
+    # the numbers change from frame to frame (time, height, slider, angle)
+    assert not np.array_equal(bands[0], bands[-1])
+
+
 def test_animation_failure_leaves_no_file(tmp_path):
     series = synthetic_series(samples=20)
     series["link_angle"] = series["link_angle"][:-1]
