@@ -13,9 +13,13 @@ evaluated exactly from the compiled model (``y' = g_t + g_x F(t, x)``; see
 :meth:`~bondlift.numerics.compiled.CompiledModel.monitor_function`), so each interval
 carries a quintic Hermite interpolant. The midpoint of the cubic Hermite interpolant
 (from ``y`` and ``y'`` only) minus the quintic's estimates the cubic's error; where it
-exceeds ``rtol`` times the quantity's magnitude, the interval is split: the state at
-its midpoint is integrated from the interval's left end by the model's own integrator
-(CVODES, at the run's tolerances), and the check repeats on both halves. The quintic,
+exceeds ``rtol`` times the quantity's magnitude, the interval is split and the check
+repeats on the pieces: at the output point in its middle while it spans several; between
+two neighbouring output points, in quarters, whose states are integrated from the
+interval's left end by the model's own integrator (CVODES, at the run's tolerances). That
+integration keeps the states at 16 to 256 equally spaced points (as many as the error
+asks for; its outputs between the solver's steps are interpolated, nearly free), so the
+deeper levels take their quarter points from them instead of integrating again. The quintic,
 more accurate than the estimate, then gives values anywhere: extremes from 32
 sub-samples per interval refined by a parabola, integrals by 5-point Gauss-Legendre
 (exact for the quintic). Switching times of the inputs (``step()`` of time, profile
@@ -40,6 +44,7 @@ MAX_NODES = 100_000  # nodes at most, whatever the tolerance asks
 SUBSAMPLES = 32  # samples of the interpolant per interval, for extremes
 QUARTERS = (0.25, 0.5, 0.75)  # where an interval between output points is split
 MAX_RUN = 64  # neighbouring intervals integrated in one call at the most
+FINE = 256  # known states per interval integrated between neighbouring known states
 STRIDE = 4  # the first nodes: every STRIDE-th output point (the others join where needed)
 
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(5)
@@ -399,13 +404,14 @@ def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
             out[i] = np.array(result["xf"]).T
         return out
 
-    def quartered(time: np.ndarray, states: np.ndarray, between: np.ndarray,
-                  widths: np.ndarray) -> np.ndarray:
-        """The states at the quarter points of the intervals ``between`` (shape (n, 3,
-        states)): a run of neighbouring intervals of one width is integrated in one call
-        from its left end (no solver restart at each interval, a tenfold saving in a
-        start-up transient); a lone interval in one call of its own."""
-        out = np.empty((len(between), len(QUARTERS), states.shape[1]))
+    def subdivided(time: np.ndarray, states: np.ndarray, between: np.ndarray,
+                   widths: np.ndarray, parts: int) -> np.ndarray:
+        """The states at the ``parts - 1`` equally spaced inner points of the intervals
+        ``between`` (shape (n, parts - 1, states)): a run of neighbouring intervals of one
+        width is integrated in one call from its left end (no solver restart at each
+        interval, a tenfold saving in a start-up transient); a lone interval in one call
+        of its own."""
+        out = np.empty((len(between), parts - 1, states.shape[1]))
         start = 0
         while start < len(between):
             stop = start + 1
@@ -416,15 +422,15 @@ def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
             count = stop - start
             if count == 1:
                 out[start] = advance(time[between[start:stop]], states[between[start:stop]],
-                                     widths[start:stop])[0]
+                                     widths[start:stop],
+                                     tuple((k + 1) / parts for k in range(parts - 1)))[0]
             else:
-                steps = len(QUARTERS) + 1
-                fractions = tuple((k + 1) / (steps * count) for k in range(steps * count - 1))
+                fractions = tuple((k + 1) / (parts * count) for k in range(parts * count - 1))
                 run = advance(time[between[start:start + 1]], states[between[start:start + 1]],
                               np.array([widths[start] * count]), fractions)[0]
-                # every steps-th row is a (known) node between two intervals: skipped
-                padded = np.vstack([run, run[-1:]]).reshape(count, steps, -1)
-                out[start:stop] = padded[:, :steps - 1]
+                # every parts-th row is a (known) node between two intervals: skipped
+                padded = np.vstack([run, run[-1:]]).reshape(count, parts, -1)
+                out[start:stop] = padded[:, :parts - 1]
             start = stop
         return out
 
@@ -432,6 +438,7 @@ def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
     # point at its middle while it spans several (its state is known), and integrates its
     # midpoint once it lies between two neighbouring output points
     grid, grid_states = time, states
+    fine_known = np.zeros(len(grid), bool)  # known states integrated between output points
     index = np.unique(np.append(np.arange(0, len(grid), STRIDE), len(grid) - 1))
     time, states = grid[index], grid_states[index]
     # switching times of the inputs become nodes, reached from the output point before
@@ -467,29 +474,73 @@ def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
         cubic = mean + h * slope / 8
         quintic = mean + 5 * h * slope / 32 + h * h * (c[rows] + c_left[rows + 1]) / 64
         scale = np.maximum(np.max(np.abs(y), axis=0), floor)
-        coarse = np.any(np.abs(cubic - quintic) > rtol * scale, axis=1) \
-            & (h[:, 0] > minimum_width)
+        error = np.abs(cubic - quintic)
+        coarse = np.any(error > rtol * scale, axis=1) & (h[:, 0] > minimum_width)
         flagged = rows[coarse]
         if not len(flagged) or len(time) + len(flagged) > MAX_NODES:
             break
         first, last = index[flagged], index[flagged + 1]
+        fine = (first >= 0) & (last == first + 1)
+        if np.any(fine):
+            # between two neighbouring known states: integrated through once and its
+            # states at equally spaced points kept (the solver's steps are those of the
+            # motion; its outputs between them interpolated, nearly free), so that the
+            # deeper levels take their quarter points from them instead of integrating
+            # again from the left end at every level
+            ends = flagged[fine]
+            # the cubic's error falls 16-fold a halving: two halvings more than its error
+            # asks for, a power of four (quartered down to neighbours again) from 16 up
+            # to FINE points; one count for a run of neighbours
+            excess = np.max(error[coarse][fine] / (rtol * scale), axis=1)
+            halvings = np.ceil(np.log(np.maximum(excess, 1.0)) / np.log(16.0)) + 2
+            parts = np.minimum(4 ** np.clip(np.ceil(halvings / 2), 2, None).astype(int), FINE)
+            spans = time[ends + 1] - time[ends]
+            starts = np.nonzero(np.concatenate([[True], (np.diff(ends) != 1) | (
+                np.abs(np.diff(spans)) > 1e-9 * spans[:-1])]))[0]
+            parts = np.repeat(np.maximum.reduceat(parts, starts),
+                              np.diff(np.append(starts, len(ends))))
+            fine_times, fine_states = [grid], [grid_states]
+            for pieces in np.unique(parts):
+                chosen = ends[parts == pieces]
+                widths = time[chosen + 1] - time[chosen]
+                fine_times.append((time[chosen, None]
+                                   + widths[:, None] * (np.arange(1, pieces) / pieces)).ravel())
+                fine_states.append(subdivided(time, states, chosen, widths, int(pieces))
+                                   .reshape(-1, states.shape[1]))
+            flags = [fine_known, np.ones(len(np.concatenate(fine_times[1:])), bool)]
+            order = np.argsort(np.concatenate(fine_times), kind="stable")
+            grid = np.concatenate(fine_times)[order]
+            grid_states = np.vstack(fine_states)[order]
+            fine_known = np.concatenate(flags)[order]
+            known = index >= 0
+            index[known] = np.searchsorted(grid, time[known])
+            first, last = index[flagged], index[flagged + 1]
         on_grid = (first >= 0) & (last > first + 1)
-        spanning, between = flagged[on_grid], flagged[~on_grid]
-        # an interval spanning output points is halved at the middle one; one between two
-        # neighbouring points is quartered by one integration from its left end
-        middle_index = (first[on_grid] + last[on_grid]) // 2
+        finely = on_grid & fine_known[np.where(on_grid, first + 1, 0)] \
+            & ((last - first) % 4 == 0)
+        halved, quartered = on_grid & ~finely, finely
+        integrated = ~on_grid
+        # an interval spanning output points is halved at the middle one; one inside an
+        # integrated stretch is quartered at its known points; one with an end that is
+        # neither (a switching time) is quartered by one integration from its left end
+        known_index = np.concatenate([
+            (first[halved] + last[halved]) // 2,
+            (first[quartered, None] + (last[quartered, None] - first[quartered, None])
+             * np.arange(1, 4) // 4).ravel()])
+        between = flagged[integrated]
         quarters = np.asarray(QUARTERS)
         widths = time[between + 1] - time[between]
-        added_times = np.concatenate([grid[middle_index],
+        added_times = np.concatenate([grid[known_index],
                                       (time[between, None] + widths[:, None] * quarters).ravel()])
-        added_states = np.vstack([grid_states[middle_index],
-                                  quartered(time, states, between, widths).reshape(
-                                      -1, states.shape[1])])
-        position = np.concatenate([spanning + 1, np.repeat(between + 1, len(quarters))])
+        added_states = np.vstack([grid_states[known_index],
+                                  subdivided(time, states, between, widths,
+                                             len(QUARTERS) + 1).reshape(-1, states.shape[1])])
+        position = np.concatenate([flagged[halved] + 1, np.repeat(flagged[quartered] + 1, 3),
+                                   np.repeat(between + 1, len(quarters))])
         order = np.argsort(position, kind="stable")
         position, added_times, added_states = position[order], added_times[order], \
             added_states[order]
-        added_index = np.concatenate([middle_index,
+        added_index = np.concatenate([known_index,
                                       np.full(len(between) * len(quarters), -1)])[order]
         added = evaluate(added_times, added_states)
         time = np.insert(time, position, added_times)
