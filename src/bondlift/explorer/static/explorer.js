@@ -521,10 +521,12 @@ function drawMechanism() {
     const [[x0, z0], [x1, z1]] = m.actuator;
     parts.push(`<line x1="${X(x0[k])}" y1="${Y(z0[k])}" x2="${X(x1[k])}" y2="${Y(z1[k])}" stroke="#7c3aed" stroke-width="7" stroke-linecap="round" opacity="0.85"/>`);
   }
-  parts.push(`<text x="${X(1.05 * L)}" y="${Y(top) - 12}" font-size="12" fill="#1d2433" text-anchor="end">H = ${fmt(s.platform_height[k], 4)} m</text>`);
+  // above the load (beside it, a lift of many stages drawn small ran the text over the box)
+  parts.push(`<text x="${X(load)}" y="${Math.max(12, Y(top) - 39)}" font-size="12" fill="#1d2433" text-anchor="middle">H = ${fmt(s.platform_height[k], 4)} m</text>`);
   $("mechanism").innerHTML = parts.join("");
   $("anim-time").textContent = `t = ${fmt(s.time[k], 3)} s`;
-  $("scrub").value = Math.round(1000 * k / Math.max(1, s.time.length - 1));
+  const end = s.time[s.time.length - 1] || 1;   // the scrub bar is of time (rows are uneven)
+  $("scrub").value = Math.round(1000 * s.time[k] / end);
 }
 
 function markTime() {
@@ -610,7 +612,10 @@ $("download").addEventListener("click", download);
 $("play").addEventListener("click", play);
 $("scrub").addEventListener("input", () => {
   if (!state.last) return;
-  state.frame = Math.round(Number($("scrub").value) / 1000 * (state.last.series.time.length - 1));
+  const times = state.last.series.time, at = Number($("scrub").value) / 1000 * times[times.length - 1];
+  let k = 0;
+  while (k < times.length - 1 && times[k + 1] <= at) k++;
+  state.frame = k;
   drawMechanism();
   markTime();
 });
