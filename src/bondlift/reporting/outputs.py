@@ -249,8 +249,14 @@ def _animation(series: Series, spec: LiftSpec, path: Path) -> Path:
 
 
 def _import_plotting() -> None:
-    # by the first worker, before it forks the others: each starts with them loaded
+    # by the first worker, before it forks the others: each starts with them loaded, and
+    # with the fonts read (a first text drawn)
     from bondlift.reporting import animation, diagram, drive_plots, lift_plots  # noqa: F401
+    from bondlift.reporting.plots import new_figure, render_figure
+
+    figure = new_figure(1.0, 0.5)
+    figure.text(0.5, 0.5, "0.1 m/s²")
+    render_figure(figure, ("png",))
 
 
 def _run_data(run: LiftRun) -> tuple[dict, dict, Mapping]:
