@@ -383,12 +383,10 @@ class CompiledModel:
             rates = ca.jacobian(values, self.t) + ca.jtimes(values, self.x, self.rhs_expression)
             curvatures = ca.jacobian(rates, self.t) + ca.jtimes(rates, self.x,
                                                                  self.rhs_expression)
-            # the derivatives repeat many subexpressions (those of the constraint forces):
-            # merged once (2-stage exact lift, drive and pins: 46k -> 36k instructions,
-            # the same operations, the same numbers)
+            # (ca.cse would merge the derivatives' repeated subexpressions, 46k -> 36k
+            # instructions for the 2-stage exact lift's drive and pins, ~8 % per point, but
+            # costs 0.6 s in every process, 3 s for six stages: not worth it)
             stacked: Symbolic = ca.vertcat(values, rates, curvatures)
-            if isinstance(stacked, ca.SX):
-                stacked = ca.cse(stacked)
             inputs = [self.t, self.x, self.p]
             function = None
             if self.native is not None:
