@@ -514,7 +514,7 @@ def plot_pin_force_envelope(series: Series, peaks: Mapping[str, Mapping] | None 
     axis.legend(loc="lower right", fontsize="x-small")
     if title:
         axis.set_title(title)
-    figure.tight_layout()
+    fit_panels(figure, [axis])
     return figure
 
 
