@@ -113,12 +113,12 @@ def extreme_rows(series: Mapping[str, np.ndarray], max_points: int) -> tuple[np.
                                          (starts[:, None] + low).ravel(), [count - 1]]))
         rows = rows[rows < count]
         if len(rows) <= max_points or width >= count:
-            return rows, width
+            return rows, width  # more rows than asked only if max_points < 2 columns + 2
         width = max(width + 1, math.ceil(width * len(rows) / max_points))
 
 
 def thinned(series: Mapping[str, np.ndarray], max_points: int | None,
-            extremes: bool = False) -> tuple[dict, int]:
+            extremes: bool = False) -> tuple[dict, int, bool]:
     """Rows of ``series`` (first and last kept) so at most ``max_points`` remain.
 
     Every k-th row, or with ``extremes`` the rows of :func:`extreme_rows`. The rows
@@ -137,14 +137,19 @@ def thinned(series: Mapping[str, np.ndarray], max_points: int | None,
     Returns
     -------
     tuple
-        ``({column: list}, k)``: k is the stride (rows), or with ``extremes`` the
-        stretch length (rows).
+        ``({column: list}, k, by_extremes)``: k is the stride (rows), or where the rows
+        are those of :func:`extreme_rows` (``by_extremes``) the stretch length (rows).
+        Every k-th row is sent where the extremes would be more than ``max_points``
+        rows (``max_points`` under two per column).
     """
     count = len(next(iter(series.values()))) if series else 0
     stride = 1
+    by_extremes = False
     if extremes and max_points is not None and count > max_points:
         rows, stride = extreme_rows(series, max_points)
-    else:
+        by_extremes = len(rows) <= max_points
+    if not by_extremes:
+        stride = 1
         if max_points is not None and count > max_points:
             stride = math.ceil((count - 1) / (max_points - 1))
         rows = np.arange(0, count, stride)
@@ -158,7 +163,7 @@ def thinned(series: Mapping[str, np.ndarray], max_points: int | None,
             lists[name] = picked.tolist()
         else:
             lists[name] = [v if math.isfinite(v) else None for v in picked.tolist()]
-    return lists, stride
+    return lists, stride, by_extremes
 
 
 def mechanism(spec: LiftSpec, series: Mapping[str, list]) -> dict[str, Any]:
@@ -407,13 +412,13 @@ class ExplorerSession:
         extremes
             Rows of :func:`extreme_rows` rather than every k-th.
         """
-        series, stride = thinned(answer["series"], max_points, extremes)
+        series, stride, by_extremes = thinned(answer["series"], max_points, extremes)
         total = len(next(iter(answer["series"].values()))) if answer["series"] else 0
         summary = answer["summary"]
         return {"lift": spec.name, "series": series, "summary": summary,
                 "warnings": list(summary.get("warnings", [])), "columns": answer["columns"],
                 "rows": {"total": total, "sent": len(series.get("time", [])),
-                         "stride": stride, "extremes": extremes and stride > 1},
+                         "stride": stride, "extremes": by_extremes},
                 "mechanism": mechanism(spec, series), "limits": motor_limits(spec),
                 "seconds": time.perf_counter() - started}
 

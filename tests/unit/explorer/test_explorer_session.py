@@ -107,13 +107,13 @@ def test_lift_file_reads_back_to_the_design(paper):
 def test_thinning_keeps_rows_unchanged_first_and_last_included():
     series = {"time": np.linspace(0, 30, 3001), "motor_torque": np.full(3001, np.nan)}
     series["motor_torque"][::2] = 1.5
-    lists, stride = thinned(series, 600)
+    lists, stride, _ = thinned(series, 600)
     assert stride == 6 and len(lists["time"]) <= 600
     assert lists["time"][0] == 0.0 and lists["time"][-1] == 30.0
     rows = [round(t * 100) for t in lists["time"]]
     assert rows == list(range(0, 3001, 6))  # 3000 is a multiple of 6: no extra last row
     assert lists["motor_torque"][0] == 1.5 and lists["motor_torque"][-1] == 1.5
-    full, stride = thinned(series, None)
+    full, stride, _ = thinned(series, None)
     assert stride == 1 and full["time"] == series["time"].tolist()
     assert full["motor_torque"][1] is None  # NaN (an empty CSV cell) as null
 
@@ -125,10 +125,10 @@ def test_extreme_rows_keep_a_spike_that_every_kth_row_misses():
     series["current"][1237] = 9.0    # one-row spikes, off every stride's grid
     series["current"][2222] = -4.0
     series["torque"][100:200] = np.linspace(1.0, 2.0, 100)   # NaN elsewhere (no motor)
-    every, stride = thinned(series, 300)
-    assert 9.0 not in every["current"] and stride == 11
-    lists, width = thinned(series, 300, extremes=True)
-    assert len(lists["time"]) <= 300 and width > 1
+    every, stride, by_extremes = thinned(series, 300)
+    assert 9.0 not in every["current"] and stride == 11 and not by_extremes
+    lists, width, by_extremes = thinned(series, 300, extremes=True)
+    assert len(lists["time"]) <= 300 and width > 1 and by_extremes
     assert 9.0 in lists["current"] and -4.0 in lists["current"]
     assert 2.0 in lists["torque"] and 1.0 in lists["torque"]
     assert lists["time"][0] == 0.0 and lists["time"][-1] == 30.0
@@ -139,6 +139,9 @@ def test_extreme_rows_keep_a_spike_that_every_kth_row_misses():
         assert lists[name] == expected
     # the first row of every stretch of 'width' rows is kept
     assert set(range(0, count, width)) <= set(rows)
+    # two columns' extremes cannot fit in 4 rows: every k-th row instead
+    few, stride, by_extremes = thinned(series, 4, extremes=True)
+    assert not by_extremes and len(few["time"]) <= 4 and stride == 1000
     short = {"time": np.linspace(0, 1, 50)}
     assert thinned(short, 300, extremes=True)[0]["time"] == short["time"].tolist()
 
