@@ -13,6 +13,7 @@ of every tool is ``max |H(t) - H_ref(t)|`` (m) against the reduced model at rtol
 
 from __future__ import annotations
 
+import statistics
 import time
 from dataclasses import replace
 
@@ -47,7 +48,14 @@ def bondlift_tool(formulation: str, repeats: int, reference: np.ndarray, jit: bo
     atol = rtol * 1e-2
     run(prepared, rtol=rtol, atol=atol)  # the first run compiles the output functions
     compile_s = time.perf_counter() - started
-    wall, lift_run = median_time(lambda: run(prepared, rtol=rtol, atol=atol), repeats)
+    solves: list[float] = []
+
+    def once():
+        lift_run = run(prepared, rtol=rtol, atol=atol)
+        solves.append(lift_run.summary["solver"]["wall_time"])
+        return lift_run
+
+    wall, lift_run = median_time(once, repeats)
     error = float(np.abs(lift_run.series["platform_height"] - reference).max())
     duration = prepared.spec.scenario.duration
     code = "native" if prepared.model.native is not None else "virtual machine"
@@ -55,7 +63,12 @@ def bondlift_tool(formulation: str, repeats: int, reference: np.ndarray, jit: bo
                        compile_s, error,
                        {"states": len(prepared.model.state_names),
                         "steps": lift_run.summary["solver"]["steps"],
-                        "real_time_factor": duration / wall})
+                        "real_time_factor": duration / wall,
+                        # the run's own split: the solve, and the rest (the dense solution,
+                        # structure and summary from it, the series)
+                        "solve_s": statistics.median(solves),
+                        "post_processing_s": wall - statistics.median(solves),
+                        "dense_nodes": lift_run.summary["solver"].get("dense_nodes")})
 
 
 def scipy_tool(method: str, rtol: float, repeats: int, reference: np.ndarray) -> Measurement:

@@ -381,6 +381,10 @@ def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
 
     def evaluate(times: np.ndarray, x: np.ndarray) -> np.ndarray:
         n, size = len(times), _padded(len(times))
+        if size - n > 8:  # in power-of-two pieces rather than padding (a point: ~10 us)
+            head = 1 << (n.bit_length() - 1)
+            return np.concatenate([evaluate(times[:head], x[:head]),
+                                   evaluate(times[head:], x[head:])])
         if size > n:  # repeat the last point up to the mapped size
             times = np.concatenate([times, np.repeat(times[-1:], size - n)])
             x = np.vstack([x, np.repeat(x[-1:], size - n, axis=0)])
