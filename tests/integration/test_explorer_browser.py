@@ -153,6 +153,29 @@ def test_a_drag_step_redraws_the_lines_in_view_within_their_axes(page):
     assert page.errors == []
 
 
+def test_a_quick_drag_ends_on_the_last_design_drawn(page):
+    requests = page.evaluate("window.explorer.stats.requests")
+    drawn = page.evaluate("window.explorer.stats.drawn")
+    # ten steps of a drag at once: the runs do not queue, the last design is drawn
+    page.evaluate("() => { const s = document.querySelector("
+                  "'.control[data-key=\"link.length\"] input[type=range]'); "
+                  "for (let p = 400; p <= 490; p += 10) { s.value = p; "
+                  "s.dispatchEvent(new Event('input')); } }")
+    # every answer drawn (the last one included), none waiting or running
+    page.wait_for_function(f"!window.explorer.inFlight && !window.explorer.pending && "
+                           f"window.explorer.stats.drawn - {drawn} === "
+                           f"window.explorer.stats.requests - {requests}", timeout=60_000)
+    assert page.locator('.control[data-key="link.length"] input[type=text]'
+                        ).input_value() == "4.94 m"
+    assert page.evaluate("window.explorer.stats.requests") - requests <= 3
+    length = 2 + 0.49 * 6
+    plot = page.evaluate("[document.getElementById('plot-slider').data[0].y.slice(-1)[0], "
+                         "document.getElementById('plot-height').data[0].y.slice(-1)[0]]")
+    theta = math.asin(plot[1] / (2 * length))
+    assert plot[0] == pytest.approx(length * math.cos(theta), rel=1e-6)
+    assert page.errors == []
+
+
 def test_a_bad_value_shows_its_message_and_the_next_good_one_runs(page):
     text = page.locator('.control[data-key="link.mass"] input[type=text]')
     errors = page.evaluate("window.explorer.stats.errors")

@@ -151,6 +151,9 @@ async function simulate() {
   }
   clearTimeout(slow);
   const answered = performance.now();
+  // the design changed meanwhile runs while this answer is drawn (the worker would idle)
+  state.inFlight = false;
+  if (state.pending) simulate();
   if (response.ok) {
     // the mechanism stays at the instant it showed (the rows sent differ between runs)
     const at = state.last ? state.last.series.time[state.frame] : 0, times = body.series.time;
@@ -160,11 +163,13 @@ async function simulate() {
     state.last = body;
     if (complete) state.columns = Object.keys(body.series);
     showError(null);
-    await draw(body, complete);   // every plot drawn (a drag step's lines in the next frame)
+    // every plot drawn (a drag step's lines in the next frame); a newer answer's lines
+    // drawn first interrupt them (Plotly rejects the older animation): drawn all the same
+    await draw(body, complete).catch(() => null);
     const elapsed = performance.now() - started;
     state.stats.drawn += 1; state.stats.lastMs = elapsed; state.stats.serverMs = body.seconds * 1000;
     state.stats.fetchMs = answered - started; state.stats.drawMs = performance.now() - answered;
-    setStatus("ok", `simulated and drawn in ${elapsed.toFixed(0)} ms ` +
+    if (!state.inFlight) setStatus("ok", `simulated and drawn in ${elapsed.toFixed(0)} ms ` +
       `(server ${(body.seconds * 1000).toFixed(0)} ms; ${body.rows.sent} of ${body.rows.total} rows drawn)`);
   } else {
     state.stats.errors += 1;
@@ -173,8 +178,6 @@ async function simulate() {
       response.status === 422 ? "the run failed" : "not simulated";
     setStatus("error", `${kind}; the plots show the last design that ran`);
   }
-  state.inFlight = false;
-  if (state.pending) simulate();
 }
 
 
