@@ -44,7 +44,7 @@ MAX_NODES = 100_000  # nodes at most, whatever the tolerance asks
 SUBSAMPLES = 32  # samples of the interpolant per interval, for extremes
 QUARTERS = (0.25, 0.5, 0.75)  # where an interval between output points is split
 MAX_RUN = 64  # neighbouring intervals integrated in one call at the most
-FINE = 256  # known states per interval integrated between neighbouring known states
+FINE_QUARTERINGS = 4  # an integrated interval keeps its states at 4^2 to 4^4 points
 STRIDE = 4  # the first nodes: every STRIDE-th output point (the others join where needed)
 
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(5)
@@ -494,10 +494,11 @@ def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
             ends = flagged[fine]
             # the cubic's error falls 16-fold a halving: two halvings more than its error
             # asks for, a power of four (quartered down to neighbours again) from 16 up
-            # to FINE points; one count for a run of neighbours
-            excess = np.max(error[coarse][fine] / (rtol * scale), axis=1)
+            # to 256 points; one count for a run of neighbours
+            excess = np.nan_to_num(np.max(error[coarse][fine] / (rtol * scale), axis=1),
+                                   nan=1.0, posinf=1e300)
             halvings = np.ceil(np.log(np.maximum(excess, 1.0)) / np.log(16.0)) + 2
-            parts = np.minimum(4 ** np.clip(np.ceil(halvings / 2), 2, None).astype(int), FINE)
+            parts = 4 ** np.clip(np.ceil(halvings / 2), 2, FINE_QUARTERINGS).astype(int)
             spans = time[ends + 1] - time[ends]
             starts = np.nonzero(np.concatenate([[True], (np.diff(ends) != 1) | (
                 np.abs(np.diff(spans)) > 1e-9 * spans[:-1])]))[0]

@@ -88,3 +88,15 @@ def test_spans_below_a_level_and_the_last_exit_from_a_band(run):
                                              (256, 256), (3001, 3001)])
 def test_mapped_sizes_are_powers_of_two_below_256_and_exact_above(count, size):
     assert _padded(count) == size
+
+
+def test_nodes_between_output_points_carry_the_integrated_state(run):
+    # the 0.3 s samples do not resolve the ringing: the refinement integrates between
+    # neighbouring output points and keeps states there; each is the motion's own
+    model, result, dense = run
+    inner = ~np.isin(dense.time, result.time) & ~np.isclose(dense.time, T0, atol=1e-12)
+    assert inner.sum() > 10
+    q = dense.states[inner, model.state_names.index("spring.q")]
+    np.testing.assert_allclose(q, displacement(dense.time[inner]), rtol=0, atol=1e-8)
+    np.testing.assert_allclose(dense.values[inner, dense.names.index("x")],
+                               displacement(dense.time[inner]), rtol=0, atol=1e-8)
