@@ -234,38 +234,46 @@ def link_internal_loads(length: float, mass: float, angle: np.ndarray | float,
     # integral of (v - u) (c0 + c1 v) dv over [start, u], term by term
     lever0 = -span**2 / 2
     lever1 = u**3 / 3 - u**3 / 2 - start**3 / 3 + u * start**2 / 2
-    along = np.outer(c0_e, span) + np.outer(c1_e, first)
-    across = np.outer(c0_n, span) + np.outer(c1_n, first)
-    moment = np.outer(c0_n, lever0) + np.outer(c1_n, lever1)
     # the whole link: distributed resultant at the centre (its moment about G vanishes
     # for the constant part and is c1_n L^3 / 12 for the linear part)
     total_e = c0_e * L
     total_n = c0_n * L
     total_moment = c1_n * L**3 / 12
+    # each load per time (columns) times its weight at each station (rows): the line
+    # load's two terms, then every pin on the A side of a station (and its lever arm)
+    along_loads, across_loads = [c0_e, c1_e], [c0_n, c1_n]
+    weights, levers = [span, first], [lever0, lever1]
     if len(point_loads):
-        # every pin at once: its force along e and n per time, times which stations it is
-        # on the A side of (and its lever arm there)
         a = np.array([float(position) for position, _, _ in point_loads])
         fx = np.stack([per_time(value) for _, value, _ in point_loads], axis=1)
         fy = np.stack([per_time(value) for _, _, value in point_loads], axis=1)
         f_e = fx * e[:, :1] + fy * e[:, 1:]
         f_n = fx * normal[:, :1] + fy * normal[:, 1:]
         on_a_side = ((a[:, None] <= u[None, :]) & (a[:, None] < half)).astype(float)
-        along += f_e @ on_a_side
-        across += f_n @ on_a_side
-        moment += f_n @ ((a[:, None] - u[None, :]) * on_a_side)
+        along_loads += list(f_e.T)
+        across_loads += list(f_n.T)
+        weights += list(on_a_side)
+        levers += list((a[:, None] - u[None, :]) * on_a_side)
         total_e, total_n = total_e + f_e.sum(axis=1), total_n + f_n.sum(axis=1)
         total_moment = total_moment + f_n @ a
+    weight = np.stack(weights)
+    across_matrix = np.stack(across_loads, axis=1)
+    axial = np.stack(along_loads, axis=1) @ -weight  # the other side's pull: tension
+    shear = across_matrix @ weight
+    bending = across_matrix @ -np.stack(levers)
     imbalance = np.sqrt(total_e**2 + total_n**2 + (total_moment / half) ** 2)
-    return InternalLoads(u, -along, across, -moment, imbalance)
+    return InternalLoads(u, axial, shear, bending, imbalance)
 
 
 def _extreme(values: np.ndarray, time: np.ndarray, height: np.ndarray,
              stations: np.ndarray | None = None) -> Extreme:
     magnitude = np.abs(values)
-    if not np.isfinite(magnitude).any():
-        return Extreme(float("nan"), float("nan"), float("nan"), float("nan"))
-    index = np.unravel_index(np.nanargmax(magnitude), magnitude.shape)
+    flat = int(np.argmax(magnitude))  # the first NaN or inf if there is one
+    if not np.isfinite(magnitude.flat[flat]):
+        if not np.isfinite(magnitude).any():
+            return Extreme(float("nan"), float("nan"), float("nan"), float("nan"))
+        flat = int(np.nanargmax(magnitude))
+    index = np.unravel_index(flat, magnitude.shape)
     row = index[0]
     position = float(stations[index[1]]) if stations is not None else None
     return Extreme(float(magnitude[index]), float(values[index]), float(time[row]),
