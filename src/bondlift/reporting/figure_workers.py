@@ -99,8 +99,10 @@ class FigureWorkers:
 
     # ------------------------------------------------------------------ this process
     def __enter__(self) -> FigureWorkers:
-        if self.count > 1:
+        if self.count > 1 and "fork" in multiprocessing.get_all_start_methods():
             self._fork()
+        else:
+            self.count = 1
         return self
 
     def _fork(self) -> None:
@@ -112,7 +114,7 @@ class FigureWorkers:
         try:
             pid = os.fork()
         except OSError:  # no process to be had: draw everything here
-            for reader, writer in feeds:
+            for reader, writer in [*feeds, (self._reports, report_writer)]:
                 reader.close()
                 writer.close()
             self.count = 1
