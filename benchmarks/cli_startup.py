@@ -1,7 +1,8 @@
 """Workload: whole ``bondlift`` commands as a user runs them, start to exit (issue 18).
 
 Rows: ``bondlift --help``, ``bondlift presets``, ``bondlift simulate --preset
-paper-2stage --no-animation`` and the same with the animation, each a fresh process
+paper-2stage --no-animation`` (figures as PNG), the same with ``--svg`` (every figure
+also as SVG) and with the animation, each a fresh process
 (``python -m bondlift``), with the native-code cache warm (one run of each first, not
 counted). The commands are run in turn, round after round, so that a change in the
 machine's load shows in every row alike; ``wall_s`` is the median wall time of the
@@ -41,6 +42,8 @@ def commands(folder: Path) -> dict[str, list[str]]:
         "bondlift presets": [*bondlift, "presets"],
         "bondlift simulate --no-animation": [*simulate, "--no-animation", "--out",
                                              str(folder / "still")],
+        "bondlift simulate --no-animation --svg": [*simulate, "--no-animation", "--svg",
+                                                   "--out", str(folder / "vector")],
         "bondlift simulate (with the animation)": [*simulate, "--out", str(folder / "gif")],
     }
 
