@@ -336,6 +336,14 @@ def _mapped(function: ca.Function, count: int) -> ca.Function:
     return over_points(function, count)
 
 
+@functools.lru_cache(maxsize=256)
+def _fractions(parts: int, count: int) -> tuple[float, ...]:
+    """The inner points of ``count`` neighbouring intervals cut in ``parts`` each, as
+    fractions of the whole, those between two intervals included (the integrator's
+    output times)."""
+    return tuple((k + 1) / (parts * count) for k in range(parts * count - 1))
+
+
 def _padded(count: int) -> int:
     """The mapped size used for ``count`` points: exact from 256 on (the output grid, the
     same run after run), else the next power of two (the refinements' few points)."""
@@ -427,9 +435,9 @@ def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
             if count == 1:
                 out[start] = advance(time[between[start:stop]], states[between[start:stop]],
                                      widths[start:stop],
-                                     tuple((k + 1) / parts for k in range(parts - 1)))[0]
+                                     _fractions(parts, 1))[0]
             else:
-                fractions = tuple((k + 1) / (parts * count) for k in range(parts * count - 1))
+                fractions = _fractions(parts, count)
                 run = advance(time[between[start:start + 1]], states[between[start:start + 1]],
                               np.array([widths[start] * count]), fractions)[0]
                 # every parts-th row is a (known) node between two intervals: skipped
