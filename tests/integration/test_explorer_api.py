@@ -204,10 +204,34 @@ def test_a_drag_run_leaves_out_only_the_structural_envelopes(client):
     quick_body, again_body = quick.json(), again.json()
     assert "structure" not in quick_body["summary"] and "structure" in again_body["summary"]
     assert quick_body["series"] == again_body["series"]
+    # the complete run refines the drive quantities together with the pin resultants, so
+    # its dense solution has more nodes: the same continuous-solution numbers to far
+    # inside the dense tolerance (1e-4 relative), the same texts and flags exactly
     solver = ("solver",)  # wall times differ
-    assert {k: v for k, v in quick_body["summary"].items() if k not in solver} == \
-        {k: v for k, v in again_body["summary"].items() if k not in (*solver, "structure")}
+    _assert_close({k: v for k, v in quick_body["summary"].items() if k not in solver},
+                  {k: v for k, v in again_body["summary"].items()
+                   if k not in (*solver, "structure")}, "summary")
     assert client.post("/api/simulate", json={"structure": "no"}).status_code == 400
+
+
+def _assert_close(quick, complete, where: str, rel: float = 1e-7) -> None:
+    """The same structure, texts and flags; numbers within ``rel`` of each other, the times
+    of extremes within a microsecond."""
+    if isinstance(complete, dict):
+        assert isinstance(quick, dict) and quick.keys() == complete.keys(), where
+        for key in complete:
+            _assert_close(quick[key], complete[key], f"{where}.{key}", rel)
+    elif isinstance(complete, list):
+        assert isinstance(quick, list) and len(quick) == len(complete), where
+        for i, (a, b) in enumerate(zip(quick, complete, strict=True)):
+            _assert_close(a, b, f"{where}[{i}]", rel)
+    elif isinstance(complete, float) and "time" in where.rsplit(".", 1)[-1]:
+        # the time of a flat extreme is ill-conditioned: a microsecond (the grid: 10 ms)
+        assert quick == pytest.approx(complete, abs=1e-6), where
+    elif isinstance(complete, float):
+        assert quick == pytest.approx(complete, rel=rel, abs=1e-12), where
+    else:
+        assert quick == complete, where
 
 
 def test_explore_command_refuses_bad_arguments_in_one_line(capsys):
