@@ -186,6 +186,12 @@ FORMATS = ("png", "svg")
 """The file formats figures can be written in; PNG alone by default (``--svg`` adds SVG,
 which takes a third as long again to write)."""
 
+DRAWING_ORDER = ("paper", "pin_forces", "motor", "hydraulics", "link_loads", "torque_speed",
+                 "pin_envelope", "speed_limits", "energy")
+"""The run's figures (after the animation) in the order the workers take them: longest
+first (0.1-0.2 s each), so that the two processors finish together (the report keeps
+the order of :data:`FIGURES`)."""
+
 ANIMATION_COLUMNS = ("time", "link_angle", "platform_height", "reference_height")
 """The columns of a run's series the animation draws."""
 
@@ -222,8 +228,10 @@ def start_figures(spec: LiftSpec, folder: str | Path, *, name: str = "",
     stem = f"{name}_" if name else ""
     early = {f"{stem}{role}": functools.partial(FIGURES[role][1], {}, spec, {})
              for role in LIFT_FIGURES}
-    late = ([f"{stem}animation"] if animation else []) + \
-        [f"{stem}{role}" for role in FIGURES if role not in LIFT_FIGURES]  # longest first
+    roles = sorted((role for role in FIGURES if role not in LIFT_FIGURES),
+                   key=lambda role: DRAWING_ORDER.index(role) if role in DRAWING_ORDER
+                   else len(DRAWING_ORDER))
+    late = ([f"{stem}animation"] if animation else []) + [f"{stem}{role}" for role in roles]
     return FigureWorkers(early, folder, late_names=late,
                          late=functools.partial(_run_drawings, spec, Path(folder), stem,
                                                 animation),

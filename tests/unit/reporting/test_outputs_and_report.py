@@ -74,6 +74,14 @@ def test_a_stale_png_in_the_folder_stays_out_of_the_report(spec, tmp_path):
     assert images == [path.read_bytes() for path in artifacts.figures.values()]
 
 
+def test_figures_are_listed_in_report_order_whatever_order_they_are_drawn_in(spec, tmp_path):
+    from bondlift.reporting.outputs import DRAWING_ORDER, LIFT_FIGURES
+
+    assert sorted(DRAWING_ORDER) == sorted(set(FIGURES) - set(LIFT_FIGURES))
+    artifacts = write_outputs(motion(spec), spec, tmp_path, animation=False)
+    assert list(artifacts.figures) == [role for role in FIGURES if role in artifacts.figures]
+
+
 def test_every_output_file_is_written_with_normal_permissions(spec, tmp_path):
     artifacts = write_outputs(motion(spec, samples=40), spec, tmp_path, name="up",
                               formats=("png", "svg"))
