@@ -84,8 +84,18 @@ def test_sizing_numbers_are_those_of_single_simulate_runs(sized, lift_file, tmp_
                      "--quiet", "--no-animation"]) == 0
         summary = json.loads((single / "summary.json").read_text())
         for column, key in names.items():
+            # a study keeps the summary only, so its dense solution refines the drive
+            # quantities alone; simulate's refines them with the pin resultants (more
+            # nodes): the same continuous-solution numbers inside a tenth of the dense
+            # tolerance (1e-4; the RMS torque differs most, 2.1e-6), a time to target
+            # within a microsecond
             expected = summary[key]
-            assert (row[column] == "" if expected is None else float(row[column]) == expected)
+            if expected is None:
+                assert row[column] == ""
+            elif column == "time_to_target":
+                assert float(row[column]) == pytest.approx(expected, abs=1e-6)
+            else:
+                assert float(row[column]) == pytest.approx(expected, rel=1e-5), column
 
 
 def test_peak_torque_is_at_least_the_static_holding_torque(sized):
