@@ -42,6 +42,9 @@ def register(commands: argparse._SubParsersAction) -> None:
     run.add_argument("--atol", type=float, help="absolute tolerance")
     run.add_argument("--out", type=Path, help="output folder (default: bondlift-out/NAME)")
     run.add_argument("--plot", action="store_true", help="also write timeseries.png/.svg")
+    run.add_argument("--svg", action="store_true",
+                     help="lift: also write every figure as SVG (vector) beside its PNG "
+                          "(takes a third longer)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(run=simulate_command)
 
@@ -165,6 +168,9 @@ def simulate_command(arguments: argparse.Namespace) -> int:
     if arguments.preset or (arguments.file is not None and is_lift_file(
             arguments.file)):
         return lift_commands.simulate_command(arguments)
+    if arguments.svg:
+        raise ModelError("applies to lift files and presets (a netlist's --plot writes "
+                         "timeseries.png and .svg)", "--svg")
     from bondlift.cli.progress import SimulationProgress
     from bondlift.core.equations import derive_equations
     from bondlift.numerics.compiled import StopEvent, compile_system

@@ -68,29 +68,6 @@ def register(commands: argparse._SubParsersAction) -> None:
     demo.add_argument("--out", type=Path, default=Path("bondlift-demo"), help="output folder")
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
     demo.set_defaults(run=demo_command)
-    _add_simulate_options(commands)
-
-
-def _add_simulate_options(commands: argparse._SubParsersAction) -> None:
-    # 'simulate' (registered by graph_commands, which runs netlists and hands lift files
-    # and presets to simulate_command here) gets the options of lift runs only here;
-    # on a netlist they are refused
-    simulate = commands.choices.get("simulate")
-    if simulate is None:
-        return
-    simulate.add_argument("--svg", action="store_true",
-                          help="lift: also write every figure as SVG (vector) beside its "
-                               "PNG (takes a third longer)")
-    netlist_or_lift = simulate.get_default("run")
-
-    def run(arguments: argparse.Namespace) -> int:
-        if arguments.svg and not (arguments.preset or (arguments.file is not None and
-                                                       is_lift_file(arguments.file))):
-            raise ModelError("applies to lift files and presets (a netlist's --plot "
-                             "writes timeseries.png and .svg)", "--svg")
-        return netlist_or_lift(arguments)
-
-    simulate.set_defaults(run=run)
 
 
 def _add_lift_source(parser: argparse.ArgumentParser) -> None:
@@ -112,7 +89,7 @@ def simulate_command(arguments: argparse.Namespace) -> int:
     spec, label = lift_source(arguments)
     spec = located(label, lambda: with_command_line(spec, arguments))
     out = output_folder(arguments.out or default_output(spec.name))
-    formats = ("png", "svg") if getattr(arguments, "svg", False) else ("png",)
+    formats = ("png", "svg") if arguments.svg else ("png",)
     with PhaseProgress(spec.name, spec.scenario.duration, arguments.quiet) as progress:
         lift_run, artifacts = run_and_write(spec, label, out, quiet=arguments.quiet,
                                             animation=not arguments.no_animation,
