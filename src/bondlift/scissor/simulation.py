@@ -580,7 +580,7 @@ def _lift_run(prepared: PreparedLift, result: Result,
                 structure = structural_summary(result, spec, dense=dense, columns=list(series),
                                                **tolerances)
                 summary["structure"] = structure.summary
-                resolved = _resolved_series(list(series), structure)
+                resolved = _resolved_series(series, structure)
     except SimulationError:
         if result.status == "complete":
             raise
@@ -592,13 +592,18 @@ def _lift_run(prepared: PreparedLift, result: Result,
     return LiftRun(series, summary, result, dense, resolved)
 
 
-def _resolved_series(columns: list[str], structure: StructuralLoads
+def _resolved_series(series: Mapping[str, np.ndarray], structure: StructuralLoads
                      ) -> dict[str, np.ndarray]:
-    """``columns`` at the nodes of the dense solution (output points and the times the
-    refinement added where the drive or the pin forces change fast) and the pin peaks:
-    evaluated there once by :func:`structural_summary`."""
+    """The output points' ``series`` with the dense solution's other nodes (the times the
+    refinement added where the drive or the pin forces change fast, and the pin peaks)
+    merged in, in time order: the columns there were evaluated once by
+    :func:`structural_summary`. Every output point is kept (the nodes start from every
+    few of them only), so a plot of it spans the whole run."""
+    time = np.concatenate([series["time"], structure.time])
+    time, first = np.unique(time, return_index=True)  # an output point's own row first
     blank = np.full(len(structure.time), np.nan)
-    return {c: structure.series.get(c, blank) for c in columns}
+    return {c: np.concatenate([values, structure.series.get(c, blank)])[first]
+            for c, values in series.items()}
 
 
 def move_context(spec: LiftSpec) -> MoveContext:

@@ -43,3 +43,26 @@ def test_one_refinement_serves_the_drive_and_the_pins_as_each_alone():
     resolved = lift_run.resolved
     assert resolved is not None and np.all(np.isin(dense.time, resolved["time"]))
     assert np.all(np.diff(resolved["time"]) > 0)
+
+
+def test_the_plotted_series_keeps_every_output_point_and_adds_the_dense_nodes():
+    # the dense solution starts from every few output points only: a plot of its nodes
+    # alone ended at the last of them (0.48 s of a 0.5 s window in the demo's figure)
+    spec = with_overrides(load_preset("paper-2stage"), {"scenario.duration": "0.5 s"})
+    lift_run = run(prepare(spec, jit=False))
+    plotted, series = lift_run.plotted, lift_run.series
+    assert plotted.keys() == series.keys()
+    assert np.all(np.diff(plotted["time"]) > 0)
+    assert plotted["time"][-1] == series["time"][-1] == 0.5
+    rows = np.searchsorted(plotted["time"], series["time"])
+    np.testing.assert_array_equal(plotted["time"][rows], series["time"])
+    for column, values in series.items():
+        np.testing.assert_array_equal(plotted[column][rows], values, err_msg=column)
+    added = np.setdiff1d(plotted["time"], series["time"])
+    assert len(added) > 0  # the start-up transient's nodes between output points
+    # between output points: the height at an added node lies between its neighbours'
+    # (the platform only rises in this move)
+    height = plotted["platform_height"]
+    inner = np.searchsorted(plotted["time"], added)
+    assert np.all(height[inner - 1] <= height[inner]) and \
+        np.all(height[inner] <= height[inner + 1])
