@@ -511,7 +511,9 @@ def plot_pin_force_envelope(series: Series, peaks: Mapping[str, Mapping] | None 
     axis.set_xlim(0.0, 1.55 * float(peaks_kn.max()) if peaks_kn.max() > 0 else 1.0)
     axis.set_xlabel("pin force, resultant (kN)")
     axis.grid(True, axis="x", alpha=0.3)
-    axis.legend(loc="lower right", fontsize="x-small")
+    # the legend in a band of its own above the bars: over them it hid a bar's label
+    axis.set_ylim(-0.6, len(rows) + 0.5)
+    axis.legend(loc="upper center", ncols=2, fontsize="x-small")
     if title:
         axis.set_title(title)
     fit_panels(figure, [axis])
