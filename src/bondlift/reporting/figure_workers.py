@@ -20,6 +20,7 @@ import contextlib
 import multiprocessing
 import os
 import pickle
+import signal
 import sys
 import threading
 from collections.abc import Callable, Mapping, Sequence
@@ -228,6 +229,9 @@ class FigureWorkers:
     def __exit__(self, kind: type[BaseException] | None, value: BaseException | None,
                  traceback: TracebackType | None) -> None:
         if self._pid is not None:  # not finished (a failed run): the workers write nothing
+            if kind is not None:  # nor make the error wait for an early figure's drawing
+                with contextlib.suppress(OSError):
+                    os.kill(self._pid, signal.SIGTERM)
             self._stop()
 
     # ------------------------------------------------------------------ the workers

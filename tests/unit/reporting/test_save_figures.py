@@ -130,3 +130,19 @@ def test_finish_reports_progress_of_every_figure(tmp_path):
         workers.submit(None)
         workers.finish(step=lambda done, total: steps.append((done, total)))
     assert steps[-1] == (4, 4) and [done for done, _ in steps] == [1, 2, 3, 4]
+
+
+def test_a_failed_run_stops_an_early_drawing_instead_of_waiting_for_it(tmp_path):
+    marker = tmp_path / "drawn-to-the-end"
+
+    def slow():  # an early figure still being drawn when the run fails
+        import time
+        time.sleep(20)
+        marker.write_text("the worker was left to finish")
+        return line_figure(1.0)
+
+    with pytest.raises(RuntimeError, match="the run failed"), \
+            FigureWorkers({"slow": slow}, tmp_path, late_names=["x"],
+                          late=lambda data: {}, processes=2):
+        raise RuntimeError("the run failed")
+    assert not marker.exists() and list(tmp_path.iterdir()) == []
