@@ -92,6 +92,18 @@ def is_quantity_text(text: str) -> bool:
     return bool(_QUANTITY_TEXT.match(text))
 
 
+def unit_of(text: str) -> str | None:
+    """The unit part of a quantity text (``"50 N/m"`` -> ``"N/m"``), ``None`` for others.
+
+    Parameters
+    ----------
+    text
+        The text of a value.
+    """
+    found = _QUANTITY_TEXT.match(text) if isinstance(text, str) else None
+    return text[found.end() - 1:].strip() if found else None
+
+
 def to_si(value: float | int | str, where: str, dimension: str | None = None) -> float:
     """Convert ``value`` to a float in SI base units.
 

@@ -137,6 +137,9 @@ class EquationSystem:
         Baumgarte rate (1/s) pulling constraint flows back to their targets.
     parameter_bounds
         Parameter name to ``(minimum, strict)``: values a parameter may take.
+    parameter_units
+        Parameter name to the unit it was declared in (``"N/m"``), for those declared
+        with units: a value given as quantity text must have that dimension.
     """
 
     name: str
@@ -152,6 +155,7 @@ class EquationSystem:
     constraints: tuple[Constraint, ...] = ()
     stabilization: float = 20.0
     parameter_bounds: dict[str, tuple[float, bool]] = field(default_factory=dict)
+    parameter_units: dict[str, str] = field(default_factory=dict)
 
     @property
     def state_names(self) -> list[str]:
@@ -264,7 +268,8 @@ class _Deriver:
                               tuple(ordered), tuple(self.rates), outputs, inputs, tuple(loops),
                               tuple(self.causal.derivative_storage), tuple(self.dependent),
                               tuple(self.constraints),
-                              parameter_bounds=dict(self.graph.bounds))
+                              parameter_bounds=dict(self.graph.bounds),
+                              parameter_units=dict(self.graph.units))
 
     # ------------------------------------------------------------ element laws
     def orientation(self, element: Element, index: int) -> int:

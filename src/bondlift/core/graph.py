@@ -32,7 +32,7 @@ from bondlift.core.elements import (
 )
 from bondlift.core.expressions import FUNCTIONS, RESERVED, TIME, names_in, parse_expression, symbol
 from bondlift.errors import ModelError, did_you_mean
-from bondlift.units import is_quantity_text, to_si
+from bondlift.units import is_quantity_text, to_si, unit_of
 
 # Dotted names are paths into component instances, as written by a flattened netlist.
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
@@ -105,6 +105,7 @@ class BondGraph:
     inputs: dict[str, sp.Expr | None] = field(default_factory=dict)
     instances: dict[str, Instance] = field(default_factory=dict)
     bounds: dict[str, tuple[float, bool]] = field(default_factory=dict)
+    units: dict[str, str] = field(default_factory=dict)
 
     # ------------------------------------------------------------------ building
     def _check_new(self, name: str, what: str) -> None:
@@ -131,6 +132,9 @@ class BondGraph:
         where = f"parameter {name!r}"
         self._check_new(name, where)
         self.parameters[name] = to_si(value, where)
+        unit = unit_of(value) if isinstance(value, str) else None
+        if unit is not None:  # declared with units: a value given later must have them too
+            self.units[name] = unit
         if minimum is not None:
             self.bounds[name] = (float(minimum), strict)
             check_bound(self.parameters[name], float(minimum), strict, where)
@@ -272,8 +276,9 @@ class BondGraph:
             if key not in component.parameters:
                 raise ModelError(f"{component.name!r} has no parameter {key!r} (parameters: "
                                  f"{', '.join(sorted(component.parameters)) or 'none'})", where)
-            overrides[key] = parse_expression(_number_or_text(value, f"{where}, {key}"),
-                                              f"{where}, {key}")
+            overrides[key] = parse_expression(
+                _number_or_text(value, f"{where}, {key}", component.units.get(key)),
+                f"{where}, {key}")
             if key in component.bounds and not overrides[key].free_symbols:
                 check_bound(float(overrides[key]), *component.bounds[key],
                             f"instance {name!r}, parameter {key!r}")
@@ -303,7 +308,8 @@ class BondGraph:
             _check_size(self)
         flat = BondGraph(self.name, dict(self.parameters), dict(self.elements),
                          [], dict(self.signals), dict(self.integrators), dict(self.initial),
-                         dict(self.ports), dict(self.inputs), bounds=dict(self.bounds))
+                         dict(self.ports), dict(self.inputs), bounds=dict(self.bounds),
+                         units=dict(self.units))
         port_map: dict[str, str] = {}
         for instance in self.instances.values():
             _merge_instance(flat, instance, port_map)
@@ -404,9 +410,9 @@ def element_type_of(kind: str | ElementType | int, where: str) -> ElementType:
         raise ModelError(f"unknown element type {kind!r} (valid: {valid})", where) from None
 
 
-def _number_or_text(value: str | float, where: str) -> str | float:
+def _number_or_text(value: str | float, where: str, unit: str | None = None) -> str | float:
     if isinstance(value, str) and is_quantity_text(value):
-        return to_si(value, where)
+        return to_si(value, where, unit)
     return value
 
 
@@ -450,8 +456,12 @@ def _merge_instance(flat: BondGraph, instance: Instance, port_map: dict[str, str
             flat.parameters[prefix + key] = value
             if key in inner.bounds:
                 flat.bounds[prefix + key] = inner.bounds[key]
+            if key in inner.units:
+                flat.units[prefix + key] = inner.units[key]
         elif not override.free_symbols:
             flat.parameters[prefix + key] = float(override)
+            if key in inner.units:
+                flat.units[prefix + key] = inner.units[key]
             if key in inner.bounds:
                 check_bound(float(override), *inner.bounds[key],
                             f"instance {instance.name!r}, parameter {key!r}")

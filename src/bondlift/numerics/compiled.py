@@ -305,7 +305,8 @@ class CompiledModel:
             if name not in self._parameter_index:
                 raise ModelError(f"unknown parameter{did_you_mean(name, self.parameter_names)}",
                                  where)
-            number = to_si(value, where) if isinstance(value, str) else value
+            number = to_si(value, where, self.system.parameter_units.get(name)) \
+                if isinstance(value, str) else value
             try:
                 number = float(number)
             except (TypeError, ValueError):

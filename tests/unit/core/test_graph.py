@@ -163,3 +163,39 @@ def test_parameter_bounds_are_checked_at_build_and_at_run_time():
         simulate(model, 1.0, 0.1, parameters={"pin.stiffness": -5.0})
     with pytest.raises(ModelError, match="parameter 'pin.damping': must be >= 0"):
         simulate(model, 1.0, 0.1, parameters={"pin.damping": -1.0})
+
+
+def test_a_parameter_declared_with_units_takes_values_of_that_dimension_only():
+    from bondlift import compile_system, derive_equations, simulate
+
+    bg = msd()
+    assert bg.units == {"m": "kg", "k": "N/m"}
+    model = compile_system(derive_equations(bg))
+    with pytest.raises(UnitError, match=r"parameter 'k': '80 kg' has units of \[mass\], "
+                                        r"expected N/m"):
+        simulate(model, 0.1, 0.05, parameters={"k": "80 kg"})
+    # the same quantity in other units, and plain numbers (SI), are taken
+    vector = model.parameter_vector({"k": "0.08 kN/m", "m": 3})
+    assert vector[model.parameter_names.index("k")] == pytest.approx(80.0)
+    assert vector[model.parameter_names.index("m")] == 3.0
+
+
+def test_a_component_parameter_keeps_its_units_through_instances_and_flattening():
+    cell = BondGraph("cell")
+    cell.parameter("k", "1 N/m")
+    cell.parameter("free", 2.0)  # declared without units: any quantity text is taken
+    cell.add("j", "1")
+    cell.add("spring", "C", stiffness="k*free")
+    cell.connect("j", "spring")
+    cell.expose("port", "j")
+    bg = msd()
+    with pytest.raises(UnitError, match=r"instance 'a' of 'cell', k: '3 m' has units of "
+                                        r"\[length\], expected N/m"):
+        bg.instantiate("a", cell, parameters={"k": "3 m"})
+    bg.instantiate("a", cell, parameters={"k": "3 kN/m", "free": "2 m"})
+    bg.instantiate("b", cell)
+    bg.connect("j", "a.port")
+    bg.connect("j", "b.port")
+    flat = bg.validate()
+    assert flat.parameters["a.k"] == 3000.0
+    assert flat.units == {"m": "kg", "k": "N/m", "a.k": "N/m", "b.k": "N/m"}
