@@ -177,6 +177,8 @@ def _serve(connection: Connection) -> None:
             else:
                 answer = _sizing(spec, options["lengths"], connection)
             connection.send(("done", answer))
+        except (BrokenPipeError, ConnectionResetError, EOFError):
+            return  # the server went away (killed): nobody to answer
         except BondliftError as exc:
             partial = getattr(exc, "partial_run", None)
             connection.send(("error", type(exc).__name__, exc.message, exc.where,
