@@ -33,7 +33,7 @@ from bondlift.reporting.pin_forces import (  # noqa: F401 - re-exported
     pin_force_groups,
     pin_force_magnitudes,
 )
-from bondlift.reporting.plots import new_figure
+from bondlift.reporting.plots import freeze_ticks, new_figure
 
 Series = Mapping[str, np.ndarray]
 
@@ -116,7 +116,9 @@ def fit_panels(figure: Figure, axes: Sequence[Axes],
     label of the bottom panel, the titles and offset texts above each panel) measured
     once at the figure's resolution, and the y labels are placed at one distance from
     the axes rather than recomputed from every sibling's ticks each time the figure is
-    drawn. Call it once everything is drawn (the ticks follow the data limits).
+    drawn. Call it once everything is drawn: the ticks are fixed to those at the data
+    limits then (:func:`~bondlift.reporting.plots.freeze_ticks`), and the x labels and
+    titles placed where matplotlib would place them, not recomputed at every draw.
 
     Parameters
     ----------
@@ -183,6 +185,40 @@ def fit_panels(figure: Figure, axes: Sequence[Axes],
                            hspace=gap / panel)
     for axis in axes:  # aligned, and not recomputed from the siblings at every draw
         axis.yaxis.set_label_coords(-reach / ((x1 - x0) * width - left - right), 0.5)
+    freeze_ticks(axes)  # those of the panels' final size (the locators follow it)
+    # the x label where matplotlib puts it (labelpad below the lowest drawn tick label),
+    # and no panel's (empty) x label placed from all its siblings' tick labels at each draw
+    below = (tick_space(bottom_axis.xaxis) + x_ticks if x_ticks > 0 else 0.0) + \
+        bottom_axis.xaxis.labelpad * _POINT
+    for axis in axes:
+        axis.xaxis.set_label_coords(0.5, -below / (axis.get_position().height * height))
+    for axis in axes:
+        _fix_titles(axis, renderer)
+
+
+def _fix_titles(axis: Axes, renderer) -> None:
+    # matplotlib places an axes' titles at each draw, above any inset, top x tick label
+    # or y offset text in their way, measuring every such axis' ticks; with none in the
+    # way (as in these panels) they stay where they are, at the top of the axes
+    if not hasattr(axis, "_autotitlepos") or axis._autotitlepos is False:
+        return
+    titles = [axis.title, *(getattr(axis, side) for side in ("_left_title", "_right_title"))]
+    top = axis.get_position().y1
+    for child in axis.child_axes:
+        locator = child.get_axes_locator()
+        if locator is None or locator(axis, renderer).y1 > top:
+            return
+    for inner in (axis, *axis.child_axes):
+        if inner.yaxis.get_major_formatter().get_offset() or \
+                inner.xaxis.get_label_position() != "bottom" or \
+                any(tick.label2.get_visible() for tick in inner.xaxis.get_major_ticks()[:1]):
+            return
+    top_pixels = axis.transAxes.transform((0.0, 1.0))[1]
+    for title in titles:
+        title.set_y(1.0)
+        if title.get_text() and title.get_window_extent(renderer).y0 < top_pixels:
+            return
+    axis._autotitlepos = False
 
 
 def plot_readable(axis: Axes, time: np.ndarray, values: np.ndarray, **style) -> bool:

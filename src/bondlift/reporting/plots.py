@@ -8,14 +8,20 @@ pyplot backend of the program that imports it.
 from __future__ import annotations
 
 import io
+import struct
 import sys
+import zlib
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import matplotlib
+import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.layout_engine import PlaceHolderLayoutEngine
+from matplotlib.ticker import FixedFormatter, FixedLocator, ScalarFormatter
 
 from bondlift.io.files import atomic_write
 from bondlift.numerics.result import Result
@@ -26,7 +32,7 @@ from bondlift.reporting.figure_workers import (  # noqa: F401 - figure_processes
 )
 
 DPI = 120
-PNG_COMPRESSION = 3  # zlib level: a third less time than Pillow's 6, files ~10 % larger
+PNG_COMPRESSION = 3  # zlib level: half the time of level 6, files ~15 % larger
 
 
 def new_figure(width: float, height: float, **kwargs) -> Figure:
@@ -42,6 +48,43 @@ def new_figure(width: float, height: float, **kwargs) -> Figure:
     figure = Figure(figsize=(width, height), **{"dpi": DPI, **kwargs})
     FigureCanvasAgg(figure)
     return figure
+
+
+def freeze_ticks(axes: Sequence[Axes]) -> None:
+    """Fix the ticks of ``axes`` (and of their insets) to those drawn at their limits now.
+
+    Each linear axis with a plain number formatter gets a fixed locator of the tick
+    locations its locator gives inside the view, labelled as its formatter labels them
+    among all of its locations (the same labels, offset and precision). What is drawn
+    does not change; matplotlib then no longer makes (0.4 ms each) the ticks a locator
+    gives outside the view, one or two each side of every axis, a third of all ticks,
+    nor locates and formats the ticks again at every measure and draw. Call it once
+    the limits are final: the ticks no longer follow them.
+
+    Parameters
+    ----------
+    axes
+        Axes whose data and limits are final.
+    """
+    pending: list[Any] = list(axes)
+    while pending:
+        axis = pending.pop()
+        pending.extend(axis.child_axes)
+        for tick_axis in (axis.xaxis, axis.yaxis):
+            formatter = tick_axis.get_major_formatter()
+            if tick_axis.get_scale() != "linear" or not isinstance(formatter, ScalarFormatter):
+                continue
+            locations = [float(location) for location in tick_axis.get_majorticklocs()]
+            labels = formatter.format_ticks(locations)
+            offset = formatter.get_offset()
+            low, high = sorted(tick_axis.get_view_interval())
+            slack = 1e-10 * (high - low)  # matplotlib's test of a tick drawn
+            inside = [index for index, location in enumerate(locations)
+                      if low - slack <= location <= high + slack]
+            fixed = FixedFormatter([labels[index] for index in inside])
+            fixed.set_offset_string(offset)
+            tick_axis.set_major_locator(FixedLocator([locations[index] for index in inside]))
+            tick_axis.set_major_formatter(fixed)
 
 
 def plot_result(result: Result, columns: Sequence[str], title: str | None = None) -> Figure:
@@ -95,13 +138,53 @@ def render_figure(figure: Figure, formats: Sequence[str] = ("png",)) -> dict[str
         figure.set_layout_engine(None)
     rendered = {}
     for extension in formats:
-        options: dict[str, Any] = {"pil_kwargs": {"compress_level": PNG_COMPRESSION}} \
-            if extension == "png" else {}
-        buffer = io.BytesIO()
-        figure.savefig(buffer, format=extension, dpi=DPI, **options)
-        rendered[extension] = buffer.getvalue()
+        png = _opaque_png(figure) if extension == "png" else None
+        if png is None:
+            options: dict[str, Any] = {"pil_kwargs": {"compress_level": PNG_COMPRESSION}} \
+                if extension == "png" else {}
+            buffer = io.BytesIO()
+            figure.savefig(buffer, format=extension, dpi=DPI, **options)
+            png = buffer.getvalue()
+        rendered[extension] = png
     _release(figure)
     return rendered
+
+
+def _opaque_png(figure: Figure) -> bytes | None:
+    """The PNG of ``figure`` drawn on its Agg canvas, as RGB; ``None`` where not opaque.
+
+    The pixels savefig writes (the same draw at the same resolution), without the
+    alpha channel of a figure that has no transparent pixel, the rows unfiltered and
+    deflated by zlib: a third of the time Pillow's encoder takes (it tries five filters
+    on every row), files ~5 % smaller. ``None`` (savefig writes it) for a figure at
+    another resolution or with transparent pixels.
+    """
+    if figure.dpi != DPI:
+        return None
+    canvas = figure.canvas
+    if not isinstance(canvas, FigureCanvasAgg):
+        canvas = FigureCanvasAgg(figure)
+    canvas.draw()
+    pixels = np.asarray(canvas.buffer_rgba())
+    if not (pixels[..., 3] == 255).all():
+        return None
+    height, width = pixels.shape[:2]
+    rows = np.zeros((height, 1 + 3 * width), dtype=np.uint8)  # filter byte 0: none
+    rows[:, 1:].reshape(height, width, 3)[...] = pixels[..., :3]
+    metres = round(DPI / 0.0254)  # pixels per metre, as savefig records the resolution
+    software = f"Software\0Matplotlib version{matplotlib.__version__}, https://matplotlib.org/"
+    return b"".join((
+        b"\x89PNG\r\n\x1a\n",
+        _png_chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)),
+        _png_chunk(b"pHYs", struct.pack(">IIB", metres, metres, 1)),
+        _png_chunk(b"tEXt", software.encode("latin-1")),
+        _png_chunk(b"IDAT", zlib.compress(rows.tobytes(), PNG_COMPRESSION)),
+        _png_chunk(b"IEND", b"")))
+
+
+def _png_chunk(kind: bytes, content: bytes) -> bytes:
+    return struct.pack(">I", len(content)) + kind + content + \
+        struct.pack(">I", zlib.crc32(kind + content))
 
 
 def write_rendered(rendered: Mapping[str, bytes], stem: str | Path) -> list[Path]:

@@ -81,3 +81,58 @@ def test_a_rect_leaves_room_beside_the_panels():
     figure, axes = panel_figure((1.0, 2.0))
     fit_panels(figure, axes, rect=(0.0, 0.0, 0.8, 1.0))
     assert all(axis.get_position().x1 <= 0.8 for axis in axes)
+
+
+def pixels(figure) -> np.ndarray:
+    figure.canvas.draw()
+    return np.asarray(figure.canvas.buffer_rgba()).copy()
+
+
+def matplotlib_placed(figure, axes):
+    # undo what fit_panels fixed: ticks located and formatted, x labels and titles placed
+    # by matplotlib itself at the draw, as without fit_panels' shortcuts
+    from matplotlib.ticker import AutoLocator, ScalarFormatter
+    from matplotlib.transforms import IdentityTransform, blended_transform_factory
+
+    for axis in axes:
+        for inner in (axis, *axis.child_axes):
+            for tick_axis in (inner.xaxis, inner.yaxis):
+                tick_axis.set_major_locator(AutoLocator())
+                tick_axis.set_major_formatter(ScalarFormatter())
+            inner._autotitlepos = True
+        axis.xaxis.label.set_transform(blended_transform_factory(axis.transAxes,
+                                                                 IdentityTransform()))
+        axis.xaxis._autolabelpos = True
+    return figure
+
+
+@pytest.mark.parametrize(("scales", "titles"), [
+    ((1.0,), True), ((0.05, 250_000.0, 3.0), False), ((1.0, 5000.0, 2e-3, 40.0), True)])
+def test_what_fit_panels_fixes_is_drawn_as_matplotlib_places_it(scales, titles):
+    figure, axes = panel_figure(scales, titles=titles)
+    # an inset with an offset text and a panel whose y axis has an offset
+    inset = axes[0].inset_axes((0.5, 0.5, 0.4, 0.35))
+    inset.plot([0.0, 1.0], [1000.0, 1000.001])
+    axes[-1].plot([0.0, 30.0], [1e4, 1e4 + 0.01]) if len(axes) > 1 else None
+    fit_panels(figure, axes)
+    if titles and len(axes) > 1:  # titles clear of offsets and insets are left in place
+        assert not axes[1]._autotitlepos and axes[0]._autotitlepos
+    fixed = pixels(figure)
+    placed = pixels(matplotlib_placed(figure, axes))
+    rows = np.flatnonzero((fixed != placed).any(axis=(1, 2)))
+    assert rows.size == 0, (rows.min(), rows.max(), fixed.shape)
+
+
+def test_fixed_ticks_are_those_drawn_inside_the_view_with_the_same_labels():
+    figure, axes = panel_figure((0.05, 250_000.0, 3.0))
+    fit_panels(figure, axes)
+    _, fresh = panel_figure((0.05, 250_000.0, 3.0))
+    for ours, theirs in zip(axes, fresh, strict=True):  # laid out alike, ticks not fixed
+        theirs.set_position(ours.get_position())
+    for ours, theirs in zip(axes, fresh, strict=True):
+        drawn_here = [(tick.get_loc(), tick.label1.get_text()) for tick in
+                      ours.yaxis._update_ticks()]
+        drawn_there = [(tick.get_loc(), tick.label1.get_text()) for tick in
+                       theirs.yaxis._update_ticks()]
+        assert drawn_here == drawn_there
+        assert len(ours.yaxis.get_majorticklocs()) == len(drawn_here)  # none outside
