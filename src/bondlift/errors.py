@@ -111,3 +111,20 @@ def did_you_mean(name: str, candidates: Iterable[str]) -> str:
     """
     match = closest(name, candidates)
     return f" (did you mean {match!r}?)" if match is not None and match != name else ""
+
+
+def check_bound(value: float, minimum: float, strict: bool, where: str) -> None:
+    """Raise ModelError if ``value`` is below ``minimum`` (or equal to it when ``strict``).
+
+    Parameters
+    ----------
+    value, minimum
+        The number and its bound, in one unit.
+    strict
+        Whether ``value == minimum`` is out of bounds too.
+    where
+        The parameter, for the message.
+    """
+    if value < minimum or (strict and value == minimum):
+        relation = ">" if strict else ">="
+        raise ModelError(f"must be {relation} {minimum:g}, got {value:g}", where)

@@ -22,6 +22,7 @@ if TYPE_CHECKING:  # heavy modules (numpy, sympy, casadi, pint) load in the comm
     import numpy as np
 
     from bondlift.cli.progress import PhaseProgress, SimulationProgress
+    from bondlift.reporting.figure_workers import FigureWorkers
     from bondlift.scissor.simulation import LiftRun, PreparedLift
     from bondlift.scissor.spec import LiftSpec
 
@@ -85,17 +86,22 @@ def simulate_command(arguments: argparse.Namespace) -> int:
         The parsed command line.
     """
     from bondlift.cli.progress import PhaseProgress
+    from bondlift.reporting.figure_workers import FigureWorkers, warm_plotting
 
-    spec, label = lift_source(arguments)
-    spec = located(label, lambda: with_command_line(spec, arguments))
-    out = output_folder(arguments.out or default_output(spec.name))
-    formats = ("png", "svg") if arguments.svg else ("png",)
-    with PhaseProgress(spec.name, spec.scenario.duration, arguments.quiet) as progress:
-        lift_run, artifacts = run_and_write(spec, label, out, quiet=arguments.quiet,
-                                            animation=not arguments.no_animation,
-                                            formats=formats, progress=progress)
-        progress.phase("report")
-        report = write_report(out, spec, {"run": artifacts})
+    # the processes drawing the figures are forked first: they import matplotlib while
+    # this one reads the lift, compiles (or loads) and simulates it
+    with FigureWorkers.started(warm=warm_plotting) as drawing:
+        spec, label = lift_source(arguments)
+        spec = located(label, lambda: with_command_line(spec, arguments))
+        out = output_folder(arguments.out or default_output(spec.name))
+        formats = ("png", "svg") if arguments.svg else ("png",)
+        with PhaseProgress(spec.name, spec.scenario.duration, arguments.quiet) as progress:
+            lift_run, artifacts = run_and_write(spec, label, out, quiet=arguments.quiet,
+                                                animation=not arguments.no_animation,
+                                                formats=formats, progress=progress,
+                                                workers=drawing)
+            progress.phase("report")
+            report = write_report(out, spec, {"run": artifacts})
     if not arguments.quiet:
         print_summary(spec.name, lift_run, report)
     return 0
@@ -135,7 +141,8 @@ def with_command_line(spec: LiftSpec, arguments: argparse.Namespace) -> LiftSpec
 def run_and_write(spec: LiftSpec, label: str, out: Path, *, quiet: bool,
                   animation: bool = True, name: str = "", figures: bool = True,
                   formats: tuple[str, ...] = ("png",),
-                  progress: PhaseProgress | None = None):
+                  progress: PhaseProgress | None = None,
+                  workers: FigureWorkers | None = None):
     """Simulate with a progress bar; the library writes the outputs.
 
     Simulate with a progress bar; the library writes the outputs (and, on failure, the
@@ -164,26 +171,31 @@ def run_and_write(spec: LiftSpec, label: str, out: Path, *, quiet: bool,
     progress
         The command's progress line, showing each phase (build, compile, solve, plots,
         animation); default a line of its own.
+    workers
+        Figure workers forked earlier (:meth:`FigureWorkers.started
+        <bondlift.reporting.figure_workers.FigureWorkers.started>`), given this run's
+        figures; default: forked here.
     """
     from contextlib import nullcontext
 
     from bondlift.cli.progress import PhaseProgress
     from bondlift.reporting.outputs import simulate_and_write, start_figures
-    from bondlift.scissor.simulation import build_lift_graph, prepare
+    from bondlift.scissor.simulation import prepare_stored, store_prepared
 
     title = f"{spec.name} {name}".strip()
     with nullcontext(progress) if progress is not None else \
             PhaseProgress(title, spec.scenario.duration, quiet) as shown, \
-            start_figures(spec, out, name=name, animation=animation, formats=formats) \
+            start_figures(spec, out, name=name, animation=animation, formats=formats,
+                          workers=workers) \
             if figures else nullcontext(None) as drawing:
-        shown.phase("build")
-        graph = located(label, lambda: build_lift_graph(spec))
-        shown.phase("compile")
-        prepared = located(label, lambda: prepare(spec, graph))
-        return located(label, lambda: simulate_and_write(
+        # a lift of this structure compiled by an earlier command is loaded from the
+        # model store (no build, no compile); else it is built, compiled and stored
+        prepared = located(label, lambda: prepare_stored(spec, phase=shown.phase))
+        outcome = located(label, lambda: simulate_and_write(
             spec, out, name=name, animation=animation, figures=figures, formats=formats,
             prepared=prepared, drawing=drawing, progress=shown, phase=shown.phase,
-            step=shown.step))
+            step=shown.step, meanwhile=lambda: store_prepared(prepared)))
+        return outcome
 
 
 def write_report(out: Path, spec: LiftSpec, runs: dict, **options) -> Path:
@@ -461,6 +473,7 @@ def write_export(prepared: PreparedLift, path: Path) -> None:
     outputs = [c for c in SERIES_COLUMNS[1:] if c in prepared.model.output_names]
     outputs += pin_force_columns(spec.stages, spec.scenario.formulation)
     options = SimulationOptions(spec.scenario.duration, spec.scenario.output_step)
+    assert prepared.graph is not None, "prepare() builds the graph (not prepare_stored)"
     data = netlist_dict(prepared.graph, outputs, options)
     model = prepared.model
     for name, value in zip(model.state_names, prepared.initial_state, strict=True):

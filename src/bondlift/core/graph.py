@@ -31,7 +31,7 @@ from bondlift.core.elements import (
     exposed_variables,
 )
 from bondlift.core.expressions import FUNCTIONS, RESERVED, TIME, names_in, parse_expression, symbol
-from bondlift.errors import ModelError, did_you_mean
+from bondlift.errors import ModelError, check_bound, did_you_mean
 from bondlift.units import is_quantity_text, to_si, unit_of
 
 # Dotted names are paths into component instances, as written by a flattened netlist.
@@ -374,23 +374,6 @@ def _check_size(graph: BondGraph) -> None:
         return counts[key]
 
     count(graph, 0, f"model {graph.name!r}")
-
-
-def check_bound(value: float, minimum: float, strict: bool, where: str) -> None:
-    """Raise ModelError if ``value`` is below ``minimum`` (or equal to it when ``strict``).
-
-    Parameters
-    ----------
-    value, minimum
-        The number and its bound, in one unit.
-    strict
-        Whether ``value == minimum`` is out of bounds too.
-    where
-        The parameter, for the message.
-    """
-    if value < minimum or (strict and value == minimum):
-        relation = ">" if strict else ">="
-        raise ModelError(f"must be {relation} {minimum:g}, got {value:g}", where)
 
 
 def element_type_of(kind: str | ElementType | int, where: str) -> ElementType:

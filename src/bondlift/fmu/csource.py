@@ -161,7 +161,7 @@ def configuration(exported: ExportedModel, functions: ModelFunctions, guid: str)
             tuple(f.sz_res() for f in functions.functions),
             tuple(f.sz_iw() for f in functions.functions),
             tuple(f.sz_w() for f in functions.functions)]
-    bounds = [model.system.parameter_bounds.get(n) for n in model.parameter_names]
+    bounds = [model.parameter_bounds.get(n) for n in model.parameter_names]
     states = exported.state_values
     equilibrium = exported.equilibrium
     defines = {

@@ -49,3 +49,14 @@ def quantity(value: float | str, where: str, dimension: str | None = None, *,
     if non_negative and number < 0:
         raise ModelError(f"must be non-negative, got {number:g}", where)
     return number
+
+
+DEFAULT_LOAD_TIME = 0.03
+"""Time constant (s) with which the friction of a lossy transmission follows its load:
+long against the inertial transients of a drive, short against a move (see
+:func:`~bondlift.library.rotational.components.lossy_transformer`)."""
+
+
+ARMATURE_FLUX = "armature_inductance.p"
+"""The state of a :func:`~bondlift.library.electrical.components.dc_motor` holding its
+armature's flux linkage L_a i (V s)."""

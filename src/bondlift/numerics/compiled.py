@@ -9,19 +9,17 @@ run-time argument. Nothing is derived again when parameters change.
 from __future__ import annotations
 
 import math
+import pickle
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
-import sympy as sp
 
-from bondlift.core.equations import EquationSystem
-from bondlift.core.expressions import TIME, parse_expression, symbol
-from bondlift.errors import ModelError, did_you_mean
-from bondlift.numerics.codegen import CasadiTranslator
+from bondlift.errors import ModelError, check_bound, did_you_mean
 from bondlift.numerics.evaluation import over_points
 from bondlift.numerics.implicit import (
     affine_momenta,
@@ -37,6 +35,12 @@ from bondlift.numerics.partition import Partition
 from bondlift.numerics.switching import Breakpoints, switching_function
 from bondlift.numerics.symbolic import Symbolic
 from bondlift.units import to_si
+
+if TYPE_CHECKING:  # a stored model (pickled) runs without sympy: it loads to compile
+    import sympy as sp
+
+    from bondlift.core.equations import EquationSystem
+    from bondlift.numerics.codegen import CasadiTranslator
 
 
 @dataclass(frozen=True)
@@ -90,7 +94,9 @@ class CompiledModel:
     def __init__(self, system: EquationSystem, reduce: bool = True,
                  prefer: Sequence[str] = (), jit: bool = False) -> None:
         started = time.perf_counter()
-        self.system = system
+        self._system: EquationSystem | None = system
+        self._system_blob: bytes | None = None
+        self._facts(system)
         self.full_state_names = system.state_names
         self.parameter_names = list(system.parameters)
         self._parameter_index = {name: i for i, name in enumerate(self.parameter_names)}
@@ -99,35 +105,33 @@ class CompiledModel:
         x = ca.SX.sym("x", len(self.full_state_names))
         p = ca.SX.sym("p", len(self.parameter_names))
         self._sx = (t, x, p)
-        environment = {TIME: t}
-        environment.update({symbol(n): x[i] for i, n in enumerate(self.full_state_names)})
-        environment.update({symbol(n): p[i] for i, n in enumerate(self.parameter_names)})
         implicit = [*(s.unknown for s in system.dependent),
                     *(c.unknown for c in system.constraints)]
         unknowns = ca.SX.sym("z", len(implicit))
         self._unknowns = unknowns
-        environment.update({unknown: unknowns[i] for i, unknown in enumerate(implicit)})
-        self.translator = CasadiTranslator(environment)
-        for variable, expression in system.definitions:
-            self.translator.define(variable, expression)
-        rates = ca.vertcat(*[self.translator(r) for r in system.rates]) \
+        self._translator: CasadiTranslator | None = None
+        translator = self.translator
+        rates = ca.vertcat(*[translator(r) for r in system.rates]) \
             if system.rates else ca.SX(0, 1)
         initial = ca.vertcat(*[self._parameter_expression(s.initial, f"initial value of {s.name}")
                                for s in system.states]) if system.states else ca.SX(0, 1)
-        outputs: Symbolic = ca.vertcat(*[self.translator(expr)
+        self._initial_expression = initial
+        outputs: Symbolic = ca.vertcat(*[translator(expr)
                                          for expr in system.outputs.values()])
-        self._constraint_errors = constraint_errors(system, self.translator) \
+        self._constraint_errors = constraint_errors(system, translator) \
             if system.constraints else ca.SX(0, 1)
         self._constraint_jacobian = ca.jacobian(self._constraint_errors, x)
-        self._jacobian_function: ca.Function | None = None
-        self._initial_full_state: ca.Function | None = None
-        matrix, right = implicit_system(system, self.translator, t, x, unknowns, rates,
+        matrix, right = implicit_system(system, translator, t, x, unknowns, rates,
                                         self._constraint_errors, self._constraint_jacobian)
         for name in prefer:
             if name not in self.full_state_names:
                 raise ModelError(f"not a state (states: {', '.join(self.full_state_names)})",
                                  f"preferred state {name!r}")
-        self.partition = self._partition(system, initial, prefer) if reduce else None
+        index = {name: i for i, name in enumerate(self.full_state_names)}
+        self._prefer = [index[name] for name in prefer]
+        self._candidates = affine_momenta(self._constraint_jacobian, x) \
+            if system.constraints else []
+        self.partition = self._partition() if reduce and system.constraints else None
         independent = list(self.partition.independent) if self.partition else \
             list(range(len(self.full_state_names)))
         dependent = list(self.partition.dependent) if self.partition else []
@@ -161,23 +165,157 @@ class CompiledModel:
         self.output_names = list(system.outputs) + [self.full_state_names[i] for i in missing]
         if missing:
             outputs = ca.vertcat(outputs, self.full_state[missing])
-        self.rhs = ca.Function("rhs", [self.t, self.x, self.p], [self.rhs_expression])
-        self.native = self._native(jit and symbolic)
-        self.jacobian = ca.Function("rhs_jacobian", [self.t, self.x, self.p],
-                                    [ca.jacobian(self.rhs_expression, self.x)])
-        self.initial_state_function = ca.Function("x0", [p], [initial[independent]]) \
-            if independent else None
-        self.output_function = ca.Function("outputs", [self.t, self.x, self.p], [outputs])
         self._outputs_expression = outputs
+        self.native = self._native(jit and symbolic)
+        self.switching_function = switching_function(
+            [e for _, e in system.definitions] + list(system.rates), translator,
+            t, x, p, unknowns)
+        self._caches()
+        self.compile_time = time.perf_counter() - started
+
+    def _facts(self, system: EquationSystem) -> None:
+        """What a run needs of the equation system, kept apart from its sympy expressions."""
+        self.name = system.name
+        self.parameter_units = dict(system.parameter_units)
+        self.parameter_bounds = dict(system.parameter_bounds)
+        self.state_kinds = {state.name: state.kind for state in system.states}
+
+    def _caches(self) -> None:
+        """Empty caches of the functions made on demand (kept when the model is pickled)."""
         self._subsets: dict[tuple, ca.Function] = {}
         self._rate_functions: dict[tuple, tuple[ca.Function, ca.Function]] = {}
-        self.switching_function = switching_function(
-            [e for _, e in system.definitions] + list(system.rates), self.translator,
-            t, x, p, unknowns)
-        self.breakpoints = Breakpoints(self.switching_function)
         self._events: dict[tuple, ca.Function] = {}
         self._integrators: dict[tuple, ca.Function] = {}
-        self.compile_time = time.perf_counter() - started
+        self.stored_functions = 0  # how many made on demand were pickled with the model
+
+    # ------------------------------------------------------------------ made on demand
+    @property
+    def system(self) -> EquationSystem:
+        """The equation system compiled (of a pickled model: unpickled, with sympy, when
+        first asked for)."""
+        if self._system is None:
+            assert self._system_blob is not None
+            self._system = pickle.loads(self._system_blob)
+        return self._system
+
+    @property
+    def translator(self) -> CasadiTranslator:
+        """Sympy to CasADi in the full-state symbols (the model's names, its definitions)."""
+        if self._translator is None:
+            from bondlift.core.expressions import TIME, symbol
+            from bondlift.numerics.codegen import CasadiTranslator
+
+            t, x, p = self._sx
+            environment = {TIME: t}
+            environment.update({symbol(n): x[i] for i, n in enumerate(self.full_state_names)})
+            environment.update({symbol(n): p[i] for i, n in enumerate(self.parameter_names)})
+            implicit = [*(s.unknown for s in self.system.dependent),
+                        *(c.unknown for c in self.system.constraints)]
+            environment.update({unknown: self._unknowns[i]
+                                for i, unknown in enumerate(implicit)})
+            translator = CasadiTranslator(environment)
+            for variable, expression in self.system.definitions:
+                translator.define(variable, expression)
+            self._translator = translator
+        return self._translator
+
+    @cached_property
+    def rhs(self) -> ca.Function:
+        """``x' = F(t, x, p)`` of the integrated state."""
+        return ca.Function("rhs", [self.t, self.x, self.p], [self.rhs_expression])
+
+    @cached_property
+    def jacobian(self) -> ca.Function:
+        """``dF/dx (t, x, p)``."""
+        return ca.Function("rhs_jacobian", [self.t, self.x, self.p],
+                           [ca.jacobian(self.rhs_expression, self.x)])
+
+    @cached_property
+    def output_function(self) -> ca.Function:
+        """Every output (:attr:`output_names`) of ``(t, x, p)``."""
+        return ca.Function("outputs", [self.t, self.x, self.p], [self._outputs_expression])
+
+    @cached_property
+    def initial_state_function(self) -> ca.Function | None:
+        """The initial integrated state of the parameters ``p``; ``None`` without states."""
+        if not self.state_names:
+            return None
+        _, _, p = self._sx
+        independent = list(self.partition.independent) if self.partition else \
+            list(range(len(self.full_state_names)))
+        return ca.Function("x0", [p], [self._initial_expression[independent]])
+
+    @cached_property
+    def _initial_full_state(self) -> ca.Function:
+        _, _, p = self._sx
+        return ca.Function("x0_full", [p], [self._initial_expression])
+
+    @cached_property
+    def _jacobian_function(self) -> ca.Function:
+        t, x, p = self._sx
+        return ca.Function("constraint_jacobian", [t, x, p], [self._constraint_jacobian])
+
+    @cached_property
+    def breakpoints(self) -> Breakpoints:
+        """The switching times of the inputs of time alone, on any grid."""
+        return Breakpoints(self.switching_function)
+
+    # ------------------------------------------------------------------ pickling
+    def __getstate__(self) -> dict[str, Any]:
+        """The model as plain data: every expression in one CasADi serialization (their
+        shared symbols stay shared), the equation system pickled apart (unpickled, with
+        sympy, only when asked for), the functions made on demand that are worth keeping
+        (native code, by file; single-point functions; not the mapped ones)."""
+        serializer = ca.StringSerializer()
+        expressions = [*self._sx, self._unknowns, self._initial_expression,
+                       self._constraint_errors, self._constraint_jacobian, self.t, self.x,
+                       self.p, self.full_state, self.dependent_values, self.rhs_expression,
+                       self._outputs_expression]
+        for expression in expressions:
+            serializer.pack(expression)
+        kept = {"subsets": {k: f for k, f in self._subsets.items() if _single_point(k)},
+                "events": {k: f for k, f in self._events.items()
+                           if k[0] == "monitor" or k[1] is None}}
+        return {"expressions": serializer.encode(), "count": len(expressions),
+                "system": self._system_blob if self._system is None else
+                pickle.dumps(self._system, protocol=pickle.HIGHEST_PROTOCOL),
+                "names": (self.full_state_names, self.parameter_names, self.state_names,
+                          self.dependent_state_names, self.output_names),
+                "facts": (self.name, self.parameter_units, self.parameter_bounds,
+                          self.state_kinds),
+                "defaults": self.defaults, "partition": self.partition,
+                "prefer": self._prefer, "candidates": self._candidates,
+                "native": self.native, "switching": self.switching_function,
+                "kept": kept, "compile_time": self.compile_time}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        deserializer = ca.StringDeserializer(state["expressions"])
+        (t, x, p, self._unknowns, self._initial_expression, self._constraint_errors,
+         self._constraint_jacobian, self.t, self.x, self.p, self.full_state,
+         self.dependent_values, self.rhs_expression, self._outputs_expression) = \
+            [deserializer.unpack() for _ in range(state["count"])]
+        self._sx = (t, x, p)
+        self._system, self._system_blob, self._translator = None, state["system"], None
+        (self.full_state_names, self.parameter_names, self.state_names,
+         self.dependent_state_names, self.output_names) = state["names"]
+        self.name, self.parameter_units, self.parameter_bounds, self.state_kinds = \
+            state["facts"]
+        self._parameter_index = {name: i for i, name in enumerate(self.parameter_names)}
+        self.defaults, self.partition = state["defaults"], state["partition"]
+        self._prefer, self._candidates = state["prefer"], state["candidates"]
+        self.native, self.switching_function = state["native"], state["switching"]
+        self.compile_time = state["compile_time"]
+        self._caches()
+        self._subsets.update(state["kept"]["subsets"])
+        self._events.update(state["kept"]["events"])
+        self.stored_functions = self.made_functions
+
+    @property
+    def made_functions(self) -> int:
+        """How many functions made on demand would be pickled with the model (a stored
+        model worth storing again has more than :attr:`stored_functions`)."""
+        return sum(1 for key in self._subsets if _single_point(key)) + \
+            sum(1 for key in self._events if key[0] == "monitor" or key[1] is None)
 
     def _native(self, requested: bool) -> ca.Function | None:
         """The right-hand side as native code (:mod:`bondlift.numerics.native`), or None."""
@@ -189,25 +327,33 @@ class CompiledModel:
         except (RuntimeError, OSError):  # no compiler, or no cache: the virtual machine works
             return None
 
-    def _partition(self, system: EquationSystem, initial: ca.SX,
-                   prefer: Sequence[str]) -> Partition | None:
-        """Dependent momenta of the ideal constraints, chosen at the initial state."""
-        if not system.constraints:
+    def _partition(self, parameters: np.ndarray | None = None) -> Partition | None:
+        """Dependent momenta of the ideal constraints, chosen at the initial state of
+        ``parameters`` (default: the compiled ones)."""
+        parameters = self.defaults if parameters is None else parameters
+        start = np.array(self._initial_full_state(parameters)).ravel()
+        return partition_at(self._jacobian_at(start, parameters), start, self._candidates,
+                            parameters, self._prefer)
+
+    def choose_partition(self, parameters: np.ndarray) -> Partition | None:
+        """The coordinate partition a compile for ``parameters`` would choose.
+
+        Parameters
+        ----------
+        parameters
+            A whole parameter vector (:meth:`parameter_vector`).
+
+        Returns
+        -------
+        Partition or None
+            ``None`` without ideal constraints (or with nothing left to integrate).
+        """
+        if not self._candidates:
             return None
-        t, x, p = self._sx
-        candidates = affine_momenta(self._constraint_jacobian, x)
-        self._initial_full_state = ca.Function("x0_full", [p], [initial])
-        start = np.array(self._initial_full_state(self.defaults)).ravel()
-        index = {name: i for i, name in enumerate(self.full_state_names)}
-        return partition_at(self._jacobian_at(start, self.defaults), start, candidates,
-                            self.defaults, [index[n] for n in prefer])
+        return self._partition(parameters)
 
     def _jacobian_at(self, full_state: np.ndarray, parameters: np.ndarray) -> np.ndarray:
         """The constraint Jacobian ``dc/dx`` (full state) at t = 0 for a configuration."""
-        if self._jacobian_function is None:
-            t, x, p = self._sx
-            self._jacobian_function = ca.Function("constraint_jacobian", [t, x, p],
-                                                  [self._constraint_jacobian])
         return np.array(self._jacobian_function(0.0, full_state, parameters))
 
     def partition_condition(self, parameters: Mapping[str, float] | None = None) -> float:
@@ -217,8 +363,8 @@ class CompiledModel:
         The partition is chosen once, for the compiled defaults; a design far from them
         may make the recovered momenta ill-determined there.
         """
-        if self.partition is None or self._initial_full_state is None:
-            return 1.0  # (the function of the initial state is made with the partition)
+        if self.partition is None:
+            return 1.0
         vector = self.parameter_vector(parameters)
         start = np.array(self._initial_full_state(vector)).ravel()
         return self.partition.condition_at(self._jacobian_at(start, vector))
@@ -279,7 +425,7 @@ class CompiledModel:
         list of str
             Their names, e.g. ``["j1.gap_x.q", "j1.gap_y.q"]`` for ``"displacement"``.
         """
-        kinds = {state.name: state.kind for state in self.system.states}
+        kinds = self.state_kinds
         if kind not in set(kinds.values()) | {"momentum", "displacement", "integrator"}:
             raise ModelError(f"unknown state kind {kind!r} (momentum, displacement or "
                              "integrator)", "kind")
@@ -305,7 +451,7 @@ class CompiledModel:
             if name not in self._parameter_index:
                 raise ModelError(f"unknown parameter{did_you_mean(name, self.parameter_names)}",
                                  where)
-            number = to_si(value, where, self.system.parameter_units.get(name)) \
+            number = to_si(value, where, self.parameter_units.get(name)) \
                 if isinstance(value, str) else value
             try:
                 number = float(number)
@@ -314,7 +460,8 @@ class CompiledModel:
                                  f"'80 N/m', got {str(value)[:40]!r}", where) from None
             if not math.isfinite(number):
                 raise ModelError(f"must be finite, got {number!r}", where)
-            self.system.check_parameter(name, number, where)
+            if name in self.parameter_bounds:
+                check_bound(number, *self.parameter_bounds[name], where)
             vector[self._parameter_index[name]] = number
         return vector
 
@@ -353,6 +500,8 @@ class CompiledModel:
 
     def _expressions(self, named: Sequence[tuple[str, str]], kind: str) -> Symbolic:
         """Expression texts in the model's names, in the integrated state ``(t, x, p)``."""
+        from bondlift.core.expressions import TIME, parse_expression
+
         values = []
         for name, text in named:
             expression = parse_expression(text, f"{kind} {name!r}")
@@ -428,6 +577,11 @@ class CompiledModel:
     def _ode(self) -> OdeFunctions:
         sparse = len(self.state_names) > 60 and self.jacobian_sparsity < 0.2
         return OdeFunctions(self.t, self.x, self.p, self.rhs_expression, self.native, sparse)
+
+
+def _single_point(key: tuple) -> bool:
+    # an output subset's key: the names alone (one point), or (names, count) (mapped)
+    return not (len(key) == 2 and isinstance(key[0], tuple) and isinstance(key[1], int))
 
 
 def compile_system(system: EquationSystem, reduce: bool = True,

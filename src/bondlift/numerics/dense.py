@@ -412,7 +412,7 @@ def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
                 raise SimulationError(
                     f"the solver failed between output points at t = {t0[i]:.6g} s while "
                     f"resolving the motion there: {str(exc).strip().splitlines()[-1][:160]}",
-                    f"model {model.system.name!r}") from None
+                    f"model {model.name!r}") from None
             out[i] = np.array(result["xf"]).T
         return out
 

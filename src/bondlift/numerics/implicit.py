@@ -11,15 +11,18 @@ dependent (recovered exactly from the constraints) ones.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
-from bondlift.core.equations import EquationSystem
 from bondlift.errors import ModelError
-from bondlift.numerics.codegen import CasadiTranslator
 from bondlift.numerics.partition import Partition, choose_partition
 from bondlift.numerics.symbolic import Symbolic
+
+if TYPE_CHECKING:  # sympy loads where a model is compiled, not where a stored one runs
+    from bondlift.core.equations import EquationSystem
+    from bondlift.numerics.codegen import CasadiTranslator
 
 
 def linear_solve(matrix: Symbolic, right: Symbolic, symbolic: bool) -> Symbolic:

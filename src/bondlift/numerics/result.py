@@ -142,7 +142,7 @@ class Result:
 
     def summary(self, columns: Sequence[str]) -> dict[str, Any]:
         """A JSON-ready summary: status, statistics and final values of ``columns``."""
-        return {"model": self.model.system.name, "status": self.status,
+        return {"model": self.model.name, "status": self.status,
                 "message": self.message, "event": self.event,
                 "statistics": self.statistics,
                 "t_final": float(self.time[-1]) if len(self.time) else None,

@@ -147,7 +147,7 @@ def simulate(model: CompiledModel, t_end: float, dt_out: float | None = None, *,
     result.statistics.update({"solver": method, "rtol": rtol, "atol": atol,
                               "states": len(x0), "wall_time": clock.perf_counter() - started})
     if result.status == "failed":
-        error = SimulationError(result.message, f"model {model.system.name!r}")
+        error = SimulationError(result.message, f"model {model.name!r}")
         error.partial = result
         raise error
     return result

@@ -8,13 +8,17 @@ before the run; the integrator restarts there instead of stepping over them.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
-import sympy as sp
 
-from bondlift.numerics.codegen import CasadiTranslator
 from bondlift.numerics.evaluation import at_points, over_points
+
+if TYPE_CHECKING:  # sympy loads where a model is compiled, not where a stored one runs
+    import sympy as sp
+
+    from bondlift.numerics.codegen import CasadiTranslator
 
 
 def switching_function(expressions: Sequence[sp.Expr], translator: CasadiTranslator,
@@ -38,6 +42,8 @@ def switching_function(expressions: Sequence[sp.Expr], translator: CasadiTransla
     casadi.Function or None
         A function of ``(t, p)``, or ``None`` where nothing switches.
     """
+    import sympy as sp
+
     candidates = set()
     for expression in expressions:
         for atom in expression.atoms(sp.Heaviside, sp.Abs, sp.sign):

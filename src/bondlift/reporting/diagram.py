@@ -27,20 +27,15 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 from xml.sax.saxutils import escape, quoteattr
 
-from bondlift.core.causality import CausalGraph
-from bondlift.core.graph import BondGraph
 from bondlift.errors import ModelError
+from bondlift.reporting.diagram_data import CONSTRAINT, DERIVATIVE, DiagramContent, Node
 from bondlift.reporting.diagram_layout import Layout, Point, layered_layout, offset_route
-from bondlift.reporting.diagram_model import (
-    CONSTRAINT,
-    DERIVATIVE,
-    DiagramContent,
-    Node,
-    diagram_content,
-)
 
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
+if TYPE_CHECKING:  # the bond-graph engine (sympy) loads where a graph is drawn, not a
+    from matplotlib.figure import Figure  # stored diagram's content
+
+    from bondlift.core.causality import CausalGraph
+    from bondlift.core.graph import BondGraph
 
 SUFFIXES = (".svg", ".png", ".pdf")
 FONT = "DejaVu Sans, Helvetica, Arial, sans-serif"
@@ -81,8 +76,10 @@ def diagram(model: Any, *, expand: bool = False, component: str | None = None,
         A :class:`~bondlift.core.graph.BondGraph`, a
         :class:`~bondlift.core.causality.CausalGraph`, a netlist
         (:class:`~bondlift.io.netlist.Netlist`), a lift description
-        (:class:`~bondlift.scissor.spec.LiftSpec`) or anything with a ``graph``
-        attribute that is a BondGraph (a prepared lift).
+        (:class:`~bondlift.scissor.spec.LiftSpec`), anything with a ``graph``
+        attribute that is a BondGraph (a prepared lift), or the
+        :class:`~bondlift.reporting.diagram_data.DiagramContent` of one (drawn as it
+        is: ``expand`` and ``component`` need the graph).
     expand
         Draw every element instead of one box per component instance.
     component
@@ -101,7 +98,7 @@ def diagram(model: Any, *, expand: bool = False, component: str | None = None,
     ModelError
         An unknown component (with the closest name), or a model that is not a graph.
     """
-    content = diagram_content(graph_of(model), expand=expand, component=component)
+    content = _content(model, expand, component)
     drawn, layout = _arrange(content, direction)
     return DiagramSVG(_svg(content, drawn, layout))
 
@@ -115,7 +112,7 @@ def diagram_figure(model: Any, *, expand: bool = False, component: str | None = 
     model, expand, component, direction
         As for :func:`diagram`.
     """
-    content = diagram_content(graph_of(model), expand=expand, component=component)
+    content = _content(model, expand, component)
     drawn, layout = _arrange(content, direction)
     return _figure(content, drawn, layout)
 
@@ -187,6 +184,9 @@ def graph_of(model: Any) -> BondGraph | CausalGraph:
         See :func:`diagram`; a lift description is built with
         :func:`~bondlift.scissor.simulation.build_lift_graph`.
     """
+    from bondlift.core.causality import CausalGraph
+    from bondlift.core.graph import BondGraph
+
     if isinstance(model, BondGraph | CausalGraph):
         return model
     inner = getattr(model, "graph", None)
@@ -195,11 +195,20 @@ def graph_of(model: Any) -> BondGraph | CausalGraph:
     from bondlift.scissor.spec import LiftSpec
 
     if isinstance(model, LiftSpec):
-        from bondlift.scissor.simulation import build_lift_graph
+        from bondlift.scissor.assembly import build_lift_graph
 
         return build_lift_graph(model)
     raise ModelError(f"cannot draw a {type(model).__name__}; give a BondGraph, CausalGraph, "
                      "netlist or lift description", "diagram")
+
+
+def _content(model: Any, expand: bool, component: str | None) -> DiagramContent:
+    # a stored content (of a lift, from the model store) is drawn as it is
+    if isinstance(model, DiagramContent) and not expand and component is None:
+        return model
+    from bondlift.reporting.diagram_model import diagram_content
+
+    return diagram_content(graph_of(model), expand=expand, component=component)
 
 
 # ------------------------------------------------------------------ text and layout

@@ -54,6 +54,20 @@ def figure_processes() -> int:
     return max(1, min(len(os.sched_getaffinity(0)), MAX_FIGURE_PROCESSES))
 
 
+def warm_plotting() -> None:
+    """Import what a lift's figures draw with, and read the fonts (a first text drawn).
+
+    The ``warm`` of a lift's workers: the first calls it before forking the others, so
+    that each starts with matplotlib loaded.
+    """
+    from bondlift.reporting import animation, diagram, drive_plots, lift_plots  # noqa: F401
+    from bondlift.reporting.plots import new_figure, render_figure
+
+    figure = new_figure(1.0, 0.5)
+    figure.text(0.5, 0.5, "0.1 m/s\u00b2")
+    render_figure(figure, ("png",))
+
+
 class FigureWorkers:
     """Context manager: processes drawing ``early`` at once and ``late`` once data come.
 
@@ -86,20 +100,72 @@ class FigureWorkers:
                  late: Callable[[Any], Drawings] | None = None,
                  formats: Sequence[str] = ("png",), processes: int | None = None,
                  warm: Callable[[], object] | None = None, early_workers: int = 1) -> None:
-        self.early, self.late, self.folder = dict(early), late, Path(folder)
-        self.names = [*self.early, *late_names]
-        self.formats, self.warm = tuple(formats), warm
-        self.early_workers = early_workers
+        self.warm = warm
+        self._plan(early, folder, late_names, late, formats, early_workers)
         self.count = min(processes or figure_processes(), max(len(self.names), 1))
         self.written: dict[str, list[Path] | None] = {}  # name -> files, None: not applies
         self._data: Any = None
         self._submitted = False
+        self._planned = True  # the workers know what to draw when forked
+        self._entered = False
         self._pid: int | None = None
         self._feeds: list[Connection] = []
         self._senders: list[threading.Thread] = []
 
+    def _plan(self, early: Drawings, folder: str | Path, late_names: Sequence[str],
+              late: Callable[[Any], Drawings] | None, formats: Sequence[str],
+              early_workers: int) -> None:
+        self.early, self.late, self.folder = dict(early), late, Path(folder)
+        self.names = [*self.early, *late_names]
+        self.formats, self.early_workers = tuple(formats), early_workers
+
+    @classmethod
+    def started(cls, warm: Callable[[], object] | None = None,
+                processes: int | None = None) -> FigureWorkers:
+        """Workers forked now, before what they will draw is known (:meth:`plan` says).
+
+        A command forks them first thing, so that they import matplotlib (``warm``)
+        while it reads its input; use the result as a context manager around the
+        command, and :meth:`plan` it once the figures are known.
+
+        Parameters
+        ----------
+        warm
+            As for the class: called by the first worker before it forks the others.
+        processes
+            Processes drawing; default :func:`figure_processes`.
+        """
+        workers = cls({}, ".", processes=processes, warm=warm)
+        workers.count = processes or figure_processes()
+        workers._planned = False
+        return workers
+
+    def plan(self, early: Drawings, folder: str | Path, *, late_names: Sequence[str] = (),
+             late: Callable[[Any], Drawings] | None = None,
+             formats: Sequence[str] = ("png",), early_workers: int = 1) -> FigureWorkers:
+        """Tell workers of :meth:`started` what to draw (arguments as for the class).
+
+        Returns
+        -------
+        FigureWorkers
+            This object, now drawing ``early`` (a context manager that does nothing
+            more: the one of :meth:`started` stops the workers).
+        """
+        if self._planned:
+            raise RuntimeError("these workers were given their figures already")
+        self._plan(early, folder, late_names, late, formats, early_workers)
+        self._planned = True
+        plan = pickle.dumps((self.early, self.folder, self.names, self.late, self.formats,
+                             self.early_workers), protocol=pickle.HIGHEST_PROTOCOL)
+        for feed in self._feeds:
+            _send(feed, plan)  # (each worker is waiting for it: nothing blocks)
+        return self
+
     # ------------------------------------------------------------------ this process
     def __enter__(self) -> FigureWorkers:
+        if self._entered:  # (a planned object of started(): its context forked already)
+            return self
+        self._entered = True
         if self.count > 1 and "fork" in multiprocessing.get_all_start_methods():
             self._fork()
         else:
@@ -279,6 +345,13 @@ class FigureWorkers:
         held: dict[str, dict[str, bytes] | Path | None] = {}  # early, written once data come
         data: Any = _NOT_YET
         drawings: Drawings | None = None
+        if not self._planned:  # forked by started(): wait to be told what to draw
+            try:
+                (self.early, self.folder, self.names, self.late, self.formats,
+                 self.early_workers) = pickle.loads(feed.recv_bytes())
+            except (EOFError, OSError):  # the command drew nothing (or failed): leave
+                return
+            self._planned = True
         if index >= self.early_workers:
             data = self._receive(feed, held, reports)
         while data is not _ABORT:

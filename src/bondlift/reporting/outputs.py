@@ -23,9 +23,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from bondlift.errors import SimulationError
-from bondlift.reporting.figure_workers import Drawings, FigureWorkers
+from bondlift.reporting.figure_workers import Drawings, FigureWorkers, warm_plotting
+from bondlift.scissor.joints import joint_connections
 from bondlift.scissor.metrics import EN1570_SPEED, UL2344_LOWERING
-from bondlift.scissor.model import joint_connections
 from bondlift.scissor.outputs import Artifacts, write_partial_run, write_run_data
 from bondlift.scissor.ratings import torque_speed_envelope
 from bondlift.scissor.simulation import LiftRun, PreparedLift, prepare, run
@@ -77,8 +77,9 @@ def _schematic(series: Series, spec: LiftSpec, summary: Mapping) -> Figure:
 
 def _bond_graph(series: Series, spec: LiftSpec, summary: Mapping) -> Figure:
     from bondlift.reporting.diagram import diagram_figure
+    from bondlift.reporting.lift_diagram import lift_diagram
 
-    return diagram_figure(spec)
+    return diagram_figure(lift_diagram(spec))
 
 
 def _paper(series: Series, spec: LiftSpec, summary: Mapping) -> Figure:
@@ -198,7 +199,8 @@ ANIMATION_COLUMNS = ("time", "link_angle", "platform_height", "reference_height"
 
 def start_figures(spec: LiftSpec, folder: str | Path, *, name: str = "",
                   animation: bool = True, formats: Sequence[str] = ("png",),
-                  processes: int | None = None) -> FigureWorkers:
+                  processes: int | None = None,
+                  workers: FigureWorkers | None = None) -> FigureWorkers:
     """Processes that draw the figures (and animation) of a run of ``spec``, started now.
 
     Use it as a context manager around the compile and the run: the figures of
@@ -221,6 +223,11 @@ def start_figures(spec: LiftSpec, folder: str | Path, *, name: str = "",
     processes
         Processes drawing; default one per processor
         (:func:`~bondlift.reporting.figure_workers.figure_processes`).
+    workers
+        Workers of :meth:`FigureWorkers.started
+        <bondlift.reporting.figure_workers.FigureWorkers.started>`, forked before the lift
+        was read: they are told what to draw (``processes`` is theirs), rather than new
+        ones forked.
     """
     unknown = [extension for extension in formats if extension not in FORMATS]
     if unknown or not formats:
@@ -232,10 +239,11 @@ def start_figures(spec: LiftSpec, folder: str | Path, *, name: str = "",
                    key=lambda role: DRAWING_ORDER.index(role) if role in DRAWING_ORDER
                    else len(DRAWING_ORDER))
     late = ([f"{stem}animation"] if animation else []) + [f"{stem}{role}" for role in roles]
-    return FigureWorkers(early, folder, late_names=late,
-                         late=functools.partial(_run_drawings, spec, Path(folder), stem,
-                                                animation),
-                         formats=formats, processes=processes, warm=_import_plotting)
+    drawings = functools.partial(_run_drawings, spec, Path(folder), stem, animation)
+    if workers is not None:
+        return workers.plan(early, folder, late_names=late, late=drawings, formats=formats)
+    return FigureWorkers(early, folder, late_names=late, late=drawings, formats=formats,
+                         processes=processes, warm=warm_plotting)
 
 
 def _run_drawings(spec: LiftSpec, folder: Path, stem: str, animation: bool,
@@ -254,17 +262,6 @@ def _animation(series: Series, spec: LiftSpec, path: Path) -> Path:
     from bondlift.reporting.animation import animate_lift
 
     return animate_lift(series, spec.stages, spec.link.length, path)
-
-
-def _import_plotting() -> None:
-    # by the first worker, before it forks the others: each starts with them loaded, and
-    # with the fonts read (a first text drawn)
-    from bondlift.reporting import animation, diagram, drive_plots, lift_plots  # noqa: F401
-    from bondlift.reporting.plots import new_figure, render_figure
-
-    figure = new_figure(1.0, 0.5)
-    figure.text(0.5, 0.5, "0.1 m/s²")
-    render_figure(figure, ("png",))
 
 
 def _run_data(run: LiftRun) -> tuple[dict, dict, Mapping]:
@@ -318,7 +315,8 @@ def write_outputs(run: LiftRun, spec: LiftSpec, folder: str | Path, *, name: str
                   animation: bool = True, formats: Sequence[str] = ("png",),
                   figures: FigureWorkers | None = None,
                   phase: Callable[[str], None] | None = None,
-                  step: Callable[[int, int], None] | None = None) -> Artifacts:
+                  step: Callable[[int, int], None] | None = None,
+                  meanwhile: Callable[[], object] | None = None) -> Artifacts:
     """Write the data files, figures and animation of one lift run.
 
     The figures and the animation are drawn by other processes (:func:`start_figures`)
@@ -346,6 +344,9 @@ def write_outputs(run: LiftRun, spec: LiftSpec, folder: str | Path, *, name: str
         ``"plots and animation"``), for progress.
     step
         Called with (figures finished, figures in all) as they finish, for progress.
+    meanwhile
+        Other work for this process once the data files are written, done while the
+        figures are drawn (e.g. storing the compiled model).
 
     Returns
     -------
@@ -362,6 +363,8 @@ def write_outputs(run: LiftRun, spec: LiftSpec, folder: str | Path, *, name: str
         workers.submit(_run_data(run))
         phase("data")
         artifacts = write_run_data(run, spec, folder, name=name)
+        if meanwhile is not None:
+            meanwhile()
         phase("plots and animation" if f"{stem}animation" in workers.names else "plots")
         files = workers.finish(step)
     drawn = {role: files[f"{stem}{role}"][0] for role in FIGURES if f"{stem}{role}" in files}
@@ -388,6 +391,7 @@ def simulate_and_write(spec: LiftSpec, folder: str | Path, *, name: str = "",
                        progress: Callable[[float], None] | None = None,
                        phase: Callable[[str], None] | None = None,
                        step: Callable[[int, int], None] | None = None,
+                       meanwhile: Callable[[], object] | None = None,
                        ) -> tuple[LiftRun, Artifacts]:
     """Simulate ``spec`` and write its outputs; on failure write what was computed.
 
@@ -410,8 +414,9 @@ def simulate_and_write(spec: LiftSpec, folder: str | Path, *, name: str = "",
     phase
         Called with the name of each step as it starts (``"solve"``, then as for
         :func:`write_outputs`), for progress.
-    step
-        As for :func:`write_outputs`.
+    step, meanwhile
+        As for :func:`write_outputs` (``meanwhile`` is done after the data files
+        without figures too).
 
     Raises
     ------
@@ -430,6 +435,10 @@ def simulate_and_write(spec: LiftSpec, folder: str | Path, *, name: str = "",
     if not figures:
         if phase is not None:
             phase("data")
-        return lift_run, write_run_data(lift_run, spec, folder, name=name)
+        artifacts = write_run_data(lift_run, spec, folder, name=name)
+        if meanwhile is not None:
+            meanwhile()
+        return lift_run, artifacts
     return lift_run, write_outputs(lift_run, spec, folder, name=name, animation=animation,
-                                   formats=formats, figures=drawing, phase=phase, step=step)
+                                   formats=formats, figures=drawing, phase=phase, step=step,
+                                   meanwhile=meanwhile)

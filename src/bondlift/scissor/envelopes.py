@@ -18,8 +18,8 @@ from bondlift.numerics.compiled import CompiledModel
 from bondlift.numerics.dense import DenseSolution, dense_solution, states_at
 from bondlift.numerics.evaluation import at_points
 from bondlift.numerics.result import Result
+from bondlift.scissor.joints import JOINT_AXES, joint_names
 from bondlift.scissor.loads import lift_loads
-from bondlift.scissor.model import JOINT_AXES, joint_names
 from bondlift.scissor.spec import LiftSpec
 
 PIN_FLOOR = 1.0  # N: pin resultants below this count as zero for the dense tolerance

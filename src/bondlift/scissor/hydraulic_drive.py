@@ -67,26 +67,6 @@ RETURN_AREA = 2e-5  # m^2: the directional valve's rod-side passage to the tank 
 RUPTURE_LINE_VOLUME = 5e-5  # m^3: the least oil volume of the line beyond a rupture valve
 
 
-def hydraulic_structure(spec: LiftSpec) -> tuple:
-    """What of a hydraulic drive changes its bond graph beyond parameter values.
-
-    Parameters
-    ----------
-    spec
-        A hydraulic lift.
-
-    Returns
-    -------
-    tuple
-        Hashable: the cylinder's acting and which optional sections the drive has.
-    """
-    drive = spec.drive
-    assert drive.cylinder is not None
-    return (drive.cylinder.acting, drive.hose_rupture is None, drive.fluid is None,
-            drive.hose is None, drive.flow_control is None, drive.rupture_valve is None,
-            drive.check_valve is None, drive.directional_valve is None)
-
-
 def _defaults(lift: BondGraph, values: dict[str, float]) -> None:
     """Declare the parameters the lift file leaves out (their sections absent)."""
     for name, value in values.items():

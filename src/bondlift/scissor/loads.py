@@ -43,7 +43,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from bondlift.errors import ModelError
-from bondlift.scissor.model import JOINT_AXES, joint_connections
+from bondlift.scissor.joints import JOINT_AXES, joint_connections
 from bondlift.units import STANDARD_GRAVITY
 
 

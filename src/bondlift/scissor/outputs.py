@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from bondlift.io.files import atomic_write
-from bondlift.scissor.model import joint_connections
+from bondlift.scissor.joints import joint_connections
 from bondlift.scissor.simulation import LiftRun, pin_force_columns, write_timeseries
 from bondlift.scissor.spec import LiftSpec
 

@@ -12,55 +12,55 @@ import csv
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from bondlift.core.equations import derive_equations
-from bondlift.core.graph import BondGraph
 from bondlift.errors import ModelError, SimulationError
 from bondlift.io.files import atomic_write
-from bondlift.library.control import setpoint_ramp, setpoint_scurve, setpoint_step
-from bondlift.library.electrical import ARMATURE_FLUX
-from bondlift.numerics import native
+from bondlift.library.parameters import ARMATURE_FLUX
+from bondlift.numerics import model_store, native
 from bondlift.numerics.compiled import CompiledModel, StopEvent, compile_system
 from bondlift.numerics.dense import DenseSolution, dense_solution
 from bondlift.numerics.equilibrium import equilibrium
 from bondlift.numerics.partition import CONDITION_LIMIT
 from bondlift.numerics.result import Result
 from bondlift.numerics.simulate import simulate
-from bondlift.scissor.actuators import actuator_length, add_linear_actuator, holding_force_text
-from bondlift.scissor.drives import (
-    add_force_drive,
-    add_motor_drive,
-    holding_voltage_expression,
-    holding_voltage_text,
-    motor_drive_of,
-)
 from bondlift.scissor.envelopes import (
     StructuralLoads,
     structural_quantities,
     structural_summary,
 )
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
-from bondlift.scissor.hydraulic_drive import add_hydraulic_drive, hydraulic_structure
+from bondlift.scissor.joints import JOINT_AXES, joint_names
 from bondlift.scissor.metrics import FLOORS, MoveContext, lift_summary, monitored_quantities
-from bondlift.scissor.model import (
-    JOINT_AXES,
-    LiftDesign,
-    holding_force_expression,
-    joint_names,
-    lift_angle_expression,
-    mechanism_graph,
-)
 from bondlift.scissor.ratings import rating_warnings
-from bondlift.scissor.spec import LiftSpec, ScenarioSpec, design_parameters
+from bondlift.scissor.spec import LiftSpec, design_parameters
+
+if TYPE_CHECKING:  # the bond-graph engine (sympy) loads where a lift is built
+    from bondlift.core.graph import BondGraph
+    from bondlift.scissor.model import LiftDesign
 
 __all__ = ["MOTOR_COLUMNS", "MOTOR_QUANTITIES", "SERIES_COLUMNS", "SINGULAR_MARGIN",
            "SINGULAR_STOPS", "SUMMARY_COLUMNS", "DENSE_RTOL", "LiftRun", "PreparedLift",
-           "build_lift_graph", "design_of", "design_parameters", "holding_force",
-           "lift_structure", "motor_drive_of", "move_context", "pin_force_columns", "prepare",
-           "run", "simulate_lift", "starting_state", "timeseries_columns", "write_timeseries"]
+           "design_of", "design_parameters", "holding_force", "lift_structure",
+           "move_context", "pin_force_columns", "prepare", "prepare_stored", "run",
+           "simulate_lift", "starting_state", "store_key", "store_prepared",
+           "timeseries_columns", "write_timeseries"]
+
+_BUILDING = {"build_lift_graph": "bondlift.scissor.assembly",
+             "motor_drive_of": "bondlift.scissor.drives"}
+
+
+def __getattr__(name: str) -> Any:
+    # what builds a lift, importable from here as before, loaded (with sympy) when asked
+    # for: a lift taken from the model store runs without the bond-graph engine
+    if name in _BUILDING:
+        import importlib
+
+        return getattr(importlib.import_module(_BUILDING[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 SERIES_COLUMNS = ("time", "platform_height", "platform_velocity", "platform_acceleration",
                   "link_angle", "slider_position", "slider_velocity", "slider_acceleration",
@@ -96,6 +96,8 @@ def design_of(spec: LiftSpec) -> LiftDesign:
     """
     joints = {} if spec.joints is None else {"joint_stiffness": spec.joints.stiffness,
                                              "joint_damping": spec.joints.damping}
+    from bondlift.scissor.model import LiftDesign
+
     return LiftDesign(
         stages=spec.stages, length=spec.link.length, link_mass=spec.link.mass,
         platform_mass=spec.platform.mass, slider_mass=spec.slider.mass,
@@ -121,6 +123,26 @@ def holding_force(design: LiftDesign, height: float) -> float:
     theta = angle_at_height(height, design.stages, design.length)
     return float(static_slider_force(theta, design.stages, design.platform_weight,
                                      design.links_weight))
+
+
+def hydraulic_structure(spec: LiftSpec) -> tuple:
+    """What of a hydraulic drive changes its bond graph beyond parameter values.
+
+    Parameters
+    ----------
+    spec
+        A hydraulic lift.
+
+    Returns
+    -------
+    tuple
+        Hashable: the cylinder's acting and which optional sections the drive has.
+    """
+    drive = spec.drive
+    assert drive.cylinder is not None
+    return (drive.cylinder.acting, drive.hose_rupture is None, drive.fluid is None,
+            drive.hose is None, drive.flow_control is None, drive.rupture_valve is None,
+            drive.check_valve is None, drive.directional_valve is None)
 
 
 def lift_structure(spec: LiftSpec) -> tuple:
@@ -159,95 +181,6 @@ def lift_structure(spec: LiftSpec) -> tuple:
             drive.current_limit is None, not drive.lossy_gearbox, not drive.lossy_screw)
 
 
-def _reference(lift: BondGraph, scenario: ScenarioSpec) -> None:
-    start, end = scenario.initial_height, scenario.target_height
-    bound: dict[str, str | float] = {"initial": "initial_height", "final": "target_height"}
-    if scenario.reference != "step" and (
-            scenario.max_speed is None
-            or (scenario.reference == "scurve" and scenario.max_acceleration is None)):
-        raise ModelError(f"a {scenario.reference} reference needs max_speed"
-                         + (" and max_acceleration" if scenario.reference == "scurve" else ""),
-                         "scenario.reference")
-    if scenario.reference == "step":
-        block = setpoint_step(start, end, 0.0)
-    elif scenario.reference == "ramp":
-        assert scenario.max_speed is not None
-        block = setpoint_ramp(start, end, scenario.max_speed, 0.0)
-        bound["rate"] = "max_speed"
-    else:
-        assert scenario.max_speed is not None and scenario.max_acceleration is not None
-        block = setpoint_scurve(start, end, scenario.max_speed, scenario.max_acceleration, 0.0)
-        bound.update(max_speed="max_speed", max_acceleration="max_acceleration")
-    lift.instantiate("reference", block, parameters=bound)
-
-
-def build_lift_graph(spec: LiftSpec) -> BondGraph:
-    """The complete bond graph of a lift: mechanism, drive, controller.
-
-    Parameters
-    ----------
-    spec
-        The lift.
-
-    Returns
-    -------
-    BondGraph
-        Its top-level parameters are :func:`~bondlift.scissor.spec.design_parameters` of
-        ``spec`` (and, for a force drive, ``drive_hold``); the holding force and the PID
-        preload are expressions of them, so the start is an equilibrium for any
-        parameter values.
-    """
-    scenario = spec.scenario
-    lift = mechanism_graph(spec.stages, design_parameters(spec), scenario.formulation)
-    # the slider's free body: what its drive and its guide exert on it
-    lift.signal("slider_drive_force", "slider_mass*slider_acceleration + "
-                "slider_friction*slider_velocity - pin_force_slide_x")
-    lift.signal("guide_reaction", "slider.guide_force + slider_mass*gravity")
-    hold = holding_force_expression(spec.stages)
-    lift.signal("holding_force", hold)
-    placement = spec.drive.placement
-    if spec.drive.type == "force":
-        # before t = 0 the lift is held (drive_hold = 1 for the equilibrium); then the
-        # prescribed force acts
-        lift.parameter("drive_hold", 0.0)
-        if placement is not None:  # along the actuator line, positive pushing apart
-            line = add_linear_actuator(lift, placement, spec.stages)
-            lift.signal("actuator_hold_force", holding_force_text(
-                placement, spec.stages, lift_angle_expression(spec.stages)))
-            add_force_drive(lift, "drive_hold*actuator_hold_force + (1 - drive_hold)*"
-                            f"({spec.drive.force})", line)
-            lift.signal("actuator_force", "drive_force")
-            return lift
-        add_force_drive(lift, f"drive_hold*holding_force + (1 - drive_hold)*({spec.drive.force})")
-        return lift
-    if spec.drive.type == "hydraulic":
-        assert placement is not None
-        line = add_linear_actuator(lift, placement, spec.stages)
-        angle0 = lift_angle_expression(spec.stages)
-        lift.signal("actuator_hold_force", holding_force_text(placement, spec.stages, angle0))
-        add_hydraulic_drive(lift, spec, line, angle0)
-        lift.signal("actuator_force", "cylinder.force")
-        return lift
-    _reference(lift, scenario)
-    if placement is not None:  # an electric linear actuator: motor, gearbox, screw jack
-        line = add_linear_actuator(lift, placement, spec.stages)
-        angle0 = lift_angle_expression(spec.stages)
-        theta0 = float(np.arcsin(scenario.initial_height / spec.max_height))
-        _, rate = actuator_length(placement, spec.stages, spec.link.length, theta0)
-        # positive motor speed raises the platform: the screw's hand follows dl/dH
-        hand = "right" if rate > 0 else "left"
-        force = holding_force_text(placement, spec.stages, angle0)
-        lift.signal("actuator_hold_force", force)
-        add_motor_drive(lift, spec, "reference.value", holding_voltage_text(force, hand),
-                        holding_force=force, target=line, hand=hand)
-        lift.signal("actuator_force", "actuator_line.e")
-    else:
-        add_motor_drive(lift, spec, "reference.value", holding_voltage_expression(hold),
-                        holding_force=hold)
-    lift.signal("controller_unlimited", "controller.unlimited")
-    return lift
-
-
 @dataclass
 class PreparedLift:
     """A lift compiled once, with the equilibrium state it starts from.
@@ -257,7 +190,9 @@ class PreparedLift:
     spec
         The lift description this run is for.
     graph, model
-        The bond graph and its compiled model (shared by every design of a study).
+        The bond graph and its compiled model (shared by every design of a study). The
+        graph is ``None`` for a lift taken from the model store (:func:`prepare_stored`;
+        :func:`~bondlift.scissor.assembly.build_lift_graph` of ``spec`` builds it).
     initial_state
         The static equilibrium at the initial height for ``parameters``.
     hold_parameters
@@ -268,11 +203,14 @@ class PreparedLift:
     """
 
     spec: LiftSpec
-    graph: BondGraph
+    graph: BondGraph | None
     model: CompiledModel
     initial_state: np.ndarray
     hold_parameters: dict[str, float] = field(default_factory=dict)
     parameters: dict[str, float] = field(default_factory=dict)
+    store_key: tuple | None = None
+    """The model store's key of this lift's compiled model, where :func:`store_prepared`
+    may keep it (its own design's compile only: never a model compiled for another)."""
 
     @property
     def motor_driven(self) -> bool:
@@ -327,7 +265,8 @@ def prepare(spec: LiftSpec, graph: BondGraph | None = None,
     spec
         The lift.
     graph
-        Its bond graph, if already built (:func:`build_lift_graph`).
+        Its bond graph, if already built
+        (:func:`~bondlift.scissor.assembly.build_lift_graph`).
     jit
         Native code (see above).
 
@@ -335,11 +274,118 @@ def prepare(spec: LiftSpec, graph: BondGraph | None = None,
     -------
     PreparedLift
     """
+    from bondlift.core.equations import derive_equations
+    from bondlift.scissor.assembly import build_lift_graph
+
     graph = graph if graph is not None else build_lift_graph(spec)
     native_code = native.wanted(True) if jit is None else jit
     model = compile_system(derive_equations(graph), jit=native_code)
     hold = {"drive_hold": 1.0} if "drive_hold" in model.parameter_names else {}
     return PreparedLift(spec, graph, model, starting_state(model, hold), hold)
+
+
+def store_key(spec: LiftSpec, jit: bool) -> tuple:
+    """The model store's key of the compiled model of ``spec``: its structure and jit.
+
+    Parameters
+    ----------
+    spec
+        The lift.
+    jit
+        Whether the model runs native code.
+    """
+    return ("scissor-lift", lift_structure(spec), bool(jit))
+
+
+def prepare_stored(spec: LiftSpec, graph: BondGraph | None = None,
+                   jit: bool | None = None,
+                   phase: Callable[[str], None] | None = None) -> PreparedLift:
+    """:func:`prepare`, taking the compiled model from the model store where it is kept.
+
+    A lift of the same :func:`lift_structure` compiled by an earlier process (and kept
+    by :func:`store_prepared`) is loaded, without sympy, in a few tens of milliseconds,
+    and set up for ``spec`` as :meth:`PreparedLift.for_design` does: the numbers are
+    those :func:`prepare` gives. It is compiled afresh (and may then be stored) where
+    nothing is kept, where the stored design's coordinate partition is not the one
+    ``spec`` would choose, or with the store turned off
+    (:mod:`bondlift.numerics.model_store`).
+
+    Parameters
+    ----------
+    spec, graph, jit
+        As for :func:`prepare`.
+    phase
+        Called with ``"build"`` and ``"compile"`` as those start (not at all when the
+        model is taken from the store), for progress.
+
+    Returns
+    -------
+    PreparedLift
+        With :attr:`~PreparedLift.store_key` set where it was compiled here.
+    """
+    native_code = native.wanted(True) if jit is None else jit
+    key = store_key(spec, native_code)
+    stored = model_store.load(key)
+    if isinstance(stored, PreparedLift):
+        try:
+            return _stored_for(stored, spec)
+        except ModelError:
+            pass  # (the stored design's partition does not suit this one: compile it)
+    if graph is None:
+        from bondlift.scissor.assembly import build_lift_graph
+
+        if phase is not None:
+            phase("build")
+        graph = build_lift_graph(spec)
+    if phase is not None:
+        phase("compile")
+    prepared = prepare(spec, graph, jit=native_code)
+    prepared.store_key = key
+    return prepared
+
+
+def _stored_for(stored: PreparedLift, spec: LiftSpec) -> PreparedLift:
+    model, parameters = stored.model, design_parameters(spec)
+    if parameters == design_parameters(stored.spec):  # the stored design itself
+        return PreparedLift(spec, None, model, stored.initial_state,
+                            dict(stored.hold_parameters))
+    prepared = stored.for_design(spec)
+    if model.partition is not None:
+        chosen = model.choose_partition(model.parameter_vector(
+            {**stored.hold_parameters, **parameters}))
+        if chosen is None or (chosen.dependent, chosen.independent) != (
+                model.partition.dependent, model.partition.independent):
+            raise ModelError("another coordinate partition", f"lift {spec.name!r}")
+    return prepared
+
+
+def store_prepared(prepared: PreparedLift) -> bool:
+    """Keep ``prepared``'s compiled model in the model store, for later processes.
+
+    Call it after a run: the functions the run made (outputs, monitored quantities,
+    native code) are stored with the model. Does nothing for a lift not compiled for
+    its own design (:attr:`PreparedLift.store_key` ``None``) or with nothing new since
+    it was last stored.
+
+    Parameters
+    ----------
+    prepared
+        A lift of :func:`prepare_stored`.
+
+    Returns
+    -------
+    bool
+        Whether it was written.
+    """
+    model = prepared.model
+    if prepared.store_key is None or model.made_functions <= model.stored_functions:
+        return False
+    kept = PreparedLift(prepared.spec, None, model, prepared.initial_state,
+                        dict(prepared.hold_parameters))
+    if model_store.save(prepared.store_key, kept) is None:
+        return False
+    model.stored_functions = model.made_functions
+    return True
 
 
 def starting_state(model: CompiledModel, parameters: Mapping[str, float] | None = None,
@@ -637,8 +683,12 @@ def write_timeseries(series: Mapping[str, np.ndarray], path: str | Path) -> None
         The CSV file.
     """
     columns = list(series)
+    table = np.column_stack([np.asarray(series[c], dtype=float) for c in columns])
+    # Python floats (tolist) print as repr(float(v)) does, ten times faster than numpy's
+    rows = [[repr(v) if finite else "" for v, finite in zip(row, finites, strict=True)]
+            for row, finites in zip(table.tolist(), np.isfinite(table).tolist(),
+                                    strict=True)]
     with atomic_write(path, newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(columns)
-        for row in np.column_stack([series[c] for c in columns]):
-            writer.writerow(["" if not np.isfinite(v) else repr(float(v)) for v in row])
+        writer.writerows(rows)

@@ -66,7 +66,6 @@ from typing import Any
 
 import yaml
 
-from bondlift.core.expressions import names_in, parse_expression
 from bondlift.errors import BondliftError, ModelError, closest
 from bondlift.io.files import atomic_write
 from bondlift.io.liftfile import (
@@ -88,7 +87,7 @@ from bondlift.io.liftfile import (
     text,
 )
 from bondlift.io.yamlfile import read_text
-from bondlift.library.rotational import DEFAULT_LOAD_TIME
+from bondlift.library.parameters import DEFAULT_LOAD_TIME
 from bondlift.scissor.actuators import (
     Attachment,
     Placement,
@@ -182,8 +181,9 @@ def _stages(value: Any, where: str) -> int:
         raise ModelError(f"must be a whole number >= 1 (the number of stages), got "
                          f"{str(value)[:40]!r}", where)
     if value > MAX_STAGES:
-        raise ModelError(f"must be at most {MAX_STAGES} (a lift of {value} stages has "
-                         f"{2 * value + 2} bodies to derive and compile), got {value}", where)
+        shown = f"{value}" if value < 10**12 else f"a {len(str(value))}-digit number"
+        raise ModelError(f"must be at most {MAX_STAGES} (a lift of n stages has 2n + 2 "
+                         f"bodies to derive and compile), got {shown}", where)
     return int(value)
 
 
@@ -198,6 +198,8 @@ def _force(value: Any, where: str) -> str | None:
     elif is_quantity_text(value):
         value = repr(to_si(value, where, "N"))
     text = value.strip()
+    from bondlift.core.expressions import names_in, parse_expression  # (sympy: 0.3 s)
+
     try:
         unknown = names_in(parse_expression(text, where))
     except BondliftError as exc:

@@ -7,10 +7,9 @@ Ports follow :mod:`bondlift.library.electrical` (current ports) and
 from __future__ import annotations
 
 from bondlift.core.graph import BondGraph
-from bondlift.library.parameters import quantity
+from bondlift.library.parameters import ARMATURE_FLUX, quantity
 
-ARMATURE_FLUX = "armature_inductance.p"
-"""The state of a :func:`dc_motor` holding its armature's flux linkage L_a i (V s)."""
+__all__ = ["ARMATURE_FLUX", "dc_motor"]
 
 
 def dc_motor(resistance: float | str, inductance: float | str, torque_constant: float | str,

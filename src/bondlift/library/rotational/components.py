@@ -20,7 +20,7 @@ from typing import Any
 
 from bondlift.core.graph import BondGraph
 from bondlift.errors import ModelError, UnitError
-from bondlift.library.parameters import quantity
+from bondlift.library.parameters import DEFAULT_LOAD_TIME, quantity
 from bondlift.units import registry
 
 _ANGLE_UNITS = ("radian", "revolution", "turn", "degree", "arcminute", "arcsecond", "grade")
@@ -53,12 +53,6 @@ def _length_per_turn(value: float | str, where: str) -> float:
 DEFAULT_TRANSITION_FLOW = 0.01
 """Input flow (rad/s, or m/s for a translational input) over which a lossy transmission
 passes from its back-driving to its motoring efficiency (see :func:`lossy_transformer`)."""
-
-
-DEFAULT_LOAD_TIME = 0.03
-"""Time constant (s) with which the friction of a lossy transmission follows its load:
-long against the inertial transients of a drive (see :func:`lossy_transformer`), short
-against a move."""
 
 
 @dataclass(frozen=True)

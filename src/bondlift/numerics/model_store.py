@@ -1,0 +1,115 @@
+"""Compiled models kept on disk between processes, so a command need not compile again.
+
+Deriving and compiling a model takes most of a short command's time (sympy alone takes
+0.3 s to import). A :class:`~bondlift.numerics.compiled.CompiledModel` pickles to plain
+data (its expressions in one CasADi serialization, its native code by file) and unpickles
+in ~20 ms without sympy. :func:`load` and :func:`save` keep such objects under
+``<cache>/models`` (:func:`~bondlift.numerics.native.cache_directory`), named by a hash of
+the caller's key together with everything that could change what a compile gives: the
+source of this package, and the versions of Python, CasADi and sympy. An edited
+``bondlift`` or an upgraded library therefore never reads a model compiled by another.
+
+Writes are atomic (a concurrent process reads a whole file or none); a file that cannot
+be read (truncated, of another format, its native library removed) counts as missing and
+is compiled again. ``BONDLIFT_MODEL_STORE=0`` turns the store off.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import pickle
+import sys
+from functools import cache
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+from bondlift.io.files import atomic_write
+from bondlift.numerics.native import cache_directory
+
+STORE_ENVIRONMENT = "BONDLIFT_MODEL_STORE"
+FORMAT = 1  # of the stored files; raise it when what is stored changes meaning
+
+
+def enabled() -> bool:
+    """Whether models are stored and taken from the store (``BONDLIFT_MODEL_STORE``)."""
+    return os.environ.get(STORE_ENVIRONMENT, "1").strip().lower() not in {"0", "no", "off",
+                                                                            "false"}
+
+
+def store_path(key: object) -> Path:
+    """The file a model stored under ``key`` is kept in.
+
+    Parameters
+    ----------
+    key
+        What the caller's model is made of (its ``repr`` is hashed): equal keys, in the
+        same package source and library versions, name the same file.
+    """
+    digest = hashlib.sha256(repr((FORMAT, key, _fingerprint())).encode()).hexdigest()
+    return cache_directory() / "models" / f"{digest[:32]}.pickle"
+
+
+def load(key: object) -> Any | None:
+    """The object stored under ``key``, or ``None`` (not stored, unreadable, store off).
+
+    Parameters
+    ----------
+    key
+        As for :func:`store_path`.
+    """
+    if not enabled():
+        return None
+    path = store_path(key)
+    try:
+        content = path.read_bytes()
+    except OSError:
+        return None
+    try:
+        return pickle.loads(content)
+    except Exception:  # noqa: BLE001 - any unreadable file is compiled again, not an error
+        return None
+
+
+def save(key: object, value: object) -> Path | None:
+    """Store ``value`` under ``key`` (atomically); the file, or ``None`` if not stored.
+
+    A store that cannot be written (read-only cache, full disk) or a value that cannot
+    be pickled is not an error: the next process compiles again.
+
+    Parameters
+    ----------
+    key
+        As for :func:`store_path`.
+    value
+        A picklable object (a compiled model and what goes with it).
+    """
+    if not enabled():
+        return None
+    path = store_path(key)
+    try:
+        content = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_write(path, "wb") as handle:
+            handle.write(content)
+    except Exception:  # noqa: BLE001 - see above: storing is an optimisation only
+        return None
+    return path
+
+
+@cache
+def _fingerprint() -> tuple[str, ...]:
+    """The package's source (hashed) and the versions a compiled model depends on."""
+    package = Path(__file__).resolve().parent.parent
+    digest = hashlib.sha256()
+    for source in sorted(package.rglob("*.py")):
+        digest.update(str(source.relative_to(package)).encode())
+        digest.update(source.read_bytes())
+    versions = []
+    for distribution in ("casadi", "sympy", "numpy"):
+        try:
+            versions.append(metadata.version(distribution))
+        except metadata.PackageNotFoundError:
+            versions.append("")
+    return (digest.hexdigest(), sys.version, *versions)

@@ -1,0 +1,108 @@
+"""A lift's compiled model and diagram taken from the model store by a later process.
+
+Reference: the same lift compiled afresh (:func:`prepare`) in this process; the stored
+model runs the same expressions with the same parameter values, so every number must
+agree to the bit, for the stored design and for another design of its structure.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from bondlift.numerics import model_store
+from bondlift.scissor import simulation
+from bondlift.scissor.presets import load_preset
+from bondlift.scissor.simulation import prepare, prepare_stored, run, store_prepared
+from bondlift.scissor.spec import with_overrides
+
+
+@pytest.fixture
+def store(tmp_path, monkeypatch):
+    monkeypatch.setenv("BONDLIFT_CACHE", str(tmp_path))
+    monkeypatch.delenv(model_store.STORE_ENVIRONMENT, raising=False)
+    return tmp_path
+
+
+def same_numbers(a: simulation.LiftRun, b: simulation.LiftRun) -> None:
+    assert list(a.series) == list(b.series)
+    for column in a.series:
+        assert np.array_equal(a.series[column], b.series[column], equal_nan=True), column
+    assert {k: v for k, v in a.summary.items() if k != "solver"} == \
+        {k: v for k, v in b.summary.items() if k != "solver"}
+
+
+@pytest.mark.parametrize("preset", ["paper-2stage", "hydraulic-table"])
+def test_a_stored_lift_runs_to_the_numbers_of_a_fresh_compile(store, preset):
+    base = load_preset(preset)
+    phases: list[str] = []
+    first = prepare_stored(base, phase=phases.append)
+    assert first.store_key is not None and phases == ["build", "compile"]
+    reference = run(first)
+    assert store_prepared(first)
+    assert not store_prepared(first)  # nothing new since
+    phases.clear()
+    again = prepare_stored(base, phase=phases.append)
+    assert again.store_key is None and again.graph is None and phases == []
+    same_numbers(run(again), reference)
+    other = with_overrides(base, {"link.length": base.link.length * 1.05,
+                                  "platform.mass": base.platform.mass * 0.9})
+    stored_other = prepare_stored(other)
+    assert stored_other.store_key is None  # the same structure: from the store
+    same_numbers(run(stored_other), run(prepare(other)))
+
+
+def test_another_structure_is_compiled_and_stored_apart(store):
+    base = load_preset("paper-2stage")
+    store_prepared(_ran(prepare_stored(base)))
+    three = with_overrides(base, {"stages": 3, "scenario.initial_height": 7.0,
+                                  "scenario.target_height": 8.0})
+    assert prepare_stored(three).store_key is not None
+
+
+def test_a_design_whose_partition_differs_is_compiled_afresh(store, monkeypatch):
+    base = load_preset("paper-2stage")
+    store_prepared(_ran(prepare_stored(base)))
+    other = with_overrides(base, {"link.length": base.link.length * 1.05})
+    monkeypatch.setattr(simulation.CompiledModel, "choose_partition",
+                        lambda self, parameters: None)
+    assert prepare_stored(other).store_key is not None
+
+
+def test_a_stored_lift_runs_without_sympy(store):
+    base = load_preset("paper-2stage")
+    store_prepared(_ran(prepare_stored(base)))
+    script = ("import sys\n"
+              "from bondlift.scissor.presets import load_preset\n"
+              "from bondlift.scissor.simulation import prepare_stored, run\n"
+              "prepared = prepare_stored(load_preset('paper-2stage'))\n"
+              "lift_run = run(prepared)\n"
+              "print(prepared.store_key is None, 'sympy' in sys.modules, "
+              "repr(lift_run.summary['peak_motor_torque']))\n")
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         check=True).stdout.split()
+    peak = run(prepare(base)).summary["peak_motor_torque"]
+    assert out == ["True", "False", repr(peak)]
+
+
+def test_the_lift_diagram_is_stored_by_structure(store):
+    from bondlift.reporting.diagram import graph_of
+    from bondlift.reporting.diagram_model import diagram_content
+    from bondlift.reporting.lift_diagram import lift_diagram
+
+    base = load_preset("hydraulic-table")
+    built = lift_diagram(base)
+    assert built == diagram_content(graph_of(base))
+    other = with_overrides(base, {"link.length": base.link.length * 1.1})
+    # the diagram names parameters and shows no values: the same for every design
+    assert diagram_content(graph_of(other)) == built
+    assert model_store.load(("scissor-lift diagram", simulation.lift_structure(other))) \
+        == built
+
+
+def _ran(prepared: simulation.PreparedLift) -> simulation.PreparedLift:
+    run(prepared)
+    return prepared

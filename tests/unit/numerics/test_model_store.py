@@ -1,0 +1,128 @@
+"""The model store, :mod:`bondlift.numerics.model_store`, and pickled compiled models.
+
+Reference: the mass-spring-damper's closed-form step response and the same model
+compiled in this process; a pickled model must give the same numbers to the bit (it
+runs the same expressions).
+"""
+
+from __future__ import annotations
+
+import pickle
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from bondlift import BondGraph, compile_system, derive_equations, simulate
+from bondlift.errors import ModelError, UnitError
+from bondlift.numerics import model_store, native
+
+needs_compiler = pytest.mark.skipif(native.compiler() is None, reason="no C compiler")
+
+
+def msd() -> BondGraph:
+    graph = BondGraph("msd")
+    graph.parameter("m", "2 kg", minimum=0.0, strict=True)
+    graph.parameter("k", "50 N/m")
+    graph.add("force", "Se", effort="10*step(0.5)")
+    graph.add("j", "1")
+    graph.add("mass", "I", inertia="m")
+    graph.add("spring", "C", stiffness="k")
+    graph.add("damper", "R", resistance=1.5)
+    graph.connect("force", "j")
+    for element in ("mass", "spring", "damper"):
+        graph.connect("j", element)
+    return graph
+
+
+def closed_form_position(t: np.ndarray) -> np.ndarray:
+    """Step response of m x'' + c x' + k x = F step(t - 0.5), at rest before."""
+    m, c, k, force = 2.0, 1.5, 50.0, 10.0
+    wn, zeta = np.sqrt(k / m), c / (2 * np.sqrt(k * m))
+    wd, tau = wn * np.sqrt(1 - zeta**2), np.clip(t - 0.5, 0.0, None)
+    response = 1 - np.exp(-zeta * wn * tau) * (np.cos(wd * tau)
+                                               + zeta / np.sqrt(1 - zeta**2) * np.sin(wd * tau))
+    return force / k * response
+
+
+@pytest.fixture
+def store(tmp_path, monkeypatch):
+    monkeypatch.setenv("BONDLIFT_CACHE", str(tmp_path))
+    monkeypatch.delenv(model_store.STORE_ENVIRONMENT, raising=False)
+    return tmp_path
+
+
+@pytest.mark.parametrize("jit", [False, pytest.param(True, marks=needs_compiler)])
+def test_a_pickled_model_runs_to_the_same_numbers_without_its_equation_system(jit):
+    compiled = compile_system(derive_equations(msd()), jit=jit)
+    grid = np.linspace(0.0, 5.0, 501)
+    before = simulate(compiled, t_end=5.0, dt_out=0.01)
+    restored = pickle.loads(pickle.dumps(compiled))
+    assert restored._system is None  # (unpickled only when asked for)
+    after = simulate(restored, t_end=5.0, dt_out=0.01)
+    assert np.array_equal(before.states, after.states)
+    assert np.max(np.abs(after["spring.q"] - closed_form_position(grid))) < 1e-5  # m
+    assert (restored.native is not None) == (compiled.native is not None)
+    assert restored.system.name == "msd"  # the whole system, on demand
+
+
+def test_a_pickled_model_checks_parameter_units_and_bounds():
+    restored = pickle.loads(pickle.dumps(compile_system(derive_equations(msd()))))
+    assert restored.parameter_vector({"k": "80 N/m"})[restored.parameter_names.index("k")] \
+        == 80.0
+    with pytest.raises(UnitError, match="'k'"):
+        restored.parameter_vector({"k": "80 kg"})
+    with pytest.raises(ModelError, match="must be > 0"):
+        restored.parameter_vector({"m": 0.0})
+
+
+def test_a_pickled_model_compiles_new_expressions_from_its_system():
+    restored = pickle.loads(pickle.dumps(compile_system(derive_equations(msd()))))
+    monitor = restored.monitor_function([("x", "spring.q")])
+    values = np.array(monitor(0.7, [0.4, 0.02], restored.defaults)).ravel()
+    # y = q, y' = f = p/m, y'' = (F - k q - c f) / m
+    assert values == pytest.approx([0.02, 0.2, (10 - 50 * 0.02 - 1.5 * 0.2) / 2], rel=1e-12)
+
+
+def test_load_gives_what_save_stored_under_the_same_key_only(store):
+    assert model_store.load(("a", 1)) is None
+    path = model_store.save(("a", 1), {"answer": 42})
+    assert path is not None and path.parent == store / "models"
+    assert model_store.load(("a", 1)) == {"answer": 42}
+    assert model_store.load(("a", 2)) is None
+    assert model_store.store_path(("a", 1)) != model_store.store_path(("a", 2))
+
+
+def test_an_unreadable_stored_file_counts_as_missing(store):
+    path = model_store.save("key", [1, 2, 3])
+    assert path is not None
+    path.write_bytes(path.read_bytes()[:10])  # truncated
+    assert model_store.load("key") is None
+
+
+def test_the_store_can_be_turned_off(store, monkeypatch):
+    monkeypatch.setenv(model_store.STORE_ENVIRONMENT, "0")
+    assert model_store.save("key", 1) is None
+    assert model_store.load("key") is None
+    assert not (store / "models").exists()
+
+
+def test_a_changed_package_source_names_another_file(store, tmp_path):
+    # the fingerprint hashes the package's source: a copy with one line added differs
+    script = ("import sys; sys.path.insert(0, sys.argv[1]); "
+              "from bondlift.numerics import model_store; "
+              "print(model_store.store_path('key').name)")
+    source = model_store.Path(model_store.__file__).resolve().parents[2]
+    copy = tmp_path / "src"
+    subprocess.run(["cp", "-r", str(source), str(copy)], check=True)
+    names = []
+    for edit in (False, True):
+        if edit:
+            with open(copy / "bondlift" / "errors.py", "a") as handle:
+                handle.write("\n# edited\n")
+        names.append(subprocess.run([sys.executable, "-c", script, str(copy)],
+                                    capture_output=True, text=True, check=True,
+                                    env={"BONDLIFT_CACHE": str(store), "PATH": ""}
+                                    ).stdout.strip())
+    assert names[0] != names[1]
