@@ -25,7 +25,7 @@ class BondliftError(Exception):
 
     def __init__(self, message: str, where: str = "") -> None:
         self.message = message
-        self.where = where
+        self.where = where = _shortened(where)
         super().__init__(f"{where}: {message}" if where else message)
 
     def located(self, prefix: str) -> BondliftError:
@@ -37,6 +37,18 @@ class BondliftError(Exception):
             if key not in ("message", "where", "args"):
                 setattr(clone, key, value)
         return clone
+
+
+WHERE_LIMIT = 200
+"""Characters of an error's ``where`` at the most; a longer one (a name thousands of
+characters long, from hostile input) keeps its start and its end, so the message stays
+one short line."""
+
+
+def _shortened(where: str) -> str:
+    if len(where) <= WHERE_LIMIT:
+        return where
+    return f"{where[:WHERE_LIMIT - 61]}\u2026{where[-60:]}"
 
 
 class ModelError(BondliftError):

@@ -73,6 +73,7 @@ def test_a_design_whose_partition_differs_is_compiled_afresh(store, monkeypatch)
 
 
 def test_a_stored_lift_runs_without_sympy(store):
+    model_store._fingerprint.cache_clear()  # (as the new process will hash it: now)
     base = load_preset("paper-2stage")
     store_prepared(_ran(prepare_stored(base)))
     script = ("import sys\n"

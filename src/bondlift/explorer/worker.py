@@ -117,7 +117,7 @@ def _warm(spec: LiftSpec, prepared: Any) -> None:
     short move of the same design, complete and quick, does it, as part of compiling,
     so the time limit is left for the run itself.
     """
-    from bondlift.scissor.simulation import lift_structure, run
+    from bondlift.scissor.simulation import lift_structure, run, store_prepared
     from bondlift.scissor.spec import with_overrides
 
     structure = lift_structure(spec)
@@ -129,6 +129,7 @@ def _warm(spec: LiftSpec, prepared: Any) -> None:
     # naming the columns (all of them) skips only the structural envelopes of the summary
     run(brief, columns=every_column(spec))
     run(brief)
+    store_prepared(prepared)  # (compiled here: kept for later sessions and commands)
     _WARM.add(structure)
 
 

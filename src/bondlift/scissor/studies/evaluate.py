@@ -26,8 +26,9 @@ from bondlift.scissor.simulation import (
     PreparedLift,
     design_of,
     lift_structure,
-    prepare,
+    prepare_stored,
     run,
+    store_prepared,
 )
 from bondlift.scissor.spec import LiftSpec, with_overrides
 
@@ -74,8 +75,9 @@ def prepared_for(spec: LiftSpec) -> PreparedLift:
         cache = _WORKER.prepared = {}
     structure = lift_structure(spec)
     if structure not in cache:
-        # derived and compiled once per worker, to native code where a compiler is found
-        cache[structure] = prepare(spec, jit=native.wanted(True))
+        # once per worker: loaded from the model store, or derived and compiled (to
+        # native code where a compiler is found) and stored after its first run
+        cache[structure] = prepare_stored(spec, jit=native.wanted(True))
         return cache[structure]
     return cache[structure].for_design(spec)
 
@@ -270,6 +272,7 @@ def evaluate(base: LiftSpec, design: Mapping[str, float], task: Mapping[str, Any
         else:
             prepared = prepared_for(spec)
             lift_run = run(prepared, columns=("reference_height",))
+            store_prepared(prepared)  # (this worker's compile, after its first run)
             row["metrics"] = design_metrics(spec, lift_run)
             row["warnings"] = list(lift_run.summary.get("warnings", []))
         row["status"] = judge(spec, row["metrics"], task)
