@@ -145,6 +145,10 @@ class FigureWorkers:
              formats: Sequence[str] = ("png",), early_workers: int = 1) -> FigureWorkers:
         """Tell workers of :meth:`started` what to draw (arguments as for the class).
 
+        The drawings are pickled to the workers (forked before they existed): functions
+        of a module, or partials of them. Drawings that cannot be pickled (a lambda) are
+        all drawn by this process, in :meth:`finish`.
+
         Returns
         -------
         FigureWorkers
@@ -155,8 +159,15 @@ class FigureWorkers:
             raise RuntimeError("these workers were given their figures already")
         self._plan(early, folder, late_names, late, formats, early_workers)
         self._planned = True
-        plan = pickle.dumps((self.early, self.folder, self.names, self.late, self.formats,
-                             self.early_workers), protocol=pickle.HIGHEST_PROTOCOL)
+        try:
+            plan = pickle.dumps((self.early, self.folder, self.names, self.late,
+                                 self.formats, self.early_workers),
+                                protocol=pickle.HIGHEST_PROTOCOL)
+        except (pickle.PicklingError, AttributeError, TypeError):  # e.g. a lambda
+            if self._pid is not None:
+                self._stop()  # (they leave unplanned); finish() draws everything here
+            self.count = 1
+            return self
         for feed in self._feeds:
             _send(feed, plan)  # (each worker is waiting for it: nothing blocks)
         return self
