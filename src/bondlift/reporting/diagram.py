@@ -457,20 +457,30 @@ def _svg_legend(content: DiagramContent, layout: Layout, top: float) -> list[str
 
 # ------------------------------------------------------------------ matplotlib
 def _figure(content: DiagramContent, drawn: dict[str, _Drawn], layout: Layout) -> Figure:
-    from matplotlib.figure import Figure
+    import numpy as np
+    from matplotlib.collections import LineCollection
     from matplotlib.patches import FancyBboxPatch, Polygon
 
+    from bondlift.reporting.plots import new_figure
+
     width, height, top = _canvas(content, layout)
-    figure = Figure(figsize=(width / 100, height / 100), dpi=100)
+    # sized at 100 px to the inch (the SVG's pixels), drawn at the resolution it is saved at
+    figure = new_figure(width / 100, height / 100)
     axes = figure.add_axes((0, 0, 1, 1))
     axes.set_xlim(0, width)
     axes.set_ylim(height, 0)
     axes.set_axis_off()
     points_per_px = 72 / 100
+    # every line in one collection, in the order they were drawn one by one (a line
+    # each took 1.5 ms to add; overlapping lines still cover each other in that order)
+    segments: list[list[tuple[float, float]]] = []
+    colours: list[str] = []
+    widths: list[float] = []
 
-    def line(points, colour=BOND, lw=1.4):
-        axes.plot([p[0] for p in points], [p[1] + top for p in points], color=colour,
-                  linewidth=lw * points_per_px, solid_capstyle="butt")
+    def line(points, colour=BOND, lw=1.4, *, scale=points_per_px, shift=top):
+        segments.append([(p[0], p[1] + shift) for p in points])
+        colours.append(colour)
+        widths.append(lw * scale)
 
     axes.text(12, 20, content.title, fontsize=14 * points_per_px, fontweight="bold",
               va="baseline")
@@ -497,10 +507,16 @@ def _figure(content: DiagramContent, drawn: dict[str, _Drawn], layout: Layout) -
             baseline += px * 1.25
             axes.text(box.x, baseline - px * 0.3, text, fontsize=px * points_per_px,
                       color=colour, fontweight=weight, ha="center", va="baseline", zorder=4)
+    axes.add_collection(LineCollection(segments, colors=colours, linewidths=widths,
+                                       capstyle="butt", zorder=2), autolim=False)
     y = top + layout.height + 4
-    for colour, text in _legend(content):
+    legend = _legend(content)
+    for colour, text in legend:
         y += 18
-        axes.plot([14, 44], [y - 4, y - 4], color=colour, linewidth=1.5)
         axes.text(52, y, text, fontsize=(DETAIL_PX + 1) * points_per_px, color=colour,
                   va="baseline")
+    ends = top + layout.height + 4 + 18 * np.arange(1, len(legend) + 1) - 4
+    axes.add_collection(LineCollection(  # the legend's samples, with projecting ends
+        [[(14, end), (44, end)] for end in ends], colors=[colour for colour, _ in legend],
+        linewidths=1.5, capstyle="projecting", zorder=2), autolim=False)
     return figure

@@ -25,6 +25,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
+from matplotlib.text import Text
 from matplotlib.typing import ColorType
 
 from bondlift.reporting.pin_forces import (  # noqa: F401 - re-exported
@@ -141,25 +142,37 @@ def fit_panels(figure: Figure, axes: Sequence[Axes],
         return box.width / dpi, box.height / dpi
 
     def tick_space(tick_axis) -> float:  # tick length and the pad between it and its label
-        ticks = tick_axis.get_major_ticks()
-        return (ticks[0].get_tick_padding() + ticks[0].get_pad()) * _POINT if ticks else 0.0
+        (tick,) = tick_axis.get_major_ticks(1)
+        return (tick.get_tick_padding() + tick.get_pad()) * _POINT
 
-    def drawn(tick_axis) -> list:  # the tick labels inside the view (the others are not)
-        tick_axis.get_majorticklabels()  # brings the ticks up to date with the limits
+    def drawn(tick_axis) -> list[tuple[float, float]]:  # sizes of the tick labels in view
+        # as the axis would label its ticks at these limits, measured on one text like
+        # its tick labels rather than on ticks made for it (more than are drawn once
+        # the panels have their size)
+        (tick,) = tick_axis.get_major_ticks(1)
+        if not tick.label1.get_visible():
+            return []
+        locations = tick_axis.get_major_locator()()
+        labels = tick_axis.get_major_formatter().format_ticks(locations)
         low, high = sorted(tick_axis.get_view_interval())
         slack = 1e-9 * max(abs(low), abs(high), 1e-300)
-        ticks = tick_axis.get_major_ticks(len(tick_axis.get_majorticklocs()))
-        return [tick.label1 for tick in ticks if low - slack <= tick.get_loc() <= high + slack]
+        measure = Text(figure=figure)
+        measure.update_from(tick.label1)
+        sizes = []
+        for location, label in zip(locations, labels, strict=True):
+            if low - slack <= location <= high + slack:
+                measure.set_text(label)
+                sizes.append(size(measure))
+        return sizes
 
-    tick_labels = max((size(label)[0] for axis in axes for label in drawn(axis.yaxis)),
-                      default=0.0)
+    tick_labels = max((width for axis in axes for width, _ in drawn(axis.yaxis)), default=0.0)
     y_labels = max((size(axis.yaxis.label)[0] for axis in axes), default=0.0)
     label_pad = max(axis.yaxis.labelpad for axis in axes) * _POINT
     reach = tick_space(axes[0].yaxis) + tick_labels + label_pad  # axes to y label
     left = reach + y_labels + _MARGIN
 
     bottom_axis = axes[-1]
-    x_ticks = max((size(label)[1] for label in drawn(bottom_axis.xaxis)), default=0.0)
+    x_ticks = max((height for _, height in drawn(bottom_axis.xaxis)), default=0.0)
     bottom = tick_space(bottom_axis.xaxis) + x_ticks + \
         bottom_axis.xaxis.labelpad * _POINT + size(bottom_axis.xaxis.label)[1] + _MARGIN
 
@@ -211,7 +224,7 @@ def _fix_titles(axis: Axes, renderer) -> None:
     for inner in (axis, *axis.child_axes):
         if inner.yaxis.get_major_formatter().get_offset() or \
                 inner.xaxis.get_label_position() != "bottom" or \
-                any(tick.label2.get_visible() for tick in inner.xaxis.get_major_ticks()[:1]):
+                inner.xaxis.get_major_ticks(1)[0].label2.get_visible():
             return
     top_pixels = axis.transAxes.transform((0.0, 1.0))[1]
     for title in titles:

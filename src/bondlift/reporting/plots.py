@@ -13,13 +13,15 @@ import sys
 import zlib
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import matplotlib
 import numpy as np
+from matplotlib import rcParams
 from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
 from matplotlib.figure import Figure
+from matplotlib.font_manager import FontProperties, fontManager, get_font
 from matplotlib.layout_engine import PlaceHolderLayoutEngine
 from matplotlib.ticker import FixedFormatter, FixedLocator, ScalarFormatter
 
@@ -46,8 +48,77 @@ def new_figure(width: float, height: float, **kwargs) -> Figure:
     # drawn at the resolution it is saved at: text laid out (tight_layout, fit_panels)
     # is measured once and the measures are reused when the file is rendered
     figure = Figure(figsize=(width, height), **{"dpi": DPI, **kwargs})
-    FigureCanvasAgg(figure)
+    _Canvas(figure)
     return figure
+
+
+_FontKey = tuple  # what selects a font and its size: FontProperties' own hash fields
+
+
+def _font_key(prop: FontProperties) -> _FontKey:
+    return (tuple(prop.get_family()), prop.get_slant(), prop.get_variant(), prop.get_weight(),
+            prop.get_stretch(), prop.get_size_in_points(), prop.get_file(),
+            prop.get_math_fontfamily())
+
+
+class _Renderer(RendererAgg):
+    """Agg's renderer, keeping what it measures of text for the whole process.
+
+    matplotlib measures a string once per renderer (a figure's) and looks up its font's
+    ascent, descent and line gap in the font file at every layout of every text (50 µs,
+    a few thousand times in a lift's figures); here both are kept across figures, as
+    computed by matplotlib. The pixels drawn are the same.
+    """
+
+    _metrics: ClassVar[dict[tuple, tuple[float, float, float]]] = {}
+    _heights: ClassVar[dict[tuple, tuple]] = {}
+
+    def get_text_width_height_descent(self, s, prop, ismath):  # noqa: D102 - matplotlib's
+        if ismath is not False:
+            return super().get_text_width_height_descent(s, prop, ismath)
+        key = (s, _font_key(prop), self.dpi, rcParams["text.hinting"],
+               rcParams["text.hinting_factor"], rcParams["text.kerning_factor"])
+        measured = self._metrics.get(key)
+        if measured is None:
+            measured = self._metrics[key] = super().get_text_width_height_descent(
+                s, prop, ismath)
+        return measured
+
+    def _get_font_height_metrics(self, prop):
+        # the hook matplotlib's Text layout asks a renderer first (backend_pdf_ps has
+        # one); the same numbers as its own look-up in the font's OS/2 or hhea table
+        key = (_font_key(prop), self.dpi)
+        heights = self._heights.get(key)
+        if heights is None:
+            heights = self._heights[key] = _font_heights(prop, self.dpi)
+        return heights
+
+
+def _font_heights(prop: FontProperties, dpi: float) -> tuple:
+    # matplotlib.text.Text._get_layout's own look-up, step for step
+    font: Any = get_font(fontManager._find_fonts_by_props(prop))
+    for table_name, gap_key, ascent_key, descent_key in (
+            ("OS/2", "sTypoLineGap", "sTypoAscender", "sTypoDescender"),
+            ("hhea", "lineGap", "ascent", "descent")):
+        table = font.get_sfnt_table(table_name)
+        if table is None:
+            continue
+        scale = 1 / font.get_sfnt_table("head")["unitsPerEm"] * \
+            prop.get_size_in_points() * dpi / 72
+        return table[ascent_key] * scale, -table[descent_key] * scale, table[gap_key] * scale
+    return None, None, None
+
+
+class _Canvas(FigureCanvasAgg):
+    """The Agg canvas of :func:`new_figure`: draws with :class:`_Renderer`."""
+
+    def get_renderer(self) -> RendererAgg:  # noqa: D102 - matplotlib's
+        width, height = self.get_width_height(physical=True)
+        key = width, height, self.figure.dpi
+        if self._lastKey != key:
+            self.renderer = _Renderer(width, height, self.figure.dpi)
+            self._lastKey = key  # type: ignore[assignment]  # matplotlib's own cache key
+        return self.renderer
 
 
 def freeze_ticks(axes: Sequence[Axes]) -> None:
@@ -58,8 +129,8 @@ def freeze_ticks(axes: Sequence[Axes]) -> None:
     among all of its locations (the same labels, offset and precision). What is drawn
     does not change; matplotlib then no longer makes (0.4 ms each) the ticks a locator
     gives outside the view, one or two each side of every axis, a third of all ticks,
-    nor locates and formats the ticks again at every measure and draw. Call it once
-    the limits are final: the ticks no longer follow them.
+    nor locates and formats the ticks again at every measure and draw. Call it once the
+    limits are final: the ticks no longer follow them.
 
     Parameters
     ----------
@@ -178,7 +249,7 @@ def _opaque_png(figure: Figure) -> bytes | None:
         _png_chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)),
         _png_chunk(b"pHYs", struct.pack(">IIB", metres, metres, 1)),
         _png_chunk(b"tEXt", software.encode("latin-1")),
-        _png_chunk(b"IDAT", zlib.compress(rows.tobytes(), PNG_COMPRESSION)),
+        _png_chunk(b"IDAT", zlib.compress(rows.data, PNG_COMPRESSION)),
         _png_chunk(b"IEND", b"")))
 
 

@@ -274,3 +274,41 @@ def test_drawing_is_the_same_every_time():
     first = diagram(pendulum_chain(3), expand=True)
     assert all(diagram(pendulum_chain(3), expand=True) == first for _ in range(3))
     assert diagram(pendulum_chain(3)) == diagram(pendulum_chain(3))
+
+
+def test_figure_lines_are_drawn_as_one_line_each_would_draw_them():
+    # the figure draws every bond, stroke, signal and legend sample in two line
+    # collections; matplotlib lines of the same ends, colours and widths, one each and in
+    # the same order, give the same pixels
+    import numpy as np
+    from matplotlib.collections import LineCollection
+    from matplotlib.lines import Line2D
+
+    from bondlift.reporting.diagram import diagram_figure
+
+    def pixels(figure):
+        figure.canvas.draw()
+        return np.asarray(figure.canvas.buffer_rgba()).copy()
+
+    bg = msd()
+    bg.add("feedback", "MSe", effort="-3*mass.f")
+    bg.add("k", "1")
+    bg.add("load", "I", inertia=1.0)
+    bg.connect("feedback", "k")
+    bg.connect("k", "load")
+    figure = diagram_figure(bg)
+    drawn = pixels(figure)
+    (axes,) = figure.axes
+    collections = [c for c in axes.collections if isinstance(c, LineCollection)]
+    assert len(collections) == 2
+    segments = sum(len(c.get_segments()) for c in collections)
+    assert segments >= 2 * len(bg.bonds) + 1  # bond and barb each, and the signal
+    for collection in collections:
+        collection.remove()
+        for points, colour, width in zip(collection.get_segments(), collection.get_colors(),
+                                         np.broadcast_to(collection.get_linewidths(),
+                                                         len(collection.get_segments())),
+                                         strict=True):
+            axes.add_line(Line2D(points[:, 0], points[:, 1], color=colour, linewidth=width,
+                                 solid_capstyle=collection.get_capstyle()))
+    assert np.array_equal(drawn, pixels(figure))

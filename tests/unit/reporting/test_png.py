@@ -60,3 +60,31 @@ def test_svg_and_png_both_rendered():
     rendered = render_figure(labelled_figure(), ("png", "svg"))
     assert rendered["png"].startswith(b"\x89PNG\r\n\x1a\n")
     assert b"<svg" in rendered["svg"][:1000]
+
+
+def test_text_measured_once_per_process_is_drawn_as_by_matplotlibs_own_canvas():
+    # new_figure's canvas keeps text measures and font heights across figures; the same
+    # figure on matplotlib's plain Agg canvas (measuring everything itself) is the reference
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    def texts(figure):
+        axis = figure.subplots()
+        axis.plot([0.0, 1.0], [0.0, 1e4])
+        axis.set_ylabel("rotated label (m/s²)")
+        axis.set_title("bold title", fontweight="bold", fontsize="large")
+        axis.text(0.1, 0.5, "two\nlines, small", fontsize="x-small")
+        axis.text(0.5, 0.2, r"math $\omega^2 = k/m$", rotation=30)
+        axis.legend(["a line"], loc="upper left", fontsize="x-small")
+        figure.tight_layout()
+        return figure
+
+    for _ in range(2):  # the second time from what the first kept
+        ours = texts(new_figure(3.0, 2.5))
+        ours.canvas.draw()
+        plain = Figure(figsize=(3.0, 2.5), dpi=DPI)
+        FigureCanvasAgg(plain)  # laid out and drawn by matplotlib's renderer alone
+        theirs = texts(plain)
+        theirs.canvas.draw()
+        assert np.array_equal(np.asarray(ours.canvas.buffer_rgba()),
+                              np.asarray(theirs.canvas.buffer_rgba()))
