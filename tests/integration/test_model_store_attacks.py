@@ -101,6 +101,25 @@ def test_an_over_centre_actuator_design_is_not_served_the_stored_screw_hand(stor
 
 
 @pytest.mark.xfail(strict=True, reason=(
+    "the screw's hand is not in lift_structure (see above): once an over-centre design "
+    "has been run and stored, the electric-actuator preset itself is served its model "
+    "and lowers the platform (bondlift simulate --preset electric-actuator then stops "
+    "at the flat singular configuration at t = 7.0 s instead of rising 1.5 -> 2.0 m)"))
+def test_the_preset_is_not_served_a_stored_over_centre_model(store):
+    base = with_overrides(load_preset("electric-actuator"), {"scenario.duration": 1.0})
+    over = with_overrides(base, {"link.length": 6.0, "scenario.initial_height": 0.3,
+                                 "scenario.target_height": 0.4})
+    first = prepare_stored(over)
+    run(first)
+    assert store_prepared(first)
+    served = prepare_stored(base)
+    assert served.store_key is None  # taken from the store
+    height = run(served).series["platform_height"]
+    # the ramp asks for 1.5 m + 0.05 m/s t: after 1 s the platform is near 1.55 m
+    assert abs(height[-1] - 1.55) < 0.05, height[-1]
+
+
+@pytest.mark.xfail(strict=True, reason=(
     "stored files carry no checksum: a flipped bit inside the CasADi serialization "
     "unpickles into a model that computes other numbers (seen on a stored paper-2stage: "
     "runs to other numbers without a message, or a segmentation fault)"))
