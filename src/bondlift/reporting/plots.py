@@ -237,7 +237,7 @@ def _opaque_png(figure: Figure) -> bytes | None:
         canvas = FigureCanvasAgg(figure)
     canvas.draw()
     pixels = np.asarray(canvas.buffer_rgba())
-    if not (pixels[..., 3] == 255).all():
+    if pixels[..., 3].min() < 255:
         return None
     height, width = pixels.shape[:2]
     rows = np.zeros((height, 1 + 3 * width), dtype=np.uint8)  # filter byte 0: none
