@@ -53,6 +53,7 @@ def new_figure(width: float, height: float, **kwargs) -> Figure:
 
 
 _FontKey = tuple  # what selects a font and its size: FontProperties' own hash fields
+_KEPT_MEASURES = 50_000  # strings measured, kept at the most (a lift's figures: ~500)
 
 
 def _font_key(prop: FontProperties) -> _FontKey:
@@ -80,6 +81,8 @@ class _Renderer(RendererAgg):
                rcParams["text.hinting_factor"], rcParams["text.kerning_factor"])
         measured = self._metrics.get(key)
         if measured is None:
+            if len(self._metrics) >= _KEPT_MEASURES:  # a long session: start afresh
+                self._metrics.clear()
             measured = self._metrics[key] = super().get_text_width_height_descent(
                 s, prop, ismath)
         return measured
