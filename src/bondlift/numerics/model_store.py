@@ -9,8 +9,9 @@ the caller's key together with everything that could change what a compile gives
 source of this package, and the versions of Python, CasADi and sympy. An edited
 ``bondlift`` or an upgraded library therefore never reads a model compiled by another.
 
-Writes are atomic (a concurrent process reads a whole file or none); a file that cannot
-be read (truncated, of another format, its native library removed) counts as missing and
+Writes are atomic (a concurrent process reads a whole file or none) and each file
+carries the SHA-256 of its content: a file that cannot be read or does not match (a bit
+flipped, truncated, of another format, its native library removed) counts as missing and
 is compiled again. ``BONDLIFT_MODEL_STORE=0`` turns the store off.
 """
 
@@ -29,7 +30,8 @@ from bondlift.io.files import atomic_write
 from bondlift.numerics.native import cache_directory
 
 STORE_ENVIRONMENT = "BONDLIFT_MODEL_STORE"
-FORMAT = 1  # of the stored files; raise it when what is stored changes meaning
+FORMAT = 2  # of the stored files; raise it when what is stored changes meaning
+DIGEST_SIZE = 32  # a stored file: the SHA-256 of its pickle, then the pickle
 
 
 def enabled() -> bool:
@@ -66,8 +68,11 @@ def load(key: object) -> Any | None:
         content = path.read_bytes()
     except OSError:
         return None
+    digest, body = content[:DIGEST_SIZE], content[DIGEST_SIZE:]
+    if hashlib.sha256(body).digest() != digest:  # damaged (a bit flipped, truncated)
+        return None
     try:
-        return pickle.loads(content)
+        return pickle.loads(body)
     except Exception:  # noqa: BLE001 - any unreadable file is compiled again, not an error
         return None
 
@@ -92,7 +97,7 @@ def save(key: object, value: object) -> Path | None:
         content = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
         path.parent.mkdir(parents=True, exist_ok=True)
         with atomic_write(path, "wb") as handle:
-            handle.write(content)
+            handle.write(hashlib.sha256(content).digest() + content)
     except Exception:  # noqa: BLE001 - see above: storing is an optimisation only
         return None
     return path

@@ -9,12 +9,10 @@ together. It is the one place the lift application builds with the bond-graph en
 
 from __future__ import annotations
 
-import numpy as np
-
 from bondlift.core.graph import BondGraph
 from bondlift.errors import ModelError
 from bondlift.library.control import setpoint_ramp, setpoint_scurve, setpoint_step
-from bondlift.scissor.actuators import actuator_length, add_linear_actuator, holding_force_text
+from bondlift.scissor.actuators import add_linear_actuator, holding_force_text
 from bondlift.scissor.drives import (
     add_force_drive,
     add_motor_drive,
@@ -27,6 +25,7 @@ from bondlift.scissor.model import (
     lift_angle_expression,
     mechanism_graph,
 )
+from bondlift.scissor.simulation import screw_hand
 from bondlift.scissor.spec import LiftSpec, ScenarioSpec, design_parameters
 
 
@@ -103,10 +102,7 @@ def build_lift_graph(spec: LiftSpec) -> BondGraph:
     if placement is not None:  # an electric linear actuator: motor, gearbox, screw jack
         line = add_linear_actuator(lift, placement, spec.stages)
         angle0 = lift_angle_expression(spec.stages)
-        theta0 = float(np.arcsin(scenario.initial_height / spec.max_height))
-        _, rate = actuator_length(placement, spec.stages, spec.link.length, theta0)
-        # positive motor speed raises the platform: the screw's hand follows dl/dH
-        hand = "right" if rate > 0 else "left"
+        hand = screw_hand(spec)
         force = holding_force_text(placement, spec.stages, angle0)
         lift.signal("actuator_hold_force", force)
         add_motor_drive(lift, spec, "reference.value", holding_voltage_text(force, hand),

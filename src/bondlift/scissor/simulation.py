@@ -26,6 +26,7 @@ from bondlift.numerics.equilibrium import equilibrium
 from bondlift.numerics.partition import CONDITION_LIMIT
 from bondlift.numerics.result import Result
 from bondlift.numerics.simulate import simulate
+from bondlift.scissor.actuators import actuator_length
 from bondlift.scissor.envelopes import (
     StructuralLoads,
     structural_quantities,
@@ -145,6 +146,28 @@ def hydraulic_structure(spec: LiftSpec) -> tuple:
             drive.check_valve is None, drive.directional_valve is None)
 
 
+def screw_hand(spec: LiftSpec) -> str:
+    """The hand of an electric linear actuator's screw: positive motor speed raises.
+
+    It follows the sign of dl/dH at the initial height: a design whose actuator
+    shortens as the platform rises (over centre) needs the other hand.
+
+    Parameters
+    ----------
+    spec
+        A lift with a motor-driven actuator line (``drive.placement``).
+
+    Returns
+    -------
+    str
+        ``"right"`` (the actuator lengthens as the platform rises) or ``"left"``.
+    """
+    assert spec.drive.placement is not None, "an actuator line"
+    theta0 = float(np.arcsin(spec.scenario.initial_height / spec.max_height))
+    _, rate = actuator_length(spec.drive.placement, spec.stages, spec.link.length, theta0)
+    return "right" if rate > 0 else "left"
+
+
 def lift_structure(spec: LiftSpec) -> tuple:
     """What the compiled model of ``spec`` is made of, beyond its parameter values.
 
@@ -152,7 +175,8 @@ def lift_structure(spec: LiftSpec) -> tuple:
     formulation, the drive type (and a force drive's expression), the reference profile,
     the controller's type (and a scheduled PID's gain table), which controller actions are
     present (integral, derivative, limiter, anti-windup),
-    and whether the drive has a current limit, a lossy gearbox and a lossy screw.
+    whether the drive has a current limit, a lossy gearbox and a lossy screw, and an
+    electric actuator's screw hand (:func:`screw_hand`).
 
     Parameters
     ----------
@@ -175,6 +199,8 @@ def lift_structure(spec: LiftSpec) -> tuple:
         return (*structure, move, *hydraulic_structure(spec))
     controller, drive = spec.controller, spec.drive
     assert controller is not None, "a motor drive has a controller"
+    if drive.placement is not None:  # the screw's hand is a choice of the graph
+        structure = (*structure, screw_hand(spec))
     return (*structure, scenario.reference, controller.type, controller.schedule,
             controller.ti is None, controller.td > 0, controller.tracking_time is None,
             controller.voltage_limit is None, controller.anti_windup,
@@ -364,8 +390,9 @@ def store_prepared(prepared: PreparedLift) -> bool:
 
     Call it after a run: the functions the run made (outputs, monitored quantities,
     native code) are stored with the model. Does nothing for a lift not compiled for
-    its own design (:attr:`PreparedLift.store_key` ``None``) or with nothing new since
-    it was last stored.
+    its own design (:attr:`PreparedLift.store_key` ``None``), with nothing new since
+    it was last stored, or without the native code it was asked to run (a compiler
+    that failed: a later process tries again).
 
     Parameters
     ----------
@@ -380,6 +407,8 @@ def store_prepared(prepared: PreparedLift) -> bool:
     model = prepared.model
     if prepared.store_key is None or model.made_functions <= model.stored_functions:
         return False
+    if prepared.store_key[-1] and model.native is None:
+        return False  # native code failed here: a later process compiles (and may store)
     kept = PreparedLift(prepared.spec, None, model, prepared.initial_state,
                         dict(prepared.hold_parameters))
     if model_store.save(prepared.store_key, kept) is None:
