@@ -7,6 +7,7 @@ pyplot backend of the program that imports it.
 
 from __future__ import annotations
 
+import copy
 import io
 import struct
 import sys
@@ -20,6 +21,7 @@ import numpy as np
 from matplotlib import rcParams
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
+from matplotlib.cbook import CallbackRegistry
 from matplotlib.figure import Figure
 from matplotlib.font_manager import FontProperties, fontManager, get_font
 from matplotlib.layout_engine import PlaceHolderLayoutEngine
@@ -159,6 +161,32 @@ def freeze_ticks(axes: Sequence[Axes]) -> None:
             fixed.set_offset_string(offset)
             tick_axis.set_major_locator(FixedLocator([locations[index] for index in inside]))
             tick_axis.set_major_formatter(fixed)
+            _add_ticks(tick_axis, len(inside))
+
+
+_TICK_ARTISTS = ("tick1line", "tick2line", "gridline", "label1", "label2")
+
+
+def _add_ticks(tick_axis, count: int) -> None:
+    # matplotlib makes every further tick anew from the axis' tick settings (0.4 ms,
+    # five artists) and then copies the first tick's properties onto it; a copy of the
+    # first tick with artists of their own (0.02 ms) is that tick, placed and labelled at
+    # the draw as any other. Not where a label has a box (it would be shared)
+    ticks = tick_axis.majorTicks
+    template = ticks[0]
+    if template.label1.get_bbox_patch() is not None or \
+            template.label2.get_bbox_patch() is not None:
+        return
+    while len(ticks) < count:
+        tick = copy.copy(template)
+        tick._callbacks = CallbackRegistry(signals=["pchanged"])
+        for name in _TICK_ARTISTS:
+            artist = copy.copy(getattr(template, name))
+            artist._callbacks = CallbackRegistry(signals=["pchanged"])
+            if name.startswith("label"):  # a text's font is changed in place
+                artist.set_fontproperties(artist.get_fontproperties().copy())
+            setattr(tick, name, artist)
+        ticks.append(tick)
 
 
 def plot_result(result: Result, columns: Sequence[str], title: str | None = None) -> Figure:

@@ -89,8 +89,8 @@ def pixels(figure) -> np.ndarray:
 
 
 def matplotlib_placed(figure, axes):
-    # undo what fit_panels fixed: ticks located and formatted, x labels and titles placed
-    # by matplotlib itself at the draw, as without fit_panels' shortcuts
+    # undo what fit_panels fixed: ticks made, located and formatted, x labels and titles
+    # placed by matplotlib itself at the draw, as without fit_panels' shortcuts
     from matplotlib.ticker import AutoLocator, ScalarFormatter
     from matplotlib.transforms import IdentityTransform, blended_transform_factory
 
@@ -99,6 +99,7 @@ def matplotlib_placed(figure, axes):
             for tick_axis in (inner.xaxis, inner.yaxis):
                 tick_axis.set_major_locator(AutoLocator())
                 tick_axis.set_major_formatter(ScalarFormatter())
+                tick_axis.reset_ticks()  # ticks made afresh by matplotlib, not copies
             inner._autotitlepos = True
         axis.xaxis.label.set_transform(blended_transform_factory(axis.transAxes,
                                                                  IdentityTransform()))
@@ -117,7 +118,9 @@ def test_what_fit_panels_fixes_is_drawn_as_matplotlib_places_it(scales, titles):
     fit_panels(figure, axes)
     if titles and len(axes) > 1:  # titles clear of offsets and insets are left in place
         assert not axes[1]._autotitlepos and axes[0]._autotitlepos
+    copied = sum(len(axis.yaxis.majorTicks) for axis in axes)
     fixed = pixels(figure)
+    assert sum(len(axis.yaxis.majorTicks) for axis in axes) == copied  # none made at draw
     placed = pixels(matplotlib_placed(figure, axes))
     rows = np.flatnonzero((fixed != placed).any(axis=(1, 2)))
     assert rows.size == 0, (rows.min(), rows.max(), fixed.shape)
@@ -136,3 +139,20 @@ def test_fixed_ticks_are_those_drawn_inside_the_view_with_the_same_labels():
                        theirs.yaxis._update_ticks()]
         assert drawn_here == drawn_there
         assert len(ours.yaxis.get_majorticklocs()) == len(drawn_here)  # none outside
+
+
+def test_copied_ticks_are_ticks_of_their_own():
+    figure, axes = panel_figure((3.0,))
+    fit_panels(figure, axes)
+    first, *others = axes[0].yaxis.get_major_ticks()
+    assert others
+    others[0].label1.set_fontsize(20)
+    others[0].gridline.set_color("red")
+    others[0].tick1line.set_markersize(9)
+    assert all(tick.label1.get_fontsize() != 20 for tick in (first, *others[1:]))
+    assert first.gridline.get_color() != "red"
+    assert first.tick1line.get_markersize() != 9
+    events = []
+    first.label1.add_callback(lambda artist: events.append(artist))
+    others[0].label1.pchanged()
+    assert not events
