@@ -36,7 +36,7 @@ from bondlift.reporting.figure_workers import (  # noqa: F401 - figure_processes
 )
 
 DPI = 120
-PNG_COMPRESSION = 3  # zlib level: half the time of level 6, files ~15 % larger
+PNG_COMPRESSION = 3  # zlib level: half the time of level 6, files ~20 % larger
 
 
 def new_figure(width: float, height: float, **kwargs) -> Figure:
@@ -70,7 +70,8 @@ class _Renderer(RendererAgg):
     matplotlib measures a string once per renderer (a figure's) and looks up its font's
     ascent, descent and line gap in the font file at every layout of every text (50 µs,
     a few thousand times in a lift's figures); here both are kept across figures, as
-    computed by matplotlib. The pixels drawn are the same.
+    computed by matplotlib. A text's glyphs are drawn with the font size set once, not
+    again for every glyph. The pixels drawn are the same.
     """
 
     _metrics: ClassVar[dict[tuple, tuple[float, float, float]]] = {}
@@ -89,6 +90,23 @@ class _Renderer(RendererAgg):
                 s, prop, ismath)
         return measured
 
+    def _draw_text_glyphs_and_boxes(self, gc, x, y, angle, glyphs, boxes):
+        # matplotlib's loop (3.11) sets each glyph's font size again, which makes FreeType
+        # run the font's hinting program for every glyph (7 % of the instructions of a
+        # lift's figures, callgrind); set once per font and size in a text, the glyphs are
+        # the same
+        fonts: dict[int, _SizedOnce] = {}
+
+        def sized_once(glyphs):
+            for font, *rest in glyphs:
+                once = fonts.get(id(font))
+                if once is None:
+                    once = fonts[id(font)] = _SizedOnce(font)
+                yield (once, *rest)
+
+        super()._draw_text_glyphs_and_boxes(  # matplotlib >= 3.11 (else not defined here)
+            gc, x, y, angle, sized_once(glyphs), boxes)
+
     def _get_font_height_metrics(self, prop):
         # the hook matplotlib's Text layout asks a renderer first (backend_pdf_ps has
         # one); the same numbers as its own look-up in the font's OS/2 or hhea table
@@ -97,6 +115,28 @@ class _Renderer(RendererAgg):
         if heights is None:
             heights = self._heights[key] = _font_heights(prop, self.dpi)
         return heights
+
+
+class _SizedOnce:
+    """A font whose size is set again only when it changes (else as the font)."""
+
+    __slots__ = ("font", "size")
+
+    def __init__(self, font: Any) -> None:
+        self.font: Any = font
+        self.size: tuple[float, float] | None = None
+
+    def set_size(self, size: float, dpi: float) -> None:  # noqa: D102 - FT2Font's
+        if self.size != (size, dpi):
+            self.font.set_size(size, dpi)
+            self.size = (size, dpi)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.font, name)
+
+
+if not hasattr(RendererAgg, "_draw_text_glyphs_and_boxes"):  # matplotlib < 3.11: its own
+    del _Renderer._draw_text_glyphs_and_boxes
 
 
 def _font_heights(prop: FontProperties, dpi: float) -> tuple:
