@@ -6,8 +6,8 @@ the physics of a PID-controlled raise (the platform moves towards its target, it
 not fall by metres); for the bit-flipped file the closed-form right-hand side of the
 mass-spring-damper, ``p' = F - k q - c p/m`` with ``c = 1.5 N s/m``.
 
-Tests marked ``xfail(strict=True)`` are bugs found by review (see their reasons): they
-pass once the store refuses what it must not serve.
+The first four were bugs found by review of 8dc54e1 (fixed in a34b391); each fails on
+the code before the fix at the assertion its comment names.
 """
 
 from __future__ import annotations
@@ -22,12 +22,12 @@ import numpy as np
 import pytest
 
 from bondlift import BondGraph, compile_system, derive_equations
+from bondlift.errors import ModelError
 from bondlift.numerics import model_store, native
 from bondlift.scissor.actuators import actuator_length
 from bondlift.scissor.presets import load_preset
 from bondlift.scissor.simulation import (
     lift_structure,
-    prepare,
     prepare_stored,
     run,
     store_key,
@@ -72,57 +72,51 @@ def casadi_text(value: float) -> bytes:
                    for b in struct.pack("<d", value)).encode()
 
 
-# ------------------------------------------------------------------ found bugs
-@pytest.mark.xfail(strict=True, reason=(
-    "the screw's hand is chosen from the design (build_lift_graph: the sign of dl/dH at "
-    "the initial height, from link.length and scenario.initial_height) but is not in "
-    "lift_structure: a stored (or for_design) electric-actuator lift run for an "
-    "over-centre design drives the platform the wrong way"))
+# ------------------------------------------------------------------ found bugs, fixed
+# (review of 8dc54e1; fixed in a34b391: each test fails on the code before the fix)
+def over_centre(base):
+    """``base`` (electric-actuator) with links so long that the actuator shortens as the
+    platform rises from 0.3 m: its screw needs the other hand."""
+    return with_overrides(base, {"link.length": 6.0, "scenario.initial_height": 0.3,
+                                 "scenario.target_height": 0.4})
+
+
 def test_an_over_centre_actuator_design_is_not_served_the_stored_screw_hand(store):
     base = with_overrides(load_preset("electric-actuator"), {"scenario.duration": 1.0})
-    over = with_overrides(base, {"link.length": 6.0, "scenario.initial_height": 0.3,
-                                 "scenario.target_height": 0.4})
+    over = over_centre(base)
     # the geometry (independent of the model): the actuator shortens as this design rises
     for spec, sign in ((base, 1.0), (over, -1.0)):
         theta0 = np.arcsin(spec.scenario.initial_height / spec.max_height)
         assert np.sign(actuator_length(spec.drive.placement, spec.stages,
                                        spec.link.length, theta0)[1]) == sign
-    assert lift_structure(over) == lift_structure(base)  # (so the store serves it)
+    assert lift_structure(over) != lift_structure(base)  # (before the fix: equal)
     first = prepare_stored(base)
     run(first)
     assert store_prepared(first)
+    with pytest.raises(ModelError, match="changes the structure"):
+        first.for_design(over)  # (studies and the explorer share a model this way)
     served = prepare_stored(over)
-    assert served.store_key is None  # taken from the store
+    assert served.store_key is not None  # its own compile, not the stored lift
     height = run(served).series["platform_height"]
-    # a PID raise from 0.3 m towards 0.4 m stays within the move (+-5 cm), it does not fall
+    # a PID raise from 0.3 m towards 0.4 m stays within the move (+-5 cm); before the
+    # fix the stored hand drove it down, to -0.54 m after 1 s
     assert height.min() > 0.25 and height.max() < 0.45, (height.min(), height[-1])
-    fresh = run(prepare(over)).series["platform_height"]
-    assert np.array_equal(height, fresh)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "the screw's hand is not in lift_structure (see above): once an over-centre design "
-    "has been run and stored, the electric-actuator preset itself is served its model "
-    "and lowers the platform (bondlift simulate --preset electric-actuator then stops "
-    "at the flat singular configuration at t = 7.0 s instead of rising 1.5 -> 2.0 m)"))
 def test_the_preset_is_not_served_a_stored_over_centre_model(store):
     base = with_overrides(load_preset("electric-actuator"), {"scenario.duration": 1.0})
-    over = with_overrides(base, {"link.length": 6.0, "scenario.initial_height": 0.3,
-                                 "scenario.target_height": 0.4})
-    first = prepare_stored(over)
+    first = prepare_stored(over_centre(base))
     run(first)
     assert store_prepared(first)
     served = prepare_stored(base)
-    assert served.store_key is None  # taken from the store
+    assert served.store_key is not None  # its own compile (before the fix: the stored one)
     height = run(served).series["platform_height"]
-    # the ramp asks for 1.5 m + 0.05 m/s t: after 1 s the platform is near 1.55 m
+    # the ramp asks for 1.5 m + 0.05 m/s t: after 1 s the platform is near 1.55 m (before
+    # the fix: 1.406 m and falling; bondlift simulate stopped at the flat singular
+    # configuration at t = 7.0 s)
     assert abs(height[-1] - 1.55) < 0.05, height[-1]
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "stored files carry no checksum: a flipped bit inside the CasADi serialization "
-    "unpickles into a model that computes other numbers (seen on a stored paper-2stage: "
-    "runs to other numbers without a message, or a segmentation fault)"))
 def test_a_stored_model_with_a_flipped_bit_is_not_served(store):
     compiled = compile_system(derive_equations(msd()))
     assert compiled.state_names == ["mass.p", "spring.q"]
@@ -134,23 +128,21 @@ def test_a_stored_model_with_a_flipped_bit_is_not_served(store):
     assert path is not None
     content = path.read_bytes()
     assert content.count(casadi_text(1.5)) == 1  # the damper's constant
-    # one bit of the mantissa flipped: 1.5 -> 1.5625 (c p/m: 0.3125 N instead of 0.3 N)
+    # one bit of the mantissa flipped: 1.5 -> 1.5625 (c p/m: 0.3125 N instead of 0.3 N);
+    # before the fix this unpickled into a model with p' = 8.6875 N instead of 8.7 N
     bits = struct.unpack("<Q", struct.pack("<d", 1.5))[0] ^ (1 << 48)
     flipped = content.replace(casadi_text(1.5),
                               casadi_text(struct.unpack("<d", struct.pack("<Q", bits))[0]))
+    assert flipped != content
     path.write_bytes(flipped)
-    served = model_store.load(("attack", "msd"))
-    assert served is None or np.array_equal(msd_rates(served, state), expected)
+    assert model_store.load(("attack", "msd")) is None
+    path.write_bytes(content)  # (undamaged, it is served: the check refuses damage only)
+    assert np.array_equal(msd_rates(model_store.load(("attack", "msd")), state), expected)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "a lift compiled while native code failed (a broken $CC, a compile error) is stored "
-    "under the jit=True key with no native code, and every later process is served that "
-    "virtual-machine model even once the compiler works"))
+@needs_compiler
 def test_a_model_stored_without_its_native_code_is_not_served_to_a_native_run(
         store, monkeypatch):
-    if native.compiler() is None:
-        pytest.skip("no C compiler")
     spec = with_overrides(load_preset("paper-2stage"), {"scenario.duration": 0.2})
 
     def broken(parts):
@@ -161,9 +153,9 @@ def test_a_model_stored_without_its_native_code_is_not_served_to_a_native_run(
         first = prepare_stored(spec, jit=True)
         assert first.model.native is None  # (fell back to the virtual machine)
         run(first)
-        assert store_prepared(first)
+        assert not store_prepared(first)  # (before the fix: stored, and served forever)
     later = prepare_stored(spec, jit=True)
-    assert later.model.native is not None
+    assert later.store_key is not None and later.model.native is not None
 
 
 # ------------------------------------------------------------------ what holds
