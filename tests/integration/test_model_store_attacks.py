@@ -7,7 +7,8 @@ not fall by metres); for the bit-flipped file the closed-form right-hand side of
 mass-spring-damper, ``p' = F - k q - c p/m`` with ``c = 1.5 N s/m``.
 
 The first four were bugs found by review of 8dc54e1 (fixed in a34b391); each fails on
-the code before the fix at the assertion its comment names.
+the code before the fix at the assertion its comment names. The one marked
+``xfail(strict=True)`` is a bug still open (see its reason).
 """
 
 from __future__ import annotations
@@ -18,15 +19,17 @@ import struct
 import subprocess
 import sys
 
+import casadi as ca
 import numpy as np
 import pytest
 
 from bondlift import BondGraph, compile_system, derive_equations
 from bondlift.errors import ModelError
-from bondlift.numerics import model_store, native
+from bondlift.numerics import compiled, model_store, native
 from bondlift.scissor.actuators import actuator_length
 from bondlift.scissor.presets import load_preset
 from bondlift.scissor.simulation import (
+    PreparedLift,
     lift_structure,
     prepare_stored,
     run,
@@ -156,6 +159,20 @@ def test_a_model_stored_without_its_native_code_is_not_served_to_a_native_run(
         assert not store_prepared(first)  # (before the fix: stored, and served forever)
     later = prepare_stored(spec, jit=True)
     assert later.store_key is not None and later.model.native is not None
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "a34b391 keeps no jit=True model without native code, but a model too large for a "
+    "symbolic solve (more than SYMBOLIC_SOLVE_LIMIT unknowns: MX, a 14-stage lift has "
+    "88) never has native code: such lifts are now compiled again by every command"))
+def test_a_model_too_large_for_native_code_is_still_stored(store, monkeypatch):
+    monkeypatch.setattr(compiled, "SYMBOLIC_SOLVE_LIMIT", -1)  # (msd: 0 unknowns > -1)
+    model = compile_system(derive_equations(msd()), jit=True)
+    assert isinstance(model.rhs_expression, ca.MX) and model.native is None  # by design
+    model.output_subset(("spring.q",), 3)  # (a run makes its functions)
+    prepared = PreparedLift(load_preset("paper-2stage"), None, model, np.zeros(2),
+                            store_key=("attack", "msd", True))
+    assert store_prepared(prepared)
 
 
 # ------------------------------------------------------------------ what holds
