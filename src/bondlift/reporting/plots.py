@@ -26,6 +26,7 @@ from matplotlib.figure import Figure
 from matplotlib.font_manager import FontProperties, fontManager, get_font
 from matplotlib.layout_engine import PlaceHolderLayoutEngine
 from matplotlib.ticker import FixedFormatter, FixedLocator, ScalarFormatter
+from PIL import Image
 
 from bondlift.io.files import atomic_write
 from bondlift.numerics.result import Result
@@ -311,8 +312,11 @@ def _opaque_png(figure: Figure) -> bytes | None:
     if pixels[..., 3].min() < 255:
         return None
     height, width = pixels.shape[:2]
-    rows = np.zeros((height, 1 + 3 * width), dtype=np.uint8)  # filter byte 0: none
-    rows[:, 1:].reshape(height, width, 3)[...] = pixels[..., :3]
+    # Pillow drops the alpha bytes faster than a strided numpy copy
+    rgb = Image.frombuffer("RGBA", (width, height), pixels, "raw", "RGBA", 0, 1).convert("RGB")
+    rows = np.empty((height, 1 + 3 * width), dtype=np.uint8)
+    rows[:, 0] = 0  # each row's filter: none
+    rows[:, 1:] = np.frombuffer(rgb.tobytes(), dtype=np.uint8).reshape(height, 3 * width)
     metres = round(DPI / 0.0254)  # pixels per metre, as savefig records the resolution
     software = f"Software\0Matplotlib version{matplotlib.__version__}, https://matplotlib.org/"
     return b"".join((
