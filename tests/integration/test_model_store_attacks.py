@@ -7,8 +7,9 @@ not fall by metres); for the bit-flipped file the closed-form right-hand side of
 mass-spring-damper, ``p' = F - k q - c p/m`` with ``c = 1.5 N s/m``.
 
 The first four were bugs found by review of 8dc54e1 (fixed in a34b391); each fails on
-the code before the fix at the assertion its comment names. The one marked
-``xfail(strict=True)`` is a bug still open (see its reason).
+the code before the fix at the assertion its comment names. (A model too large for a
+symbolic solve, which never has native code, was refused by the first fix: its test
+is a regression test of the second.)
 """
 
 from __future__ import annotations
@@ -161,10 +162,6 @@ def test_a_model_stored_without_its_native_code_is_not_served_to_a_native_run(
     assert later.store_key is not None and later.model.native is not None
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "a34b391 keeps no jit=True model without native code, but a model too large for a "
-    "symbolic solve (more than SYMBOLIC_SOLVE_LIMIT unknowns: MX, a 14-stage lift has "
-    "88) never has native code: such lifts are now compiled again by every command"))
 def test_a_model_too_large_for_native_code_is_still_stored(store, monkeypatch):
     monkeypatch.setattr(compiled, "SYMBOLIC_SOLVE_LIMIT", -1)  # (msd: 0 unknowns > -1)
     model = compile_system(derive_equations(msd()), jit=True)

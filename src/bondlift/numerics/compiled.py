@@ -87,6 +87,9 @@ class CompiledModel:
         The :class:`~bondlift.numerics.partition.Partition`, or ``None``.
     native
         The right-hand side compiled to native code, or ``None`` (virtual machine).
+    native_expected
+        Whether native code was asked for and applies (``jit`` and a symbolic solve):
+        with ``native`` ``None``, the compiler failed.
     compile_time
         Wall time of the compilation (s).
     """
@@ -166,7 +169,9 @@ class CompiledModel:
         if missing:
             outputs = ca.vertcat(outputs, self.full_state[missing])
         self._outputs_expression = outputs
-        self.native = self._native(jit and symbolic)
+        # (an MX model runs no native code; nor a machine without a C compiler)
+        self.native_expected = bool(jit and symbolic and compiler() is not None)
+        self.native = self._native(self.native_expected)
         self.switching_function = switching_function(
             [e for _, e in system.definitions] + list(system.rates), translator,
             t, x, p, unknowns)
@@ -285,7 +290,8 @@ class CompiledModel:
                           self.state_kinds),
                 "defaults": self.defaults, "partition": self.partition,
                 "prefer": self._prefer, "candidates": self._candidates,
-                "native": self.native, "switching": self.switching_function,
+                "native": self.native, "native_expected": self.native_expected,
+                "switching": self.switching_function,
                 "kept": kept, "compile_time": self.compile_time}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -304,6 +310,7 @@ class CompiledModel:
         self.defaults, self.partition = state["defaults"], state["partition"]
         self._prefer, self._candidates = state["prefer"], state["candidates"]
         self.native, self.switching_function = state["native"], state["switching"]
+        self.native_expected = state["native_expected"]
         self.compile_time = state["compile_time"]
         self._caches()
         self._subsets.update(state["kept"]["subsets"])

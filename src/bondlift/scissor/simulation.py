@@ -407,7 +407,7 @@ def store_prepared(prepared: PreparedLift) -> bool:
     model = prepared.model
     if prepared.store_key is None or model.made_functions <= model.stored_functions:
         return False
-    if prepared.store_key[-1] and model.native is None:
+    if model.native_expected and model.native is None:
         return False  # native code failed here: a later process compiles (and may store)
     kept = PreparedLift(prepared.spec, None, model, prepared.initial_state,
                         dict(prepared.hold_parameters))
