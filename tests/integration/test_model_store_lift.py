@@ -72,6 +72,22 @@ def test_a_design_whose_partition_differs_is_compiled_afresh(store, monkeypatch)
     assert prepare_stored(other).store_key is not None
 
 
+def test_each_coordinate_partition_of_a_structure_is_stored_apart(store):
+    # near vertical (7.8 m of 8 m) the exact lift integrates another momentum
+    base = with_overrides(load_preset("paper-2stage"), {"scenario.duration": 2.0})
+    high = with_overrides(base, {"scenario.initial_height": 7.8,
+                                 "scenario.target_height": 7.5})
+    fresh = {"base": prepare(base), "high": prepare(high)}
+    assert fresh["base"].model.partition.dependent != fresh["high"].model.partition.dependent
+    for spec in (base, high):  # each compiled once, then stored
+        assert store_prepared(_ran(prepare_stored(spec)))
+    for name, spec in (("base", base), ("high", high), ("base", base)):
+        served = prepare_stored(spec)
+        assert served.store_key is None, name  # from the store, no recompile
+        assert served.model.partition.dependent == fresh[name].model.partition.dependent
+        same_numbers(run(served), run(fresh[name]))
+
+
 def test_a_stored_lift_runs_without_sympy(store):
     model_store._fingerprint.cache_clear()  # (as the new process will hash it: now)
     base = load_preset("paper-2stage")

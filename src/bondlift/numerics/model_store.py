@@ -118,3 +118,8 @@ def _fingerprint() -> tuple[str, ...]:
         except metadata.PackageNotFoundError:
             versions.append("")
     return (digest.hexdigest(), sys.version, *versions)
+
+
+# hashed as this module loads, with the code this process runs: a long-lived process
+# (an explorer) whose package is edited or upgraded later still stores under its own
+_fingerprint()

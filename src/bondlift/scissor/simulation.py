@@ -331,9 +331,10 @@ def prepare_stored(spec: LiftSpec, graph: BondGraph | None = None,
     A lift of the same :func:`lift_structure` compiled by an earlier process (and kept
     by :func:`store_prepared`) is loaded, without sympy, in a few tens of milliseconds,
     and set up for ``spec`` as :meth:`PreparedLift.for_design` does: the numbers are
-    those :func:`prepare` gives. It is compiled afresh (and may then be stored) where
-    nothing is kept, where the stored design's coordinate partition is not the one
-    ``spec`` would choose, or with the store turned off
+    those :func:`prepare` gives. Where ``spec`` would choose another coordinate
+    partition than the stored design, the lift stored for that partition is taken (each
+    partition of a structure is stored apart). It is compiled afresh (and may then be
+    stored) where nothing suitable is kept, or with the store turned off
     (:mod:`bondlift.numerics.model_store`).
 
     Parameters
@@ -352,11 +353,16 @@ def prepare_stored(spec: LiftSpec, graph: BondGraph | None = None,
     native_code = native.wanted(True) if jit is None else jit
     key = store_key(spec, native_code)
     stored = model_store.load(key)
-    if isinstance(stored, PreparedLift):
+    while isinstance(stored, PreparedLift):
         try:
             return _stored_for(stored, spec)
+        except _OtherPartition as other:  # this design's own partition: stored apart
+            if key[-2:] == ("partition", other.dependent):
+                break  # (stored for it, yet it chooses another at its start: compile)
+            key = (*store_key(spec, native_code), "partition", other.dependent)
+            stored = model_store.load(key)
         except ModelError:
-            pass  # (the stored design's partition does not suit this one: compile it)
+            break  # ill-conditioned at this design's start: compile it
     if graph is None:
         from bondlift.scissor.assembly import build_lift_graph
 
@@ -381,8 +387,16 @@ def _stored_for(stored: PreparedLift, spec: LiftSpec) -> PreparedLift:
             {**stored.hold_parameters, **parameters}))
         if chosen is None or (chosen.dependent, chosen.independent) != (
                 model.partition.dependent, model.partition.independent):
-            raise ModelError("another coordinate partition", f"lift {spec.name!r}")
+            raise _OtherPartition(chosen.dependent if chosen is not None else ())
     return prepared
+
+
+class _OtherPartition(ModelError):
+    """A design would choose another coordinate partition than the stored lift's."""
+
+    def __init__(self, dependent: tuple[int, ...]) -> None:
+        super().__init__("another coordinate partition than the stored lift's")
+        self.dependent = tuple(dependent)
 
 
 def store_prepared(prepared: PreparedLift) -> bool:
