@@ -356,7 +356,7 @@ def prepare_stored(spec: LiftSpec, graph: BondGraph | None = None,
     while isinstance(stored, PreparedLift):
         try:
             return _stored_for(stored, spec)
-        except _OtherPartition as other:  # this design's own partition: stored apart
+        except _OtherPartitionError as other:  # this design's own partition: stored apart
             if key[-2:] == ("partition", other.dependent):
                 break  # (stored for it, yet it chooses another at its start: compile)
             key = (*store_key(spec, native_code), "partition", other.dependent)
@@ -387,11 +387,11 @@ def _stored_for(stored: PreparedLift, spec: LiftSpec) -> PreparedLift:
             {**stored.hold_parameters, **parameters}))
         if chosen is None or (chosen.dependent, chosen.independent) != (
                 model.partition.dependent, model.partition.independent):
-            raise _OtherPartition(chosen.dependent if chosen is not None else ())
+            raise _OtherPartitionError(chosen.dependent if chosen is not None else ())
     return prepared
 
 
-class _OtherPartition(ModelError):
+class _OtherPartitionError(ModelError):
     """A design would choose another coordinate partition than the stored lift's."""
 
     def __init__(self, dependent: tuple[int, ...]) -> None:
