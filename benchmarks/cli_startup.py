@@ -3,8 +3,10 @@
 Rows: ``bondlift --help``, ``bondlift presets``, ``bondlift simulate --preset
 paper-2stage --no-animation`` (figures as PNG), the same with ``--svg`` (every figure
 also as SVG) and with the animation, each a fresh process
-(``python -m bondlift``), with the native-code cache warm (one run of each first, not
-counted). The commands are run in turn, round after round, so that a change in the
+(``python -m bondlift``), with the native-code cache and the model store warm (one run
+of each first, not counted); one row with the model store off (``BONDLIFT_MODEL_STORE=0``:
+the lift built, derived and compiled by the command, the native code still cached).
+The commands are run in turn, round after round, so that a change in the
 machine's load shows in every row alike; ``wall_s`` is the median wall time of the
 rounds, ``cpu_s`` the median processor time of the process (user + system, its helper
 processes included). ``python -c pass`` is the interpreter's own start, the floor.
@@ -45,6 +47,10 @@ def commands(folder: Path) -> dict[str, list[str]]:
         "bondlift simulate --no-animation --svg": [*simulate, "--no-animation", "--svg",
                                                    "--out", str(folder / "vector")],
         "bondlift simulate (with the animation)": [*simulate, "--out", str(folder / "gif")],
+        # the lift built, derived and compiled in the command (native code still cached)
+        "bondlift simulate --no-animation, model store off": [
+            "env", "BONDLIFT_MODEL_STORE=0", *simulate, "--no-animation", "--out",
+            str(folder / "cold")],
     }
 
 
