@@ -17,6 +17,7 @@ behind. This module imports no matplotlib (the workers do).
 from __future__ import annotations
 
 import contextlib
+import gc
 import multiprocessing
 import os
 import pickle
@@ -66,6 +67,10 @@ def warm_plotting() -> None:
     figure = new_figure(1.0, 0.5)
     figure.text(0.5, 0.5, "0.1 m/s\u00b2")
     render_figure(figure, ("png",))
+    # what is loaded now lives as long as the workers: out of the collector's sight, so
+    # that a full collection during a figure (0.03-0.09 s, with a run's data held) does
+    # not walk it
+    gc.freeze()
 
 
 class FigureWorkers:

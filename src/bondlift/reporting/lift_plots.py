@@ -26,6 +26,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
 from matplotlib.text import Text
+from matplotlib.ticker import MaxNLocator
 from matplotlib.typing import ColorType
 
 from bondlift.reporting.pin_forces import (  # noqa: F401 - re-exported
@@ -281,6 +282,8 @@ def plot_readable(axis: Axes, time: np.ndarray, values: np.ndarray, **style) -> 
     inset.plot(time[window], values[window], **{**_LINE, **style, "label": None})
     inset.set_xlim(time[0], time[end])
     inset.tick_params(labelsize="x-small")
+    # few ticks: the start-up lasts milliseconds, whose labels are long ("0.0025")
+    inset.xaxis.set_major_locator(MaxNLocator(nbins=4))
     inset.grid(True, alpha=0.3)
     inset.text(0.98, 0.92, f"start-up: peak {values[peak_index]:.3g} at "
                f"t = {time[peak_index]:.3g} s", transform=inset.transAxes, ha="right",
