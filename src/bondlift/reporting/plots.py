@@ -20,7 +20,7 @@ import matplotlib
 import numpy as np
 from matplotlib import rcParams
 from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg, get_hinting_flag
+from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
 from matplotlib.cbook import CallbackRegistry
 from matplotlib.figure import Figure
 from matplotlib.font_manager import FontProperties, fontManager, get_font
@@ -71,14 +71,14 @@ class _Renderer(RendererAgg):
     matplotlib measures a string once per renderer (a figure's) and looks up its font's
     ascent, descent and line gap in the font file at every layout of every text (50 µs,
     a few thousand times in a lift's figures); here both are kept across figures, as
-    computed by matplotlib, and so are the shaped glyphs of each string drawn. A text's
-    glyphs are drawn with the font size set once, not again for every glyph. The pixels
-    drawn are the same.
+    computed by matplotlib. A text's glyphs are drawn with the font size set once, not
+    again for every glyph. The pixels drawn are the same. (The shaped glyphs of a string
+    are not kept across figures: reused in another figure they drew some tick labels
+    differently, depending on which figures a process had drawn before.)
     """
 
     _metrics: ClassVar[dict[tuple, tuple[float, float, float]]] = {}
     _heights: ClassVar[dict[tuple, tuple]] = {}
-    _layouts: ClassVar[dict[tuple, list[tuple]]] = {}
 
     def get_text_width_height_descent(self, s, prop, ismath):  # noqa: D102 - matplotlib's
         if ismath is not False:
@@ -92,29 +92,6 @@ class _Renderer(RendererAgg):
             measured = self._metrics[key] = super().get_text_width_height_descent(
                 s, prop, ismath)
         return measured
-
-    def draw_text(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):  # noqa: D102
-        # matplotlib's own (3.11), with the shaped glyphs of a string kept: the same
-        # strings (tick labels, axis labels) come back in figure after figure
-        if ismath:
-            return super().draw_text(gc, x, y, s, prop, angle, ismath, mtext)
-        features = mtext.get_fontfeatures() if mtext is not None else None
-        language = mtext.get_language() if mtext is not None else None
-        key = (s, _font_key(prop), self.dpi, get_hinting_flag(),
-               rcParams["text.hinting_factor"], repr((features, language)))
-        glyphs = self._layouts.get(key)
-        if glyphs is None:
-            if len(self._layouts) >= _KEPT_MEASURES:
-                self._layouts.clear()
-            items = self._prepare_font(prop)._layout(
-                s, flags=get_hinting_flag(), features=features, language=language)
-            glyphs = self._layouts[key] = [(item.ft_object, item.glyph_index, item.x, item.y)
-                                           for item in items]
-        size = prop.get_size_in_points()
-        self._draw_text_glyphs_and_boxes(
-            gc, x, y, angle, ((font, size, index, 0, 1, dx, dy)
-                              for font, index, dx, dy in glyphs), [])
-        return None
 
     def _draw_text_glyphs_and_boxes(self, gc, x, y, angle, glyphs, boxes):
         # matplotlib's loop (3.11) sets each glyph's font size again, which makes FreeType
@@ -162,7 +139,7 @@ class _SizedOnce:
 
 
 if not hasattr(RendererAgg, "_draw_text_glyphs_and_boxes"):  # matplotlib < 3.11: its own
-    del _Renderer._draw_text_glyphs_and_boxes, _Renderer.draw_text
+    del _Renderer._draw_text_glyphs_and_boxes
 
 
 def _font_heights(prop: FontProperties, dpi: float) -> tuple:
