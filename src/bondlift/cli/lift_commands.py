@@ -46,6 +46,12 @@ def register(commands: argparse._SubParsersAction) -> None:
     presets = commands.add_parser("presets", help="list the lift presets")
     presets.set_defaults(run=presets_command)
 
+    cache = commands.add_parser("cache", help="show what the cache of compiled lifts holds "
+                                "(native code, stored models; $BONDLIFT_CACHE), or --clear it")
+    cache.add_argument("--clear", action="store_true",
+                       help="remove it all: the next run of each lift compiles again")
+    cache.set_defaults(run=cache_command)
+
     export = commands.add_parser("export", help="write a lift's generated bond graph as a "
                                  "netlist that 'bondlift simulate' runs (-o), or a lift or a "
                                  "netlist as an FMU (--fmu)")
@@ -357,6 +363,33 @@ def presets_command(arguments: argparse.Namespace) -> int:
         first = description.strip().splitlines()[0] if description.strip() else ""
         length = _metres(lift.get("link", {}).get("length"), f"preset {name!r}")
         print(f"{name:18s} {lift.get('stages')} stage(s), L = {length:g} m: {first}")
+    return 0
+
+
+def cache_command(arguments: argparse.Namespace) -> int:
+    """``bondlift cache``: the cache folder's contents by kind, or ``--clear`` them.
+
+    Parameters
+    ----------
+    arguments
+        The parsed command line.
+    """
+    from bondlift.numerics import model_store
+    from bondlift.numerics.native import cache_directory
+
+    folder = cache_directory()
+    if arguments.clear:
+        files, size = model_store.clear_cache()
+        print(f"removed {files} files ({size / 1e6:.1f} MB) from {folder}")
+        return 0
+    usage = model_store.cache_usage()
+    print(f"cache folder: {folder} (BONDLIFT_CACHE moves it; "
+          f"store {'on' if model_store.enabled() else 'off: BONDLIFT_MODEL_STORE=0'})")
+    words = {"native": "native-code libraries", "models": "stored compiled models",
+             "fmu": "FMU builds", "other": "other files"}
+    for kind, (files, size) in usage.items():
+        if files or kind in ("native", "models"):
+            print(f"  {words[kind]:24s} {files:5d} files {size / 1e6:9.1f} MB")
     return 0
 
 

@@ -103,6 +103,59 @@ def save(key: object, value: object) -> Path | None:
     return path
 
 
+def cache_usage() -> dict[str, tuple[int, int]]:
+    """What the cache folder holds: kind -> (files, bytes).
+
+    Kinds: ``"native"`` (compiled libraries, :mod:`bondlift.numerics.native`),
+    ``"models"`` (this store), ``"fmu"`` (exported FMU builds), ``"other"``.
+    """
+    root = cache_directory()
+    usage = {kind: (0, 0) for kind in ("native", "models", "fmu", "other")}
+    if not root.is_dir():
+        return usage
+    for path in root.rglob("*"):
+        if not path.is_file():
+            continue
+        top = path.relative_to(root).parts[0]
+        kind = top if top in ("models", "fmu") else "native" if path.suffix == ".so" \
+            else "other"
+        files, size = usage[kind]
+        usage[kind] = (files + 1, size + path.stat().st_size)
+    return usage
+
+
+def clear_cache() -> tuple[int, int]:
+    """Remove what bondlift wrote to the cache folder; the next run compiles again.
+
+    That is the compiled libraries (``*.so``), the stored models (``models/``) and the
+    FMU builds (``fmu/``); any other file is left alone (the folder may be one the user
+    named).
+
+    Returns
+    -------
+    tuple
+        (files, bytes) removed.
+    """
+    root = cache_directory()
+    if not root.is_dir():
+        return 0, 0
+    ours = [*root.glob("*.so"), *root.glob(".*.part")]
+    for folder in ("models", "fmu"):
+        ours += [path for path in (root / folder).rglob("*") if path.is_file()]
+    files = size = 0
+    for path in ours:
+        size += path.stat().st_size
+        path.unlink()
+        files += 1
+    for folder in ("models", "fmu"):  # their emptied sub-folders, deepest first
+        inner = sorted((p for p in (root / folder).rglob("*") if p.is_dir()),
+                       key=lambda p: len(p.parts), reverse=True)
+        for path in [*inner, root / folder]:
+            if path.is_dir() and not any(path.iterdir()):
+                path.rmdir()
+    return files, size
+
+
 @cache
 def _fingerprint() -> tuple[str, ...]:
     """The package's source (hashed) and the versions a compiled model depends on."""
