@@ -20,7 +20,7 @@ import casadi as ca
 import numpy as np
 
 from bondlift.errors import ModelError, check_bound, did_you_mean
-from bondlift.numerics.evaluation import over_points
+from bondlift.numerics.evaluation import at_points, over_points
 from bondlift.numerics.implicit import (
     affine_momenta,
     constraint_errors,
@@ -32,6 +32,7 @@ from bondlift.numerics.implicit import (
 from bondlift.numerics.integrators import OdeFunctions, duration_integrator, grid_integrator
 from bondlift.numerics.native import compiler, native_evaluation, native_function
 from bondlift.numerics.partition import Partition
+from bondlift.numerics.pivoting import choose_pivots
 from bondlift.numerics.switching import Breakpoints, switching_function
 from bondlift.numerics.symbolic import Symbolic
 from bondlift.units import to_si
@@ -72,9 +73,9 @@ class CompiledModel:
     ----------
     system
         The equation system.
-    reduce, prefer, jit
-        Coordinate partitioning of ideal constraints and native code, see
-        :func:`compile_system`.
+    reduce, prefer, jit, pivoting
+        Coordinate partitioning of ideal constraints, native code and the implicit
+        solves' LU, see :func:`compile_system`.
 
     Attributes
     ----------
@@ -85,6 +86,10 @@ class CompiledModel:
         Every state of the equation system; those recovered from the constraints.
     partition
         The :class:`~bondlift.numerics.partition.Partition`, or ``None``.
+    pivots
+        The static pivot rows of the two implicit solves' LU, ``(recovery, implicit)``
+        (:mod:`bondlift.numerics.pivoting`), each ``None`` where that solve is a QR (or
+        absent).
     native
         The right-hand side compiled to native code, or ``None`` (virtual machine).
     native_expected
@@ -95,7 +100,8 @@ class CompiledModel:
     """
 
     def __init__(self, system: EquationSystem, reduce: bool = True,
-                 prefer: Sequence[str] = (), jit: bool = False) -> None:
+                 prefer: Sequence[str] = (), jit: bool = False,
+                 pivoting: bool = True) -> None:
         started = time.perf_counter()
         self._system: EquationSystem | None = system
         self._system_blob: bytes | None = None
@@ -140,25 +146,36 @@ class CompiledModel:
         dependent = list(self.partition.dependent) if self.partition else []
         self.state_names = [self.full_state_names[i] for i in independent]
         self.dependent_state_names = [self.full_state_names[i] for i in dependent]
-        # implicit systems are solved by a symbolic sparse QR (SX), the same expressions
-        # whether run natively or in the virtual machine, so both give the same numbers;
-        # very large ones by a numeric sparse QR inside the right-hand side (MX)
+        # implicit systems are solved symbolically (SX), by an LU in a pivot order chosen
+        # at the initial configuration (else a sparse QR), the same expressions whether
+        # run natively or in the virtual machine, so both give the same numbers; very
+        # large ones by a numeric sparse QR inside the right-hand side (MX)
         size = max(unknowns.numel(), len(dependent))
         symbolic = size <= SYMBOLIC_SOLVE_LIMIT
+        self._implicit = ca.Function("implicit", [t, x, p], [matrix, right]) \
+            if unknowns.numel() else None
+        self.pivots = self._pivots(self.defaults) if symbolic and pivoting else (None, None)
         kind: Symbolic = ca.SX if symbolic else ca.MX
         self.t: Symbolic = kind.sym("t")
         self.x: Symbolic = kind.sym("x", len(independent))
         self.p: Symbolic = kind.sym("p", len(self.parameter_names))
-        self.full_state = recovered_state(t, x, p, self._constraint_errors,
-                                          self._constraint_jacobian, self.partition,
-                                          (self.t, self.x, self.p), symbolic) \
-            if self.partition else self.x
-        if unknowns.numel():
-            parts = ca.Function("implicit", [t, x, p], [matrix, right])
-            matrix_value, right_value = parts(self.t, self.full_state, self.p)
-            self.dependent_values = linear_solve(matrix_value, right_value, symbolic)
+        growths: list[Symbolic] = []
+        if self.partition:
+            self.full_state, growth = recovered_state(
+                t, x, p, self._constraint_errors, self._constraint_jacobian, self.partition,
+                (self.t, self.x, self.p), symbolic, self.pivots[0])
+            growths.append(growth)
+        else:
+            self.full_state = self.x
+        if self._implicit is not None:
+            matrix_value, right_value = self._implicit(self.t, self.full_state, self.p)
+            self.dependent_values, growth = linear_solve(matrix_value, right_value, symbolic,
+                                                         self.pivots[1])
+            growths.append(growth)
         else:
             self.dependent_values = kind(0, 1)
+        self._pivot_growth: Symbolic = ca.fmax(*growths) if len(growths) == 2 else \
+            growths[0] if growths else kind(0)
         with_unknowns = ca.Function("with_unknowns", [t, x, p, unknowns], [rates, outputs])
         full_rates, outputs = with_unknowns(self.t, self.full_state, self.p,
                                             self.dependent_values)
@@ -275,7 +292,7 @@ class CompiledModel:
         expressions = [*self._sx, self._unknowns, self._initial_expression,
                        self._constraint_errors, self._constraint_jacobian, self.t, self.x,
                        self.p, self.full_state, self.dependent_values, self.rhs_expression,
-                       self._outputs_expression]
+                       self._outputs_expression, self._pivot_growth]
         for expression in expressions:
             serializer.pack(expression)
         kept = {"subsets": {k: f for k, f in self._subsets.items() if _single_point(k)},
@@ -289,6 +306,7 @@ class CompiledModel:
                 "facts": (self.name, self.parameter_units, self.parameter_bounds,
                           self.state_kinds),
                 "defaults": self.defaults, "partition": self.partition,
+                "pivots": self.pivots, "implicit": self._implicit,
                 "prefer": self._prefer, "candidates": self._candidates,
                 "native": self.native, "native_expected": self.native_expected,
                 "switching": self.switching_function,
@@ -298,7 +316,8 @@ class CompiledModel:
         deserializer = ca.StringDeserializer(state["expressions"])
         (t, x, p, self._unknowns, self._initial_expression, self._constraint_errors,
          self._constraint_jacobian, self.t, self.x, self.p, self.full_state,
-         self.dependent_values, self.rhs_expression, self._outputs_expression) = \
+         self.dependent_values, self.rhs_expression, self._outputs_expression,
+         self._pivot_growth) = \
             [deserializer.unpack() for _ in range(state["count"])]
         self._sx = (t, x, p)
         self._system, self._system_blob, self._translator = None, state["system"], None
@@ -308,6 +327,7 @@ class CompiledModel:
             state["facts"]
         self._parameter_index = {name: i for i, name in enumerate(self.parameter_names)}
         self.defaults, self.partition = state["defaults"], state["partition"]
+        self.pivots, self._implicit = state["pivots"], state["implicit"]
         self._prefer, self._candidates = state["prefer"], state["candidates"]
         self.native, self.switching_function = state["native"], state["switching"]
         self.native_expected = state["native_expected"]
@@ -341,6 +361,71 @@ class CompiledModel:
         start = np.array(self._initial_full_state(parameters)).ravel()
         return partition_at(self._jacobian_at(start, parameters), start, self._candidates,
                             parameters, self._prefer)
+
+    def _pivots(self, parameters: np.ndarray) -> tuple[tuple[int, ...] | None,
+                                                       tuple[int, ...] | None]:
+        """The LU pivot rows of the recovery and the implicit solve, chosen at the initial
+        configuration of ``parameters`` (:func:`~bondlift.numerics.pivoting.choose_pivots`;
+        ``None`` for a solve that is absent or singular there: a QR)."""
+        if self._implicit is None and self.partition is None:
+            return None, None
+        start = np.array(self._initial_full_state(parameters)).ravel()
+        recovery = choose_pivots(self._jacobian_at(start, parameters)[
+            :, list(self.partition.dependent)]) if self.partition is not None else None
+        implicit = choose_pivots(np.array(self._implicit(0.0, start, parameters)[0])) \
+            if self._implicit is not None else None
+        return recovery, implicit
+
+    def choose_pivots(self, parameters: np.ndarray) -> tuple[tuple[int, ...] | None,
+                                                             tuple[int, ...] | None]:
+        """The implicit solves' pivot rows a compile for ``parameters`` would choose (with
+        this model's partition): :attr:`pivots` where it would choose the same.
+
+        Parameters
+        ----------
+        parameters
+            A whole parameter vector (:meth:`parameter_vector`).
+        """
+        if self.pivots == (None, None):
+            return None, None
+        if self._implicit is None and self.partition is None:
+            return None, None
+        return self._pivots(parameters)
+
+    def pivot_growth(self, times: np.ndarray, states: np.ndarray,
+                     parameters: np.ndarray) -> float:
+        """The largest LU multiplier of the implicit solves at some states of a run.
+
+        The pivot order is chosen once, at the initial configuration; the multipliers
+        staying moderate (below :data:`~bondlift.numerics.pivoting.GROWTH_LIMIT`) is what
+        makes it hold elsewhere. 0.0 for a model solved without pivots (QR).
+
+        Parameters
+        ----------
+        times, states
+            Times (s) and integrated states (shape (N, number of states)).
+        parameters
+            The parameter vector of the run.
+        """
+        if self.pivots == (None, None) or not len(times):
+            return 0.0
+        key = ("pivot_growth", None)
+        if key not in self._events:
+            inputs = [self.t, self.x, self.p]
+            function = None
+            if self.native is not None:
+                try:
+                    function = native_evaluation("bondlift_pivot_growth", inputs,
+                                                 [self._pivot_growth])
+                except (RuntimeError, OSError):  # the virtual machine works
+                    function = None
+            self._events[key] = function if function is not None else \
+                ca.Function("pivot_growth", inputs, [self._pivot_growth])
+        mapped = ("pivot_growth", len(times))
+        if mapped not in self._events:
+            self._events[mapped] = over_points(self._events[key], len(times))
+        values = at_points(self._events[mapped], times, parameters, states)
+        return float(np.max(values)) if np.all(np.isfinite(values)) else math.inf
 
     def choose_partition(self, parameters: np.ndarray) -> Partition | None:
         """The coordinate partition a compile for ``parameters`` would choose.
@@ -592,7 +677,8 @@ def _single_point(key: tuple) -> bool:
 
 
 def compile_system(system: EquationSystem, reduce: bool = True,
-                   prefer: Sequence[str] = (), jit: bool = False) -> CompiledModel:
+                   prefer: Sequence[str] = (), jit: bool = False,
+                   pivoting: bool = True) -> CompiledModel:
     """Compile ``system`` once into a :class:`CompiledModel` (reusable for any parameters).
 
     Parameters
@@ -611,5 +697,10 @@ def compile_system(system: EquationSystem, reduce: bool = True,
         compiler is found (:mod:`bondlift.numerics.native`): compiled once per machine
         (a second or more for a lift) and cached, several times faster to integrate,
         the same numbers. Falls back to the virtual machine if compiling fails.
+    pivoting
+        Solve the implicit systems (the recovered momenta, the multipliers) by a symbolic
+        LU in a pivot order chosen at the initial configuration, about twice as fast to
+        evaluate as the QR (:mod:`bondlift.numerics.pivoting`); a run checks that the
+        order still holds. ``False``: the sparse QR, which needs no pivots.
     """
-    return CompiledModel(system, reduce, prefer, jit)
+    return CompiledModel(system, reduce, prefer, jit, pivoting)

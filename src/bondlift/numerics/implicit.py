@@ -18,6 +18,7 @@ import numpy as np
 
 from bondlift.errors import ModelError
 from bondlift.numerics.partition import Partition, choose_partition
+from bondlift.numerics.pivoting import lu_solve
 from bondlift.numerics.symbolic import Symbolic
 
 if TYPE_CHECKING:  # sympy loads where a model is compiled, not where a stored one runs
@@ -25,10 +26,13 @@ if TYPE_CHECKING:  # sympy loads where a model is compiled, not where a stored o
     from bondlift.numerics.codegen import CasadiTranslator
 
 
-def linear_solve(matrix: Symbolic, right: Symbolic, symbolic: bool) -> Symbolic:
-    """``matrix^-1 right``, by a symbolic or a numeric sparse QR.
+def linear_solve(matrix: Symbolic, right: Symbolic, symbolic: bool,
+                 order: Sequence[int] | None = None) -> tuple[Symbolic, Symbolic]:
+    """``matrix^-1 right``: a symbolic LU in static pivots, else a sparse QR.
 
-    The symbolic sparse Householder QR is stable without pivoting, its cost set by the
+    With ``order`` (:func:`~bondlift.numerics.pivoting.choose_pivots`) the solve is a
+    symbolic Gaussian elimination, about half the instructions of the QR; without, the
+    symbolic sparse Householder QR, stable without pivoting, its cost set by the
     sparsity; for MX the numeric sparse QR runs at run time.
 
     Parameters
@@ -37,10 +41,22 @@ def linear_solve(matrix: Symbolic, right: Symbolic, symbolic: bool) -> Symbolic:
         ``A`` (square) and ``b`` of ``A z = b``, SX when ``symbolic``, else MX.
     symbolic
         Factorise symbolically (SX) rather than at run time (MX).
+    order
+        The LU's pivot rows, or ``None`` for the QR.
+
+    Returns
+    -------
+    solution
+        ``z``.
+    growth
+        The LU's largest multiplier (:func:`~bondlift.numerics.pivoting.lu_solve`); 0 for
+        the QR, which needs no pivots.
     """
     if not symbolic:
-        return ca.solve(matrix, right, "qr")
-    return ca.qr_solve(right, *ca.qr_sparse(matrix))
+        return ca.solve(matrix, right, "qr"), ca.MX(0)
+    if order is not None:
+        return lu_solve(matrix, right, order)
+    return ca.qr_solve(right, *ca.qr_sparse(matrix)), ca.SX(0)
 
 
 def constraint_errors(system: EquationSystem, translator: CasadiTranslator) -> ca.SX:
@@ -173,7 +189,8 @@ def partition_at(jacobian_at: np.ndarray, start: np.ndarray, candidates: Sequenc
 
 
 def recovered_state(t: ca.SX, x: ca.SX, p: ca.SX, errors: ca.SX, jacobian: ca.SX,
-                    partition: Partition, reduced: tuple, symbolic: bool) -> Symbolic:
+                    partition: Partition, reduced: tuple, symbolic: bool,
+                    order: Sequence[int] | None = None) -> tuple[Symbolic, Symbolic]:
     """The full state in the integrated one: dependent momenta recovered exactly.
 
     The constraint errors are affine in the dependent states, ``e = C_D x_D + e(x_I, 0)``,
@@ -191,6 +208,15 @@ def recovered_state(t: ca.SX, x: ca.SX, p: ca.SX, errors: ca.SX, jacobian: ca.SX
         ``(t, x_I, p)``, the symbols of the integrated system.
     symbolic
         Solve for the dependent momenta symbolically (SX) or at run time (MX).
+    order
+        Pivot rows of ``C_D`` for a symbolic LU (:func:`linear_solve`), or ``None``.
+
+    Returns
+    -------
+    full_state
+        The full state in ``reduced``.
+    growth
+        The solve's largest LU multiplier (0 for the QR).
     """
     independent, dependent = list(partition.independent), list(partition.dependent)
     count = x.numel()
@@ -203,5 +229,5 @@ def recovered_state(t: ca.SX, x: ca.SX, p: ca.SX, errors: ca.SX, jacobian: ca.SX
     reduced_t, reduced_x, reduced_p = reduced
     embedded = ca.mtimes(selection(independent), reduced_x)
     block, offset = parts(reduced_t, embedded, reduced_p)
-    recovered = linear_solve(block, -offset, symbolic)
-    return embedded + ca.mtimes(selection(dependent), recovered)
+    recovered, growth = linear_solve(block, -offset, symbolic, order)
+    return embedded + ca.mtimes(selection(dependent), recovered), growth

@@ -25,11 +25,13 @@ from bondlift.errors import ModelError, SimulationError
 from bondlift.numerics.compiled import CompiledModel, StopEvent
 from bondlift.numerics.evaluation import at_points
 from bondlift.numerics.methods import CASADI_METHODS, METHODS
+from bondlift.numerics.pivoting import GROWTH_LIMIT
 from bondlift.numerics.result import Result
 from bondlift.numerics.switching import PointMaps
 
 MAX_OUTPUT_POINTS = 10_000_000  # output times of one run at the most (memory)
 CHUNK = 5000  # output intervals per integrator call (progress and events are checked between)
+PIVOT_CHECKS = 17  # output points of a run where the implicit solves' pivot order is checked
 
 
 def output_grid(t_end: float, dt_out: float, t_start: float = 0.0) -> np.ndarray:
@@ -143,14 +145,41 @@ def simulate(model: CompiledModel, t_end: float, dt_out: float | None = None, *,
     else:
         run = _ScipyRun(model, grid, p, x0, method, rtol, atol, events, progress, max_steps)
     result = run.execute()
+    growth = _checked_pivots(model, result) if result.status != "failed" else 0.0
     # the run's own, fresh dictionary: completed here rather than copying the result
     result.statistics.update({"solver": method, "rtol": rtol, "atol": atol,
-                              "states": len(x0), "wall_time": clock.perf_counter() - started})
+                              "states": len(x0), "pivot_growth": growth,
+                              "wall_time": clock.perf_counter() - started})
     if result.status == "failed":
         error = SimulationError(result.message, f"model {model.name!r}")
         error.partial = result
         raise error
     return result
+
+
+def _checked_pivots(model: CompiledModel, result: Result) -> float:
+    """The largest LU multiplier of the model's implicit solves over the run, at up to
+    :data:`PIVOT_CHECKS` output points spread over it (first and last included).
+
+    Raises ``SimulationError`` (the run attached as ``partial``) where it exceeds
+    :data:`~bondlift.numerics.pivoting.GROWTH_LIMIT`: the pivot order chosen at the
+    initial configuration no longer holds on the way.
+    """
+    if model.pivots == (None, None):
+        return 0.0
+    count = len(result.time)
+    rows = np.unique(np.linspace(0, count - 1, min(count, PIVOT_CHECKS)).round().astype(int))
+    growth = model.pivot_growth(result.time[rows], result.states[rows], result.parameters)
+    if not growth <= GROWTH_LIMIT:
+        worst = rows[-1]
+        error = SimulationError(
+            f"the pivot order of the implicit solves, chosen at the initial configuration, "
+            f"no longer holds by t = {result.time[worst]:.6g} s (LU multipliers up to "
+            f"{growth:.3g}, limit {GROWTH_LIMIT:g}): the results would lose precision; "
+            "compile with pivoting=False (sparse QR)", f"model {model.name!r}")
+        error.partial = result
+        raise error
+    return growth
 
 
 class _CasadiRun:

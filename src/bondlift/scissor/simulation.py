@@ -332,10 +332,10 @@ def prepare_stored(spec: LiftSpec, graph: BondGraph | None = None,
     by :func:`store_prepared`) is loaded, without sympy, in a few tens of milliseconds,
     and set up for ``spec`` as :meth:`PreparedLift.for_design` does: the numbers are
     those :func:`prepare` gives. Where ``spec`` would choose another coordinate
-    partition than the stored design, the lift stored for that partition is taken (each
-    partition of a structure is stored apart). It is compiled afresh (and may then be
-    stored) where nothing suitable is kept, or with the store turned off
-    (:mod:`bondlift.numerics.model_store`).
+    partition (or pivot order of its implicit solves) than the stored design, the lift
+    stored for that choice is taken (each choice of a structure is stored apart). It is
+    compiled afresh (and may then be stored) where nothing suitable is kept, or with the
+    store turned off (:mod:`bondlift.numerics.model_store`).
 
     Parameters
     ----------
@@ -356,10 +356,10 @@ def prepare_stored(spec: LiftSpec, graph: BondGraph | None = None,
     while isinstance(stored, PreparedLift):
         try:
             return _stored_for(stored, spec)
-        except _OtherPartitionError as other:  # this design's own partition: stored apart
-            if key[-2:] == ("partition", other.dependent):
+        except _OtherChoiceError as other:  # this design's own partition/pivots: stored apart
+            if key[-2:] == ("choice", other.choice):
                 break  # (stored for it, yet it chooses another at its start: compile)
-            key = (*store_key(spec, native_code), "partition", other.dependent)
+            key = (*store_key(spec, native_code), "choice", other.choice)
             stored = model_store.load(key)
         except ModelError:
             break  # ill-conditioned at this design's start: compile it
@@ -382,21 +382,26 @@ def _stored_for(stored: PreparedLift, spec: LiftSpec) -> PreparedLift:
         return PreparedLift(spec, None, model, stored.initial_state,
                             dict(stored.hold_parameters))
     prepared = stored.for_design(spec)
+    vector = model.parameter_vector({**stored.hold_parameters, **parameters})
     if model.partition is not None:
-        chosen = model.choose_partition(model.parameter_vector(
-            {**stored.hold_parameters, **parameters}))
+        chosen = model.choose_partition(vector)
         if chosen is None or (chosen.dependent, chosen.independent) != (
                 model.partition.dependent, model.partition.independent):
-            raise _OtherPartitionError(chosen.dependent if chosen is not None else ())
+            raise _OtherChoiceError((chosen.dependent if chosen is not None else (), None))
+    pivots = model.choose_pivots(vector)
+    if pivots != model.pivots:
+        raise _OtherChoiceError((model.partition.dependent if model.partition else (),
+                                 pivots))
     return prepared
 
 
-class _OtherPartitionError(ModelError):
-    """A design would choose another coordinate partition than the stored lift's."""
+class _OtherChoiceError(ModelError):
+    """A design would choose another coordinate partition, or other pivots for the
+    implicit solves, than the stored lift's: ``choice`` is ``(dependent, pivots)``."""
 
-    def __init__(self, dependent: tuple[int, ...]) -> None:
-        super().__init__("another coordinate partition than the stored lift's")
-        self.dependent = tuple(dependent)
+    def __init__(self, choice: tuple) -> None:
+        super().__init__("another coordinate partition or pivot order than the stored lift's")
+        self.choice = choice
 
 
 def store_prepared(prepared: PreparedLift) -> bool:

@@ -1,0 +1,98 @@
+"""Unit tests of :mod:`bondlift.numerics.pivoting`: the static-pivot symbolic LU.
+
+Notes
+-----
+References and tolerances, test by test:
+
+- pivot choice: hand-made matrices whose threshold-pivoting order is known by
+  construction (exact equality of the order); singular, non-finite and empty samples
+  give ``None`` / ``()`` exactly.
+- solution: against ``numpy.linalg.solve`` of the same numbers, relative 1e-12 (a
+  well-conditioned random sparse matrix, condition below 1e3: both are backward stable,
+  so they agree to a few hundred ulps).
+- growth: at the sample every multiplier is at most ``1 / PIVOT_THRESHOLD`` (the
+  threshold rule's bound, exact); where the chosen pivot shrinks to 1e-9 of the entry
+  below it, the growth expression reads 1e9 (relative 1e-12), above ``GROWTH_LIMIT``.
+"""
+
+import casadi as ca
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from bondlift.numerics.pivoting import (
+    GROWTH_LIMIT,
+    PIVOT_THRESHOLD,
+    choose_pivots,
+    lu_solve,
+)
+
+
+def test_identity_keeps_its_order():
+    assert choose_pivots(np.eye(4)) == (0, 1, 2, 3)
+
+
+def test_a_zero_pivot_is_exchanged():
+    assert choose_pivots(np.array([[0.0, 1.0], [1.0, 0.0]])) == (1, 0)
+
+
+def test_the_first_acceptable_row_is_kept_over_a_larger_one():
+    # 0.2 >= 0.1 * 1.0: threshold pivoting keeps row 0 (strict partial pivoting would not)
+    sample = np.array([[0.2, 1.0], [1.0, 3.0]])
+    assert choose_pivots(sample) == (0, 1)
+    # 0.05 < 0.1 * 1.0: too small, the rows are exchanged
+    assert choose_pivots(np.array([[0.05, 1.0], [1.0, 3.0]])) == (1, 0)
+
+
+@pytest.mark.parametrize("sample", [np.array([[1.0, 2.0], [2.0, 4.0]]), np.zeros((3, 3)),
+                                    np.array([[1.0, np.nan], [0.0, 1.0]]),
+                                    np.ones((2, 3))])
+def test_singular_or_invalid_samples_choose_no_pivots(sample):
+    assert choose_pivots(sample) is None
+
+
+def test_an_empty_matrix_has_an_empty_order():
+    assert choose_pivots(np.zeros((0, 0))) == ()
+
+
+def _symbolic(values: np.ndarray) -> tuple[ca.SX, ca.SX, np.ndarray]:
+    """A matrix of symbols with the sparsity of ``values``, and those symbols' values."""
+    columns, rows = np.nonzero(values.T)  # column by column: CasADi's order of non-zeros
+    symbols = ca.SX.sym("a", len(rows))
+    matrix = ca.SX(ca.Sparsity.triplet(*values.shape, rows.tolist(), columns.tolist()),
+                   symbols)
+    return matrix, symbols, values[rows, columns]
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10_000), size=st.integers(1, 9), density=st.floats(0.2, 0.7))
+def test_the_solution_matches_numpy(seed, size, density):
+    rng = np.random.default_rng(seed)
+    values = np.where(rng.random((size, size)) < density, rng.normal(size=(size, size)), 0.0)
+    values[np.arange(size), rng.permutation(size)] = 3.0 + rng.random(size)  # nonsingular
+    if np.linalg.cond(values) > 1e3:
+        return
+    right = rng.normal(size=(size, 2))
+    matrix, symbols, numbers = _symbolic(values)
+    order = choose_pivots(values)
+    assert order is not None and sorted(order) == list(range(size))
+    solution, growth = lu_solve(matrix, ca.SX(right), order)
+    evaluate = ca.Function("solve", [symbols], [solution, growth])
+    found, largest = (np.array(v) for v in evaluate(numbers))
+    expected = np.linalg.solve(values, right)
+    assert np.allclose(found, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
+    assert largest.item() <= 1.0 / PIVOT_THRESHOLD
+
+
+def test_growth_shows_a_pivot_order_that_no_longer_holds():
+    e = ca.SX.sym("e")
+    matrix = ca.vertcat(ca.horzcat(e, 1.0), ca.horzcat(1.0, 2.0))
+    order = choose_pivots(np.array([[1.0, 1.0], [1.0, 2.0]]))  # sampled at e = 1
+    assert order == (0, 1)
+    solution, growth = lu_solve(matrix, ca.SX(np.array([[1.0], [2.0]])), order)
+    evaluate = ca.Function("solve", [e], [solution, growth])
+    found, largest = (np.array(v) for v in evaluate(1e-9))
+    assert largest.item() == pytest.approx(1e9, rel=1e-12)
+    assert largest.item() > GROWTH_LIMIT
+    assert np.all(np.isfinite(found))
