@@ -28,7 +28,8 @@ def test_the_cache_is_listed_by_kind(cache, capsys):
     assert main(["cache"]) == 0
     out = capsys.readouterr().out
     assert str(cache) in out and "store on" in out
-    lines = {line.split("  ")[1].strip(): line.split() for line in out.splitlines()[1:]}
+    lines = {line.split("  ")[1].strip(): line.split() for line in out.splitlines()
+             if line.startswith("  ")}
     assert lines["native-code libraries"][-4:-2] == ["1", "files"]
     assert lines["stored compiled models"][-4:-2] == ["1", "files"]
     assert lines["FMU builds"][-4:-2] == ["1", "files"]
@@ -49,3 +50,17 @@ def test_an_unknown_option_is_refused_in_one_line(cache, capsys):
         main(["cache", "--purge"])
     assert stopped.value.code == 2
     assert capsys.readouterr().err.count("\n") == 1
+
+
+def test_the_listing_states_the_stores_limit(cache, capsys, monkeypatch):
+    monkeypatch.setenv(model_store.LIMIT_ENVIRONMENT, "250")
+    assert main(["cache"]) == 0
+    assert "stored models kept within 250 MB (BONDLIFT_CACHE_LIMIT" in capsys.readouterr().out
+
+
+def test_a_bad_limit_is_refused_in_one_line(cache, capsys, monkeypatch):
+    monkeypatch.setenv(model_store.LIMIT_ENVIRONMENT, "lots")
+    assert main(["cache"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    assert "BONDLIFT_CACHE_LIMIT" in err and "positive number of megabytes" in err

@@ -383,8 +383,11 @@ def cache_command(arguments: argparse.Namespace) -> int:
         print(f"removed {files} files ({size / 1e6:.1f} MB) from {folder}")
         return 0
     usage = model_store.cache_usage()
+    limit = model_store.cache_limit()
     print(f"cache folder: {folder} (BONDLIFT_CACHE moves it; "
           f"store {'on' if model_store.enabled() else 'off: BONDLIFT_MODEL_STORE=0'})")
+    print(f"stored models kept within {limit / 1e6:.0f} MB ({model_store.LIMIT_ENVIRONMENT}, "
+          "MB), the least recently used removed first")
     words = {"native": "native-code libraries", "models": "stored compiled models",
              "fmu": "FMU builds", "other": "other files"}
     for kind, (files, size) in usage.items():

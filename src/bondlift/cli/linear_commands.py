@@ -89,7 +89,7 @@ def _lift_command(arguments: argparse.Namespace) -> int:
     from bondlift.cli.lift_commands import parse_heights
     from bondlift.reporting.linear_plots import write_linear_analysis
     from bondlift.scissor.linear import linearize_heights, linearize_lift, step_comparison
-    from bondlift.scissor.simulation import prepare
+    from bondlift.scissor.simulation import prepare_stored, store_prepared
 
     if arguments.input:
         raise ModelError("a lift's inputs are fixed (reference_height, disturbance_voltage, "
@@ -100,7 +100,7 @@ def _lift_command(arguments: argparse.Namespace) -> int:
     spec, label = lift_source(arguments)
     out = output_folder(arguments.out or default_output(spec.name, root="bondlift-linear"))
     outputs = arguments.output or None
-    prepared = located(label, lambda: prepare(spec))
+    prepared = located(label, lambda: prepare_stored(spec))
     heights = parse_heights(arguments.heights) if arguments.heights else None
     if heights is not None:
         systems = located(label, lambda: linearize_heights(prepared, heights, outputs))
@@ -111,6 +111,7 @@ def _lift_command(arguments: argparse.Namespace) -> int:
     if not arguments.no_step and "reference_height" in systems[0].inputs \
             and "platform_height" in systems[0].outputs:
         comparison = located(label, lambda: step_comparison(prepared, systems[0]))
+        store_prepared(prepared)  # with the functions the step made, for the next command
     written = write_linear_analysis(out, systems, heights, comparison, name=spec.name,
                                     figures=not arguments.no_plots)
     for system in systems:

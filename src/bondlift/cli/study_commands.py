@@ -487,16 +487,17 @@ def write_tuning_report(base: LiftSpec, tuned: LiftSpec, outcome, out: Path) -> 
     """
     from bondlift.reporting.plots import save_figure
     from bondlift.reporting.report import write_report
-    from bondlift.scissor.simulation import prepare, run
+    from bondlift.scissor.simulation import prepare_stored, run, store_prepared
     from bondlift.scissor.spec import lift_to_dict, save_lift
     from bondlift.scissor.studies.evaluate import design_metrics
     from bondlift.scissor.studies.figures import step_responses
 
-    prepared = prepare(base)
+    prepared = prepare_stored(base)
     runs = {"preset gains": (base, run(prepared), outcome.preset_gains,
                              outcome.preset_objective),
             "tuned gains": (tuned, run(prepared.for_design(tuned)), outcome.tuned_gains,
                             outcome.tuned_objective)}
+    store_prepared(prepared)  # for the next command
     figure = step_responses({f"{name} ({_gains_text(gains)})": lift_run.series
                              for name, (_, lift_run, gains, _) in runs.items()})
     figures = save_figure(figure, out / "step_response")

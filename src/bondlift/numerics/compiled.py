@@ -30,9 +30,14 @@ from bondlift.numerics.implicit import (
     recovered_state,
 )
 from bondlift.numerics.integrators import OdeFunctions, duration_integrator, grid_integrator
-from bondlift.numerics.native import compiler, native_evaluation, native_function
+from bondlift.numerics.native import (
+    compiler,
+    native_compiled,
+    native_evaluation,
+    native_function,
+)
 from bondlift.numerics.partition import Partition
-from bondlift.numerics.pivoting import choose_pivots
+from bondlift.numerics.pivoting import GROWTH_CHECKS, choose_pivots
 from bondlift.numerics.switching import Breakpoints, switching_function
 from bondlift.numerics.symbolic import Symbolic
 from bondlift.units import to_si
@@ -403,29 +408,28 @@ class CompiledModel:
         Parameters
         ----------
         times, states
-            Times (s) and integrated states (shape (N, number of states)).
+            :data:`~bondlift.numerics.pivoting.GROWTH_CHECKS` times (s) and integrated
+            states there (shape (GROWTH_CHECKS, number of states)).
         parameters
             The parameter vector of the run.
         """
-        if self.pivots == (None, None) or not len(times):
+        if self.pivots == (None, None):
             return 0.0
         key = ("pivot_growth", None)
         if key not in self._events:
-            inputs = [self.t, self.x, self.p]
+            point = ca.Function("pivot_growth", [self.t, self.x, self.p], [self._pivot_growth])
+            # all the points in one call: through CasADi each call of native code costs
+            # microseconds, more than the growth itself
+            mapped = point.map("bondlift_pivot_growth", "serial", GROWTH_CHECKS, [2], [])
             function = None
             if self.native is not None:
                 try:
-                    function = native_evaluation("bondlift_pivot_growth", inputs,
-                                                 [self._pivot_growth])
+                    function = native_compiled(mapped)
                 except (RuntimeError, OSError):  # the virtual machine works
                     function = None
-            self._events[key] = function if function is not None else \
-                ca.Function("pivot_growth", inputs, [self._pivot_growth])
-        mapped = ("pivot_growth", len(times))
-        if mapped not in self._events:
-            self._events[mapped] = over_points(self._events[key], len(times))
-        values = at_points(self._events[mapped], times, parameters, states)
-        return float(np.max(values)) if np.all(np.isfinite(values)) else math.inf
+            self._events[key] = function if function is not None else mapped
+        largest = float(at_points(self._events[key], times, parameters, states).max())
+        return largest if math.isfinite(largest) else math.inf  # (NaN: a zero pivot)
 
     def choose_partition(self, parameters: np.ndarray) -> Partition | None:
         """The coordinate partition a compile for ``parameters`` would choose.

@@ -6,6 +6,8 @@ vector shared (:func:`over_points`) and fed numpy memory directly (:func:`at_poi
 
 from __future__ import annotations
 
+import weakref
+
 import casadi as ca
 import numpy as np
 
@@ -32,8 +34,10 @@ def at_points(function: ca.Function, times: np.ndarray, parameters: np.ndarray,
     if states is not None:
         arguments.append(np.ascontiguousarray(states, float).reshape(-1))
     arguments.append(np.ascontiguousarray(parameters, float).reshape(-1))
-    rows, count = function.size1_out(0), len(arguments[0])
-    if function.sparsity_out(0).is_dense() and all(a.size for a in arguments) and rows:
+    rows, points, dense = _layout(function)
+    count = len(arguments[0])
+    # (the buffer reads and writes exactly the function's sizes: only where they match)
+    if dense and points == count and all(a.size for a in arguments) and rows:
         buffer, evaluate = function.buffer()
         values = np.empty((count, rows))
         for index, argument in enumerate(arguments):
@@ -47,6 +51,21 @@ def at_points(function: ca.Function, times: np.ndarray, parameters: np.ndarray,
     if states is not None:
         shaped.append(np.asarray(states, float).reshape(count, -1).T)
     return np.array(function(*shaped, arguments[-1])).reshape(rows, count)
+
+
+_LAYOUTS: weakref.WeakKeyDictionary[ca.Function, tuple[int, int, bool]] = \
+    weakref.WeakKeyDictionary()
+
+
+def _layout(function: ca.Function) -> tuple[int, int, bool]:
+    """``(output rows, points, dense output)`` of a mapped function, kept per function:
+    asking CasADi costs microseconds a call, as much as evaluating a few points."""
+    layout = _LAYOUTS.get(function)
+    if layout is None:
+        layout = (function.size1_out(0), function.size2_in(0),
+                  function.sparsity_out(0).is_dense())
+        _LAYOUTS[function] = layout
+    return layout
 
 
 def over_points(function: ca.Function, count: int) -> ca.Function:

@@ -13,11 +13,19 @@ Writes are atomic (a concurrent process reads a whole file or none) and each fil
 carries the SHA-256 of its content: a file that cannot be read or does not match (a bit
 flipped, truncated, of another format, its native library removed) counts as missing and
 is compiled again. ``BONDLIFT_MODEL_STORE=0`` turns the store off.
+
+Every edit of the package or upgrade of a library leaves the models stored before it
+behind (1 to 12 MB a lift structure): after each save the store is kept within
+``BONDLIFT_CACHE_LIMIT`` megabytes (default :data:`DEFAULT_LIMIT_MB`), the least
+recently used models removed first (a model taken from the store counts as used: its
+file's time is renewed), down to :data:`EVICTED_TO` of the limit.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import math
 import os
 import pickle
 import sys
@@ -32,12 +40,38 @@ from bondlift.numerics.native import cache_directory
 STORE_ENVIRONMENT = "BONDLIFT_MODEL_STORE"
 FORMAT = 2  # of the stored files; raise it when what is stored changes meaning
 DIGEST_SIZE = 32  # a stored file: the SHA-256 of its pickle, then the pickle
+LIMIT_ENVIRONMENT = "BONDLIFT_CACHE_LIMIT"
+DEFAULT_LIMIT_MB = 500.0  # stored models kept at the most (MB), unless the environment says
+EVICTED_TO = 0.8  # an over-full store is cut to this fraction of its limit (not one a save)
 
 
 def enabled() -> bool:
     """Whether models are stored and taken from the store (``BONDLIFT_MODEL_STORE``)."""
     return os.environ.get(STORE_ENVIRONMENT, "1").strip().lower() not in {"0", "no", "off",
                                                                             "false"}
+
+
+def cache_limit() -> float:
+    """The most the stored models may take (bytes): ``BONDLIFT_CACHE_LIMIT`` megabytes.
+
+    Raises
+    ------
+    ModelError
+        The variable is not a positive number of megabytes.
+    """
+    from bondlift.errors import ModelError
+
+    text = os.environ.get(LIMIT_ENVIRONMENT, "").strip()
+    if not text:
+        return DEFAULT_LIMIT_MB * 1e6
+    try:
+        megabytes = float(text)
+    except ValueError:
+        megabytes = math.nan
+    if not (math.isfinite(megabytes) and megabytes > 0):
+        raise ModelError(f"must be a positive number of megabytes, got {text!r}",
+                         f"environment variable {LIMIT_ENVIRONMENT}")
+    return megabytes * 1e6
 
 
 def store_path(key: object) -> Path:
@@ -72,9 +106,12 @@ def load(key: object) -> Any | None:
     if hashlib.sha256(body).digest() != digest:  # damaged (a bit flipped, truncated)
         return None
     try:
-        return pickle.loads(body)
+        value = pickle.loads(body)
     except Exception:  # noqa: BLE001 - any unreadable file is compiled again, not an error
         return None
+    with contextlib.suppress(OSError):
+        os.utime(path)  # used now: the last to be evicted
+    return value
 
 
 def save(key: object, value: object) -> Path | None:
@@ -100,7 +137,52 @@ def save(key: object, value: object) -> Path | None:
             handle.write(hashlib.sha256(content).digest() + content)
     except Exception:  # noqa: BLE001 - see above: storing is an optimisation only
         return None
+    # nor is tidying up (a bad limit: `bondlift cache` names it)
+    with contextlib.suppress(Exception):
+        evict(cache_limit(), keep=path)
     return path
+
+
+def evict(limit: float, keep: Path | None = None) -> tuple[int, int]:
+    """Remove the least recently used stored models while they take more than ``limit``.
+
+    Down to :data:`EVICTED_TO` of it, so that not every save evicts; the models stored
+    by an earlier package source or library version, never used again, go first.
+
+    Parameters
+    ----------
+    limit
+        Bytes the stored models may take (:func:`cache_limit`).
+    keep
+        A file never removed (the one just stored).
+
+    Returns
+    -------
+    tuple
+        (files, bytes) removed.
+    """
+    stored = []
+    for path in (cache_directory() / "models").glob("*.pickle"):
+        try:
+            status = path.stat()
+        except OSError:  # removed meanwhile by another process
+            continue
+        stored.append((status.st_mtime, status.st_size, path))
+    total = sum(size for _, size, _ in stored)
+    if total <= limit:
+        return 0, 0
+    files = removed = 0
+    for _, size, path in sorted(stored):
+        if total - removed <= EVICTED_TO * limit:
+            break
+        if path == keep:
+            continue
+        try:
+            path.unlink()
+        except OSError:
+            continue
+        files, removed = files + 1, removed + size
+    return files, removed
 
 
 def cache_usage() -> dict[str, tuple[int, int]]:

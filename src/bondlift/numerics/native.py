@@ -125,8 +125,24 @@ def native_evaluation(name: str, inputs: Sequence[ca.SX], outputs: Sequence[ca.S
     RuntimeError
         The compiler failed.
     """
-    function = ca.Function(name, list(inputs), list(outputs))
-    return ca.external(name, str(_library([(function, FLAGS)])))
+    return native_compiled(ca.Function(name, list(inputs), list(outputs)))
+
+
+def native_compiled(function: ca.Function) -> ca.Function:
+    """``function`` (SX, or a map of one) as native code, named as it is.
+
+    Parameters
+    ----------
+    function
+        The function to compile; a ``map`` compiles to one loop, called once for all its
+        points (rather than once per point through CasADi).
+
+    Raises
+    ------
+    RuntimeError
+        The compiler failed.
+    """
+    return ca.external(function.name(), str(_library([(function, FLAGS)])))
 
 
 def _library(parts: Sequence[tuple[ca.Function, Sequence[str]]]) -> Path:

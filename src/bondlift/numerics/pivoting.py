@@ -27,6 +27,7 @@ import numpy as np
 PIVOT_THRESHOLD = 0.1  # a pivot is at least this fraction of its column's largest entry
 SINGULAR_RATIO = 1e-12  # a pivot below this times the sample's largest entry: singular there
 GROWTH_LIMIT = 1e8  # multipliers above this lose 8 digits or more: the order no longer holds
+GROWTH_CHECKS = 9  # states of a run (spread over it, ends included) where it is checked
 
 
 def choose_pivots(sample: np.ndarray) -> tuple[int, ...] | None:

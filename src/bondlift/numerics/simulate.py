@@ -25,13 +25,12 @@ from bondlift.errors import ModelError, SimulationError
 from bondlift.numerics.compiled import CompiledModel, StopEvent
 from bondlift.numerics.evaluation import at_points
 from bondlift.numerics.methods import CASADI_METHODS, METHODS
-from bondlift.numerics.pivoting import GROWTH_LIMIT
+from bondlift.numerics.pivoting import GROWTH_CHECKS, GROWTH_LIMIT
 from bondlift.numerics.result import Result
 from bondlift.numerics.switching import PointMaps
 
 MAX_OUTPUT_POINTS = 10_000_000  # output times of one run at the most (memory)
 CHUNK = 5000  # output intervals per integrator call (progress and events are checked between)
-PIVOT_CHECKS = 17  # output points of a run where the implicit solves' pivot order is checked
 
 
 def output_grid(t_end: float, dt_out: float, t_start: float = 0.0) -> np.ndarray:
@@ -158,8 +157,9 @@ def simulate(model: CompiledModel, t_end: float, dt_out: float | None = None, *,
 
 
 def _checked_pivots(model: CompiledModel, result: Result) -> float:
-    """The largest LU multiplier of the model's implicit solves over the run, at up to
-    :data:`PIVOT_CHECKS` output points spread over it (first and last included).
+    """The largest LU multiplier of the model's implicit solves over the run, at
+    :data:`~bondlift.numerics.pivoting.GROWTH_CHECKS` output points spread over it (the
+    first and the last included).
 
     Raises ``SimulationError`` (the run attached as ``partial``) where it exceeds
     :data:`~bondlift.numerics.pivoting.GROWTH_LIMIT`: the pivot order chosen at the
@@ -167,8 +167,8 @@ def _checked_pivots(model: CompiledModel, result: Result) -> float:
     """
     if model.pivots == (None, None):
         return 0.0
-    count = len(result.time)
-    rows = np.unique(np.linspace(0, count - 1, min(count, PIVOT_CHECKS)).round().astype(int))
+    last = len(result.time) - 1
+    rows = (np.arange(GROWTH_CHECKS) * last + (GROWTH_CHECKS - 1) // 2) // (GROWTH_CHECKS - 1)
     growth = model.pivot_growth(result.time[rows], result.states[rows], result.parameters)
     if not growth <= GROWTH_LIMIT:
         worst = rows[-1]

@@ -26,7 +26,7 @@ from bondlift.reporting.report import format_value, table_html
 from bondlift.scissor.model import FORMULATIONS as MODEL_FORMULATIONS
 from bondlift.scissor.outputs import Artifacts
 from bondlift.scissor.presets import load_preset
-from bondlift.scissor.simulation import LiftRun, prepare, run
+from bondlift.scissor.simulation import LiftRun, prepare_stored, run, store_prepared
 from bondlift.scissor.spec import DEFAULT_FORMULATION, LiftSpec
 from bondlift.scissor.studies.evaluate import static_holding_torque
 
@@ -143,7 +143,7 @@ def sizing_study(spec: LiftSpec, lengths: tuple[float, ...] = LINK_LENGTHS,
         Progress display for each run, or ``None`` for none.
     """
     base = paper_move(spec, MOVES["up"], "exact")
-    prepared = prepare(base)
+    prepared = prepare_stored(base)
     rows = []
     for length in lengths:
         design = _with_length(base, length)
@@ -155,6 +155,7 @@ def sizing_study(spec: LiftSpec, lengths: tuple[float, ...] = LINK_LENGTHS,
                               s.get("time_of_peak_motor_torque"), s.get("rms_motor_torque"),
                               s.get("peak_motor_current"), s.get("peak_platform_speed"),
                               s.get("settling_time_2pct"), static_holding_torque(design)))
+    store_prepared(prepared)  # for the next command
     return tuple(rows)
 
 

@@ -31,7 +31,7 @@ import numpy as np
 
 from bondlift.errors import ModelError
 from bondlift.scissor.linear import linearize_lift
-from bondlift.scissor.simulation import PreparedLift, prepare
+from bondlift.scissor.simulation import PreparedLift, prepare_stored
 from bondlift.scissor.spec import LiftSpec, with_overrides
 
 __all__ = ["MEASUREMENTS", "LoopMargins", "Plant", "PidGains", "StateFeedbackGains",
@@ -139,7 +139,7 @@ def open_loop(spec: LiftSpec, jit: bool | None = None) -> PreparedLift:
         "controller.type": "state_feedback", "controller.td": 0.0, "controller.schedule": None,
         "controller.velocity_gain": 0.0, "controller.current_gain": 0.0,
         "scenario.formulation": "exact"})
-    prepared = prepare(plain, jit=jit)
+    prepared = prepare_stored(plain, jit=jit)
     return replace(prepared, parameters={**prepared.parameters, "kp": 0.0, "velocity_gain": 0.0,
                                          "current_gain": 0.0})
 

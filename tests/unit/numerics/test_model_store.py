@@ -126,3 +126,51 @@ def test_a_changed_package_source_names_another_file(store, tmp_path):
                                     env={"BONDLIFT_CACHE": str(store), "PATH": ""}
                                     ).stdout.strip())
     assert names[0] != names[1]
+
+
+def _aged(path, seconds_ago):
+    """Set ``path``'s time ``seconds_ago`` in the past (its last use)."""
+    import os
+    import time
+
+    stamp = time.time() - seconds_ago
+    os.utime(path, (stamp, stamp))
+
+
+def test_an_over_full_store_removes_the_least_recently_used_first(store, monkeypatch):
+    # four models of ~100 kB, the limit at 350 kB: the fifth save cuts the store to 80 %
+    # of it (280 kB), oldest first, never the one just written
+    monkeypatch.setenv(model_store.LIMIT_ENVIRONMENT, "0.35")
+    paths = [model_store.save(("model", k), bytes(100_000)) for k in range(3)]
+    for age, path in zip((300, 100, 200), paths, strict=True):
+        _aged(path, age)
+    assert model_store.load(("model", 0)) is not None  # used now: kept
+    newest = model_store.save(("model", 3), bytes(100_000))
+    assert newest is not None and newest.exists()
+    kept = {path.name for path in (store / "models").glob("*.pickle")}
+    # total 400 kB > 350: remove the oldest, model 2 (200 s) then model 1 (100 s) -> 200 kB
+    assert kept == {paths[0].name, newest.name}
+
+
+def test_a_store_within_its_limit_is_left_alone(store, monkeypatch):
+    monkeypatch.setenv(model_store.LIMIT_ENVIRONMENT, "10")
+    paths = [model_store.save(("model", k), bytes(100_000)) for k in range(4)]
+    assert all(path.exists() for path in paths)
+    assert model_store.evict(model_store.cache_limit()) == (0, 0)
+
+
+def test_the_limit_defaults_and_a_bad_one_is_refused(monkeypatch):
+    monkeypatch.delenv(model_store.LIMIT_ENVIRONMENT, raising=False)
+    assert model_store.cache_limit() == model_store.DEFAULT_LIMIT_MB * 1e6
+    monkeypatch.setenv(model_store.LIMIT_ENVIRONMENT, "250")
+    assert model_store.cache_limit() == 250e6
+    for bad in ("lots", "-5", "0", "nan", "inf"):
+        monkeypatch.setenv(model_store.LIMIT_ENVIRONMENT, bad)
+        with pytest.raises(ModelError, match=model_store.LIMIT_ENVIRONMENT):
+            model_store.cache_limit()
+
+
+def test_a_bad_limit_does_not_stop_storing(store, monkeypatch):
+    monkeypatch.setenv(model_store.LIMIT_ENVIRONMENT, "lots")
+    assert model_store.save("key", 1) is not None
+    assert model_store.load("key") == 1

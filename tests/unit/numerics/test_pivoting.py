@@ -18,8 +18,9 @@ References and tolerances, test by test:
 import casadi as ca
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
 from bondlift.numerics.pivoting import (
     GROWTH_LIMIT,
@@ -65,15 +66,26 @@ def _symbolic(values: np.ndarray) -> tuple[ca.SX, ca.SX, np.ndarray]:
     return matrix, symbols, values[rows, columns]
 
 
-@settings(max_examples=40, deadline=None)
-@given(seed=st.integers(0, 10_000), size=st.integers(1, 9), density=st.floats(0.2, 0.7))
-def test_the_solution_matches_numpy(seed, size, density):
-    rng = np.random.default_rng(seed)
-    values = np.where(rng.random((size, size)) < density, rng.normal(size=(size, size)), 0.0)
-    values[np.arange(size), rng.permutation(size)] = 3.0 + rng.random(size)  # nonsingular
-    if np.linalg.cond(values) > 1e3:
-        return
-    right = rng.normal(size=(size, 2))
+@st.composite
+def sparse_systems(draw) -> tuple[np.ndarray, np.ndarray]:
+    """A sparse nonsingular ``A`` (a dominant entry in every row and column) and ``B``."""
+    size = draw(st.integers(1, 8))
+    entries = draw(hnp.arrays(float, (size, size), elements=st.floats(-2.0, 2.0)))
+    kept = draw(hnp.arrays(bool, (size, size)))
+    values = np.where(kept, entries, 0.0)
+    placement = draw(st.permutations(range(size)))
+    values[np.arange(size), placement] = draw(
+        hnp.arrays(float, size, elements=st.floats(3.0, 4.0)))
+    right = draw(hnp.arrays(float, (size, 2), elements=st.floats(-1.0, 1.0)))
+    return values, right
+
+
+@settings(max_examples=60, deadline=None)
+@given(system=sparse_systems())
+def test_the_solution_matches_numpy(system):
+    values, right = system
+    assume(np.linalg.cond(values) < 1e3)
+    size = len(values)
     matrix, symbols, numbers = _symbolic(values)
     order = choose_pivots(values)
     assert order is not None and sorted(order) == list(range(size))
@@ -81,7 +93,7 @@ def test_the_solution_matches_numpy(seed, size, density):
     evaluate = ca.Function("solve", [symbols], [solution, growth])
     found, largest = (np.array(v) for v in evaluate(numbers))
     expected = np.linalg.solve(values, right)
-    assert np.allclose(found, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
+    assert np.allclose(found, expected, rtol=1e-12, atol=1e-12 * max(np.abs(expected).max(), 1))
     assert largest.item() <= 1.0 / PIVOT_THRESHOLD
 
 

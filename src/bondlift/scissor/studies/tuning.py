@@ -306,7 +306,7 @@ def tune_poles(spec: LiftSpec, settling_time: float, damping: float = 0.9, *,
     """
     from bondlift.scissor import controllers as design
     from bondlift.scissor.linear import linearize_lift
-    from bondlift.scissor.simulation import prepare
+    from bondlift.scissor.simulation import prepare_stored
     from bondlift.scissor.spec import with_overrides
 
     start = design.pid_gains_of(_motor_spec(spec))
@@ -330,7 +330,7 @@ def tune_poles(spec: LiftSpec, settling_time: float, damping: float = 0.9, *,
                 and start.td > 0:
             overrides["controller.tracking_time"] = math.sqrt(start.ti * start.td)
         tuned = with_overrides(spec, overrides)
-        system = linearize_lift(prepare(tuned, jit=jit), outputs=("platform_height",))
+        system = linearize_lift(prepare_stored(tuned, jit=jit), outputs=("platform_height",))
         return PoleTuning(tuned, np.array([*pair, *fast]), feedback.poles,
                           design.closed_loop_poles(np.asarray(system.A, float)), overrides)
     placed = design.place_pid(plant, list(pair), start, fixed_td=True)
@@ -345,7 +345,7 @@ def tune_poles(spec: LiftSpec, settling_time: float, damping: float = 0.9, *,
             "heights": [float(h) for h in points], "kp": [g.kp for g in table],
             "ti": [g.ti for g in table], "td": [g.td for g in table]}})
     tuned = with_overrides(spec, gains)
-    system = linearize_lift(prepare(tuned, jit=jit), outputs=("platform_height",))
+    system = linearize_lift(prepare_stored(tuned, jit=jit), outputs=("platform_height",))
     margins = {"preset": design.loop_margins(plant, start),
                "tuned": design.loop_margins(plant, placed)}
     return PoleTuning(tuned, np.asarray(targets), poles,
