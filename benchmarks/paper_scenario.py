@@ -20,10 +20,16 @@ from dataclasses import replace
 import numpy as np
 
 from benchmarks.timing import Measurement, median_time
+from bondlift import simulate
 from bondlift.scissor.geometry import angle_at_height
 from bondlift.scissor.presets import load_preset
 from bondlift.scissor.reduced import ReducedClosedLoop
-from bondlift.scissor.simulation import prepare, run
+from bondlift.scissor.simulation import (
+    SINGULAR_STOPS,
+    prepare,
+    run,
+    timeseries_columns,
+)
 
 WORKLOAD = "paper_scenario"
 
@@ -71,6 +77,32 @@ def bondlift_tool(formulation: str, repeats: int, reference: np.ndarray, jit: bo
                         "dense_nodes": lift_run.summary["solver"].get("dense_nodes")})
 
 
+def series_tool(repeats: int, reference: np.ndarray, rtol: float = 1e-6) -> Measurement:
+    """The exact lift's solve and full time series alone (no continuous-solution summary):
+    the integration :func:`run` makes (same model, start, tolerances, order cap and stop
+    events) and the 27 columns at its 3001 output points."""
+    prepared = prepare(_spec("exact"), jit=True)
+    scenario = prepared.spec.scenario
+    columns = timeseries_columns(prepared.spec)[1:]
+    atol = rtol * 1e-2
+
+    def once():
+        result = simulate(prepared.model, scenario.duration, scenario.output_step,
+                          parameters=prepared.parameters or None,
+                          initial=prepared.initial_state, rtol=rtol, atol=atol, max_order=3,
+                          events=SINGULAR_STOPS)
+        return result, result.select(columns)
+
+    once()  # compiles the output functions
+    wall, (result, series) = median_time(once, repeats)
+    code = "native" if prepared.model.native is not None else "virtual machine"
+    return Measurement(WORKLOAD, f"bondlift exact ({code}, rtol {rtol:.0e}): solve and "
+                       "series only", wall, 0.0,
+                       float(np.abs(series["platform_height"] - reference).max()),
+                       {"steps": result.statistics["steps"], "columns": len(columns),
+                        "note": "without the summary's continuous-solution peaks"})
+
+
 def scipy_tool(method: str, rtol: float, repeats: int, reference: np.ndarray) -> Measurement:
     spec = _spec("exact")
     scenario = spec.scenario
@@ -94,6 +126,7 @@ def measure(repeats: int = 5) -> list[Measurement]:
     return [
         bondlift_tool("exact", repeats, reference),
         bondlift_tool("exact", repeats, reference, jit=False),
+        series_tool(repeats, reference),
         *[bondlift_tool("exact", repeats, reference, rtol=rtol) for rtol in (1e-5, 1e-4, 1e-3)],
         bondlift_tool("parasitic", repeats, reference),
         bondlift_tool("parasitic", repeats, reference, jit=False),
