@@ -311,7 +311,8 @@ def prepare(spec: LiftSpec, graph: BondGraph | None = None,
 
 
 def store_key(spec: LiftSpec, jit: bool) -> tuple:
-    """The model store's key of the compiled model of ``spec``: its structure and jit.
+    """The model store's key of the compiled model of ``spec``: its structure and jit
+    (with native code, the C compiler too: another ``$CC`` compiles its own).
 
     Parameters
     ----------
@@ -320,7 +321,8 @@ def store_key(spec: LiftSpec, jit: bool) -> tuple:
     jit
         Whether the model runs native code.
     """
-    return ("scissor-lift", lift_structure(spec), bool(jit))
+    return ("scissor-lift", lift_structure(spec), bool(jit),
+            native.compiler() if jit else None)
 
 
 def prepare_stored(spec: LiftSpec, graph: BondGraph | None = None,
