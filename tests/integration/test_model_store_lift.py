@@ -123,3 +123,24 @@ def test_the_lift_diagram_is_stored_by_structure(store):
 def _ran(prepared: simulation.PreparedLift) -> simulation.PreparedLift:
     run(prepared)
     return prepared
+
+
+def test_linearize_takes_its_lift_from_the_store_and_gives_the_same_system(store, tmp_path,
+                                                                         monkeypatch):
+    import json
+
+    from bondlift.cli import main
+
+    arguments = ["linearize", "--preset", "paper-2stage", "--no-plots", "--no-step"]
+    assert main([*arguments, "--out", str(tmp_path / "fresh")]) == 0  # compiles
+    base = load_preset("paper-2stage")
+    store_prepared(_ran(prepare_stored(base)))
+
+    def compile_again(*_, **__):
+        raise AssertionError("the lift was compiled again instead of taken from the store")
+
+    monkeypatch.setattr(simulation, "prepare", compile_again)
+    assert main([*arguments, "--out", str(tmp_path / "stored")]) == 0
+    fresh, stored = (json.loads((tmp_path / name / "linear.json").read_text())
+                     for name in ("fresh", "stored"))
+    assert fresh == stored
