@@ -311,8 +311,9 @@ def prepare(spec: LiftSpec, graph: BondGraph | None = None,
 
 
 def store_key(spec: LiftSpec, jit: bool) -> tuple:
-    """The model store's key of the compiled model of ``spec``: its structure and jit
-    (with native code, the C compiler too: another ``$CC`` compiles its own).
+    """The model store's key of the compiled model of ``spec``: structure, jit, compiler.
+
+    With native code the C compiler is part of it: another ``$CC`` compiles its own.
 
     Parameters
     ----------
