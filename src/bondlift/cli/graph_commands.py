@@ -189,7 +189,8 @@ def simulate_command(arguments: argparse.Namespace) -> int:
         if value is not None:
             setattr(options, key, value)
     model = located(arguments.file, lambda: compile_system(
-        derive_equations(netlist.graph), prefer=netlist.simulation.prefer_states))
+        derive_equations(netlist.graph), prefer=netlist.simulation.prefer_states,
+        pivoting=netlist.simulation.pivoting))
     outputs = netlist.outputs or list(model.full_state_names)
     located(arguments.file, lambda: check_outputs(model, outputs))
     events = [StopEvent(name, expression, direction)

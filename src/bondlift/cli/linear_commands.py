@@ -143,7 +143,8 @@ def _netlist_command(arguments: argparse.Namespace) -> int:
     out = output_folder(arguments.out or default_output(netlist.graph.name,
                                                         root="bondlift-linear"))
     model = located(path, lambda: compile_system(
-        derive_equations(netlist.graph), prefer=netlist.simulation.prefer_states))
+        derive_equations(netlist.graph), prefer=netlist.simulation.prefer_states,
+        pivoting=netlist.simulation.pivoting))
     inputs = [located(path, lambda text=text: LinearInput.parse(text))
               for text in arguments.input]
     outputs = arguments.output or netlist.outputs or None

@@ -114,7 +114,8 @@ def netlist_model(netlist: Netlist, inputs: Sequence[LinearInput | str] = (),
         Output names; default the netlist's ``outputs:`` (else every state).
     """
     options = netlist.simulation
-    model = compile_system(derive_equations(netlist.graph), prefer=options.prefer_states)
+    model = compile_system(derive_equations(netlist.graph), prefer=options.prefer_states,
+                           pivoting=options.pivoting)
     records = tuple(i if isinstance(i, LinearInput) else LinearInput.parse(i) for i in inputs)
     chosen = tuple(outputs if outputs is not None else netlist.outputs or model.state_names)
     name = netlist.graph.name

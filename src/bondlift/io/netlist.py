@@ -54,7 +54,9 @@ TOP_KEYS = ("bondgraph", "parameters", "components", "elements", "bonds", "signa
             "integrators", "initial", "outputs", "simulate", "description")
 COMPONENT_KEYS = ("parameters", "elements", "bonds", "signals", "integrators", "initial",
                   "ports", "inputs", "description")
-SIMULATE_KEYS = ("t_end", "dt_out", "method", "rtol", "atol", "stop_when", "prefer_states")
+SIMULATE_KEYS = ("t_end", "dt_out", "method", "rtol", "atol", "stop_when", "prefer_states",
+                 "implicit_solve")
+IMPLICIT_SOLVES = ("lu", "qr")
 
 ComponentFactory = Callable[..., BondGraph]
 METHODS = ("cvodes", "adams", "RK45", "DOP853", "Radau", "BDF", "LSODA")
@@ -77,6 +79,10 @@ class SimulationOptions:
     prefer_states
         States to keep independent when ideal constraints are partitioned (the driven
         body's momentum, say); see :func:`bondlift.numerics.compiled.compile_system`.
+    implicit_solve
+        ``"lu"`` (default: the symbolic LU in static pivots) or ``"qr"`` (the sparse QR,
+        which needs no pivots) for the implicit systems:
+        ``compile_system(pivoting=implicit_solve == "lu")``.
     """
 
     t_end: float = 1.0
@@ -86,6 +92,12 @@ class SimulationOptions:
     atol: float = 1e-8
     stop_when: list[tuple[str, str, int]] = field(default_factory=list)
     prefer_states: list[str] = field(default_factory=list)
+    implicit_solve: str = "lu"
+
+    @property
+    def pivoting(self) -> bool:
+        """Whether the implicit systems are solved by the static-pivot LU."""
+        return self.implicit_solve == "lu"
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any]) -> SimulationOptions:
@@ -117,6 +129,12 @@ class SimulationOptions:
             raise NetlistError("give a state name or a list of them, e.g. [crank.w.p]",
                                "simulate.prefer_states")
         options.prefer_states = list(preferred)
+        if "implicit_solve" in data:
+            if data["implicit_solve"] not in IMPLICIT_SOLVES:
+                raise NetlistError(f"unknown implicit solve {_short(data['implicit_solve'])} "
+                                   f"(choose from {', '.join(IMPLICIT_SOLVES)})",
+                                   "simulate.implicit_solve")
+            options.implicit_solve = data["implicit_solve"]
         return options
 
     def to_mapping(self) -> dict[str, Any]:
@@ -129,6 +147,8 @@ class SimulationOptions:
                                  for n, e, d in self.stop_when]
         if self.prefer_states:
             data["prefer_states"] = list(self.prefer_states)
+        if self.implicit_solve != "lu":
+            data["implicit_solve"] = self.implicit_solve
         return data
 
 

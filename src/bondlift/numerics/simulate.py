@@ -176,7 +176,8 @@ def _checked_pivots(model: CompiledModel, result: Result) -> float:
             f"the pivot order of the implicit solves, chosen at the initial configuration, "
             f"no longer holds by t = {result.time[worst]:.6g} s (LU multipliers up to "
             f"{growth:.3g}, limit {GROWTH_LIMIT:g}): the results would lose precision; "
-            "compile with pivoting=False (sparse QR)", f"model {model.name!r}")
+            "compile with pivoting=False (sparse QR; in a netlist, simulate: "
+            "{implicit_solve: qr})", f"model {model.name!r}")
         error.partial = result
         raise error
     return growth
