@@ -91,6 +91,12 @@ class SimulationError(BondliftError):
     partial_run: Any = None
 
 
+class PivotGrowthError(SimulationError):
+    """The pivot order of a model's implicit solves, chosen at its initial configuration,
+    no longer holds during a run (its LU multipliers grew too large): compile it with
+    the sparse QR instead (``compile_system(pivoting=False)``)."""
+
+
 class NetlistError(BondliftError):
     """A netlist (YAML) file is malformed."""
 

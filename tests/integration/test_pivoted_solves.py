@@ -21,6 +21,9 @@ References and tolerances, test by test:
   :class:`~bondlift.errors.SimulationError` naming the remedy, with the run attached.
 - a pickled model (the model store) keeps its pivots, and chooses the same again for
   its own parameters; a QR compile reports no pivots and a growth of 0.
+- a lift run whose pivots do not hold (growth made to read 1e9) is solved again by the
+  QR compile of the same lift, with a warning: every series equal to the bit to a run
+  of ``prepare(spec, pivoting=False)``.
 """
 
 import pickle
@@ -93,3 +96,17 @@ def test_a_pickled_model_keeps_its_pivots(both):
     assert qr.pivots == (None, None)
     start = np.atleast_2d(qr.initial_state())
     assert qr.pivot_growth(np.zeros(1), start, qr.defaults) == 0.0
+
+
+def test_a_lift_whose_pivots_do_not_hold_is_solved_again_by_the_qr(monkeypatch):
+    spec = load_preset("paper-2stage")
+    prepared = prepare(spec, jit=False)
+    reference = run(prepare(spec, jit=False, pivoting=False))
+    monkeypatch.setattr(type(prepared.model), "pivot_growth", lambda *arguments: 1e9)
+    lift_run = run(prepared)
+    assert lift_run.result.model.pivots == (None, None)
+    assert any("solved again by the sparse QR" in w and "LU multipliers up to 1e+09" in w
+               for w in lift_run.summary["warnings"])
+    for column in reference.series:
+        assert np.array_equal(lift_run.series[column], reference.series[column],
+                              equal_nan=True), column

@@ -21,7 +21,7 @@ from collections.abc import Callable, Mapping, Sequence
 import casadi as ca
 import numpy as np
 
-from bondlift.errors import ModelError, SimulationError
+from bondlift.errors import ModelError, PivotGrowthError, SimulationError
 from bondlift.numerics.compiled import CompiledModel, StopEvent
 from bondlift.numerics.evaluation import at_points
 from bondlift.numerics.methods import CASADI_METHODS, METHODS
@@ -161,9 +161,9 @@ def _checked_pivots(model: CompiledModel, result: Result) -> float:
     :data:`~bondlift.numerics.pivoting.GROWTH_CHECKS` output points spread over it (the
     first and the last included).
 
-    Raises ``SimulationError`` (the run attached as ``partial``) where it exceeds
-    :data:`~bondlift.numerics.pivoting.GROWTH_LIMIT`: the pivot order chosen at the
-    initial configuration no longer holds on the way.
+    Raises :class:`~bondlift.errors.PivotGrowthError` (the run attached as ``partial``)
+    where it exceeds :data:`~bondlift.numerics.pivoting.GROWTH_LIMIT`: the pivot order
+    chosen at the initial configuration no longer holds on the way.
     """
     if model.pivots == (None, None):
         return 0.0
@@ -172,7 +172,7 @@ def _checked_pivots(model: CompiledModel, result: Result) -> float:
     growth = model.pivot_growth(result.time[rows], result.states[rows], result.parameters)
     if not growth <= GROWTH_LIMIT:
         worst = rows[-1]
-        error = SimulationError(
+        error = PivotGrowthError(
             f"the pivot order of the implicit solves, chosen at the initial configuration, "
             f"no longer holds by t = {result.time[worst]:.6g} s (LU multipliers up to "
             f"{growth:.3g}, limit {GROWTH_LIMIT:g}): the results would lose precision; "

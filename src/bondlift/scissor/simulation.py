@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from bondlift.errors import ModelError, SimulationError
+from bondlift.errors import ModelError, PivotGrowthError, SimulationError
 from bondlift.io.files import atomic_write
 from bondlift.library.parameters import ARMATURE_FLUX
 from bondlift.numerics import model_store, native
@@ -277,7 +277,7 @@ class PreparedLift:
 
 
 def prepare(spec: LiftSpec, graph: BondGraph | None = None,
-            jit: bool | None = None) -> PreparedLift:
+            jit: bool | None = None, pivoting: bool = True) -> PreparedLift:
     """Build (or take ``graph``), derive, compile and find the starting equilibrium.
 
     ``jit``: run the right-hand side and outputs as native code (compiled once per
@@ -295,6 +295,10 @@ def prepare(spec: LiftSpec, graph: BondGraph | None = None,
         (:func:`~bondlift.scissor.assembly.build_lift_graph`).
     jit
         Native code (see above).
+    pivoting
+        Solve the exact lift's implicit systems by the static-pivot LU (else the sparse
+        QR; see :func:`~bondlift.numerics.compiled.compile_system`). :func:`run` falls
+        back to the QR by itself where the LU's pivots do not hold on a motion.
 
     Returns
     -------
@@ -305,7 +309,7 @@ def prepare(spec: LiftSpec, graph: BondGraph | None = None,
 
     graph = graph if graph is not None else build_lift_graph(spec)
     native_code = native.wanted(True) if jit is None else jit
-    model = compile_system(derive_equations(graph), jit=native_code)
+    model = compile_system(derive_equations(graph), jit=native_code, pivoting=pivoting)
     hold = {"drive_hold": 1.0} if "drive_hold" in model.parameter_names else {}
     return PreparedLift(spec, graph, model, starting_state(model, hold), hold)
 
@@ -604,6 +608,17 @@ def run(prepared: PreparedLift, parameters: Mapping[str, float] | None = None,
         result = simulate(prepared.model, scenario.duration, scenario.output_step,
                           parameters=values or None, initial=initial, rtol=rtol, atol=atol,
                           progress=progress, max_order=order, events=SINGULAR_STOPS)
+    except PivotGrowthError as error:
+        # the pivots chosen at the compiled design's start do not hold on this motion:
+        # the same lift compiled with the sparse QR, which needs none
+        fallback = prepare(prepared.spec, prepared.graph, jit=prepared.model.native is not None,
+                           pivoting=False)
+        lift_run = run(fallback, parameters, progress, rtol, atol, columns)
+        lift_run.summary["warnings"].append(
+            f"the static pivots of the exact lift's implicit solves did not hold on this "
+            f"motion ({error.message.split(': ')[0]}); it was solved again by the sparse "
+            "QR")
+        return lift_run
     except SimulationError as error:
         partial = error.partial
         error.partial_run = None if partial is None else _lift_run(prepared, partial, columns)
