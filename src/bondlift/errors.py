@@ -92,9 +92,12 @@ class SimulationError(BondliftError):
 
 
 class PivotGrowthError(SimulationError):
-    """The pivot order of a model's implicit solves, chosen at its initial configuration,
-    no longer holds during a run (its LU multipliers grew too large): compile it with
-    the sparse QR instead (``compile_system(pivoting=False)``)."""
+    """A run where the implicit solves' static pivots no longer hold.
+
+    The pivot order, chosen at the model's initial configuration, let the LU's
+    multipliers grow too large on the way: compile the model with the sparse QR instead
+    (``compile_system(pivoting=False)``).
+    """
 
 
 class NetlistError(BondliftError):
