@@ -184,13 +184,16 @@ class CompiledModel:
         with_unknowns = ca.Function("with_unknowns", [t, x, p, unknowns], [rates, outputs])
         full_rates, outputs = with_unknowns(self.t, self.full_state, self.p,
                                             self.dependent_values)
-        self.rhs_expression: Symbolic = full_rates[independent] if dependent else full_rates
+        rhs_expression = full_rates[independent] if dependent else full_rates
+        # repeated subexpressions merged (a subexpression built twice is evaluated once,
+        # the same operations in the same order: the same numbers): -14 % instructions
+        self.rhs_expression: Symbolic = _merged(rhs_expression)
         # the recovered momenta are outputs (an inertia's ``.p`` usually is already one)
         missing = [i for i in dependent if self.full_state_names[i] not in system.outputs]
         self.output_names = list(system.outputs) + [self.full_state_names[i] for i in missing]
         if missing:
             outputs = ca.vertcat(outputs, self.full_state[missing])
-        self._outputs_expression = outputs
+        self._outputs_expression = _merged(outputs)
         # (an MX model runs no native code; nor a machine without a C compiler)
         self.native_expected = bool(jit and symbolic and compiler() is not None)
         self.native = self._native(self.native_expected)
@@ -629,10 +632,10 @@ class CompiledModel:
             rates = ca.jacobian(values, self.t) + ca.jtimes(values, self.x, self.rhs_expression)
             curvatures = ca.jacobian(rates, self.t) + ca.jtimes(rates, self.x,
                                                                  self.rhs_expression)
-            # (ca.cse would merge the derivatives' repeated subexpressions, 46k -> 36k
-            # instructions for the 2-stage exact lift's drive and pins, ~8 % per point, but
-            # costs 0.6 s in every process, 3 s for six stages: not worth it)
-            stacked: Symbolic = ca.vertcat(values, rates, curvatures)
+            # the derivatives' repeated subexpressions merged: 15.6k -> 11.4k instructions
+            # for the 2-stage exact lift's drive and pins (51k -> 38k for six stages), for
+            # 0.1 s (0.5 s) once per compile, kept by the model store
+            stacked: Symbolic = _merged(ca.vertcat(values, rates, curvatures))
             inputs = [self.t, self.x, self.p]
             function = None
             if self.native is not None:
@@ -673,6 +676,11 @@ class CompiledModel:
     def _ode(self) -> OdeFunctions:
         sparse = len(self.state_names) > 60 and self.jacobian_sparsity < 0.2
         return OdeFunctions(self.t, self.x, self.p, self.rhs_expression, self.native, sparse)
+
+
+def _merged(expression: Symbolic) -> Symbolic:
+    """``expression`` with its repeated subexpressions merged (SX; MX as it is)."""
+    return ca.cse(expression) if isinstance(expression, ca.SX) else expression
 
 
 def _single_point(key: tuple) -> bool:
