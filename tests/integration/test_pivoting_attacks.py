@@ -105,6 +105,22 @@ def lu_against_qr(lu, qr, result):
     return worst[0], worst[1], found[2].ravel()
 
 
+def recovery_multiplier(model, state):
+    """The largest multiplier of Gaussian elimination of the recovery matrix ``C_D`` at
+    ``state`` in the model's static row order (numpy, written out here)."""
+    full = np.array(ca.Function("full", [model.t, model.x, model.p], [model.full_state])(
+        0.0, state, model.defaults)).ravel()
+    work = model._jacobian_at(full, model.defaults)[:, list(model.partition.dependent)]
+    work = work[list(model.pivots[0])].copy()
+    largest = 0.0
+    for k in range(len(work)):
+        for i in range(k + 1, len(work)):
+            factor = work[i, k] / work[k, k]
+            largest = max(largest, abs(factor))
+            work[i] -= factor * work[k]
+    return largest
+
+
 def both_compiles(graph, reduce=True):
     system = derive_equations(graph)
     return (compile_system(system, reduce=reduce),
@@ -171,9 +187,8 @@ def test_the_lu_stays_exact_where_its_static_pivot_vanishes(crank_compiles, cros
                                                             offset):
     lu, qr = crank_compiles
     state = crank_state(lu, crossing + offset, rod_momentum=1.0)
-    growth = float(ca.Function("growth", [lu.t, lu.x, lu.p], [lu._pivot_growth])(
-        0.0, state, lu.defaults))
-    assert growth > 0.1 / abs(offset)  # the multiplier reads ~ 1/offset (3/offset at pi)
+    # the static order's multiplier is ~ 1/offset (3/offset at pi)
+    assert recovery_multiplier(lu, state) > 0.1 / abs(offset)
     for function in ("rhs", "output_function"):
         found = np.array(getattr(lu, function)(0.0, state, lu.defaults)).ravel()
         expected = np.array(getattr(qr, function)(0.0, state, qr.defaults)).ravel()
@@ -182,12 +197,13 @@ def test_the_lu_stays_exact_where_its_static_pivot_vanishes(crank_compiles, cros
 
 def test_a_crank_held_at_a_pivot_zero_has_exact_lu_numbers(held):
     lu, qr = held
-    with pytest.raises(SimulationError) as raised:  # the growth check (see the xfail)
-        simulate(lu, 10.0, 0.01, rtol=1e-10, atol=1e-12)
-    partial = raised.value.partial
-    assert partial is not None and partial.time[-1] == pytest.approx(10.0)
-    rates, outputs, growth = lu_against_qr(lu, qr, partial)
-    assert growth.max() > GROWTH_LIMIT
+    try:
+        states = simulate(lu, 10.0, 0.01, rtol=1e-10, atol=1e-12)
+    except SimulationError as stopped:  # by the growth check at the end (see the xfail)
+        states = stopped.partial
+    assert states.time[-1] == pytest.approx(10.0)
+    assert recovery_multiplier(lu, states.states[-1]) > GROWTH_LIMIT
+    rates, outputs, _ = lu_against_qr(lu, qr, states)
     assert rates < 1e-12 and outputs < 1e-12, (rates, outputs)
     # the QR compile comes to rest at pi with the statics of a horizontal crank and rod
     result = simulate(qr, 10.0, 0.01, rtol=1e-10, atol=1e-12)
