@@ -54,6 +54,12 @@ References and tolerances, test by test (measured values at this commit in brack
 - the model store: a stored 5 m lift is not served to the 0.6 m design (other pivots,
   same partition); each is compiled once and stored apart, then served with the pivots
   of a fresh compile and the same numbers to the bit.
+- linearization at the dead centre (the held crank compiled at rest at theta0 = pi):
+  reference, central differences of the right-hand side's values (step 1e-6, error
+  ~1e-10; the LU's and the QR's rates there agree within 1e-12, their differences
+  within 1e-8). The LU's exact Jacobian (``linearize``) within 1e-6 of the largest
+  entry [2.8e-12]; the QR's within 1e-6 is a strict xfail [3.5e-2 off: a defect of
+  the QR fallback, not of the LU].
 """
 
 from __future__ import annotations
@@ -71,6 +77,7 @@ from bondlift.errors import SimulationError
 from bondlift.library.planar import applied_effort, ground, pin, revolute_joint, rigid_link
 from bondlift.library.planar.mechanisms import slider_crank
 from bondlift.numerics import model_store
+from bondlift.numerics.linear import linearize
 from bondlift.numerics.pivoting import GROWTH_LIMIT
 from bondlift.scissor.assembly import build_lift_graph
 from bondlift.scissor.presets import load_preset
@@ -138,10 +145,10 @@ def crank_state(model, theta, rod_momentum=0.0):
     return np.array([pose[name] for name in model.state_names])
 
 
-def held_crank(target="pi"):
-    """Slider-crank (masses 1, 2, 3 kg) servoed to ``target`` with its gravity torque at
-    pi compensated, so that it comes to rest exactly at pi."""
-    graph = slider_crank(CRANK, ROD, 0.3)
+def held_crank(target="pi", theta0=0.3):
+    """Slider-crank (masses 1, 2, 3 kg) from ``theta0`` servoed to ``target`` with its
+    gravity torque at pi compensated, so that it comes to rest exactly at pi."""
+    graph = slider_crank(CRANK, ROD, theta0)
     compensation = (1.0 * CRANK / 2 + 2.0 * CRANK / 2) * STANDARD_GRAVITY
     graph.instantiate("motor", applied_effort(), inputs={
         "value": f"40*({target} - crank.theta) - 4*crank.w.f - {compensation!r}"})
@@ -402,3 +409,51 @@ def test_each_pivot_order_of_a_structure_is_stored_apart(store):
         for column in fresh_run.series:
             assert np.array_equal(served_run.series[column], fresh_run.series[column],
                                   equal_nan=True), (name, column)
+
+
+# ------------------------------------------------------------------ linearization
+def central_differences(model, state):
+    """d(rates)/d(state) by central differences of the right-hand side's values."""
+    columns = []
+    for j in range(len(state)):
+        step = 1e-6 * max(1.0, abs(state[j]))
+        ahead, behind = state.copy(), state.copy()
+        ahead[j] += step
+        behind[j] -= step
+        columns.append((np.array(model.rhs(0.0, ahead, model.defaults)).ravel()
+                        - np.array(model.rhs(0.0, behind, model.defaults)).ravel())
+                       / (2 * step))
+    return np.column_stack(columns)
+
+
+@pytest.fixture(scope="module")
+def dead_centre():
+    """The held crank compiled at rest at its inner dead centre (theta0 = pi), both ways,
+    and the LU's central differences there (the QR's rates are the same: checked)."""
+    lu, qr = both_compiles(held_crank(theta0=np.pi))
+    start = np.array(lu.initial_state()).ravel()
+    assert np.array_equal(start, np.array(qr.initial_state()).ravel())
+    rates = [np.array(model.rhs(0.0, start, model.defaults)).ravel() for model in (lu, qr)]
+    assert np.abs(rates[0] - rates[1]).max() < 1e-12 * max(np.abs(rates[1]).max(), 1.0)
+    reference = central_differences(lu, start)
+    assert np.abs(central_differences(qr, start) - reference).max() < \
+        1e-8 * np.abs(reference).max()
+    return lu, qr, start, reference
+
+
+def test_the_lu_linearizes_a_dead_centre_to_its_central_differences(dead_centre):
+    lu, _, start, reference = dead_centre
+    found = np.asarray(linearize(lu, start).A)
+    assert np.abs(found - reference).max() < 1e-6 * np.abs(reference).max()
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "the sparse QR's exact Jacobian (AD through the symbolic Householder QR) is wrong "
+    "at the slider-crank's dead centre theta = pi: linearize's A is 3.5e-2 off the "
+    "central differences of the same rates (poles -390.82, -9.18 instead of -389.74, "
+    "-10.26; the LU: 2.8e-12), 1.2e-7 at theta = pi + 1e-9; the QR is the fallback of "
+    "the pivot-growth check and of 'implicit_solve: qr'"))
+def test_the_qr_linearizes_a_dead_centre_to_its_central_differences(dead_centre):
+    _, qr, start, reference = dead_centre
+    found = np.asarray(linearize(qr, start).A)
+    assert np.abs(found - reference).max() < 1e-6 * np.abs(reference).max()
