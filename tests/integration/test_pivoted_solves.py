@@ -80,7 +80,7 @@ def test_the_pivot_order_holds_over_the_motion(both):
 def test_a_pivot_order_that_no_longer_holds_stops_the_run(both, monkeypatch):
     lu, _, lift_run = both
     result = lift_run.result
-    monkeypatch.setattr(lu, "pivot_growth", lambda *arguments: 1e9)
+    monkeypatch.setattr(lu, "pivot_growth", lambda times, *_: np.full(len(times), 1e9))
     with pytest.raises(SimulationError, match="pivoting=False") as raised:
         simulate(lu, 1.0, 0.01, parameters=dict(zip(lu.parameter_names, result.parameters,
                                                      strict=True)),
@@ -95,14 +95,15 @@ def test_a_pickled_model_keeps_its_pivots(both):
     assert again.choose_pivots(lu.defaults) == lu.pivots
     assert qr.pivots == (None, None)
     start = np.atleast_2d(qr.initial_state())
-    assert qr.pivot_growth(np.zeros(1), start, qr.defaults) == 0.0
+    assert np.all(qr.pivot_growth(np.zeros(1), start, qr.defaults) == 0.0)
 
 
 def test_a_lift_whose_pivots_do_not_hold_is_solved_again_by_the_qr(monkeypatch):
     spec = load_preset("paper-2stage")
     prepared = prepare(spec, jit=False)
     reference = run(prepare(spec, jit=False, pivoting=False))
-    monkeypatch.setattr(type(prepared.model), "pivot_growth", lambda *arguments: 1e9)
+    monkeypatch.setattr(type(prepared.model), "pivot_growth",
+                        lambda self, times, *_: np.full(len(times), 1e9))
     lift_run = run(prepared)
     assert lift_run.result.model.pivots == (None, None)
     assert any("solved again by the sparse QR" in w and "LU multipliers up to 1e+09" in w

@@ -29,13 +29,13 @@ References and tolerances, test by test (measured values at this commit in brack
   points] and stops the run, although the LU and the QR agree
   pointwise within 1e-12 over the whole partial run [1.3e-14] and the QR compile's rest
   matches closed-form statics (pin forces (m_c + m_r/2) g, m_r g / 2, m_r g / 2, motor
-  torque -(m_c r/2 + m_r r/2) g) within 1e-8 relative. The run completing is a strict
-  xfail: the check raises where the LU is exact (false alarm).
+  torque -(m_c r/2 + m_r r/2) g) within 1e-8 relative. The run completes: the growth
+  check counts the multipliers only where the solve's backward error shows lost
+  precision (it reads 5e-16 there), so it raises no false alarm.
 - a run started exactly at th = 0, where a static pivot of the compile (chosen at
   th = 0.3) is exactly zero: the LU's rates are NaN (the QR's finite) and the run fails
-  loudly (SimulationError); that the failure names the remedy (pivoting=False) like the
-  growth check does is a strict xfail (it is CVODES' "CV_FIRST_RHSFUNC_ERR", as for a
-  singular model).
+  loudly, and (the growth check runs on a failed run's states too) as a pivot-growth
+  error naming the remedy (pivoting=False), which the lift's QR fallback catches.
 - the four-bar (5 revolutions, reduce=False: only the implicit inertia, symmetric
   positive definite, kept in its own row order): multipliers at every output point
   below 2 [1.15]; LU vs QR within 1e-9 [3e-14].
@@ -206,7 +206,7 @@ def test_a_crank_held_at_a_pivot_zero_has_exact_lu_numbers(held):
     lu, qr = held
     try:
         states = simulate(lu, 10.0, 0.01, rtol=1e-10, atol=1e-12)
-    except SimulationError as stopped:  # by the growth check at the end (see the xfail)
+    except SimulationError as stopped:  # (the growth check no longer stops it: see below)
         states = stopped.partial
     assert states.time[-1] == pytest.approx(10.0)
     assert recovery_multiplier(lu, states.states[-1]) > GROWTH_LIMIT
@@ -223,11 +223,6 @@ def test_a_crank_held_at_a_pivot_zero_has_exact_lu_numbers(held):
     assert result["motor.source.e"][-1] < 0
 
 
-@pytest.mark.xfail(strict=True, raises=SimulationError, reason=(
-    "false alarm of the growth check: a crank servoed to rest at theta = pi (recovery "
-    "matrix condition ~500, its static pivot zero there) stops with 'LU multipliers up "
-    "to 2.1e+14', while the LU equals the QR within 1.3e-14 over the whole run (the "
-    "multiplier scales momenta that are consistent with it, ~0 at rest)"))
 def test_a_crank_held_at_a_pivot_zero_runs_to_the_end(held):
     lu, _ = held
     result = simulate(lu, 10.0, 0.01, rtol=1e-10, atol=1e-12)
@@ -244,12 +239,6 @@ def test_a_run_started_on_an_exactly_zero_pivot_fails_loudly(crank_compiles):
     assert simulate(qr, 0.5, 0.01, initial=start, rtol=1e-10, atol=1e-12).status == "complete"
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "a run that starts where a static pivot is exactly zero fails in CVODES "
-    "('CV_FIRST_RHSFUNC_ERR ... the model may be singular there') before the growth "
-    "check runs (it is skipped for a failed run), so the message does not name "
-    "pivoting=False and a caller catching the pivot-growth error (the lift's QR "
-    "fallback) does not see it; the QR compile runs from there"))
 def test_a_run_started_on_an_exactly_zero_pivot_names_the_qr(crank_compiles):
     lu, _ = crank_compiles
     with pytest.raises(SimulationError, match="pivoting=False"):

@@ -179,8 +179,9 @@ class CompiledModel:
             growths.append(growth)
         else:
             self.dependent_values = kind(0, 1)
-        self._pivot_growth: Symbolic = ca.fmax(*growths) if len(growths) == 2 else \
-            growths[0] if growths else kind(0)
+        # (fmax passes over a NaN: the sum carries it)
+        self._pivot_growth: Symbolic = ca.fmax(*growths) + 0 * (growths[0] + growths[1]) \
+            if len(growths) == 2 else growths[0] if growths else kind(0)
         with_unknowns = ca.Function("with_unknowns", [t, x, p, unknowns], [rates, outputs])
         full_rates, outputs = with_unknowns(self.t, self.full_state, self.p,
                                             self.dependent_values)
@@ -401,12 +402,14 @@ class CompiledModel:
         return self._pivots(parameters)
 
     def pivot_growth(self, times: np.ndarray, states: np.ndarray,
-                     parameters: np.ndarray) -> float:
-        """The largest LU multiplier of the implicit solves at some states of a run.
+                     parameters: np.ndarray) -> np.ndarray:
+        """The largest LU multiplier of the implicit solves at each of some states of a run.
 
         The pivot order is chosen once, at the initial configuration; the multipliers
         staying moderate (below :data:`~bondlift.numerics.pivoting.GROWTH_LIMIT`) is what
-        makes it hold elsewhere. 0.0 for a model solved without pivots (QR).
+        makes it hold elsewhere (multipliers count only where the solve has lost
+        precision: :func:`~bondlift.numerics.pivoting.lu_solve`). Zeros for a model
+        solved without pivots (QR); ``inf`` where a solve is not finite (a zero pivot).
 
         Parameters
         ----------
@@ -415,9 +418,14 @@ class CompiledModel:
             states there (shape (GROWTH_CHECKS, number of states)).
         parameters
             The parameter vector of the run.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (GROWTH_CHECKS,).
         """
         if self.pivots == (None, None):
-            return 0.0
+            return np.zeros(len(times))
         key = ("pivot_growth", None)
         if key not in self._events:
             point = ca.Function("pivot_growth", [self.t, self.x, self.p], [self._pivot_growth])
@@ -431,8 +439,8 @@ class CompiledModel:
                 except (RuntimeError, OSError):  # the virtual machine works
                     function = None
             self._events[key] = function if function is not None else mapped
-        largest = float(at_points(self._events[key], times, parameters, states).max())
-        return largest if math.isfinite(largest) else math.inf  # (NaN: a zero pivot)
+        values = at_points(self._events[key], times, parameters, states).ravel()
+        return np.where(np.isnan(values), math.inf, values)  # (NaN: a zero pivot)
 
     def choose_partition(self, parameters: np.ndarray) -> Partition | None:
         """The coordinate partition a compile for ``parameters`` would choose.

@@ -56,6 +56,11 @@ def linear_solve(matrix: Symbolic, right: Symbolic, symbolic: bool,
         return ca.solve(matrix, right, "qr"), ca.MX(0)
     if order is not None:
         return lu_solve(matrix, right, order)
+    # (the sparse Householder QR's values are accurate, but CasADi differentiates it
+    # wrongly where a subdiagonal entry is exactly zero: 0 instead of 0.1875 for
+    # [[1, .5], [s, 2]] at s = 0, so a linearisation exactly at a crank's dead centre is
+    # 3.5e-2 off; casadi.solve differentiates right there but its Gram-Schmidt QR lost
+    # 1e-8 relative on the 3-stage lift: the values matter more, and the LU is the default)
     return ca.qr_solve(right, *ca.qr_sparse(matrix)), ca.SX(0)
 
 

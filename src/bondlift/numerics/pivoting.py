@@ -28,6 +28,7 @@ PIVOT_THRESHOLD = 0.1  # a pivot is at least this fraction of its column's large
 SINGULAR_RATIO = 1e-12  # a pivot below this times the sample's largest entry: singular there
 GROWTH_LIMIT = 1e8  # multipliers above this lose 8 digits or more: the order no longer holds
 GROWTH_CHECKS = 9  # states of a run (spread over it, ends included) where it is checked
+BACKWARD_LIMIT = 1e-10  # a solve's backward error above this: the order has lost precision
 
 
 def choose_pivots(sample: np.ndarray) -> tuple[int, ...] | None:
@@ -85,7 +86,12 @@ def lu_solve(matrix: ca.SX, right: ca.SX, order: Sequence[int]) -> tuple[ca.SX, 
         ``z``, shaped like ``right``.
     growth : casadi.SX
         The largest multiplier ``|l_ik|`` of the elimination (0 for a triangular
-        system): above :data:`GROWTH_LIMIT` the order has stopped being a safe one.
+        system), counted only where the solve's backward error
+        ``|A z - b| / (|A| |z| + |b|)`` (largest entries) exceeds :data:`BACKWARD_LIMIT`
+        (or is not finite): below it, at most :data:`GROWTH_LIMIT`. Large multipliers
+        lose precision only where the residual shows it (a pivot that vanishes with the
+        entries it multiplies, as at a crank's dead centre, loses none); above
+        :data:`GROWTH_LIMIT` the order has stopped being a safe one.
     """
     count = matrix.shape[0]
     rows: list[dict[int, ca.SX]] = [{} for _ in range(count)]
@@ -118,5 +124,15 @@ def lu_solve(matrix: ca.SX, right: ca.SX, order: Sequence[int]) -> tuple[ca.SX, 
             if column != i:
                 total = total - value * solution[column]
         solution[i] = total / upper[i][i]
-    growth = ca.mmax(ca.fabs(ca.vertcat(*multipliers))) if multipliers else ca.SX(0)
-    return ca.vertcat(*solution), growth
+    solved = ca.vertcat(*solution)
+    if not multipliers:
+        return solved, ca.SX(0)
+    factors = ca.vertcat(*multipliers)
+    # NaN where any multiplier or solution entry is NaN or infinite, else 0: the largest
+    # entries below are taken by fmax, which passes over a NaN
+    unfinite = 0 * (ca.sum1(factors) + ca.sum1(ca.vec(solved)))
+    growth = ca.mmax(ca.fabs(factors)) + unfinite
+    scale = ca.mmax(ca.fabs(matrix)) * ca.mmax(ca.fabs(solved)) + ca.mmax(ca.fabs(right))
+    backward = ca.mmax(ca.fabs(ca.mtimes(matrix, solved) - right)) / scale + unfinite
+    precise = ca.logic_and(scale > 0, backward <= BACKWARD_LIMIT)  # (false for NaN)
+    return solved, ca.if_else(precise, ca.fmin(growth, GROWTH_LIMIT), growth)

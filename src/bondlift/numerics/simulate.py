@@ -144,7 +144,8 @@ def simulate(model: CompiledModel, t_end: float, dt_out: float | None = None, *,
     else:
         run = _ScipyRun(model, grid, p, x0, method, rtol, atol, events, progress, max_steps)
     result = run.execute()
-    growth = _checked_pivots(model, result) if result.status != "failed" else 0.0
+    # a failed run too: a pivot that vanishes on the way fails the solver before any check
+    growth = _checked_pivots(model, result) if len(result.time) else 0.0
     # the run's own, fresh dictionary: completed here rather than copying the result
     result.statistics.update({"solver": method, "rtol": rtol, "atol": atol,
                               "states": len(x0), "pivot_growth": growth,
@@ -169,12 +170,14 @@ def _checked_pivots(model: CompiledModel, result: Result) -> float:
         return 0.0
     last = len(result.time) - 1
     rows = (np.arange(GROWTH_CHECKS) * last + (GROWTH_CHECKS - 1) // 2) // (GROWTH_CHECKS - 1)
-    growth = model.pivot_growth(result.time[rows], result.states[rows], result.parameters)
-    if not growth <= GROWTH_LIMIT:
-        worst = rows[-1]
+    growths = model.pivot_growth(result.time[rows], result.states[rows], result.parameters)
+    growth = float(growths.max())
+    beyond = np.nonzero(~(growths <= GROWTH_LIMIT))[0]  # (NaN too)
+    if len(beyond):
+        first = rows[beyond[0]]
         error = PivotGrowthError(
             f"the pivot order of the implicit solves, chosen at the initial configuration, "
-            f"no longer holds by t = {result.time[worst]:.6g} s (LU multipliers up to "
+            f"no longer holds by t = {result.time[first]:.6g} s (LU multipliers up to "
             f"{growth:.3g}, limit {GROWTH_LIMIT:g}): the results would lose precision; "
             "compile with pivoting=False (sparse QR; in a netlist, simulate: "
             "{implicit_solve: qr})", f"model {model.name!r}")

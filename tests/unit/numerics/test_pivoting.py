@@ -12,7 +12,9 @@ References and tolerances, test by test:
   so they agree to a few hundred ulps).
 - growth: at the sample every multiplier is at most ``1 / PIVOT_THRESHOLD`` (the
   threshold rule's bound, exact); where the chosen pivot shrinks to 1e-9 of the entry
-  below it, the growth expression reads 1e9 (relative 1e-12), above ``GROWTH_LIMIT``.
+  below it, the growth expression reads 1e9 (relative 1e-12), above ``GROWTH_LIMIT``,
+  where the elimination's round-off shows in the residual, and at most the limit where
+  the solution is exact (backward error 0); a zero pivot reads as not finite.
 """
 
 import casadi as ca
@@ -97,14 +99,35 @@ def test_the_solution_matches_numpy(system):
     assert largest.item() <= 1.0 / PIVOT_THRESHOLD
 
 
-def test_growth_shows_a_pivot_order_that_no_longer_holds():
+def _growth_at(e_value: float, right: tuple[float, float]) -> tuple[np.ndarray, float]:
+    """Solution and growth of [[e, 1], [1, 2]] z = right, pivots chosen at e = 1."""
     e = ca.SX.sym("e")
     matrix = ca.vertcat(ca.horzcat(e, 1.0), ca.horzcat(1.0, 2.0))
-    order = choose_pivots(np.array([[1.0, 1.0], [1.0, 2.0]]))  # sampled at e = 1
+    order = choose_pivots(np.array([[1.0, 1.0], [1.0, 2.0]]))
     assert order == (0, 1)
-    solution, growth = lu_solve(matrix, ca.SX(np.array([[1.0], [2.0]])), order)
-    evaluate = ca.Function("solve", [e], [solution, growth])
-    found, largest = (np.array(v) for v in evaluate(1e-9))
-    assert largest.item() == pytest.approx(1e9, rel=1e-12)
-    assert largest.item() > GROWTH_LIMIT
+    solution, growth = lu_solve(matrix, ca.SX(np.array([[right[0]], [right[1]]])), order)
+    found, largest = (np.array(v) for v in ca.Function("solve", [e], [solution, growth])(
+        e_value))
+    return found, largest.item()
+
+
+def test_growth_shows_a_pivot_order_that_no_longer_holds():
+    # multiplier 1/e = 1e9, and the elimination's round-off shows in the residual
+    found, largest = _growth_at(1e-9, (1.0, 3.7))
+    assert largest == pytest.approx(1e9, rel=1e-12)
+    assert largest > GROWTH_LIMIT
     assert np.all(np.isfinite(found))
+
+
+def test_large_multipliers_that_lose_nothing_are_not_counted():
+    # the same multiplier, but z = (0, 1) is exact: the backward error is 0, so the
+    # growth reads at most the limit (a crank's dead centre, where the vanishing pivot
+    # multiplies momenta consistent with it)
+    found, largest = _growth_at(1e-9, (1.0, 2.0))
+    assert np.array_equal(found.ravel(), [0.0, 1.0])
+    assert largest == GROWTH_LIMIT
+
+
+def test_a_zero_pivot_reads_as_not_finite():
+    found, largest = _growth_at(0.0, (1.0, 3.7))
+    assert not np.isfinite(largest)
