@@ -2,6 +2,8 @@
 
 from dataclasses import replace
 
+import numpy as np
+
 from bondlift.library.planar import applied_effort, slider_crank
 from bondlift.scissor.presets import load_preset
 
@@ -22,3 +24,15 @@ def exact_slider_crank(crank=0.1, rod=0.3, theta0=0.3):
     graph.instantiate("motor", applied_effort(), inputs={"value": "2*(6.3 - crank.w.f)"})
     graph.connect("motor.port", "crank.w")
     return graph
+
+
+def four_bar_rocker(theta2, d, r2, r3, r4):
+    """Rocker angle (open branch) from circle intersection at crank angle theta2."""
+    bx, by = r2 * np.cos(theta2), r2 * np.sin(theta2)
+    dx, dy = d - bx, -by
+    distance = np.hypot(dx, dy)
+    along = (r3**2 - r4**2 + distance**2) / (2 * distance)
+    height = np.sqrt(r3**2 - along**2)
+    cx = bx + along * dx / distance - height * dy / distance
+    cy = by + along * dy / distance + height * dx / distance
+    return np.arctan2(cy, cx - d), cx, cy

@@ -8,7 +8,7 @@ slider-crank and four-bar kinematics, and energy conservation.
 
 import numpy as np
 import pytest
-from loop_cases import exact_slider_crank, scenario
+from loop_cases import exact_slider_crank, four_bar_rocker, scenario
 
 from bondlift import BondGraph, compile_system, derive_equations, simulate
 from bondlift.library.planar import applied_effort, ground, pin, revolute_joint, rigid_link
@@ -119,18 +119,6 @@ def test_exact_slider_crank_follows_closed_form_kinematics():
     velocity = -crank * np.sin(theta) * omega * (1 + crank * np.cos(theta) / root)
     assert np.abs(result["block.position"] - position).max() < 1e-7
     assert np.abs(result["block.velocity"] - velocity).max() < 1e-6
-
-
-def four_bar_rocker(theta2, d, r2, r3, r4):
-    """Rocker angle (open branch) from circle intersection at crank angle theta2."""
-    bx, by = r2 * np.cos(theta2), r2 * np.sin(theta2)
-    dx, dy = d - bx, -by
-    distance = np.hypot(dx, dy)
-    along = (r3**2 - r4**2 + distance**2) / (2 * distance)
-    height = np.sqrt(r3**2 - along**2)
-    cx = bx + along * dx / distance - height * dy / distance
-    cy = by + along * dy / distance + height * dx / distance
-    return np.arctan2(cy, cx - d), cx, cy
 
 
 def test_exact_four_bar_follows_closed_form_kinematics():

@@ -69,7 +69,7 @@ from dataclasses import replace
 import casadi as ca
 import numpy as np
 import pytest
-from loop_cases import exact_slider_crank
+from loop_cases import exact_slider_crank, four_bar_rocker
 from scipy.integrate import solve_ivp
 
 from bondlift import BondGraph, compile_system, derive_equations, simulate
@@ -249,12 +249,7 @@ def test_a_run_started_on_an_exactly_zero_pivot_names_the_qr(crank_compiles):
 def four_bar(d=0.4, r2=0.1, r3=0.35, r4=0.3, theta2=0.5):
     """tests/integration/test_exact_loops.py's four-bar (crank towards 6.3 rad/s)."""
     bx, by = r2 * np.cos(theta2), r2 * np.sin(theta2)
-    dx, dy = d - bx, -by
-    distance = np.hypot(dx, dy)
-    along = (r3**2 - r4**2 + distance**2) / (2 * distance)
-    height = np.sqrt(r3**2 - along**2)
-    cx = bx + along * dx / distance - height * dy / distance
-    cy = by + along * dy / distance + height * dx / distance
+    _, cx, cy = four_bar_rocker(theta2, d, r2, r3, r4)
     graph = BondGraph("four_bar")
     graph.instantiate("base", ground())
     graph.instantiate("rocker_base", ground())
