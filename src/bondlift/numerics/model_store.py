@@ -69,7 +69,8 @@ def cache_limit() -> float:
     except ValueError:
         megabytes = math.nan
     if not (math.isfinite(megabytes) and megabytes > 0):
-        raise ModelError(f"must be a positive number of megabytes, got {text!r}",
+        shown = text if len(text) <= 40 else f"{text[:37]}..."
+        raise ModelError(f"must be a positive number of megabytes, got {shown!r}",
                          f"environment variable {LIMIT_ENVIRONMENT}")
     return megabytes * 1e6
 

@@ -164,10 +164,11 @@ def test_the_limit_defaults_and_a_bad_one_is_refused(monkeypatch):
     assert model_store.cache_limit() == model_store.DEFAULT_LIMIT_MB * 1e6
     monkeypatch.setenv(model_store.LIMIT_ENVIRONMENT, "250")
     assert model_store.cache_limit() == 250e6
-    for bad in ("lots", "-5", "0", "nan", "inf"):
+    for bad in ("lots", "-5", "0", "nan", "inf", "1e400", "9" * 5000):
         monkeypatch.setenv(model_store.LIMIT_ENVIRONMENT, bad)
-        with pytest.raises(ModelError, match=model_store.LIMIT_ENVIRONMENT):
+        with pytest.raises(ModelError, match=model_store.LIMIT_ENVIRONMENT) as raised:
             model_store.cache_limit()
+        assert len(str(raised.value)) < 200
 
 
 def test_a_bad_limit_does_not_stop_storing(store, monkeypatch):
