@@ -186,8 +186,8 @@ class CompiledModel:
         full_rates, outputs = with_unknowns(self.t, self.full_state, self.p,
                                             self.dependent_values)
         rhs_expression = full_rates[independent] if dependent else full_rates
-        # repeated subexpressions merged (a subexpression built twice is evaluated once,
-        # the same operations in the same order: the same numbers): -14 % instructions
+        # repeated subexpressions merged (a subexpression built twice is evaluated once):
+        # -14 % instructions; the presets' runs are bit-identical but one, within 2e-11 m
         self.rhs_expression: Symbolic = _merged(rhs_expression)
         # the recovered momenta are outputs (an inertia's ``.p`` usually is already one)
         missing = [i for i in dependent if self.full_state_names[i] not in system.outputs]
