@@ -179,9 +179,8 @@ class CompiledModel:
             growths.append(growth)
         else:
             self.dependent_values = kind(0, 1)
-        # (fmax passes over a NaN: the sum carries it)
-        self._pivot_growth: Symbolic = ca.fmax(*growths) + 0 * (growths[0] + growths[1]) \
-            if len(growths) == 2 else growths[0] if growths else kind(0)
+        self._pivot_growth: Symbolic = ca.fmax(*growths) if len(growths) == 2 else \
+            growths[0] if growths else kind(0)  # (each inf where its solve is not finite)
         with_unknowns = ca.Function("with_unknowns", [t, x, p, unknowns], [rates, outputs])
         full_rates, outputs = with_unknowns(self.t, self.full_state, self.p,
                                             self.dependent_values)

@@ -128,11 +128,13 @@ def lu_solve(matrix: ca.SX, right: ca.SX, order: Sequence[int]) -> tuple[ca.SX, 
     if not multipliers:
         return solved, ca.SX(0)
     factors = ca.vertcat(*multipliers)
-    # NaN where any multiplier or solution entry is NaN or infinite, else 0: the largest
-    # entries below are taken by fmax, which passes over a NaN
-    unfinite = 0 * (ca.sum1(factors) + ca.sum1(ca.vec(solved)))
-    growth = ca.mmax(ca.fabs(factors)) + unfinite
+    # every multiplier and solution entry finite: the largest entries below are taken by
+    # fmax, which passes over a NaN, so a sum of magnitudes (NaN or inf with any of them)
+    # is compared instead (comparisons with NaN are false)
+    finite = ca.sum1(ca.fabs(factors)) + ca.sum1(ca.fabs(ca.vec(solved))) < ca.inf
+    growth = ca.mmax(ca.fabs(factors))
     scale = ca.mmax(ca.fabs(matrix)) * ca.mmax(ca.fabs(solved)) + ca.mmax(ca.fabs(right))
-    backward = ca.mmax(ca.fabs(ca.mtimes(matrix, solved) - right)) / scale + unfinite
+    backward = ca.mmax(ca.fabs(ca.mtimes(matrix, solved) - right)) / scale
     precise = ca.logic_and(scale > 0, backward <= BACKWARD_LIMIT)  # (false for NaN)
-    return solved, ca.if_else(precise, ca.fmin(growth, GROWTH_LIMIT), growth)
+    return solved, ca.if_else(finite, ca.if_else(precise, ca.fmin(growth, GROWTH_LIMIT),
+                                                 growth), ca.inf)

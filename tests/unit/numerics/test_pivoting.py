@@ -131,3 +131,18 @@ def test_large_multipliers_that_lose_nothing_are_not_counted():
 def test_a_zero_pivot_reads_as_not_finite():
     found, largest = _growth_at(0.0, (1.0, 3.7))
     assert not np.isfinite(largest)
+
+
+def test_a_solve_that_is_not_finite_reads_as_not_finite():
+    # fmax passes over a NaN: the growth must not (a zero pivot met as 0/0, or NaN entries)
+    a = ca.SX.sym("a")
+    matrix = ca.vertcat(ca.horzcat(2.0, 1.0, 0.0), ca.horzcat(1.0, a, 1.0),
+                        ca.horzcat(0.0, 1.0, 3.0))
+    order = choose_pivots(np.array([[2.0, 1.0, 0.0], [1.0, 3.0, 1.0], [0.0, 1.0, 3.0]]))
+    solution, growth = lu_solve(matrix, ca.SX(np.ones((3, 1))), order)
+    evaluate = ca.Function("solve", [a], [solution, growth])
+    for value in (np.nan, 0.5):  # NaN entry; a = 0.5 makes the second pivot exactly 0
+        found, largest = (np.array(v) for v in evaluate(value))
+        assert not np.all(np.isfinite(found)) and largest.item() == np.inf
+    found, largest = (np.array(v) for v in evaluate(3.0))
+    assert np.all(np.isfinite(found)) and largest.item() <= 1.0 / PIVOT_THRESHOLD
