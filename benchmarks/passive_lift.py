@@ -108,7 +108,8 @@ def exact_tools(repeats: int, jit: bool = False) -> list[Measurement]:
         label = (f"bondlift exact ({code}, CVODES {'Adams' if method == 'adams' else 'BDF'} "
                  f"{rtol:.0e})")
         _checked(label, run()["platform_height"], 1e-5)
-        wall, result = median_time(run, repeats)
+        # runs of a fraction of a millisecond: as many as the work-precision rows take
+        wall, result = median_time(run, max(repeats, WORK_PRECISION_REPEATS))
         error = _checked(label, result["platform_height"], 1e-5)
         measurements.append(Measurement(WORKLOAD, label, wall, compile_s, error,
                                         {"states": len(model.state_names), "code": code,

@@ -37,7 +37,7 @@ from bondlift.numerics.native import (
     native_function,
 )
 from bondlift.numerics.partition import Partition
-from bondlift.numerics.pivoting import GROWTH_CHECKS, choose_pivots
+from bondlift.numerics.pivoting import GROWTH_CHECKS, GROWTH_LIMIT, choose_pivots
 from bondlift.numerics.switching import Breakpoints, switching_function
 from bondlift.numerics.symbolic import Symbolic
 from bondlift.units import to_si
@@ -179,8 +179,12 @@ class CompiledModel:
             growths.append(growth)
         else:
             self.dependent_values = kind(0, 1)
-        self._pivot_growth: Symbolic = ca.fmax(*growths) if len(growths) == 2 else \
-            growths[0] if growths else kind(0)  # (each inf where its solve is not finite)
+        # the largest LU multiplier, raw and counted where precision was lost (each inf
+        # where its solve is not finite)
+        growth_pair: Symbolic = ca.fmax(*growths) if len(growths) == 2 else \
+            growths[0] if growths else kind.zeros(2)
+        self._pivot_growth: Symbolic = growth_pair[0]
+        self._pivot_loss: Symbolic = growth_pair[1]
         with_unknowns = ca.Function("with_unknowns", [t, x, p, unknowns], [rates, outputs])
         full_rates, outputs = with_unknowns(self.t, self.full_state, self.p,
                                             self.dependent_values)
@@ -300,7 +304,7 @@ class CompiledModel:
         expressions = [*self._sx, self._unknowns, self._initial_expression,
                        self._constraint_errors, self._constraint_jacobian, self.t, self.x,
                        self.p, self.full_state, self.dependent_values, self.rhs_expression,
-                       self._outputs_expression, self._pivot_growth]
+                       self._outputs_expression, self._pivot_growth, self._pivot_loss]
         for expression in expressions:
             serializer.pack(expression)
         kept = {"subsets": {k: f for k, f in self._subsets.items() if _single_point(k)},
@@ -325,7 +329,7 @@ class CompiledModel:
         (t, x, p, self._unknowns, self._initial_expression, self._constraint_errors,
          self._constraint_jacobian, self.t, self.x, self.p, self.full_state,
          self.dependent_values, self.rhs_expression, self._outputs_expression,
-         self._pivot_growth) = \
+         self._pivot_growth, self._pivot_loss) = \
             [deserializer.unpack() for _ in range(state["count"])]
         self._sx = (t, x, p)
         self._system, self._system_blob, self._translator = None, state["system"], None
@@ -406,8 +410,9 @@ class CompiledModel:
 
         The pivot order is chosen once, at the initial configuration; the multipliers
         staying moderate (below :data:`~bondlift.numerics.pivoting.GROWTH_LIMIT`) is what
-        makes it hold elsewhere (multipliers count only where the solve has lost
-        precision: :func:`~bondlift.numerics.pivoting.lu_solve`). Zeros for a model
+        makes it hold elsewhere. Where a raw multiplier is beyond that limit, the values
+        are those counted only where the solve has lost precision
+        (:func:`~bondlift.numerics.pivoting.lu_solve`). Zeros for a model
         solved without pivots (QR); ``inf`` where a solve is not finite (a zero pivot).
 
         Parameters
@@ -425,12 +430,22 @@ class CompiledModel:
         """
         if self.pivots == (None, None):
             return np.zeros(len(times))
-        key = ("pivot_growth", None)
+        # the raw multipliers first (the elimination alone, cheap); where one is beyond
+        # the limit, the count that asks the residual whether precision was lost
+        growths = self._growth_at("pivot_growth", self._pivot_growth, times, states,
+                                  parameters)
+        if np.all(growths <= GROWTH_LIMIT):
+            return growths
+        return self._growth_at("pivot_loss", self._pivot_loss, times, states, parameters)
+
+    def _growth_at(self, name: str, expression: Symbolic, times: np.ndarray,
+                   states: np.ndarray, parameters: np.ndarray) -> np.ndarray:
+        key = (name, None)
         if key not in self._events:
-            point = ca.Function("pivot_growth", [self.t, self.x, self.p], [self._pivot_growth])
+            point = ca.Function(name, [self.t, self.x, self.p], [expression])
             # all the points in one call: through CasADi each call of native code costs
             # microseconds, more than the growth itself
-            mapped = point.map("bondlift_pivot_growth", "serial", GROWTH_CHECKS, [2], [])
+            mapped = point.map(f"bondlift_{name}", "serial", GROWTH_CHECKS, [2], [])
             function = None
             if self.native is not None:
                 try:

@@ -6,7 +6,9 @@ vector shared (:func:`over_points`) and fed numpy memory directly (:func:`at_poi
 
 from __future__ import annotations
 
+import threading
 import weakref
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -38,12 +40,12 @@ def at_points(function: ca.Function, times: np.ndarray, parameters: np.ndarray,
     count = len(arguments[0])
     # (the buffer reads and writes exactly the function's sizes: only where they match)
     if dense and points == count and all(a.size for a in arguments) and rows:
-        buffer, evaluate = function.buffer()
+        buffer, evaluate = function_buffer(function)
         values = np.empty((count, rows))
         for index, argument in enumerate(arguments):
             # the stub lists C++'s byte size, which the wrapper takes from the buffer itself
-            buffer.set_arg(index, argument.data)  # type: ignore[call-arg]
-        buffer.set_res(0, values.data)  # type: ignore[call-arg]
+            buffer.set_arg(index, argument.data)
+        buffer.set_res(0, values.data)
         evaluate()
         if buffer.ret() == 0:
             return values.T
@@ -55,6 +57,31 @@ def at_points(function: ca.Function, times: np.ndarray, parameters: np.ndarray,
 
 _LAYOUTS: weakref.WeakKeyDictionary[ca.Function, tuple[int, int, bool]] = \
     weakref.WeakKeyDictionary()
+_BUFFERS = threading.local()  # per thread: id(function) -> (function, buffer, evaluate)
+BUFFERS_KEPT = 64  # function buffers a thread keeps at the most (the oldest go first)
+
+
+def function_buffer(function: ca.Function) -> tuple[Any, Any]:
+    """``function.buffer()``, kept per thread and function.
+
+    Making one costs about as much as evaluating a small function (3 of the 6 us a
+    short call takes). The caller sets every argument and result it uses before each
+    evaluation.
+
+    Parameters
+    ----------
+    function
+        The function to evaluate through numpy memory.
+    """
+    kept = getattr(_BUFFERS, "kept", None)
+    if kept is None:
+        kept = _BUFFERS.kept = {}
+    entry = kept.get(id(function))
+    if entry is None or entry[0] is not function:
+        if len(kept) >= BUFFERS_KEPT:
+            del kept[next(iter(kept))]
+        entry = kept[id(function)] = (function, *function.buffer())
+    return entry[1], entry[2]
 
 
 def _layout(function: ca.Function) -> tuple[int, int, bool]:

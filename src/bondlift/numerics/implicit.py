@@ -49,11 +49,12 @@ def linear_solve(matrix: Symbolic, right: Symbolic, symbolic: bool,
     solution
         ``z``.
     growth
-        The LU's largest multiplier (:func:`~bondlift.numerics.pivoting.lu_solve`); 0 for
-        the QR, which needs no pivots.
+        The LU's largest multiplier, raw and counted where precision was lost (two
+        numbers, :func:`~bondlift.numerics.pivoting.lu_solve`); zeros for the QR, which
+        needs no pivots.
     """
     if not symbolic:
-        return ca.solve(matrix, right, "qr"), ca.MX(0)
+        return ca.solve(matrix, right, "qr"), ca.MX.zeros(2)
     if order is not None:
         return lu_solve(matrix, right, order)
     # (the sparse Householder QR's values are accurate, but CasADi differentiates it
@@ -61,7 +62,7 @@ def linear_solve(matrix: Symbolic, right: Symbolic, symbolic: bool,
     # [[1, .5], [s, 2]] at s = 0, so a linearisation exactly at a crank's dead centre is
     # 3.5e-2 off; casadi.solve differentiates right there but its Gram-Schmidt QR lost
     # 1e-8 relative on the 3-stage lift: the values matter more, and the LU is the default)
-    return ca.qr_solve(right, *ca.qr_sparse(matrix)), ca.SX(0)
+    return ca.qr_solve(right, *ca.qr_sparse(matrix)), ca.SX.zeros(2)
 
 
 def constraint_errors(system: EquationSystem, translator: CasadiTranslator) -> ca.SX:
@@ -221,7 +222,7 @@ def recovered_state(t: ca.SX, x: ca.SX, p: ca.SX, errors: ca.SX, jacobian: ca.SX
     full_state
         The full state in ``reduced``.
     growth
-        The solve's largest LU multiplier (0 for the QR).
+        The solve's largest LU multiplier, as :func:`linear_solve` gives it.
     """
     independent, dependent = list(partition.independent), list(partition.dependent)
     count = x.numel()

@@ -85,12 +85,14 @@ def lu_solve(matrix: ca.SX, right: ca.SX, order: Sequence[int]) -> tuple[ca.SX, 
     solution : casadi.SX
         ``z``, shaped like ``right``.
     growth : casadi.SX
-        The largest multiplier ``|l_ik|`` of the elimination (0 for a triangular
-        system), counted only where the solve's backward error
-        ``|A z - b| / (|A| |z| + |b|)`` (largest entries) exceeds :data:`BACKWARD_LIMIT`
-        (or is not finite): below it, at most :data:`GROWTH_LIMIT`. Large multipliers
-        lose precision only where the residual shows it (a pivot that vanishes with the
-        entries it multiplies, as at a crank's dead centre, loses none); above
+        Two numbers. First the largest multiplier ``|l_ik|`` of the elimination (0 for a
+        triangular system; ``inf`` where a multiplier or a pivot's inverse is not
+        finite), cheap: the elimination without the right-hand side. Then the same
+        counted only where the solve's backward error ``|A z - b| / (|A| |z| + |b|)``
+        (largest entries) exceeds :data:`BACKWARD_LIMIT` (or the solution is not
+        finite): else at most :data:`GROWTH_LIMIT`. Large multipliers lose precision only
+        where the residual shows it (a pivot that vanishes with the entries it
+        multiplies, as at a crank's dead centre, loses none); where the second is above
         :data:`GROWTH_LIMIT` the order has stopped being a safe one.
     """
     count = matrix.shape[0]
@@ -126,15 +128,18 @@ def lu_solve(matrix: ca.SX, right: ca.SX, order: Sequence[int]) -> tuple[ca.SX, 
         solution[i] = total / upper[i][i]
     solved = ca.vertcat(*solution)
     if not multipliers:
-        return solved, ca.SX(0)
+        return solved, ca.SX.zeros(2)
     factors = ca.vertcat(*multipliers)
-    # every multiplier and solution entry finite: the largest entries below are taken by
-    # fmax, which passes over a NaN, so a sum of magnitudes (NaN or inf with any of them)
-    # is compared instead (comparisons with NaN are false)
-    finite = ca.sum1(ca.fabs(factors)) + ca.sum1(ca.fabs(ca.vec(solved))) < ca.inf
-    growth = ca.mmax(ca.fabs(factors))
+    inverses = ca.vertcat(*[1 / upper[i][i] for i in range(count)])
+    # finiteness by a sum of magnitudes (NaN or inf with any term) compared with inf:
+    # fmax, which takes the largest entries, passes over a NaN, and CasADi simplifies
+    # 0 * x to 0 (comparisons with NaN are false)
+    eliminated = ca.sum1(ca.fabs(factors)) + ca.sum1(ca.fabs(inverses)) < ca.inf
+    largest = ca.if_else(eliminated, ca.mmax(ca.fabs(factors)), ca.inf)
+    finite = ca.logic_and(eliminated, ca.sum1(ca.fabs(ca.vec(solved))) < ca.inf)
     scale = ca.mmax(ca.fabs(matrix)) * ca.mmax(ca.fabs(solved)) + ca.mmax(ca.fabs(right))
     backward = ca.mmax(ca.fabs(ca.mtimes(matrix, solved) - right)) / scale
     precise = ca.logic_and(scale > 0, backward <= BACKWARD_LIMIT)  # (false for NaN)
-    return solved, ca.if_else(finite, ca.if_else(precise, ca.fmin(growth, GROWTH_LIMIT),
-                                                 growth), ca.inf)
+    counted = ca.if_else(finite, ca.if_else(precise, ca.fmin(largest, GROWTH_LIMIT),
+                                            largest), ca.inf)
+    return solved, ca.vertcat(largest, counted)

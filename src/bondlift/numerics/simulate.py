@@ -23,7 +23,7 @@ import numpy as np
 
 from bondlift.errors import ModelError, PivotGrowthError, SimulationError
 from bondlift.numerics.compiled import CompiledModel, StopEvent
-from bondlift.numerics.evaluation import at_points
+from bondlift.numerics.evaluation import at_points, function_buffer
 from bondlift.numerics.methods import CASADI_METHODS, METHODS
 from bondlift.numerics.pivoting import GROWTH_CHECKS, GROWTH_LIMIT
 from bondlift.numerics.result import Result
@@ -369,10 +369,10 @@ def _states_on_grid(integrator: ca.Function, x0: np.ndarray, parameters: np.ndar
     parameters = np.ascontiguousarray(parameters, float)
     # CasADi's matrices are column-major: the state at each time is one contiguous row
     states = np.empty((count, initial.size))
-    buffer, evaluate = integrator.buffer()
-    buffer.set_arg(0, initial.data)  # type: ignore[call-arg]
-    buffer.set_arg(2, parameters.data)  # type: ignore[call-arg]
-    buffer.set_res(0, states.data)  # type: ignore[call-arg]
+    buffer, evaluate = function_buffer(integrator)
+    buffer.set_arg(0, initial.data)
+    buffer.set_arg(2, parameters.data)
+    buffer.set_res(0, states.data)
     evaluate()
     if buffer.ret() != 0:
         integrator(x0=initial, p=parameters)  # raises the solver's own message

@@ -96,7 +96,7 @@ def test_the_solution_matches_numpy(system):
     found, largest = (np.array(v) for v in evaluate(numbers))
     expected = np.linalg.solve(values, right)
     assert np.allclose(found, expected, rtol=1e-12, atol=1e-12 * max(np.abs(expected).max(), 1))
-    assert largest.item() <= 1.0 / PIVOT_THRESHOLD
+    assert np.all(largest <= 1.0 / PIVOT_THRESHOLD)  # raw, and counted
 
 
 def _growth_at(e_value: float, right: tuple[float, float]) -> tuple[np.ndarray, float]:
@@ -108,7 +108,7 @@ def _growth_at(e_value: float, right: tuple[float, float]) -> tuple[np.ndarray, 
     solution, growth = lu_solve(matrix, ca.SX(np.array([[right[0]], [right[1]]])), order)
     found, largest = (np.array(v) for v in ca.Function("solve", [e], [solution, growth])(
         e_value))
-    return found, largest.item()
+    return found, largest.ravel()[1]  # (counted where precision was lost)
 
 
 def test_growth_shows_a_pivot_order_that_no_longer_holds():
@@ -143,6 +143,6 @@ def test_a_solve_that_is_not_finite_reads_as_not_finite():
     evaluate = ca.Function("solve", [a], [solution, growth])
     for value in (np.nan, 0.5):  # NaN entry; a = 0.5 makes the second pivot exactly 0
         found, largest = (np.array(v) for v in evaluate(value))
-        assert not np.all(np.isfinite(found)) and largest.item() == np.inf
+        assert not np.all(np.isfinite(found)) and np.all(largest == np.inf)  # both
     found, largest = (np.array(v) for v in evaluate(3.0))
-    assert np.all(np.isfinite(found)) and largest.item() <= 1.0 / PIVOT_THRESHOLD
+    assert np.all(np.isfinite(found)) and np.all(largest <= 1.0 / PIVOT_THRESHOLD)
