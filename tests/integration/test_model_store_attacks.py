@@ -24,7 +24,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from bondlift import BondGraph, compile_system, derive_equations
+from bondlift import compile_system, derive_equations
 from bondlift.errors import ModelError
 from bondlift.numerics import compiled, model_store, native
 from bondlift.scissor.actuators import actuator_length
@@ -38,6 +38,7 @@ from bondlift.scissor.simulation import (
     store_prepared,
 )
 from bondlift.scissor.spec import with_overrides
+from graph_cases import msd
 
 needs_compiler = pytest.mark.skipif(native.compiler() is None, reason="no C compiler")
 
@@ -48,22 +49,6 @@ def store(tmp_path, monkeypatch):
     monkeypatch.setenv("BONDLIFT_JIT", "0")
     monkeypatch.delenv(model_store.STORE_ENVIRONMENT, raising=False)
     return tmp_path
-
-
-def msd() -> BondGraph:
-    """m q'' + c q' + k q = F step(0.5): m = 2 kg, k = 50 N/m, c = 1.5 N s/m, F = 10 N."""
-    graph = BondGraph("msd")
-    graph.parameter("m", "2 kg", minimum=0.0, strict=True)
-    graph.parameter("k", "50 N/m")
-    graph.add("force", "Se", effort="10*step(0.5)")
-    graph.add("j", "1")
-    graph.add("mass", "I", inertia="m")
-    graph.add("spring", "C", stiffness="k")
-    graph.add("damper", "R", resistance=1.5)
-    graph.connect("force", "j")
-    for element in ("mass", "spring", "damper"):
-        graph.connect("j", element)
-    return graph
 
 
 def msd_rates(model, state: list[float]) -> np.ndarray:

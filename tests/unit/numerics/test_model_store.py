@@ -14,26 +14,12 @@ import sys
 import numpy as np
 import pytest
 
-from bondlift import BondGraph, compile_system, derive_equations, simulate
+from bondlift import compile_system, derive_equations, simulate
 from bondlift.errors import ModelError, UnitError
 from bondlift.numerics import model_store, native
+from graph_cases import msd
 
 needs_compiler = pytest.mark.skipif(native.compiler() is None, reason="no C compiler")
-
-
-def msd() -> BondGraph:
-    graph = BondGraph("msd")
-    graph.parameter("m", "2 kg", minimum=0.0, strict=True)
-    graph.parameter("k", "50 N/m")
-    graph.add("force", "Se", effort="10*step(0.5)")
-    graph.add("j", "1")
-    graph.add("mass", "I", inertia="m")
-    graph.add("spring", "C", stiffness="k")
-    graph.add("damper", "R", resistance=1.5)
-    graph.connect("force", "j")
-    for element in ("mass", "spring", "damper"):
-        graph.connect("j", element)
-    return graph
 
 
 def closed_form_position(t: np.ndarray) -> np.ndarray:
