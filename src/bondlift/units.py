@@ -12,7 +12,7 @@ import re
 import sys
 from functools import cache, lru_cache
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from bondlift.errors import UnitError
 
@@ -137,19 +137,8 @@ def to_si(value: float | int | str, where: str, dimension: str | None = None) ->
         if not math.isfinite(number):
             raise UnitError(f"{_excerpt(value)} overflows double precision", where)
         return number
-    if len(value.strip()) > MAX_QUANTITY_LENGTH or _LARGE_POWER.search(value):
-        # pint evaluates powers exactly: '9**9**9' would never finish
-        raise UnitError(f"{_excerpt(value)} is not a quantity bondlift reads: at most "
-                        f"{MAX_QUANTITY_LENGTH} characters, unit powers of at most two digits",
-                        where)
+    quantity = parsed_quantity(value, where)
     pint = _import_pint()
-    try:
-        quantity = _parse(value.strip())
-    except pint.errors.DimensionalityError as exc:
-        raise UnitError(f"unit mismatch in {_excerpt(value)}: {str(exc)[:200]}", where) from None
-    except Exception:
-        raise UnitError(f"{_excerpt(value)} is not a number or a quantity with known units "
-                        "(e.g. '4 m', '50 N/m')", where) from None
     if not isinstance(quantity, pint.Quantity):
         return _finite(float(quantity), value, where)
     if dimension is not None:
@@ -158,6 +147,37 @@ def to_si(value: float | int | str, where: str, dimension: str | None = None) ->
             raise UnitError(f"{_excerpt(value)} has units of {quantity.dimensionality}, expected "
                             f"{dimension} ({expected.dimensionality})", where)
     return _finite(float(quantity.to_base_units().magnitude), value, where)
+
+
+def parsed_quantity(text: str, where: str) -> Any:
+    """``text`` as pint reads it, after the screening every quantity text passes.
+
+    Parameters
+    ----------
+    text
+        The text of a value, e.g. ``"5 mm/turn"``.
+    where
+        The key or parameter the value belongs to, for error messages.
+
+    Raises
+    ------
+    UnitError
+        Longer than :data:`MAX_QUANTITY_LENGTH`, a unit power of three digits or more (pint
+        evaluates powers exactly: ``'9**9**9'`` would never finish), or not a quantity
+        with known units.
+    """
+    if len(text.strip()) > MAX_QUANTITY_LENGTH or _LARGE_POWER.search(text):
+        raise UnitError(f"{_excerpt(text)} is not a quantity bondlift reads: at most "
+                        f"{MAX_QUANTITY_LENGTH} characters, unit powers of at most two digits",
+                        where)
+    pint = _import_pint()
+    try:
+        return _parse(text.strip())
+    except pint.errors.DimensionalityError as exc:
+        raise UnitError(f"unit mismatch in {_excerpt(text)}: {str(exc)[:200]}", where) from None
+    except Exception:
+        raise UnitError(f"{_excerpt(text)} is not a number or a quantity with known units "
+                        "(e.g. '4 m', '50 N/m')", where) from None
 
 
 def _finite(number: float, value: object, where: str) -> float:

@@ -117,6 +117,22 @@ def test_hostile_quantity_text_is_refused(text):
         to_si(text, "scissor_lift.link.length", "m")
 
 
+@pytest.mark.parametrize(("kind", "key", "text"),
+                         [("LeadScrew", "lead", "5 mm**9**9"),
+                          ("LeadScrew", "lead", "5 mm/turn^999"),
+                          ("DisplacementPump", "displacement", "8 cm**3**99**9/rev")])
+def test_a_per_turn_quantity_with_a_huge_power_is_refused_quickly(kind, key, text):
+    # found by the hostile-input property (session 8): the lead screw's and the pump's
+    # per-turn units were parsed by pint before the screening every other quantity
+    # passes, and '5 mm**9**9' hung in exact integer powers
+    from bondlift.errors import UnitError
+    from bondlift.library.registry import component
+
+    with pytest.raises(UnitError, match="at most two digits") as error:
+        component(kind, **{key: text})
+    assert key in str(error.value) and "\n" not in str(error.value)
+
+
 def test_a_zero_inertia_is_named_not_a_compiler_error():
     # found in 0.1.0.dev0 (issue 14): "cannot compile ComplexInfinity in zoo" named no
     # element

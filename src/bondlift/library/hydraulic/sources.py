@@ -14,7 +14,7 @@ from bondlift.core.graph import BondGraph
 from bondlift.errors import UnitError
 from bondlift.library.hydraulic.ports import hydraulic_port
 from bondlift.library.parameters import quantity
-from bondlift.units import registry
+from bondlift.units import parsed_quantity
 
 _ANGLE_UNITS = ("radian", "revolution", "turn", "degree")
 
@@ -67,8 +67,8 @@ def _volume_per_turn(value: float | str, where: str) -> float:
     if isinstance(value, str):
         parsed: Any
         try:  # "rev", the usual abbreviation on pump data sheets, is not a pint unit
-            parsed = registry().Quantity(re.sub(r"\brev\b", "revolution", value.strip()))
-        except Exception:
+            parsed = parsed_quantity(re.sub(r"\brev\b", "revolution", value), where)
+        except UnitError:
             parsed = None
         names = [str(unit) for unit in getattr(getattr(parsed, "units", None), "_units", {})]
         if parsed is not None and any(name in _ANGLE_UNITS for name in names):

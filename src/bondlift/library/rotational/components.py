@@ -21,7 +21,7 @@ from typing import Any
 from bondlift.core.graph import BondGraph
 from bondlift.errors import ModelError, UnitError
 from bondlift.library.parameters import DEFAULT_LOAD_TIME, quantity
-from bondlift.units import registry
+from bondlift.units import parsed_quantity
 
 _ANGLE_UNITS = ("radian", "revolution", "turn", "degree", "arcminute", "arcsecond", "grade")
 
@@ -34,9 +34,9 @@ def _length_per_turn(value: float | str, where: str) -> float:
     """
     if isinstance(value, str) and not isinstance(value, bool):
         parsed: Any
-        try:
-            parsed = registry().Quantity(value.strip())
-        except Exception:
+        try:  # screened: pint evaluates powers exactly ('5 mm**9**9' would never end)
+            parsed = parsed_quantity(value, where)
+        except UnitError:
             parsed = None
         units = getattr(parsed, "units", None)
         names = [str(unit) for unit in getattr(units, "_units", {})]
