@@ -26,6 +26,7 @@ from bondlift.scissor.presets import load_preset
 from bondlift.scissor.reduced import ReducedClosedLoop
 from bondlift.scissor.simulation import (
     SINGULAR_STOPS,
+    highest_order,
     prepare,
     run,
     timeseries_columns,
@@ -89,7 +90,8 @@ def series_tool(repeats: int, reference: np.ndarray, rtol: float = 1e-6) -> Meas
     def once():
         result = simulate(prepared.model, scenario.duration, scenario.output_step,
                           parameters=prepared.parameters or None,
-                          initial=prepared.initial_state, rtol=rtol, atol=atol, max_order=3,
+                          initial=prepared.initial_state, rtol=rtol, atol=atol,
+                          max_order=highest_order(prepared.model),
                           events=SINGULAR_STOPS)
         return result, result.select(columns)
 

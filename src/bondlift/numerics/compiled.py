@@ -31,11 +31,13 @@ from bondlift.numerics.implicit import (
 )
 from bondlift.numerics.integrators import OdeFunctions, duration_integrator, grid_integrator
 from bondlift.numerics.native import (
+    NativeFunction,
     compiler,
     native_compiled,
     native_evaluation,
     native_function,
 )
+from bondlift.numerics.native_cvodes import GridSolver, grid_solver
 from bondlift.numerics.partition import Partition
 from bondlift.numerics.pivoting import GROWTH_CHECKS, GROWTH_LIMIT, choose_pivots
 from bondlift.numerics.switching import Breakpoints, switching_function
@@ -97,6 +99,9 @@ class CompiledModel:
         absent).
     native
         The right-hand side compiled to native code, or ``None`` (virtual machine).
+    native_library
+        The shared library of :attr:`native` (with its Jacobian), or ``None``; a run
+        integrates it by :mod:`bondlift.numerics.native_cvodes` where it can.
     native_expected
         Whether native code was asked for and applies (``jit`` and a symbolic solve):
         with ``native`` ``None``, the compiler failed.
@@ -200,7 +205,9 @@ class CompiledModel:
         self._outputs_expression = _merged(outputs)
         # (an MX model runs no native code; nor a machine without a C compiler)
         self.native_expected = bool(jit and symbolic and compiler() is not None)
-        self.native = self._native(self.native_expected)
+        native = self._native(self.native_expected)
+        self.native = native.function if native else None
+        self.native_library = native.library if native else None
         self.switching_function = switching_function(
             [e for _, e in system.definitions] + list(system.rates), translator,
             t, x, p, unknowns)
@@ -320,7 +327,8 @@ class CompiledModel:
                 "defaults": self.defaults, "partition": self.partition,
                 "pivots": self.pivots, "implicit": self._implicit,
                 "prefer": self._prefer, "candidates": self._candidates,
-                "native": self.native, "native_expected": self.native_expected,
+                "native": self.native, "native_library": self.native_library,
+                "native_expected": self.native_expected,
                 "switching": self.switching_function,
                 "kept": kept, "compile_time": self.compile_time}
 
@@ -342,6 +350,7 @@ class CompiledModel:
         self.pivots, self._implicit = state["pivots"], state["implicit"]
         self._prefer, self._candidates = state["prefer"], state["candidates"]
         self.native, self.switching_function = state["native"], state["switching"]
+        self.native_library = state["native_library"]
         self.native_expected = state["native_expected"]
         self.compile_time = state["compile_time"]
         self._caches()
@@ -356,7 +365,7 @@ class CompiledModel:
         return sum(1 for key in self._subsets if _single_point(key)) + \
             sum(1 for key in self._events if key[0] == "monitor" or key[1] is None)
 
-    def _native(self, requested: bool) -> ca.Function | None:
+    def _native(self, requested: bool) -> NativeFunction | None:
         """The right-hand side as native code (:mod:`bondlift.numerics.native`), or None."""
         if not requested or compiler() is None:
             return None
@@ -693,6 +702,12 @@ class CompiledModel:
                                                          max_steps, max_order,
                                                          tuple(fractions))
         return self._integrators[key]
+
+    @cached_property
+    def grid_solver(self) -> GridSolver | None:
+        """CVODES driven directly over the native right-hand side
+        (:mod:`bondlift.numerics.native_cvodes`), or ``None`` where runs use CasADi's."""
+        return grid_solver(self.native_library, len(self.state_names), self._ode.sparse)
 
     @cached_property
     def _ode(self) -> OdeFunctions:

@@ -2,7 +2,9 @@
 
 Two kinds: over a fixed output grid (a run's segments) and over a duration given at
 run time (locating events, resolving the motion between output points). Both run the
-native right-hand side where the model has one, else CasADi's virtual machine.
+native right-hand side where the model has one, else CasADi's virtual machine. A run's
+segments over native code go to :mod:`bondlift.numerics.native_cvodes` first, the same
+CVODES without CasADi's per-call layer; these integrators serve the rest.
 """
 
 from __future__ import annotations

@@ -22,6 +22,7 @@ import shutil
 import subprocess
 import tempfile
 from collections.abc import Sequence
+from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
@@ -69,8 +70,26 @@ def cache_directory() -> Path:
     return Path(base) / "bondlift" / "native"
 
 
+@dataclass(frozen=True)
+class NativeFunction:
+    """A function compiled to native code with its Jacobian, and the library holding them.
+
+    Attributes
+    ----------
+    function
+        The function, loaded into CasADi.
+    library
+        The shared library: ``<name>`` and ``jac_<name>`` with CasADi's C interface
+        (``_work``, ``_sparsity_out``), for a solver that calls them directly
+        (:mod:`bondlift.numerics.native_cvodes`).
+    """
+
+    function: ca.Function
+    library: Path
+
+
 def native_function(name: str, state: ca.SX, inputs: Sequence[ca.SX], output: ca.SX,
-                    input_names: Sequence[str]) -> ca.Function:
+                    input_names: Sequence[str]) -> NativeFunction:
     """``output`` of ``(state, *inputs)`` as native code, for an ODE solver.
 
     Its Jacobian, compiled too (optimised up to :data:`OPTIMISED_INSTRUCTIONS`), covers
@@ -105,7 +124,8 @@ def native_function(name: str, state: ca.SX, inputs: Sequence[ca.SX], output: ca
     jacobian = ca.Function(f"jac_{name}", [state, *inputs, seed], blocks)
     flags = JACOBIAN_FLAGS if jacobian.n_instructions() <= OPTIMISED_INSTRUCTIONS \
         else LARGE_JACOBIAN_FLAGS
-    return ca.external(name, str(_library([(function, FLAGS), (jacobian, flags)])))
+    library = _library([(function, FLAGS), (jacobian, flags)])
+    return NativeFunction(ca.external(name, str(library)), library)
 
 
 def native_evaluation(name: str, inputs: Sequence[ca.SX], outputs: Sequence[ca.SX]) -> ca.Function:
@@ -150,17 +170,40 @@ def _library(parts: Sequence[tuple[ca.Function, Sequence[str]]]) -> Path:
 
     Taken from the cache, or compiled into it.
     """
-    tool = compiler()
-    if tool is None:
-        raise RuntimeError("no C compiler found")
     sources = []
     for index, (function, flags) in enumerate(parts):
         generator = ca.CodeGenerator(f"part{index}.c", {"with_header": False})
         generator.add(function)
         sources.append((generator.dump(), tuple(flags)))
-    digest = hashlib.sha256(repr((tool, _compiler_version(tool), sources)).encode())
+    return shared_library(parts[0][0].name(), sources)
+
+
+def shared_library(name: str, sources: Sequence[tuple[str, Sequence[str]]],
+                   link: Sequence[str] = ()) -> Path:
+    """The shared library compiled from C ``sources``, from the cache or built into it.
+
+    Parameters
+    ----------
+    name
+        The start of the library's file name.
+    sources
+        Each C source's text and the flags to compile it with.
+    link
+        Flags for the link (libraries, search paths).
+
+    Raises
+    ------
+    RuntimeError
+        No compiler, or it failed.
+    """
+    tool = compiler()
+    if tool is None:
+        raise RuntimeError("no C compiler found")
+    sources = [(text, tuple(flags)) for text, flags in sources]
+    digest = hashlib.sha256(repr((tool, _compiler_version(tool), sources, tuple(link)))
+                            .encode())
     directory = cache_directory()
-    target = directory / f"{parts[0][0].name()}-{digest.hexdigest()[:24]}.so"
+    target = directory / f"{name}-{digest.hexdigest()[:24]}.so"
     if target.exists():
         return target
     directory.mkdir(parents=True, exist_ok=True)
@@ -172,7 +215,7 @@ def _library(parts: Sequence[tuple[ca.Function, Sequence[str]]]) -> Path:
             objects.append(path.with_suffix(".o"))
             _run([tool, *flags, "-fPIC", "-c", str(path), "-o", str(objects[-1])])
         partial = directory / f".{target.name}.{os.getpid()}.part"
-        _run([tool, "-shared", *map(str, objects), "-o", str(partial)])
+        _run([tool, "-shared", *map(str, objects), *link, "-o", str(partial)])
         os.replace(partial, target)  # atomic: a concurrent build wins or loses whole
     return target
 

@@ -24,7 +24,9 @@ import numpy as np
 from bondlift.errors import ModelError, PivotGrowthError, SimulationError
 from bondlift.numerics.compiled import CompiledModel, StopEvent
 from bondlift.numerics.evaluation import at_points, function_buffer
+from bondlift.numerics.integrators import ADAMS_CORRECTOR_COEFFICIENT
 from bondlift.numerics.methods import CASADI_METHODS, METHODS
+from bondlift.numerics.native_cvodes import NativeSolverError
 from bondlift.numerics.pivoting import GROWTH_CHECKS, GROWTH_LIMIT
 from bondlift.numerics.result import Result
 from bondlift.numerics.switching import PointMaps
@@ -97,8 +99,10 @@ def simulate(model: CompiledModel, t_end: float, dt_out: float | None = None, *,
         Maximum internal steps per integrator call.
     max_order
         Highest BDF/Adams order for CVODES (default 5). BDF beyond order 2 is not
-        A-stable: lightly damped oscillatory systems (rigid mechanisms under feedback)
-        run faster with 3.
+        A-stable: through CasADi's integrator, lightly damped oscillatory systems (rigid
+        mechanisms under feedback) run faster with 3. Over native code CVODES is driven
+        directly (:mod:`bondlift.numerics.native_cvodes`) with its stability limit
+        detection, which lowers the order where it must.
     progress
         Called with the simulated time reached (s) as the run advances.
 
@@ -209,19 +213,15 @@ class _CasadiRun:
         x = states[0][0]  # the state at the start of the next segment (not always an output)
         for start, stop, segment, stop_is_output in self.segments():
             relative = np.round(segment - start, 12)
-            integrator = self.model.integrator(self.method, relative, self.rtol, self.atol,
-                                               self.max_steps, shifted=True,
-                                               max_order=self.max_order)
             try:
-                on_grid, statistics = _states_on_grid(integrator, x,
-                                                      np.append(self.p, start), len(segment))
+                on_grid, steps = self.integrate(x, start, relative)
             except RuntimeError as exc:
                 hit = self.advance_to_failure(times, states, segment, x, stop_is_output)
                 if hit is not None:  # the run stops at an event before the failure
                     return self.stopped(times, states, *hit)
                 return self.result(times, states, "failed",
                                    _solver_failure(exc, float(times[-1][-1])))
-            self.steps += int(statistics.get("nsteps", 0))
+            self.steps += steps
             values = on_grid[1:]
             if self.event_function is not None:
                 hit = self.first_event(start, x, segment[1:], values)
@@ -238,6 +238,31 @@ class _CasadiRun:
             if self.progress is not None:
                 self.progress(float(stop))
         return self.result(times, states)
+
+    def integrate(self, x: np.ndarray, start: float,
+                  relative: np.ndarray) -> tuple[np.ndarray, int]:
+        """The states on ``start + relative`` from ``x``, and the steps taken.
+
+        By CVODES over the native code directly where the model has that
+        (:mod:`bondlift.numerics.native_cvodes`), else, or where that fails, by CasADi's
+        integrator, which raises ``RuntimeError`` with CVODES' message on a failure.
+        """
+        solver = self.model.grid_solver
+        if solver is not None:
+            coefficient = ADAMS_CORRECTOR_COEFFICIENT if self.method == "adams" else 0.0
+            try:
+                states, statistics = solver.solve(
+                    x, self.p, start, relative, self.method, self.rtol, self.atol,
+                    self.max_steps, self.max_order, coefficient)
+                return states, statistics["steps"]
+            except NativeSolverError:
+                pass  # CasADi's integrator retries the segment, to fail in its own words
+        integrator = self.model.integrator(self.method, relative, self.rtol, self.atol,
+                                           self.max_steps, shifted=True,
+                                           max_order=self.max_order)
+        on_grid, statistics = _states_on_grid(integrator, x, np.append(self.p, start),
+                                              len(relative))
+        return on_grid, int(statistics.get("nsteps", 0))
 
     def segments(self) -> list[tuple[float, float, np.ndarray, bool]]:
         """``(start, stop, times, stop_is_output)`` of each integrator call.

@@ -48,7 +48,7 @@ from bondlift.library.planar import SLIDER_MOMENTUM
 from bondlift.numerics.linear import LinearInput, LinearSystem, linearize
 from bondlift.numerics.partition import CONDITION_LIMIT
 from bondlift.numerics.simulate import simulate
-from bondlift.scissor.simulation import SINGULAR_MARGIN, starting_state
+from bondlift.scissor.simulation import SINGULAR_MARGIN, highest_order, starting_state
 
 REFERENCE_PARAMETERS = ("initial_height", "target_height")
 MOTION_OUTPUTS = ("platform_height", "platform_velocity", "slider_position")
@@ -175,7 +175,7 @@ def state_at(prepared, time: float) -> np.ndarray:
     step = min(float(scenario.output_step), time)
     result = simulate(prepared.model, time, step, parameters=_parameters(prepared) or None,
                       initial=prepared.initial_state, rtol=1e-9, atol=1e-11,
-                      max_order=_max_order(prepared))
+                      max_order=highest_order(prepared.model))
     if result.status != "complete" or not math.isclose(result.time[-1], time, rel_tol=1e-9):
         raise SimulationError(f"the run stopped at t = {result.time[-1]:.4g} s "
                               f"({result.status})", f"time {time!r}")
@@ -334,7 +334,7 @@ def step_comparison(prepared, system: LinearSystem, *, amplitude: float = STEP_A
         result = simulate(prepared.model, float(times[-1]), t_eval=times.tolist(),
                           parameters=values,
                           initial=state, rtol=STEP_RTOL, atol=STEP_ATOL,
-                          max_order=_max_order(prepared))
+                          max_order=highest_order(prepared.model))
         if result.status != "complete":
             raise SimulationError(f"the step run stopped at t = {result.time[-1]:.4g} s",
                                   "step comparison")
@@ -377,11 +377,6 @@ def _armature_state(model) -> str | None:
         if name == f"motor.{ARMATURE_FLUX}":
             return name
     return None
-
-
-def _max_order(prepared) -> int | None:
-    # as the scenario's run: BDF above order 3 is stability-limited on the rigid loops
-    return 3 if prepared.model.partition is not None else None
 
 
 def _check_height(prepared, height: float) -> None:

@@ -602,12 +602,10 @@ def run(prepared: PreparedLift, parameters: Mapping[str, float] | None = None,
     initial = prepared.initial_state if not extra else \
         starting_state(prepared.model, {**prepared.hold_parameters, **values})
     try:
-        # rigid loops under feedback are lightly damped oscillators: BDF above order 3
-        # becomes stability-limited there (CVODES cannot detect it through CasADi)
-        order = 3 if scenario.formulation == "exact" else None
         result = simulate(prepared.model, scenario.duration, scenario.output_step,
                           parameters=values or None, initial=initial, rtol=rtol, atol=atol,
-                          progress=progress, max_order=order, events=SINGULAR_STOPS)
+                          progress=progress, max_order=highest_order(prepared.model),
+                          events=SINGULAR_STOPS)
     except PivotGrowthError as error:
         # the pivots chosen at the compiled design's start do not hold on this motion:
         # the same lift compiled with the sparse QR, which needs none
@@ -638,6 +636,24 @@ def run(prepared: PreparedLift, parameters: Mapping[str, float] | None = None,
 
 SUMMARY_COLUMNS = ("time", "platform_height", "platform_velocity", "link_angle",
                    "motor_current", "motor_voltage", "motor_torque")
+
+
+def highest_order(model: CompiledModel) -> int | None:
+    """The highest BDF order for a lift's runs: 3 for exact loops through CasADi, else 5.
+
+    Rigid loops under feedback are lightly damped oscillators, where BDF above order 3
+    is stability-limited. CVODES driven directly
+    (:mod:`bondlift.numerics.native_cvodes`) detects that and lowers the order itself
+    (its stability limit detection), which through CasADi it cannot: there order 3 is
+    the cap. At order 5 with detection the exact presets take 5 to 50 % fewer steps
+    than at 3 (paper lift: 910 against 1539) at the same error.
+
+    Parameters
+    ----------
+    model
+        The lift's compiled model.
+    """
+    return 3 if model.partition is not None and model.grid_solver is None else None
 
 
 def timeseries_columns(spec: LiftSpec) -> list[str]:

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from bondlift import BondGraph, compile_system, derive_equations, simulate
-from bondlift.numerics import native
+from bondlift.numerics import native, native_cvodes
 from bondlift.scissor.presets import load_preset
 from bondlift.scissor.simulation import prepare, run
 
@@ -87,18 +87,32 @@ def test_the_environment_turns_native_code_off(monkeypatch):
 
 
 @needs_compiler
-def test_native_exact_lift_gives_the_numbers_of_the_virtual_machine():
-    # the same SX expressions compiled or interpreted: bit for bit, pin forces included
+def test_native_exact_lift_gives_the_numbers_of_the_virtual_machine(monkeypatch):
+    # the same SX expressions compiled or interpreted: through CasADi's integrator bit for
+    # bit, pin forces included
     spec = load_preset("paper-2stage")
     spec = replace(spec, scenario=replace(spec.scenario, formulation="exact", duration=10.0))
     fast, slow = prepare(spec, jit=True), prepare(spec, jit=False)
     assert fast.model.native is not None and slow.model.native is None
     assert fast.model.state_names == slow.model.state_names
+    monkeypatch.setenv(native_cvodes.ENVIRONMENT, "0")
+    fast.model.__dict__.pop("grid_solver", None)
     a, b = run(fast), run(slow)
+    assert fast.model.grid_solver is None
     assert [c for c in a.series if c.startswith("pin_force")]
     for column in a.series:
         assert np.array_equal(a.series[column], b.series[column]), column
     assert a.summary["solver"]["steps"] == b.summary["solver"]["steps"]
+    # CVODES driven directly (the default where it can be built): its Newton iterations
+    # solve exactly and it runs up to order 5 with stability limit detection, so it
+    # differs at the tolerance's order, in fewer steps
+    monkeypatch.delenv(native_cvodes.ENVIRONMENT)
+    fast.model.__dict__.pop("grid_solver", None)
+    if fast.model.grid_solver is not None:
+        direct = run(fast)
+        assert np.abs(direct.series["platform_height"] - b.series["platform_height"]).max() \
+            < 2e-6
+        assert direct.summary["solver"]["steps"] < b.summary["solver"]["steps"]
 
 
 @needs_compiler
