@@ -91,6 +91,9 @@ typedef int (*casadi_eval)(const double **arg, double **res, casadi_int *iw, dou
 typedef int (*casadi_work)(casadi_int *sz_arg, casadi_int *sz_res, casadi_int *sz_iw,
                            casadi_int *sz_w);
 typedef const casadi_int *(*casadi_sparsity)(casadi_int i);
+/* Python's PyErr_CheckSignals: nonzero where a signal handler raised (Ctrl+C) */
+typedef int (*signal_check)(void);
+enum { SIGNAL_CHECK_INTERVAL = 256 };  /* right-hand side evaluations between checks */
 
 typedef struct {
   int nx;
@@ -108,13 +111,20 @@ typedef struct {
   double *LU;                /* I - gamma J, factorised */
   int *pivots;
   double factored_gamma;
-  int evaluation_failed;
+  int evaluation_failed, interrupted;
+  signal_check check_signals;
+  long evaluations;
   char *message;
   int message_size;
 } Problem;
 
 static int rhs(realtype tau, N_Vector y, N_Vector ydot, void *data) {
   Problem *P = (Problem *)data;
+  if (P->check_signals && ++P->evaluations % SIGNAL_CHECK_INTERVAL == 0 &&
+      P->check_signals()) {
+    P->interrupted = 1;
+    return -1;  /* unrecoverable: CVODES stops, the caller sees the raised exception */
+  }
   double t = tau + P->t0;
   P->arg[0] = N_VGetArrayPointer(y);
   P->arg[1] = P->p;
@@ -256,7 +266,8 @@ static casadi_int nonzeros(const casadi_int *pattern) {
  * statistics (out): steps, right-hand side evaluations, linear setups, error test
  * failures, nonlinear iterations, nonlinear convergence failures.
  * Returns 0, or CVODES' (negative) flag, with *reached the number of grid times
- * filled and message the solver's last error.
+ * filled and message the solver's last error. check_signals (or NULL) is called every
+ * SIGNAL_CHECK_INTERVAL evaluations; where it returns nonzero the run stops.
  */
 int bondlift_cvodes_grid(casadi_eval rhs_eval, casadi_work rhs_work, casadi_eval jac_eval,
                          casadi_work jac_work, casadi_sparsity jac_sparsity, int nx,
@@ -264,7 +275,7 @@ int bondlift_cvodes_grid(casadi_eval rhs_eval, casadi_work rhs_work, casadi_eval
                          const double *x0, int method, double rtol, double atol,
                          long max_steps, int max_order, double nonlinear_coefficient,
                          double *states, long *statistics, int *reached, char *message,
-                         int message_size) {
+                         int message_size, signal_check check_signals) {
   Problem P;
   memset(&P, 0, sizeof P);
   P.nx = nx;
@@ -274,6 +285,7 @@ int bondlift_cvodes_grid(casadi_eval rhs_eval, casadi_work rhs_work, casadi_eval
   P.jacobian = jac_eval;
   P.message = message;
   P.message_size = message_size;
+  P.check_signals = check_signals;
   if (message_size > 0) message[0] = 0;
   *reached = 1;
   memcpy(states, x0, sizeof(double) * nx);
@@ -350,7 +362,9 @@ done:
     CVodeFree(&mem);
   }
   if (y) N_VDestroy_Serial(y);
-  if (P.evaluation_failed && message_size > 0 && !message[0])
+  if (P.interrupted && message_size > 0)
+    snprintf(message, (size_t)message_size, "interrupted");
+  else if (P.evaluation_failed && message_size > 0 && !message[0])
     snprintf(message, (size_t)message_size, "the right-hand side failed");
   free(P.arg); free(P.res); free(P.iw); free(P.w); free(P.jacobian_values);
   free(P.scratch); free(P.J); free(P.LU); free(P.pivots);

@@ -47,7 +47,10 @@ _ARGUMENTS: list[Any] = [ctypes.c_void_p] * 5 + [
     ctypes.c_int, _D, ctypes.c_double, _D, ctypes.c_int, _D, ctypes.c_int, ctypes.c_double,
     ctypes.c_double, ctypes.c_long, ctypes.c_int, ctypes.c_double, _D,
     ctypes.POINTER(ctypes.c_long), ctypes.POINTER(ctypes.c_int), ctypes.c_char_p,
-    ctypes.c_int]
+    ctypes.c_int, ctypes.c_void_p]
+# called by the driver between evaluations, so Ctrl+C stops a long run as it does in
+# CasADi's integrator (the driver holds the GIL, as CasADi's calls do)
+_CHECK_SIGNALS = ctypes.cast(ctypes.pythonapi.PyErr_CheckSignals, ctypes.c_void_p)
 
 
 class NativeSolverError(RuntimeError):
@@ -82,7 +85,7 @@ def driver() -> Any:
         version = getattr(casadi, "__version__", "")
         library = shared_library("bondlift_cvodes",
                                  [(source + f"\n/* CasADi {version} */\n", ("-O2",))], link)
-        entry = ctypes.CDLL(str(library)).bondlift_cvodes_grid
+        entry = ctypes.PyDLL(str(library)).bondlift_cvodes_grid
     except (OSError, RuntimeError, AttributeError):
         return None
     entry.restype = ctypes.c_int
@@ -154,11 +157,17 @@ class GridSolver:
         statistics = (ctypes.c_long * len(STATISTICS))()
         reached = ctypes.c_int()
         message = ctypes.create_string_buffer(MESSAGE_SIZE)
-        flag = entry(*self._functions, self.states, values.ctypes.data_as(_D), float(t0),
-                     times.ctypes.data_as(_D), len(times), initial.ctypes.data_as(_D),
-                     METHODS[method], rtol, atol, max_steps, max_order or 0,
-                     nonlinear_coefficient, states.ctypes.data_as(_D), statistics,
-                     ctypes.byref(reached), message, MESSAGE_SIZE)
+        try:
+            flag = entry(*self._functions, self.states, values.ctypes.data_as(_D),
+                         float(t0), times.ctypes.data_as(_D), len(times),
+                         initial.ctypes.data_as(_D), METHODS[method], rtol, atol, max_steps,
+                         max_order or 0, nonlinear_coefficient, states.ctypes.data_as(_D),
+                         statistics, ctypes.byref(reached), message, MESSAGE_SIZE,
+                         _CHECK_SIGNALS)
+        except BaseException as interrupt:  # a signal handler raised (Ctrl+C) in the run
+            interrupt.add_note(f"CVODES stopped after {reached.value} of {len(times)} output "
+                               f"times (t = {t0 + times[max(reached.value, 1) - 1]:.6g} s)")
+            raise
         if flag != 0:
             text = message.value.decode(errors="replace") or f"CVODES flag {flag}"
             raise NativeSolverError(f"{text} (after {reached.value} of {len(times)} "

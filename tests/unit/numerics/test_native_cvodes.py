@@ -121,3 +121,35 @@ def test_no_driver_where_it_does_not_apply(monkeypatch):
         assert native_cvodes.grid_solver(jitted.native_library, 2, True) is None  # sparse
         assert native_cvodes.grid_solver(jitted.native_library,
                                          native_cvodes.MAX_STATES + 1, False) is None
+
+
+@needs_driver
+def test_a_signal_stops_a_long_run_in_the_driver():
+    # Ctrl+C, or any signal whose Python handler raises: the kernel's timer stands in for
+    # the terminal (the driver holds the GIL, so no Python thread could send it)
+    import re
+    import signal
+
+    class StopError(Exception):
+        pass
+
+    def stop(signum, frame):
+        raise StopError
+
+    graph = BondGraph("oscillator")  # q'' = -q: it never settles
+    graph.integrator("q", "v", 1.0)
+    graph.integrator("v", "-q", 0.0)
+    model = compile_system(derive_equations(graph), jit=True)
+    grid = np.linspace(0.0, 2e5, 400_001)  # about 6 s of solving
+    previous = signal.signal(signal.SIGALRM, stop)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.3)
+        with pytest.raises(StopError) as stopped:
+            model.grid_solver.solve(model.initial_state(), model.parameter_vector(), 0.0, grid,
+                                    "cvodes", 1e-10, 1e-12, 100_000, None)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    # stopped in the run, not after it: the note says how far it got
+    note = re.search(r"after (\d+) of 400001 output times", " ".join(stopped.value.__notes__))
+    assert note and 0 < int(note.group(1)) < 400_001 / 2
