@@ -38,6 +38,7 @@ import numpy as np
 from bondlift.errors import ModelError, SimulationError
 from bondlift.numerics.compiled import CompiledModel
 from bondlift.numerics.evaluation import at_points, over_points
+from bondlift.numerics.native_cvodes import NativeSolverError
 
 MAX_LEVELS = 24  # interval halvings at most (a 10 ms output step down to 0.6 ns)
 MAX_NODES = 100_000  # nodes at most, whatever the tolerance asks
@@ -329,6 +330,43 @@ class DenseSolution:
         return mirrored.spans(name, -below)
 
 
+def states_after(model: CompiledModel, x0: np.ndarray, parameters: np.ndarray, t0: float,
+                 h: float, fractions: tuple[float, ...], rtol: float,
+                 atol: float) -> np.ndarray:
+    """The states at ``fractions`` of ``h`` from ``x0`` at ``t0``: shape (fractions, states).
+
+    By CVODES over the native code directly where the model has that
+    (:mod:`bondlift.numerics.native_cvodes`; a tenth of the cost through CasADi for
+    these short integrations), else, or where that fails, by CasADi's integrator over a
+    duration (which raises ``RuntimeError`` with the solver's message).
+
+    Parameters
+    ----------
+    model
+        The compiled model.
+    x0, parameters
+        The state at ``t0`` and the parameter vector.
+    t0, h
+        The start and the duration (s).
+    fractions
+        Increasing fractions of ``h`` in (0, 1].
+    rtol, atol
+        CVODES tolerances.
+    """
+    solver = model.grid_solver
+    if solver is not None:
+        offsets = h * np.concatenate([[0.0], fractions])
+        try:
+            states, _ = solver.solve(x0, parameters, t0, offsets, "cvodes", rtol, atol,
+                                     100_000, None)
+            return states[1:]
+        except NativeSolverError:
+            pass  # CasADi's integrator retries, to fail in its own words
+    integrate = model.step_integrator("cvodes", rtol, atol, 100_000, fractions=fractions)
+    result = integrate(x0=x0, p=np.concatenate([parameters, [t0, h]]))
+    return np.array(result["xf"]).T
+
+
 @functools.lru_cache(maxsize=128)
 def _mapped(function: ca.Function, count: int) -> ca.Function:
     """``function`` mapped over ``count`` points, cached: building a CasADi map costs about
@@ -402,18 +440,16 @@ def dense_solution(model: CompiledModel, time: np.ndarray, states: np.ndarray,
     def advance(t0: np.ndarray, x0: np.ndarray, h: np.ndarray,
                 fractions: tuple[float, ...] = QUARTERS) -> np.ndarray:
         """States at ``fractions`` of ``h`` from ``(t0, x0)``: shape (n, fractions, states)."""
-        integrate = model.step_integrator("cvodes", solver_rtol, solver_atol, 100_000,
-                                          fractions=fractions)
         out = np.empty((len(t0), len(fractions), x0.shape[1]))
         for i in range(len(t0)):
             try:
-                result = integrate(x0=x0[i], p=np.concatenate([parameters, [t0[i], h[i]]]))
+                out[i] = states_after(model, x0[i], parameters, float(t0[i]), float(h[i]),
+                                      fractions, solver_rtol, solver_atol)
             except RuntimeError as exc:
                 raise SimulationError(
                     f"the solver failed between output points at t = {t0[i]:.6g} s while "
                     f"resolving the motion there: {str(exc).strip().splitlines()[-1][:160]}",
                     f"model {model.name!r}") from None
-            out[i] = np.array(result["xf"]).T
         return out
 
     def subdivided(time: np.ndarray, states: np.ndarray, between: np.ndarray,
@@ -595,13 +631,12 @@ def states_at(model: CompiledModel, solution: DenseSolution, times: np.ndarray,
                   & ~np.isin(extra, solution.time)]
     if not len(extra):
         return solution.time, solution.states
-    step = model.step_integrator("cvodes", solver_rtol, solver_atol, 100_000)
     before = np.searchsorted(solution.time, extra) - 1
     added = np.empty((len(extra), solution.states.shape[1]))
     for i, (k, t) in enumerate(zip(before, extra, strict=True)):
-        start = solution.time[k]
-        out = step(x0=solution.states[k], p=np.concatenate([parameters, [start, t - start]]))
-        added[i] = np.array(out["xf"]).ravel()
+        start = float(solution.time[k])
+        added[i] = states_after(model, solution.states[k], parameters, start, t - start,
+                                (1.0,), solver_rtol, solver_atol)[0]
     order = np.argsort(np.concatenate([solution.time, extra]), kind="stable")
     return (np.concatenate([solution.time, extra])[order],
             np.vstack([solution.states, added])[order])

@@ -153,3 +153,22 @@ def test_a_signal_stops_a_long_run_in_the_driver():
     # stopped in the run, not after it: the note says how far it got
     note = re.search(r"after (\d+) of 400001 output times", " ".join(stopped.value.__notes__))
     assert note and 0 < int(note.group(1)) < 400_001 / 2
+
+
+@needs_driver
+def test_short_integrations_of_the_dense_solution_by_the_driver_match_casadi():
+    from bondlift.numerics.dense import states_after
+
+    model = compile_system(derive_equations(msd()), jit=True)
+    x0, p = model.initial_state(), model.parameter_vector()
+    fractions = (0.25, 0.5, 0.75, 1.0)
+    names = model.state_names
+    # from the step at 0.5 s over 0.8 s, against the closed form
+    start = model.grid_solver.solve(x0, p, 0.0, np.array([0.0, 0.5]), "cvodes", 1e-11,
+                                    1e-13, 10_000, None)[0][-1]
+    direct = states_after(model, start, p, 0.5, 0.8, fractions, 1e-10, 1e-12)
+    expected = _step_response(0.5 + 0.8 * np.array(fractions))
+    assert np.abs(direct[:, names.index("spring.q")] - expected).max() < 1e-8
+    model.__dict__["grid_solver"] = None
+    through_casadi = states_after(model, start, p, 0.5, 0.8, fractions, 1e-10, 1e-12)
+    assert np.abs(direct - through_casadi).max() < 1e-8
