@@ -162,15 +162,23 @@ static int factorise(int n, double *A, int *pivots) {
   return 0;
 }
 
+/* factorise swaps whole rows, the multipliers of earlier columns too (LAPACK's
+   convention): all the interchanges come before the forward substitution. (Swapping
+   while substituting, LINPACK's order, is right only where the earlier columns' rows are
+   not swapped; here it solved a system other than I - gamma J wherever a later pivot
+   moved a row, and GMRES had to make up for it, with Newton failures: at rtol 1e-6
+   the stiff 5-link chain of benchmarks/stiff_chain.py took 996103 steps (CasADi's
+   direct solve 5176), now 4505; the parasitic paper lift 64045, now 8219 (CasADi
+   7293).) */
 static void back_substitute(int n, const double *LU, const int *pivots, double *x) {
-  for (int k = 0; k < n; ++k) {
+  for (int k = 0; k < n; ++k)
     if (pivots[k] != k) {
       double swap = x[k];
       x[k] = x[pivots[k]];
       x[pivots[k]] = swap;
     }
+  for (int k = 0; k < n; ++k)
     for (int i = k + 1; i < n; ++i) x[i] -= LU[i + k * n] * x[k];
-  }
   for (int k = n - 1; k >= 0; --k) {
     x[k] /= LU[k + k * n];
     for (int i = 0; i < k; ++i) x[i] -= LU[i + k * n] * x[k];
