@@ -1,0 +1,319 @@
+"""Attacks on the native CVODES driver (review N of 63e544f, fa774a0).
+
+Each test runs a model through the driver (:mod:`bondlift.numerics.native_cvodes`,
+checked to have served the run rather than its CasADi fallback) and compares it with
+a reference written here: a closed form, ``scipy.linalg.expm`` of a linear system, the
+stiff chain's tight Radau reference (``benchmarks/peers/chain5.py``), or CasADi's own
+integrator over the same native code (the path runs took before; for failures, the
+message and partial result must be the same). Tolerances are stated per test; two CVODES
+runs at one tolerance differ by the tolerance's order, since their Newton iterations
+solve differently.
+
+Found: the LU's back substitution applied row interchanges in LINPACK's order to a
+LAPACK-style factorisation (fixed in native_cvodes.c; the stiff chain took 996103 steps).
+Pinned as strict xfails: output times closer than 1e-9 s to each other never advance
+(both paths), and an illegal ``max_order`` is not a :class:`~bondlift.errors.ModelError`.
+"""
+
+from __future__ import annotations
+
+import pickle
+import resource
+import threading
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+from tests.graph_cases import msd
+
+from bondlift import BondGraph, compile_system, derive_equations, simulate
+from bondlift.errors import ModelError, SimulationError
+from bondlift.numerics import native, native_cvodes
+from bondlift.numerics.simulate import CHUNK
+
+pytestmark = pytest.mark.skipif(
+    native.compiler() is None or native_cvodes.driver() is None,
+    reason="no C compiler, or CasADi's CVODES not as expected")
+
+
+def _compiled(graph: BondGraph):
+    model = compile_system(derive_equations(graph), jit=True)
+    assert model.grid_solver is not None
+    return model
+
+
+def _without_driver(model) -> None:
+    """Runs of ``model`` through CasADi's integrator from here on."""
+    # grid_solver is a cached property, or a property over a cached _grid_solver
+    slot = "_grid_solver" if isinstance(type(model).__dict__.get("grid_solver"), property) \
+        else "grid_solver"
+    model.__dict__[slot] = None
+    assert model.grid_solver is None
+
+
+@pytest.fixture
+def driver_calls(monkeypatch):
+    """The outcome of every driver call: ``"ok"`` or the NativeSolverError's text."""
+    calls: list[str] = []
+    original = native_cvodes.GridSolver.solve
+
+    def watched(self, *args, **kwargs):
+        try:
+            solved = original(self, *args, **kwargs)
+        except native_cvodes.NativeSolverError as failure:
+            calls.append(str(failure))
+            raise
+        calls.append("ok")
+        return solved
+
+    monkeypatch.setattr(native_cvodes.GridSolver, "solve", watched)
+    return calls
+
+
+def _step_response(t: np.ndarray) -> np.ndarray:
+    """msd's spring.q: F0/k (1 - e^{-zeta wn t'} (cos wd t' + zeta/sqrt(1-zeta^2) sin wd t'))."""
+    wn, zeta = np.sqrt(50.0 / 2.0), 1.5 / (2.0 * np.sqrt(100.0))
+    wd, after = wn * np.sqrt(1 - zeta**2), np.clip(t - 0.5, 0.0, None)
+    return 0.2 * (1 - np.exp(-zeta * wn * after) * (
+        np.cos(wd * after) + zeta / np.sqrt(1 - zeta**2) * np.sin(wd * after)))
+
+
+# --- Jacobian layouts -------------------------------------------------------------
+
+
+def test_a_dense_jacobian_layout_matches_the_matrix_exponential(driver_calls):
+    # every entry of A nonzero: CasADi's generated pattern is the dense [3, 3, 1]
+    a = np.array([[-1.0, 2.0, 0.5], [-3.0, -0.5, 1.0], [0.2, -1.0, -2.0]])
+    graph = BondGraph("dense")
+    for i, name in enumerate("abc"):
+        graph.integrator(name, " + ".join(f"({a[i, j]})*{s}" for j, s in enumerate("abc")),
+                         (1.0, 0.0, -1.0)[i])
+    model = _compiled(graph)
+    result = simulate(model, 3.0, 0.01, rtol=1e-11, atol=1e-13)
+    exact = np.array([expm(a * t) @ [1.0, 0.0, -1.0] for t in result.time])
+    assert driver_calls == ["ok"]
+    assert np.abs(result.states - exact).max() < 1e-9  # measured 1.85e-10, CasADi alike
+
+
+def test_empty_jacobian_columns_zero_rates_and_one_state(driver_calls):
+    # b appears nowhere in the rates but a's; c's rate is time only; d's is zero
+    graph = BondGraph("empty_columns")
+    graph.integrator("a", "-b", 1.0)
+    graph.integrator("b", "0", 2.0)
+    graph.integrator("c", "t", 0.0)
+    graph.integrator("d", "0", -1.5)
+    result = simulate(_compiled(graph), 2.0, 0.01, rtol=1e-11, atol=1e-13)
+    t = result.time
+    exact = np.column_stack([1 - 2 * t, 2 + 0 * t, t**2 / 2, -1.5 + 0 * t])
+    assert np.abs(result.states - exact).max() < 1e-11  # measured 4.2e-13
+    one = BondGraph("one_state")  # a 1 x 1 Jacobian (dense pattern [1, 1, 1])
+    one.integrator("q", "-3*q", 2.0)
+    single = simulate(_compiled(one), 1.0, 0.01, rtol=1e-11, atol=1e-13)
+    assert np.abs(single.states[:, 0] - 2 * np.exp(-3 * single.time)).max() < 1e-9  # 2.1e-10
+    assert driver_calls == ["ok", "ok"]
+
+
+# --- the LU with row interchanges (the bug fixed here) ------------------------------
+
+
+def test_the_stiff_chain_needs_row_interchanges_and_takes_casadi_steps():
+    # Newton matrices I - gamma J of the 5-link chain (pins of 1e7 N/m) need partial
+    # pivoting beyond the first column. With the interchanges misapplied the driver took
+    # 996103 steps and 46905 Newton failures in the first 0.5 s alone, 0.195 rad from the
+    # reference; fixed: 4505 steps, no Newton failure, 3.6e-3 rad (CasADi: 5176 steps,
+    # 1.2e-3 rad; the chain's error grows over 5 s at rtol 1e-6 either way)
+    from benchmarks.peers import chain5
+
+    from bondlift.library.planar import pendulum_chain
+
+    graph = pendulum_chain(chain5.N_LINKS, chain5.L, chain5.M, chain5.K, chain5.C, chain5.G)
+    model = _compiled(graph)
+    grid = chain5.output_grid()
+    t_ref, theta_ref = chain5.reference()
+    states, statistics = model.grid_solver.solve(
+        model.initial_state(), model.parameter_vector(), 0.0, grid, "cvodes", chain5.RTOL,
+        chain5.ATOL, 100_000, None)
+    angles = [model.state_names.index(f"link{i}.theta") for i in range(1, chain5.N_LINKS + 1)]
+    error = np.abs(states[:, angles] - theta_ref)
+    assert statistics["nonlinear_failures"] < 50  # measured 0
+    assert statistics["steps"] < 2 * 5176  # CasADi's direct solve: 5176
+    assert error[t_ref <= 2.0].max() < 1e-4  # measured 1.7e-5 (CasADi 1.1e-5)
+    assert error.max() < 2e-2  # measured 3.6e-3 (CasADi 1.2e-3)
+
+
+# --- grids and segments -------------------------------------------------------------
+
+
+def test_more_than_a_chunk_of_intervals_across_a_step_input(driver_calls):
+    model = _compiled(msd())
+    q = model.state_names.index("spring.q")
+    result = simulate(model, 12.0, 0.001, rtol=1e-10, atol=1e-12)
+    assert len(result.time) == 12_001 > 2 * CHUNK
+    assert result.time[-1] == 12.0
+    # the switch at 0.5 s, then chunks of 5000 intervals: 4 segments, all by the driver
+    assert driver_calls == ["ok"] * 4
+    assert np.abs(result.states[:, q] - _step_response(result.time)).max() < 5e-9  # 8.9e-10
+
+
+def test_output_times_from_a_later_start_and_beside_the_switch(driver_calls):
+    model = _compiled(msd())
+    q = model.state_names.index("spring.q")
+    zero = np.zeros(len(model.state_names))  # at rest at 0.3 s, as from 0 (the step is at 0.5)
+    later = simulate(model, 3.0, t_eval=np.linspace(0.3, 3.0, 7001), initial=zero,
+                     rtol=1e-10, atol=1e-12)
+    assert later.time[0] == 0.3
+    assert np.abs(later.states[:, q] - _step_response(later.time)).max() < 5e-9  # 6.5e-10
+    beside = np.array([0.0, 0.2, 0.5 - 1e-10, 0.5 + 1e-10, 0.7, 2.0])
+    near = simulate(model, 2.0, t_eval=beside, rtol=1e-10, atol=1e-12)
+    assert np.array_equal(near.time, beside)
+    assert np.abs(near.states[:, q] - _step_response(beside)).max() < 1e-9  # 2.8e-11
+    assert driver_calls and set(driver_calls) == {"ok"}
+
+
+@pytest.mark.xfail(strict=True, reason="output times closer than 1e-9 s to the previous "
+                   "one are skipped without the solver's time advancing: a grid of 0.5 ns "
+                   "steps never leaves the initial state (1.0 off at 1 us on q' = 1e6; the "
+                   "driver copies CasADi's integrator here, which does the same)")
+def test_output_times_half_a_nanosecond_apart_advance():
+    graph = BondGraph("fast_ramp")
+    graph.integrator("q", "1e6", 0.0)
+    times = np.arange(2001) * 0.5e-9
+    for through_driver in (True, False):
+        model = _compiled(graph)
+        if not through_driver:
+            _without_driver(model)
+        result = simulate(model, None, t_eval=times, rtol=1e-10, atol=1e-12)
+        assert np.abs(result.states[:, 0] - 1e6 * times).max() < 1e-6
+
+
+# --- failures ---------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("rate, start", [("sqrt(1 - t)", 0.0),    # NaN after 1 s
+                                         ("1/(1 - t)", 0.0),      # infinite at 1 s
+                                         ("-q", float("nan"))])   # NaN from the start
+def test_a_failing_rate_fails_alike_with_and_without_the_driver(rate, start, capfd,
+                                                                driver_calls):
+    graph = BondGraph("failing")
+    graph.integrator("q", rate, start)
+    direct, through_casadi = _compiled(graph), _compiled(graph)
+    _without_driver(through_casadi)
+    capfd.readouterr()
+    with pytest.raises(SimulationError) as by_driver:
+        simulate(direct, 2.0, 0.1)
+    assert capfd.readouterr().err == ""  # CVODES' own messages go to its handler
+    assert driver_calls and driver_calls[0] != "ok"  # it failed in the driver, then in CasADi
+    with pytest.raises(SimulationError) as by_casadi:
+        simulate(through_casadi, 2.0, 0.1)
+    assert str(by_driver.value) == str(by_casadi.value)
+    one, other = by_driver.value.partial, by_casadi.value.partial
+    assert np.array_equal(one.time, other.time)
+    assert np.array_equal(one.states, other.states, equal_nan=True)
+
+
+def test_too_few_steps_in_the_driver_reports_the_step_limit(driver_calls):
+    model = _compiled(msd())
+    with pytest.raises(native_cvodes.NativeSolverError, match=r"mxstep.*after 1 of 11"):
+        model.grid_solver.solve(model.initial_state(), model.parameter_vector(), 0.0,
+                                np.linspace(0.0, 1.0, 11), "cvodes", 1e-8, 1e-10, 1, None)
+
+
+@pytest.mark.xfail(strict=True, reason="simulate does not check max_order: with the "
+                   "driver -1 and 2**40 (ctypes wraps it to 0) run at order 5, while "
+                   "CasADi's integrator raises a bare RuntimeError (CV_ILL_INPUT) for them; "
+                   "6 is that RuntimeError either way, not a ModelError naming max_order")
+@pytest.mark.parametrize("order", [-1, 6, 2**40])
+def test_an_illegal_highest_order_is_a_model_error(order):
+    model = _compiled(msd())
+    with pytest.raises(ModelError, match="max_order"):
+        simulate(model, 1.0, 0.1, max_order=order)
+
+
+# --- memory, threads, the model store -----------------------------------------------
+
+
+def _resident_kb() -> int:
+    with open("/proc/self/statm") as statm:
+        return int(statm.read().split()[1]) * resource.getpagesize() // 1024
+
+
+@pytest.mark.skipif(not __import__("os").path.exists("/proc/self/statm"), reason="Linux")
+def test_twenty_thousand_driver_runs_do_not_grow_the_process():
+    graph = BondGraph("oscillator")
+    graph.integrator("q", "v", 1.0)
+    graph.integrator("v", "-q - 0.001*v", 0.0)
+    model = _compiled(graph)
+    solver, x0, p = model.grid_solver, model.initial_state(), model.parameter_vector()
+    grid = np.linspace(0.0, 1.0, 11)
+    for _ in range(1000):  # warm: allocator pools, ctypes' caches
+        solver.solve(x0, p, 0.0, grid, "cvodes", 1e-6, 1e-8, 1000, None)
+    before = _resident_kb()
+    for _ in range(20_000):
+        solver.solve(x0, p, 0.0, grid, "cvodes", 1e-6, 1e-8, 1000, None)
+    for _ in range(5000):  # failing runs leave through the other exit
+        with pytest.raises(native_cvodes.NativeSolverError):
+            solver.solve(x0, p, 0.0, grid, "cvodes", 1e-6, 1e-8, 1, None)
+    # a run allocates ~ 10 kB (CVODES' memory, GMRES' Krylov vectors): a leak of even
+    # 100 bytes a run would be 2.5 MB here; measured +4 kB and +36 kB
+    assert _resident_kb() - before < 1024
+
+
+def test_threads_sharing_one_model_each_get_the_closed_form(driver_calls):
+    model = _compiled(msd())
+    q = model.state_names.index("spring.q")
+    alone = simulate(model, 5.0, 0.001, rtol=1e-10, atol=1e-12)
+    results: dict[int, object] = {}
+
+    def run(k: int) -> None:
+        results[k] = simulate(model, 5.0, 0.001, rtol=1e-10, atol=1e-12)
+
+    threads = [threading.Thread(target=run, args=(k,)) for k in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert sorted(results) == [0, 1, 2, 3]
+    for result in results.values():
+        # the driver holds the GIL: the runs take turns, each the same as alone
+        assert np.array_equal(result.states, alone.states)
+    assert np.abs(alone.states[:, q] - _step_response(alone.time)).max() < 5e-9
+    assert set(driver_calls) == {"ok"}
+
+
+def test_a_stored_model_whose_library_file_is_gone(tmp_path, monkeypatch):
+    monkeypatch.setenv(native.CACHE_ENVIRONMENT, str(tmp_path))
+    model = compile_system(derive_equations(msd()), jit=True)
+    library = model.native_library
+    assert library is not None and library.parent == tmp_path
+    loaded = pickle.loads(pickle.dumps(model))  # what the model store keeps and loads
+    assert loaded.native_library == library and loaded.grid_solver is not None
+    q = model.state_names.index("spring.q")
+    first = simulate(loaded, 2.0, 0.01, rtol=1e-10, atol=1e-12)
+    assert np.abs(first.states[:, q] - _step_response(first.time)).max() < 5e-9
+    # the cache emptied under a loaded model: the mapped library stays usable
+    again = pickle.loads(pickle.dumps(model))
+    library.unlink()
+    for kept in (loaded, again):  # a driver made before, and one made after the unlink
+        result = simulate(kept, 2.0, 0.01, rtol=1e-10, atol=1e-12)
+        assert np.abs(result.states[:, q] - _step_response(result.time)).max() < 5e-9
+
+
+# --- stability limit detection ------------------------------------------------------
+
+
+def test_order_five_on_a_lightly_damped_oscillator_matches_the_closed_form(driver_calls):
+    # zeta = 0.001 at 1 Hz over 50 periods: BDF 3..5 is stability-limited there
+    zeta, w = 0.001, 2 * np.pi
+    graph = BondGraph("light")
+    graph.integrator("q", "v", 1.0)
+    graph.integrator("v", f"-({w**2})*q - ({2 * zeta * w})*v", 0.0)
+    model = _compiled(graph)
+    result = simulate(model, 50.0, 0.01, rtol=1e-8, atol=1e-10)
+    t, wd = result.time, w * np.sqrt(1 - zeta**2)
+    exact = np.exp(-zeta * w * t) * (np.cos(wd * t) + zeta / np.sqrt(1 - zeta**2) *
+                                     np.sin(wd * t))
+    assert np.abs(result.states[:, 0] - exact).max() < 2e-5  # measured 4.0e-6, 7829 steps
+    low = simulate(model, 50.0, 0.01, rtol=1e-8, atol=1e-10, max_order=3)
+    # order 3 takes 33487 steps to an error of 4.7e-5: 5 is better on both
+    assert result.statistics["steps"] < low.statistics["steps"]
+    assert set(driver_calls) == {"ok"}
