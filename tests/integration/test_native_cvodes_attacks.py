@@ -317,3 +317,31 @@ def test_order_five_on_a_lightly_damped_oscillator_matches_the_closed_form(drive
     # order 3 takes 33487 steps to an error of 4.7e-5: 5 is better on both
     assert result.statistics["steps"] < low.statistics["steps"]
     assert set(driver_calls) == {"ok"}
+
+
+# --- the driver's own inputs ----------------------------------------------------------
+
+
+def test_vectors_of_the_wrong_length_are_refused_before_the_c_reads_them():
+    # fresh arrays (a slice of the right vector would hide the read past its end)
+    model = _compiled(msd())
+    x0, p = model.initial_state(), model.parameter_vector()
+    grid = np.linspace(0.0, 1.0, 3)
+    for states, parameters, times in ((x0[:1].copy(), p, grid), (x0, p[:1].copy(), grid),
+                                      (x0, np.append(p, 1.0), grid), (x0, p, grid[:0])):
+        with pytest.raises(ModelError, match="the driver takes 2 initial states, 2 param"):
+            model.grid_solver.solve(states, parameters, 0.0, times, "cvodes", 1e-8, 1e-10,
+                                    100, None)
+
+
+def test_a_step_limit_beyond_the_c_long_is_no_limit_rather_than_one():
+    # ctypes wrapped 2**64 + 1 to 1 step: the run failed in the driver (measured before
+    # the fix: "mxstep steps taken before reaching tout" at t = 1.7e-4 s)
+    model = _compiled(msd())
+    x0, p = model.initial_state(), model.parameter_vector()
+    grid = np.array([0.0, 5.0])
+    huge, _ = model.grid_solver.solve(x0, p, 0.0, grid, "cvodes", 1e-8, 1e-10, 2**64 + 1,
+                                      None)
+    plain, statistics = model.grid_solver.solve(x0, p, 0.0, grid, "cvodes", 1e-8, 1e-10,
+                                                100_000, None)
+    assert statistics["steps"] > 1 and np.array_equal(huge, plain)

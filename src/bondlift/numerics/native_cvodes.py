@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from bondlift.errors import ModelError
 from bondlift.numerics.native import compiler, shared_library
 
 ENVIRONMENT = "BONDLIFT_NATIVE_CVODES"
@@ -51,6 +52,7 @@ _ARGUMENTS: list[Any] = [ctypes.c_void_p] * 5 + [
 # called by the driver between evaluations, so Ctrl+C stops a long run as it does in
 # CasADi's integrator (the driver holds the GIL, as CasADi's calls do)
 _CHECK_SIGNALS = ctypes.cast(ctypes.pythonapi.PyErr_CheckSignals, ctypes.c_void_p)
+_LONG_MAX = 2 ** (8 * ctypes.sizeof(ctypes.c_long) - 1) - 1  # CVODES' step limit type
 
 
 class NativeSolverError(RuntimeError):
@@ -119,6 +121,16 @@ class GridSolver:
         self._loaded = loaded  # keeps the library mapped while its pointers are used
         self._functions = [ctypes.cast(getattr(loaded, n), ctypes.c_void_p) for n in names]
 
+    def _parameter_count(self) -> int:
+        """The length of the function's parameter vector (its input 1), from the library."""
+        count = self.__dict__.get("_parameters")
+        if count is None:
+            sparsity_in = getattr(self._loaded, f"{self.name}_sparsity_in")
+            sparsity_in.restype = ctypes.POINTER(ctypes.c_longlong)
+            shape = sparsity_in(1)  # [rows, columns, ...]
+            count = self.__dict__["_parameters"] = int(shape[0] * shape[1])
+        return count
+
     def solve(self, x0: np.ndarray, parameters: np.ndarray, t0: float, grid: np.ndarray,
               method: str, rtol: float, atol: float, max_steps: int,
               max_order: int | None, nonlinear_coefficient: float = 0.0
@@ -153,6 +165,16 @@ class GridSolver:
         initial = np.ascontiguousarray(x0, float)
         values = np.ascontiguousarray(parameters, float)
         times = np.ascontiguousarray(grid, float)
+        # the C reads as many numbers as the model has: a shorter vector was read past
+        # its end (another array's numbers, or a crash)
+        if initial.shape != (self.states,) or values.shape != (self._parameter_count(),) \
+                or times.ndim != 1 or len(times) < 1:
+            raise ModelError(f"the driver takes {self.states} initial states, "
+                             f"{self._parameter_count()} parameters and at least one output "
+                             f"time, got shapes {initial.shape}, {values.shape} and "
+                             f"{times.shape}", "x0, parameters, grid")
+        # ctypes wraps a larger number silently (2**64 + 1 steps read as 1)
+        max_steps = min(int(max_steps), _LONG_MAX)
         states = np.empty((len(times), self.states))
         statistics = (ctypes.c_long * len(STATISTICS))()
         reached = ctypes.c_int()
