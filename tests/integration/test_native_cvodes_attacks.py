@@ -141,6 +141,38 @@ def test_the_stiff_chain_needs_row_interchanges_and_takes_casadi_steps():
     assert error.max() < 2e-2  # measured 3.6e-3 (CasADi 1.2e-3)
 
 
+def test_the_parasitic_paper_lift_by_the_driver_matches_a_tight_reference(driver_calls):
+    # 50 states, pins of 2e9 N/m: the dense driver's regime at its largest. Before the
+    # fix 64045 steps and 23051 Newton failures (2.1 s); now 8219 and 0 (CasADi: 7293)
+    from dataclasses import replace
+
+    from bondlift.scissor.presets import load_preset
+    from bondlift.scissor.simulation import SINGULAR_STOPS, prepare
+
+    spec = load_preset("paper-2stage")
+    spec = replace(spec, scenario=replace(spec.scenario, formulation="parasitic"))
+    prepared = prepare(spec, jit=True)
+    model, scenario = prepared.model, prepared.spec.scenario
+    assert len(model.state_names) == 50 and model.grid_solver is not None
+
+    def height(rtol):
+        result = simulate(model, scenario.duration, scenario.output_step,
+                          parameters=prepared.parameters or None,
+                          initial=prepared.initial_state, rtol=rtol, atol=rtol * 1e-2,
+                          events=SINGULAR_STOPS)
+        return result, result["platform_height"]
+
+    direct, by_driver = height(scenario.rtol)
+    assert driver_calls and set(driver_calls) == {"ok"}  # the driver ran it, no fallback
+    _without_driver(model)
+    through_casadi, by_casadi = height(scenario.rtol)
+    _, reference = height(1e-10)
+    assert direct.status == through_casadi.status == "complete"
+    assert np.abs(by_driver - reference).max() < 2e-6  # measured 4.6e-7 m
+    assert np.abs(by_casadi - reference).max() < 2e-6  # measured 2.3e-7 m
+    assert direct.statistics["steps"] < 1.5 * through_casadi.statistics["steps"]
+
+
 # --- grids and segments -------------------------------------------------------------
 
 
