@@ -158,6 +158,8 @@ class GridSolver:
         ------
         NativeSolverError
             CVODES stopped before the end of the grid.
+        ModelError
+            ``x0``, ``parameters`` or ``grid`` is not of the model's sizes.
         """
         entry = driver()
         if entry is None:
