@@ -218,6 +218,28 @@ def test_output_times_half_a_nanosecond_apart_advance():
         assert np.abs(result.states[:, 0] - 1e6 * times).max() < 1e-6
 
 
+def test_a_stop_event_after_driver_segments_is_where_the_closed_form_crosses(driver_calls):
+    from scipy.optimize import brentq
+
+    from bondlift.numerics.compiled import StopEvent
+
+    crossing = brentq(lambda t: _step_response(np.array(t)) - 0.3, 0.5, 1.1, xtol=1e-14)
+    stopped = []
+    for through_driver in (True, False):
+        model = _compiled(msd())
+        if not through_driver:
+            _without_driver(model)
+        stopped.append(simulate(model, 20.0, 0.01, rtol=1e-10, atol=1e-12,
+                                events=[StopEvent("high", "spring.q - 0.3", 1)]))
+    assert [r.status for r in stopped] == ["event", "event"]
+    assert abs(stopped[0].time[-1] - crossing) < 1e-8  # measured 2.4e-10 s, either way
+    assert len(stopped[0].time) == len(stopped[1].time)
+    assert np.abs(stopped[0].time - stopped[1].time).max() < 1e-9  # located from
+    # output states that differ at the tolerance's order
+    assert np.abs(stopped[0].states - stopped[1].states).max() < 1e-9
+    assert set(driver_calls) == {"ok"}
+
+
 # --- failures ---------------------------------------------------------------------
 
 
