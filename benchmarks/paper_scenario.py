@@ -91,7 +91,7 @@ def series_tool(repeats: int, reference: np.ndarray, rtol: float = 1e-6) -> Meas
         result = simulate(prepared.model, scenario.duration, scenario.output_step,
                           parameters=prepared.parameters or None,
                           initial=prepared.initial_state, rtol=rtol, atol=atol,
-                          max_order=highest_order(prepared.model),
+                          max_order=highest_order(prepared.model, rtol),
                           events=SINGULAR_STOPS)
         return result, result.select(columns)
 

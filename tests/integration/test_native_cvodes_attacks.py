@@ -11,8 +11,9 @@ solve differently.
 
 Found: the LU's back substitution applied row interchanges in LINPACK's order to a
 LAPACK-style factorisation (fixed in native_cvodes.c; the stiff chain took 996103 steps).
-Pinned as strict xfails: output times closer than 1e-9 s to each other never advance
-(both paths), and an illegal ``max_order`` is not a :class:`~bondlift.errors.ModelError`.
+Found and fixed: output times closer than 1e-9 s to each other never advanced (both
+paths; now refused), and an illegal ``max_order`` was not a
+:class:`~bondlift.errors.ModelError` (now it is).
 """
 
 from __future__ import annotations
@@ -44,10 +45,7 @@ def _compiled(graph: BondGraph):
 
 def _without_driver(model) -> None:
     """Runs of ``model`` through CasADi's integrator from here on."""
-    # grid_solver is a cached property, or a property over a cached _grid_solver
-    slot = "_grid_solver" if isinstance(type(model).__dict__.get("grid_solver"), property) \
-        else "grid_solver"
-    model.__dict__[slot] = None
+    model.__dict__["grid_solver"] = None  # the cached property's value
     assert model.grid_solver is None
 
 
@@ -195,18 +193,17 @@ def test_output_times_from_a_later_start_and_beside_the_switch(driver_calls):
                      rtol=1e-10, atol=1e-12)
     assert later.time[0] == 0.3
     assert np.abs(later.states[:, q] - _step_response(later.time)).max() < 5e-9  # 6.5e-10
-    beside = np.array([0.0, 0.2, 0.5 - 1e-10, 0.5 + 1e-10, 0.7, 2.0])
+    beside = np.array([0.0, 0.2, 0.5 - 1e-9, 0.5 + 1e-9, 0.7, 2.0])  # (closer: refused)
     near = simulate(model, 2.0, t_eval=beside, rtol=1e-10, atol=1e-12)
     assert np.array_equal(near.time, beside)
-    assert np.abs(near.states[:, q] - _step_response(beside)).max() < 1e-9  # 2.8e-11
+    assert np.abs(near.states[:, q] - _step_response(beside)).max() < 1e-9
     assert driver_calls and set(driver_calls) == {"ok"}
 
 
-@pytest.mark.xfail(strict=True, reason="output times closer than 1e-9 s to the previous "
-                   "one are skipped without the solver's time advancing: a grid of 0.5 ns "
-                   "steps never leaves the initial state (1.0 off at 1 us on q' = 1e6; the "
-                   "driver copies CasADi's integrator here, which does the same)")
-def test_output_times_half_a_nanosecond_apart_advance():
+def test_output_times_half_a_nanosecond_apart_are_refused():
+    # were: skipped without the solver's time advancing, through the driver and CasADi's
+    # integrator alike (a grid of 0.5 ns steps never left the initial state: 1.0 off at
+    # 1 us on q' = 1e6)
     graph = BondGraph("fast_ramp")
     graph.integrator("q", "1e6", 0.0)
     times = np.arange(2001) * 0.5e-9
@@ -214,8 +211,13 @@ def test_output_times_half_a_nanosecond_apart_advance():
         model = _compiled(graph)
         if not through_driver:
             _without_driver(model)
-        result = simulate(model, None, t_eval=times, rtol=1e-10, atol=1e-12)
-        assert np.abs(result.states[:, 0] - 1e6 * times).max() < 1e-6
+        with pytest.raises(ModelError, match="closer than 1e-09 s") as refused:
+            simulate(model, None, t_eval=times, rtol=1e-10, atol=1e-12)
+        assert refused.value.where == "t_eval"
+    # two nanoseconds apart are resolved: q = 1e6 t
+    result = simulate(_compiled(graph), None, t_eval=np.arange(2001) * 2e-9, rtol=1e-10,
+                      atol=1e-12)
+    assert np.abs(result.states[:, 0] - 1e6 * result.time).max() < 1e-9
 
 
 def test_a_stop_event_after_driver_segments_is_where_the_closed_form_crosses(driver_calls):
@@ -272,15 +274,16 @@ def test_too_few_steps_in_the_driver_reports_the_step_limit(driver_calls):
                                 np.linspace(0.0, 1.0, 11), "cvodes", 1e-8, 1e-10, 1, None)
 
 
-@pytest.mark.xfail(strict=True, reason="simulate does not check max_order: with the "
-                   "driver -1 and 2**40 (ctypes wraps it to 0) run at order 5, while "
-                   "CasADi's integrator raises a bare RuntimeError (CV_ILL_INPUT) for them; "
-                   "6 is that RuntimeError either way, not a ModelError naming max_order")
-@pytest.mark.parametrize("order", [-1, 6, 2**40])
+@pytest.mark.parametrize("order", [-1, 0, 6, 2**40, 2.0, True])
 def test_an_illegal_highest_order_is_a_model_error(order):
+    # was: with the driver -1 and 2**40 (ctypes wrapped it to 0) ran at order 5, while
+    # CasADi's integrator raised a bare RuntimeError (CV_ILL_INPUT); 6 that either way
     model = _compiled(msd())
     with pytest.raises(ModelError, match="max_order"):
         simulate(model, 1.0, 0.1, max_order=order)
+    with pytest.raises(ModelError, match="from 1 to 12"):
+        simulate(model, 1.0, 0.1, method="adams", max_order=13)
+    assert simulate(model, 1.0, 0.1, method="adams", max_order=12).status == "complete"
 
 
 # --- memory, threads, the model store -----------------------------------------------

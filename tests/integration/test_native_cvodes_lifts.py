@@ -2,8 +2,8 @@
 
 Reference: each preset's platform height at tight tolerances (rtol 1e-10) through
 CasADi's integrator, the path runs took before the driver. A run at the preset's own
-tolerance through the driver (BDF up to order 5, with stability limit detection) and
-one through CasADi (order 3) both stay within 5e-6 m of it: measured 3e-8 to 2.4e-6 m
+tolerance (1e-6) through the driver (BDF up to order 5, with stability limit detection)
+and one through CasADi (order 3) both stay within 5e-6 m of it: measured 3e-8 to 2.4e-6 m
 either way (`tests/integration/test_native_cvodes_lifts.py`, session 8).
 """
 
@@ -37,11 +37,12 @@ def test_a_preset_through_the_driver_matches_casadi_integrator(name):
     prepared = prepare(load_preset(name), jit=True)
     model = prepared.model
     scenario = prepared.spec.scenario
-    assert model.grid_solver is not None and highest_order(model) is None
+    assert model.grid_solver is not None and highest_order(model, scenario.rtol) is None
+    assert highest_order(model, 1e-3) == 3
     direct, height = _height(model, prepared, scenario.rtol, scenario.atol, None)
     model.__dict__["grid_solver"] = None  # CasADi's integrator from here on
     try:
-        assert highest_order(model) == 3
+        assert highest_order(model, scenario.rtol) == 3
         _, reference = _height(model, prepared, 1e-10, 1e-12, 3)
         through_casadi, casadi_height = _height(model, prepared, scenario.rtol,
                                                 scenario.atol, 3)
@@ -52,3 +53,4 @@ def test_a_preset_through_the_driver_matches_casadi_integrator(name):
     assert np.abs(casadi_height - reference).max() < TOLERANCE
     # order 5 with the detection takes fewer steps than order 3 without
     assert direct.statistics["steps"] < through_casadi.statistics["steps"]
+

@@ -38,7 +38,8 @@ MAX_STATES = 60  # beyond, a dense LU per setup costs more than it saves (cspars
 METHODS = {"adams": 1, "cvodes": 2}  # Adams with functional iteration, BDF with Newton
 SUNDIALS_LIBRARIES = ("libcasadi_integrator_cvodes.so", "libcasadi_sundials_common.so")
 REQUIRED_SYMBOLS = ("CVodeCreate", "CVodeInit", "CVSpgmr", "CVSpilsSetPreconditioner",
-                    "CVSpilsSetJacTimesVecFn", "CVSpilsSetEpsLin", "N_VNew_Serial")
+                    "CVSpilsSetJacTimesVecFn", "CVSpilsSetEpsLin", "CVodeSetStabLimDet",
+                    "N_VNew_Serial")
 MESSAGE_SIZE = 512
 STATISTICS = ("steps", "rhs_evaluations", "linear_setups", "error_test_failures",
               "nonlinear_iterations", "nonlinear_failures")

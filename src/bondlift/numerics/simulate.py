@@ -33,6 +33,8 @@ from bondlift.numerics.switching import PointMaps
 
 MAX_OUTPUT_POINTS = 10_000_000  # output times of one run at the most (memory)
 CHUNK = 5000  # output intervals per integrator call (progress and events are checked between)
+MIN_OUTPUT_SPACING = 1e-9  # s, between output times (CVODES' time resolution here)
+MAX_ORDERS = {"cvodes": 5, "adams": 12}  # CVODES' highest BDF and Adams orders
 
 
 def output_grid(t_end: float, dt_out: float, t_start: float = 0.0) -> np.ndarray:
@@ -123,12 +125,24 @@ def simulate(model: CompiledModel, t_end: float, dt_out: float | None = None, *,
             raise ModelError(f"must be a positive finite tolerance, got {value!r}", name)
     if not (isinstance(max_steps, int) and max_steps > 0):
         raise ModelError(f"must be a positive whole number, got {max_steps!r}", "max_steps")
+    highest = MAX_ORDERS.get(method)
+    if max_order is not None and highest is not None and not (
+            isinstance(max_order, int) and not isinstance(max_order, bool)
+            and 1 <= max_order <= highest):
+        raise ModelError(f"must be a whole number from 1 to {highest} for {method!r} "
+                         f"(or None for {highest}), got {max_order!r}", "max_order")
     grid = np.asarray(t_eval, float) if t_eval is not None else \
         output_grid(t_end, dt_out if dt_out is not None else t_end / 500)
     if grid.ndim != 1 or len(grid) < 2 or not np.all(np.isfinite(grid)) \
             or np.any(np.diff(grid) <= 0):
         raise ModelError("output times must be finite and increasing, at least two",
                          "t_eval")
+    if np.any(np.diff(grid) < MIN_OUTPUT_SPACING):
+        # CVODES (through CasADi, and the native driver alike) takes a point this close
+        # to the last as reached, so a finer grid would never leave its start
+        raise ModelError(f"output times closer than {MIN_OUTPUT_SPACING:g} s to the one "
+                         "before: the solver's resolution (rescale time for faster "
+                         "motion)", "t_eval")
     if len(grid) > MAX_OUTPUT_POINTS:
         raise ModelError(f"{len(grid)} output times, more than the limit of "
                          f"{MAX_OUTPUT_POINTS:.0e}", "t_eval")

@@ -175,7 +175,7 @@ def state_at(prepared, time: float) -> np.ndarray:
     step = min(float(scenario.output_step), time)
     result = simulate(prepared.model, time, step, parameters=_parameters(prepared) or None,
                       initial=prepared.initial_state, rtol=1e-9, atol=1e-11,
-                      max_order=highest_order(prepared.model))
+                      max_order=highest_order(prepared.model, 1e-9))
     if result.status != "complete" or not math.isclose(result.time[-1], time, rel_tol=1e-9):
         raise SimulationError(f"the run stopped at t = {result.time[-1]:.4g} s "
                               f"({result.status})", f"time {time!r}")
@@ -334,7 +334,7 @@ def step_comparison(prepared, system: LinearSystem, *, amplitude: float = STEP_A
         result = simulate(prepared.model, float(times[-1]), t_eval=times.tolist(),
                           parameters=values,
                           initial=state, rtol=STEP_RTOL, atol=STEP_ATOL,
-                          max_order=highest_order(prepared.model))
+                          max_order=highest_order(prepared.model, STEP_RTOL))
         if result.status != "complete":
             raise SimulationError(f"the step run stopped at t = {result.time[-1]:.4g} s",
                                   "step comparison")

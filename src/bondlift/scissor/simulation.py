@@ -604,7 +604,7 @@ def run(prepared: PreparedLift, parameters: Mapping[str, float] | None = None,
     try:
         result = simulate(prepared.model, scenario.duration, scenario.output_step,
                           parameters=values or None, initial=initial, rtol=rtol, atol=atol,
-                          progress=progress, max_order=highest_order(prepared.model),
+                          progress=progress, max_order=highest_order(prepared.model, rtol),
                           events=SINGULAR_STOPS)
     except PivotGrowthError as error:
         # the pivots chosen at the compiled design's start do not hold on this motion:
@@ -638,22 +638,34 @@ SUMMARY_COLUMNS = ("time", "platform_height", "platform_velocity", "link_angle",
                    "motor_current", "motor_voltage", "motor_torque")
 
 
-def highest_order(model: CompiledModel) -> int | None:
-    """The highest BDF order for a lift's runs: 3 for exact loops through CasADi, else 5.
+def highest_order(model: CompiledModel, rtol: float) -> int | None:
+    """The highest BDF order for a lift's run at ``rtol``: 3 or CVODES' own (5).
 
     Rigid loops under feedback are lightly damped oscillators, where BDF above order 3
     is stability-limited. CVODES driven directly
     (:mod:`bondlift.numerics.native_cvodes`) detects that and lowers the order itself
-    (its stability limit detection), which through CasADi it cannot: there order 3 is
-    the cap. At order 5 with detection the exact presets take 5 to 50 % fewer steps
-    than at 3 (paper lift: 910 against 1539) at the same error.
+    (its stability limit detection), which through CasADi it cannot: there, and for
+    exact loops at tolerances looser than :data:`HIGH_ORDER_RTOL`, order 3 is the cap.
+    Measured on the paper lift (steps, with the detection): rtol 1e-6, 946 at order 5
+    against 1562 at 3; 1e-5, 673 against 908; 1e-4, 620 against 491; 1e-3, 2072 against
+    303, at errors of the same order (the electric-actuator and simscape-3stage presets
+    alike).
 
     Parameters
     ----------
     model
         The lift's compiled model.
+    rtol
+        The run's relative tolerance.
     """
-    return 3 if model.partition is not None and model.grid_solver is None else None
+    if model.partition is None:
+        return None
+    return None if model.grid_solver is not None and rtol <= HIGH_ORDER_RTOL else 3
+
+
+HIGH_ORDER_RTOL = 1e-5
+"""Relative tolerances at or below which exact lifts run BDF up to order 5 (where CVODES
+detects stability limits itself, see :func:`highest_order`)."""
 
 
 def timeseries_columns(spec: LiftSpec) -> list[str]:

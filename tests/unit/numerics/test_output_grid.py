@@ -51,3 +51,22 @@ def test_the_grid_is_increasing_for_any_step():
 def test_non_finite_or_backward_values_are_refused_by_name(t_end, dt, key):
     with pytest.raises(ModelError, match=key):
         output_grid(t_end, dt)
+
+
+def test_output_times_closer_than_a_nanosecond_and_illegal_orders_are_refused():
+    # CVODES takes a time within 1e-9 s of the last as reached (through CasADi and the
+    # native driver alike): a finer grid never left its start
+    from tests.graph_cases import msd
+
+    from bondlift import compile_system, derive_equations, simulate
+
+    model = compile_system(derive_equations(msd()))
+    with pytest.raises(ModelError, match="closer than 1e-09 s") as refused:
+        simulate(model, None, t_eval=[0.0, 0.5, 0.5 + 4e-10, 1.0])
+    assert refused.value.where == "t_eval"
+    with pytest.raises(ModelError, match="closer than"):
+        simulate(model, 1e-6, 1e-10)
+    for order, method in [(0, "cvodes"), (6, "cvodes"), (13, "adams"), (2.5, "cvodes")]:
+        with pytest.raises(ModelError, match="max_order"):
+            simulate(model, 1.0, 0.1, method=method, max_order=order)
+    assert simulate(model, 1.0, 0.1, max_order=5).status == "complete"
