@@ -43,6 +43,16 @@ def _compiled(graph: BondGraph):
     return model
 
 
+def _forced_driver(model) -> None:
+    """Runs of ``model`` through the driver even beyond its size limit (the policy's
+    :data:`~bondlift.numerics.native_cvodes.MAX_STATES` leaves larger models to CasADi,
+    where the driver is slower; its solve must still be right)."""
+    assert native_cvodes.grid_solver(model.native_library, len(model.state_names),
+                                     False) is None
+    model.__dict__["grid_solver"] = native_cvodes.GridSolver(model.native_library,
+                                                             len(model.state_names))
+
+
 def _without_driver(model) -> None:
     """Runs of ``model`` through CasADi's integrator from here on."""
     model.__dict__["grid_solver"] = None  # the cached property's value
@@ -125,7 +135,8 @@ def test_the_stiff_chain_needs_row_interchanges_and_takes_casadi_steps():
     from bondlift.library.planar import pendulum_chain
 
     graph = pendulum_chain(chain5.N_LINKS, chain5.L, chain5.M, chain5.K, chain5.C, chain5.G)
-    model = _compiled(graph)
+    model = compile_system(derive_equations(graph), jit=True)
+    _forced_driver(model)  # 30 states
     grid = chain5.output_grid()
     t_ref, theta_ref = chain5.reference()
     states, statistics = model.grid_solver.solve(
@@ -140,8 +151,8 @@ def test_the_stiff_chain_needs_row_interchanges_and_takes_casadi_steps():
 
 
 def test_the_parasitic_paper_lift_by_the_driver_matches_a_tight_reference(driver_calls):
-    # 50 states, pins of 2e9 N/m: the dense driver's regime at its largest. Before the
-    # fix 64045 steps and 23051 Newton failures (2.1 s); now 8219 and 0 (CasADi: 7293)
+    # 50 states, pins of 2e9 N/m (beyond the driver's size limit: forced here). Before
+    # the fix 64045 steps and 23051 Newton failures (2.1 s); now 8219 and 0 (CasADi: 7293)
     from dataclasses import replace
 
     from bondlift.scissor.presets import load_preset
@@ -151,7 +162,8 @@ def test_the_parasitic_paper_lift_by_the_driver_matches_a_tight_reference(driver
     spec = replace(spec, scenario=replace(spec.scenario, formulation="parasitic"))
     prepared = prepare(spec, jit=True)
     model, scenario = prepared.model, prepared.spec.scenario
-    assert len(model.state_names) == 50 and model.grid_solver is not None
+    assert len(model.state_names) == 50
+    _forced_driver(model)
 
     def height(rtol):
         result = simulate(model, scenario.duration, scenario.output_step,

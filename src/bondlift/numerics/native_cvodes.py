@@ -10,8 +10,8 @@ CasADi's wheel ships (``libcasadi_integrator_cvodes``, SUNDIALS 2.6.1).
 
 Newton iterations solve exactly, by a dense LU of ``I - gamma J`` (through GMRES, which
 that factorisation makes converge in one iteration: the CVODES in CasADi's wheel has
-only iterative linear solvers). Models with many states and a sparse Jacobian stay on
-CasADi's sparse direct solver.
+only iterative linear solvers). Models of more than :data:`MAX_STATES` states stay on
+CasADi's integrator, faster there.
 
 Where the driver cannot be built (no compiler, a CasADi whose CVODES is not the
 expected one) or ``BONDLIFT_NATIVE_CVODES=0`` is set, or a segment fails in it, runs use
@@ -34,7 +34,12 @@ from bondlift.errors import ModelError
 from bondlift.numerics.native import compiler, shared_library
 
 ENVIRONMENT = "BONDLIFT_NATIVE_CVODES"
-MAX_STATES = 60  # beyond, a dense LU per setup costs more than it saves (csparse's regime)
+MAX_STATES = 20
+"""Models with more states go through CasADi's integrator: the driver's dense LU (and its
+refactorisation at each new gamma) then costs more than CasADi's layer. Measured on
+pendulum chains, 5 s at rtol 1e-6 (driver against CasADi, native code both): 6 states
+1.7 against 4.4 ms, 12: 4.2 / 7.1, 18: 7.7 / 11.9, 24: 16.6 / 17.2, 30: 28 / 18; the
+parasitic 2-stage lift (50 states) 96 against 45 ms."""
 METHODS = {"adams": 1, "cvodes": 2}  # Adams with functional iteration, BDF with Newton
 SUNDIALS_LIBRARIES = ("libcasadi_integrator_cvodes.so", "libcasadi_sundials_common.so")
 REQUIRED_SYMBOLS = ("CVodeCreate", "CVodeInit", "CVSpgmr", "CVSpilsSetPreconditioner",
