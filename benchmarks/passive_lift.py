@@ -192,6 +192,15 @@ def plot_work_precision(points: dict[str, list[tuple[float, float]]], path: Path
         errors, walls = zip(*curve, strict=True)
         axis.loglog(np.array(walls) * 1e3, errors, "o-" if "bondlift" in label else "s--",
                     label=label, lw=1.2, ms=4)
+    from matplotlib.ticker import FuncFormatter
+
+    def plain(value: float, _position: int, marks: tuple[int, ...] = (1,)) -> str:
+        leading = round(value / 10 ** np.floor(np.log10(value)))
+        return f"{value:g}" if leading in marks else ""
+
+    # plain milliseconds (0.2, 0.3, 0.5, 1), not overlapping powers of ten
+    axis.xaxis.set_major_formatter(FuncFormatter(plain))
+    axis.xaxis.set_minor_formatter(FuncFormatter(lambda v, p: plain(v, p, (2, 3, 5))))
     axis.set_xlabel("wall time per run (ms, median)")
     axis.set_ylabel("max |H - H_ref| (m)")
     axis.set_title("Passive 2-stage lift, 0.5 s fall: work against precision")
