@@ -3,7 +3,8 @@
 Plain C99 on column-major arrays, no allocation (the caller passes the storage):
 
 - ``bl_lu`` / ``bl_lu_solve``: LU with partial pivoting (the Rosenbrock matrix
-  ``I/(h gamma) - J``, small and dense: at most a few hundred states);
+  ``I/(h gamma) - J``, small and dense: at most a few hundred states), the same C as the
+  native CVODES driver's (``numerics/dense_lu.c``);
 - ``bl_lstsq``: Householder least squares, the minimum-norm solution where the matrix is
   wide (the Gauss-Newton step of the static equilibrium, as
   :func:`bondlift.numerics.equilibrium.equilibrium` takes it with ``numpy.linalg.lstsq``);
@@ -18,45 +19,10 @@ Plain C99 on column-major arrays, no allocation (the caller passes the storage):
 
 from __future__ import annotations
 
-SOLVER_SOURCE = r"""
-#include <math.h>
+from bondlift.numerics.native_cvodes import c_source
+
+SOLVER_SOURCE = c_source("dense_lu.c") + r"""
 #include <string.h>
-
-/* LU with partial pivoting of the n x n column-major a, in place; 0, or k+1 if singular */
-static int bl_lu(int n, double *a, int *pivot) {
-    for (int k = 0; k < n; ++k) {
-        int p = k;
-        double best = fabs(a[k + n * k]);
-        for (int i = k + 1; i < n; ++i)
-            if (fabs(a[i + n * k]) > best) { best = fabs(a[i + n * k]); p = i; }
-        pivot[k] = p;
-        if (best == 0.0 || !isfinite(best)) return k + 1;
-        if (p != k)
-            for (int j = 0; j < n; ++j) {
-                double s = a[k + n * j]; a[k + n * j] = a[p + n * j]; a[p + n * j] = s;
-            }
-        double inverse = 1.0 / a[k + n * k];
-        for (int i = k + 1; i < n; ++i) a[i + n * k] *= inverse;
-        for (int j = k + 1; j < n; ++j) {
-            double f = a[k + n * j];
-            if (f != 0.0)
-                for (int i = k + 1; i < n; ++i) a[i + n * j] -= a[i + n * k] * f;
-        }
-    }
-    return 0;
-}
-
-static void bl_lu_solve(int n, const double *lu, const int *pivot, double *b) {
-    for (int k = 0; k < n; ++k) {
-        int p = pivot[k];
-        if (p != k) { double s = b[k]; b[k] = b[p]; b[p] = s; }
-        for (int i = k + 1; i < n; ++i) b[i] -= lu[i + n * k] * b[k];
-    }
-    for (int k = n - 1; k >= 0; --k) {
-        b[k] /= lu[k + n * k];
-        for (int i = 0; i < k; ++i) b[i] -= lu[i + n * k] * b[k];
-    }
-}
 
 /* Householder QR of the m x n (m >= n) column-major a in place; tau[n]; 0, or 1 if the
    rank is below n (|R_kk| <= 1e-13 max |R_jj|) */

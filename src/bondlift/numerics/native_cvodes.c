@@ -21,6 +21,9 @@
  * shrinking the step. (Without it, the paper's lift took 11619 steps at order 5 and
  * rtol 1e-6, 2169 at 1e-5; with it, 946 and 673; at order 3, 1562 and 908.)
  *
+ * bl_lu and bl_lu_solve, the dense LU, come from dense_lu.c, which the build puts
+ * before this file (bondlift.numerics.native_cvodes).
+ *
  * The SUNDIALS declarations below are those of the 2.6.1 C API (its documented
  * prototypes and constants); the Python side checks that the library exports them
  * and falls back to CasADi's integrator where it does not.
@@ -136,60 +139,12 @@ static int rhs(realtype tau, N_Vector y, N_Vector ydot, void *data) {
   return 0;
 }
 
-/* LU with partial pivoting of the dense n x n column-major matrix A, in place. */
-static int factorise(int n, double *A, int *pivots) {
-  for (int k = 0; k < n; ++k) {
-    int best = k;
-    for (int i = k + 1; i < n; ++i)
-      if (fabs(A[i + k * n]) > fabs(A[best + k * n])) best = i;
-    pivots[k] = best;
-    if (A[best + k * n] == 0.0 || !isfinite(A[best + k * n])) return 1;
-    if (best != k)
-      for (int j = 0; j < n; ++j) {
-        double swap = A[k + j * n];
-        A[k + j * n] = A[best + j * n];
-        A[best + j * n] = swap;
-      }
-    double inverse = 1.0 / A[k + k * n];
-    for (int i = k + 1; i < n; ++i) A[i + k * n] *= inverse;
-    for (int j = k + 1; j < n; ++j) {
-      double a = A[k + j * n];
-      if (a != 0.0)
-        for (int i = k + 1; i < n; ++i) A[i + j * n] -= A[i + k * n] * a;
-    }
-  }
-  return 0;
-}
-
-/* factorise swaps whole rows, the multipliers of earlier columns too (LAPACK's
-   convention): all the interchanges come before the forward substitution. (Swapping
-   while substituting, LINPACK's order, is right only where the earlier columns' rows are
-   not swapped; here it solved a system other than I - gamma J wherever a later pivot
-   moved a row, and GMRES had to make up for it, with Newton failures: at rtol 1e-6
-   the stiff 5-link chain of benchmarks/stiff_chain.py took 996103 steps (CasADi's
-   direct solve 5176), now 4505; the parasitic paper lift 64045, now 8219 (CasADi
-   7293).) */
-static void back_substitute(int n, const double *LU, const int *pivots, double *x) {
-  for (int k = 0; k < n; ++k)
-    if (pivots[k] != k) {
-      double swap = x[k];
-      x[k] = x[pivots[k]];
-      x[pivots[k]] = swap;
-    }
-  for (int k = 0; k < n; ++k)
-    for (int i = k + 1; i < n; ++i) x[i] -= LU[i + k * n] * x[k];
-  for (int k = n - 1; k >= 0; --k) {
-    x[k] /= LU[k + k * n];
-    for (int i = 0; i < k; ++i) x[i] -= LU[i + k * n] * x[k];
-  }
-}
-
 static int factorise_newton_matrix(Problem *P, double gamma) {
   int n = P->nx;
   for (int j = 0; j < n * n; ++j) P->LU[j] = -gamma * P->J[j];
   for (int i = 0; i < n; ++i) P->LU[i + i * n] += 1.0;
   P->factored_gamma = gamma;
-  return factorise(n, P->LU, P->pivots) ? 1 : 0;  /* singular: CVODES retries smaller */
+  return bl_lu(n, P->LU, P->pivots) ? 1 : 0;  /* singular: CVODES retries smaller */
 }
 
 static int setup(realtype tau, N_Vector y, N_Vector fy, booleantype jok,
@@ -231,7 +186,7 @@ static int solve(realtype tau, N_Vector y, N_Vector fy, N_Vector r, N_Vector z,
   if (gamma != P->factored_gamma && factorise_newton_matrix(P, gamma)) return 1;
   double *x = N_VGetArrayPointer(z);
   if (x != N_VGetArrayPointer(r)) memcpy(x, N_VGetArrayPointer(r), sizeof(double) * P->nx);
-  back_substitute(P->nx, P->LU, P->pivots, x);
+  bl_lu_solve(P->nx, P->LU, P->pivots, x);
   return 0;
 }
 

@@ -88,7 +88,7 @@ def driver() -> Any:
             if path.name == SUNDIALS_LIBRARIES[0] and \
                     not all(hasattr(loaded, symbol) for symbol in REQUIRED_SYMBOLS):
                 return None
-        source = resources.files("bondlift.numerics").joinpath("native_cvodes.c").read_text()
+        source = c_source("dense_lu.c") + c_source("native_cvodes.c")
         link = [*map(str, libraries), f"-Wl,-rpath,{directory}"]
         version = getattr(casadi, "__version__", "")
         library = shared_library("bondlift_cvodes",
@@ -99,6 +99,17 @@ def driver() -> Any:
     entry.restype = ctypes.c_int
     entry.argtypes = _ARGUMENTS
     return entry
+
+
+def c_source(name: str) -> str:
+    """The text of one of the package's C sources (``dense_lu.c``, ``native_cvodes.c``).
+
+    Parameters
+    ----------
+    name
+        The file's name in :mod:`bondlift.numerics`.
+    """
+    return resources.files("bondlift.numerics").joinpath(name).read_text()
 
 
 @dataclass
