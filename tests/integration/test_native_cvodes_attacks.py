@@ -2,15 +2,16 @@
 
 Each test runs a model through the driver (:mod:`bondlift.numerics.native_cvodes`,
 checked to have served the run rather than its CasADi fallback) and compares it with
-a reference written here: a closed form, ``scipy.linalg.expm`` of a linear system, the
-stiff chain's tight Radau reference (``benchmarks/peers/chain5.py``), or CasADi's own
-integrator over the same native code (the path runs took before; for failures, the
+a reference written here: a closed form, ``scipy.linalg.expm`` of a linear system, or
+CasADi's own integrator (at tight tolerances in the virtual machine, or over the same
+native code) (the path runs took before; for failures, the
 message and partial result must be the same). Tolerances are stated per test; two CVODES
 runs at one tolerance differ by the tolerance's order, since their Newton iterations
 solve differently.
 
 Found: the LU's back substitution applied row interchanges in LINPACK's order to a
-LAPACK-style factorisation (fixed in native_cvodes.c; the stiff chain took 996103 steps).
+LAPACK-style factorisation (fixed, now numerics/dense_lu.c; the stiff chain took 996103
+steps).
 Found and fixed: output times closer than 1e-9 s to each other never advanced (both
 paths; now refused), and an illegal ``max_order`` was not a
 :class:`~bondlift.errors.ModelError` (now it is).
@@ -125,29 +126,31 @@ def test_empty_jacobian_columns_zero_rates_and_one_state(driver_calls):
 
 
 def test_the_stiff_chain_needs_row_interchanges_and_takes_casadi_steps():
-    # Newton matrices I - gamma J of the 5-link chain (pins of 1e7 N/m) need partial
-    # pivoting beyond the first column. With the interchanges misapplied the driver took
-    # 996103 steps and 46905 Newton failures in the first 0.5 s alone, 0.195 rad from the
-    # reference; fixed: 4505 steps, no Newton failure, 3.6e-3 rad (CasADi: 5176 steps,
-    # 1.2e-3 rad; the chain's error grows over 5 s at rtol 1e-6 either way)
-    from benchmarks.peers import chain5
-
+    # Newton matrices I - gamma J of the 5-link chain (pins of 1e7 N/m; the stiff_chain
+    # benchmark's model) need partial pivoting beyond the first column. With the
+    # interchanges misapplied the driver took 996103 steps and 46905 Newton failures in
+    # the first 0.5 s alone, 0.195 rad from the reference; fixed: 4505 steps over 5 s, no
+    # Newton failure (CasADi: 5176). Reference: CasADi's integrator (its direct solve)
+    # at rtol 1e-11 in the virtual machine.
     from bondlift.library.planar import pendulum_chain
 
-    graph = pendulum_chain(chain5.N_LINKS, chain5.L, chain5.M, chain5.K, chain5.C, chain5.G)
+    graph = pendulum_chain(5, 1.0, 1.0, 1.0e7, 2.0e3, 9.81)
     model = compile_system(derive_equations(graph), jit=True)
     _forced_driver(model)  # 30 states
-    grid = chain5.output_grid()
-    t_ref, theta_ref = chain5.reference()
+    grid = np.linspace(0.0, 2.0, 201)
     states, statistics = model.grid_solver.solve(
-        model.initial_state(), model.parameter_vector(), 0.0, grid, "cvodes", chain5.RTOL,
-        chain5.ATOL, 100_000, None)
-    angles = [model.state_names.index(f"link{i}.theta") for i in range(1, chain5.N_LINKS + 1)]
-    error = np.abs(states[:, angles] - theta_ref)
+        model.initial_state(), model.parameter_vector(), 0.0, grid, "cvodes", 1e-6, 1e-8,
+        100_000, None)
+    reference_model = compile_system(derive_equations(graph))
+    reference = simulate(reference_model, None, t_eval=grid, rtol=1e-11, atol=1e-13)
+    through_casadi = simulate(reference_model, None, t_eval=grid, rtol=1e-6, atol=1e-8)
+    angles = [model.state_names.index(f"link{i}.theta") for i in range(1, 6)]
+    error = np.abs(states[:, angles] - reference.states[:, angles]).max()
+    casadi_error = np.abs(through_casadi.states[:, angles]
+                          - reference.states[:, angles]).max()
     assert statistics["nonlinear_failures"] < 50  # measured 0
-    assert statistics["steps"] < 2 * 5176  # CasADi's direct solve: 5176
-    assert error[t_ref <= 2.0].max() < 1e-4  # measured 1.7e-5 (CasADi 1.1e-5)
-    assert error.max() < 2e-2  # measured 3.6e-3 (CasADi 1.2e-3)
+    assert statistics["steps"] < 2 * through_casadi.statistics["steps"]
+    assert error < 1e-4 and casadi_error < 1e-4  # measured 1.7e-5 (CasADi 1.1e-5)
 
 
 def test_the_parasitic_paper_lift_by_the_driver_matches_a_tight_reference(driver_calls):

@@ -35,6 +35,8 @@ MAX_OUTPUT_POINTS = 10_000_000  # output times of one run at the most (memory)
 CHUNK = 5000  # output intervals per integrator call (progress and events are checked between)
 MIN_OUTPUT_SPACING = 1e-9  # s, between output times (CVODES' time resolution here)
 MAX_ORDERS = {"cvodes": 5, "adams": 12}  # CVODES' highest BDF and Adams orders
+# statistics["integrator"] of a CVODES run: which path integrated its segments
+NATIVE_INTEGRATOR, CASADI_INTEGRATOR = "native driver", "CasADi"
 
 
 def output_grid(t_end: float, dt_out: float, t_start: float = 0.0) -> np.ndarray:
@@ -214,6 +216,7 @@ class _CasadiRun:
         self.progress = progress
         self.event_function = model.event_function(self.events) if self.events else None
         self.steps = 0
+        self.integrators: set[str] = set()  # which CVODES path integrated the segments
 
     def execute(self) -> Result:
         """Integrate segment by segment (the same segments whether watched or not).
@@ -268,12 +271,14 @@ class _CasadiRun:
                 states, statistics = solver.solve(
                     x, self.p, start, relative, self.method, self.rtol, self.atol,
                     self.max_steps, self.max_order, coefficient)
+                self.integrators.add(NATIVE_INTEGRATOR)
                 return states, statistics["steps"]
             except NativeSolverError:
                 pass  # CasADi's integrator retries the segment, to fail in its own words
         integrator = self.model.integrator(self.method, relative, self.rtol, self.atol,
                                            self.max_steps, shifted=True,
                                            max_order=self.max_order)
+        self.integrators.add(CASADI_INTEGRATOR)
         on_grid, statistics = _states_on_grid(integrator, x, np.append(self.p, start),
                                               len(relative))
         return on_grid, int(statistics.get("nsteps", 0))
@@ -303,7 +308,8 @@ class _CasadiRun:
     def result(self, times, states, status="complete", message="", event=None) -> Result:
         time = np.concatenate(times).astype(float)
         return Result(time, np.vstack(states).astype(float).reshape(len(time), -1),
-                      self.p, self.model, status, message, event, {"steps": self.steps})
+                      self.p, self.model, status, message, event,
+                      {"steps": self.steps, "integrator": " + ".join(sorted(self.integrators))})
 
     def stopped(self, times, states, name, t_event, x_event) -> Result:
         """The result ending at stop event ``name`` (at ``t_event``, state ``x_event``)."""

@@ -161,7 +161,10 @@ def _metadata_html(metadata: RunMetadata, spec: LiftSpec,
     rows = []
     for name, summary in summaries.items():
         solver = summary.get("solver") or {}
-        rows.append((name, summary.get("formulation", ""), solver.get("solver", ""),
+        method = solver.get("solver", "")
+        if solver.get("integrator"):  # the CVODES path: the native driver or CasADi's
+            method = f"{method} ({solver['integrator']})"
+        rows.append((name, summary.get("formulation", ""), method,
                      solver.get("rtol"), solver.get("atol"), solver.get("steps"),
                      solver.get("states"), solver.get("wall_time"),
                      summary.get("status", "")))

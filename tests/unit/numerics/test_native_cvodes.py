@@ -172,3 +172,12 @@ def test_short_integrations_of_the_dense_solution_by_the_driver_match_casadi():
     model.__dict__["grid_solver"] = None
     through_casadi = states_after(model, start, p, 0.5, 0.8, fractions, 1e-10, 1e-12)
     assert np.abs(direct - through_casadi).max() < 1e-8
+
+
+@needs_driver
+def test_a_run_names_the_cvodes_path_it_took():
+    model = compile_system(derive_equations(msd()), jit=True)
+    assert simulate(model, 1.0, 0.1).statistics["integrator"] == "native driver"
+    model.__dict__["grid_solver"] = None
+    assert simulate(model, 1.0, 0.1).statistics["integrator"] == "CasADi"
+    assert "integrator" not in simulate(model, 1.0, 0.1, method="RK45").statistics
