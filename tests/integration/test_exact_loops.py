@@ -8,10 +8,9 @@ slider-crank and four-bar kinematics, and energy conservation.
 
 import numpy as np
 import pytest
-from loop_cases import exact_slider_crank, four_bar_rocker, scenario
+from loop_cases import exact_four_bar, exact_slider_crank, four_bar_rocker, scenario
 
-from bondlift import BondGraph, compile_system, derive_equations, simulate
-from bondlift.library.planar import applied_effort, ground, pin, revolute_joint, rigid_link
+from bondlift import compile_system, derive_equations, simulate
 from bondlift.scissor.geometry import angle_at_height, static_slider_force
 from bondlift.scissor.model import LiftDesign, build_lift
 from bondlift.scissor.reduced import ReducedClosedLoop
@@ -123,28 +122,7 @@ def test_exact_slider_crank_follows_closed_form_kinematics():
 
 def test_exact_four_bar_follows_closed_form_kinematics():
     d, r2, r3, r4 = 0.4, 0.1, 0.35, 0.3
-    theta2 = 0.5
-    theta4, cx, cy = four_bar_rocker(theta2, d, r2, r3, r4)
-    bx, by = r2 * np.cos(theta2), r2 * np.sin(theta2)
-    theta3 = np.arctan2(cy - by, cx - bx)
-    graph = BondGraph("four_bar")
-    graph.instantiate("base", ground())
-    graph.instantiate("rocker_base", ground())
-    graph.instantiate("crank", rigid_link(1.0, r2, theta0=theta2, x0=bx / 2, y0=by / 2))
-    graph.instantiate("coupler", rigid_link(2.0, r3, theta0=theta3, x0=(bx + cx) / 2,
-                                            y0=(by + cy) / 2))
-    graph.instantiate("rocker", rigid_link(1.5, r4, theta0=theta4 + np.pi,
-                                           x0=(cx + d) / 2, y0=cy / 2))
-    for joint in ("o2", "b", "c", "o4"):
-        graph.instantiate(joint, revolute_joint(None))
-    pin(graph, "o2", "base", "crank.A")
-    pin(graph, "b", "crank.B", "coupler.A")
-    pin(graph, "c", "coupler.B", "rocker.A")
-    for axis in "xy":  # rocker end B at O4 = (d, 0): the ground ports sit at the origin
-        graph.connect(f"rocker.B_{axis}", f"o4.first_{axis}")
-        graph.connect(f"o4.second_{axis}", f"rocker_base.{axis}")
-    graph.instantiate("motor", applied_effort(), inputs={"value": "2*(6.3 - crank.w.f)"})
-    graph.connect("motor.port", "crank.w")
+    graph = exact_four_bar(d, r2, r3, r4, theta2=0.5)
     result = simulate(compile_system(derive_equations(graph)), 2.0, 0.005, rtol=1e-10,
                       atol=1e-12)
     crank_angle = result["crank.theta"]

@@ -69,12 +69,12 @@ from dataclasses import replace
 import casadi as ca
 import numpy as np
 import pytest
-from loop_cases import exact_slider_crank, four_bar_rocker
+from loop_cases import exact_four_bar, exact_slider_crank
 from scipy.integrate import solve_ivp
 
 from bondlift import BondGraph, compile_system, derive_equations, simulate
 from bondlift.errors import SimulationError
-from bondlift.library.planar import applied_effort, ground, pin, revolute_joint, rigid_link
+from bondlift.library.planar import applied_effort
 from bondlift.library.planar.mechanisms import slider_crank
 from bondlift.numerics import model_store
 from bondlift.numerics.linear import linearize
@@ -246,33 +246,8 @@ def test_a_run_started_on_an_exactly_zero_pivot_names_the_qr(crank_compiles):
 
 
 # ------------------------------------------------------------------ other mechanisms
-def four_bar(d=0.4, r2=0.1, r3=0.35, r4=0.3, theta2=0.5):
-    """tests/integration/test_exact_loops.py's four-bar (crank towards 6.3 rad/s)."""
-    bx, by = r2 * np.cos(theta2), r2 * np.sin(theta2)
-    _, cx, cy = four_bar_rocker(theta2, d, r2, r3, r4)
-    graph = BondGraph("four_bar")
-    graph.instantiate("base", ground())
-    graph.instantiate("rocker_base", ground())
-    graph.instantiate("crank", rigid_link(1.0, r2, theta0=theta2, x0=bx / 2, y0=by / 2))
-    graph.instantiate("coupler", rigid_link(2.0, r3, theta0=np.arctan2(cy - by, cx - bx),
-                                            x0=(bx + cx) / 2, y0=(by + cy) / 2))
-    graph.instantiate("rocker", rigid_link(1.5, r4, theta0=np.arctan2(cy, cx - d) + np.pi,
-                                           x0=(cx + d) / 2, y0=cy / 2))
-    for joint in ("o2", "b", "c", "o4"):
-        graph.instantiate(joint, revolute_joint(None))
-    pin(graph, "o2", "base", "crank.A")
-    pin(graph, "b", "crank.B", "coupler.A")
-    pin(graph, "c", "coupler.B", "rocker.A")
-    for axis in "xy":
-        graph.connect(f"rocker.B_{axis}", f"o4.first_{axis}")
-        graph.connect(f"o4.second_{axis}", f"rocker_base.{axis}")
-    graph.instantiate("motor", applied_effort(), inputs={"value": "2*(6.3 - crank.w.f)"})
-    graph.connect("motor.port", "crank.w")
-    return graph
-
-
 def test_an_unreduced_four_bar_keeps_its_row_order_over_revolutions():
-    lu, qr = both_compiles(four_bar(), reduce=False)
+    lu, qr = both_compiles(exact_four_bar(), reduce=False)
     assert lu.pivots[0] is None and lu.pivots[1] is not None
     result = simulate(lu, 5.0, 0.002, rtol=1e-10, atol=1e-12)
     assert result["crank.theta"][-1] - result["crank.theta"][0] > 4 * 2 * np.pi
