@@ -104,9 +104,9 @@ def simulate(model: CompiledModel, t_end: float, dt_out: float | None = None, *,
     max_order
         Highest BDF/Adams order for CVODES (default 5). BDF beyond order 2 is not
         A-stable: through CasADi's integrator, lightly damped oscillatory systems (rigid
-        mechanisms under feedback) run faster with 3. Over native code CVODES is driven
-        directly (:mod:`bondlift.numerics.native_cvodes`) with its stability limit
-        detection, which lowers the order where it must.
+        mechanisms under feedback) run faster with 3. Over native code (models of up to
+        20 states) CVODES is driven directly (:mod:`bondlift.numerics.native_cvodes`)
+        with its stability limit detection, which lowers the order where it must.
     progress
         Called with the simulated time reached (s) as the run advances.
 
