@@ -133,7 +133,11 @@ def to_si(value: float | int | str, where: str, dimension: str | None = None) ->
         raise UnitError(f"{_excerpt(value)} is not a number or a quantity with units "
                         "(write e.g. '4 m' or '50 N/m')", where)
     if _NUMBER_TEXT.match(value):  # a bare number (YAML reads 1e8 as text) is SI
-        number = float(value)
+        try:  # (the pattern's whitespace is Unicode's, wider than float's: '0\x1f')
+            number = float(value)
+        except ValueError:
+            raise UnitError(f"{_excerpt(value)} is not a number or a quantity with units "
+                            "(write e.g. '4 m' or '50 N/m')", where) from None
         if not math.isfinite(number):
             raise UnitError(f"{_excerpt(value)} overflows double precision", where)
         return number

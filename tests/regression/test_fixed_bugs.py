@@ -274,3 +274,40 @@ def test_huge_and_deep_hierarchies_are_refused_before_expanding():
         wide.flatten()
     with pytest.raises(ModelError, match="at most 50"):
         with_overrides(load_preset("paper-2stage"), {"stages": 10000})
+
+
+def test_fuzzed_inputs_of_session_8_are_refused_in_one_line(tmp_path):
+    # found by `make fuzz` (benchmarks/fuzz.py), session 8; each was an internal error
+    import numpy as np
+
+    from bondlift.core.graph import BondGraph
+    from bondlift.errors import BondliftError, ModelError, SimulationError, UnitError
+    from bondlift.numerics.simulate import output_grid
+    from bondlift.units import to_si
+
+    # a control character that regular expressions take for whitespace and float() not
+    with pytest.raises(UnitError, match="is not a number"):
+        to_si("0\x1f", "spring.stiffness", "N/m")
+    # 1e9 s at 1e-300 s: the count of output times overflowed to inf
+    with pytest.raises(ModelError, match="inf output points"):
+        output_grid(1e9, 1e-300)
+    # a bond to an unknown element with a name thousands of characters long
+    graph = BondGraph("long")
+    graph.add("source", "Se", effort=1.0)
+    graph.add("j", "1")
+    graph.connect("source", "j")
+    graph.connect("j", "s2." + "+".join(["x"] * 400))
+    from bondlift import derive_equations
+    with pytest.raises(BondliftError) as long_name:
+        derive_equations(graph)
+    assert len(str(long_name.value)) < 600 and "\n" not in str(long_name.value)
+    # a failure in the segment after a switching time that is no output time: the last
+    # output block is empty (IndexError), now the switch's time is the time reached
+    from tests.graph_cases import msd
+
+    from bondlift import compile_system, simulate
+
+    model = compile_system(derive_equations(msd()))
+    with pytest.raises(SimulationError, match=r"after t = 0.5 s") as failed:
+        simulate(model, 2.0, 2.0, atol=1e-300)
+    assert np.array_equal(failed.value.partial.time, [0.0])

@@ -30,7 +30,15 @@ from bondlift.core.elements import (
     check_law_value,
     exposed_variables,
 )
-from bondlift.core.expressions import FUNCTIONS, RESERVED, TIME, names_in, parse_expression, symbol
+from bondlift.core.expressions import (
+    FUNCTIONS,
+    RESERVED,
+    TIME,
+    excerpt,
+    names_in,
+    parse_expression,
+    symbol,
+)
 from bondlift.errors import ModelError, check_bound, did_you_mean
 from bondlift.units import is_quantity_text, to_si, unit_of
 
@@ -474,8 +482,10 @@ def _validate_flat(flat: BondGraph) -> None:
         for end in (bond.tail, bond.head):
             if end not in elements:
                 close = _closest(end, elements)
-                raise ModelError(f"bond {index + 1} ({bond.tail} -> {bond.head}) refers to "
-                                 f"unknown element {end!r}{close}",
+                # names cut for the message (a hostile port can expand to thousands)
+                raise ModelError(f"bond {index + 1} ({excerpt(bond.tail)} -> "
+                                 f"{excerpt(bond.head)}) refers to unknown element "
+                                 f"{excerpt(end)}{close}",
                                  f"bond {bond.tail} -> {bond.head}")
         if bond.tail == bond.head:
             raise ModelError("a bond cannot connect an element to itself",
@@ -484,8 +494,8 @@ def _validate_flat(flat: BondGraph) -> None:
         _validate_ports(flat, element)
     for port, exposed in flat.ports.items():
         if exposed not in elements:
-            raise ModelError(f"port {port!r} exposes unknown element {exposed!r}",
-                             f"component {flat.name!r}")
+            raise ModelError(f"port {excerpt(port)} exposes unknown element "
+                             f"{excerpt(exposed)}", f"component {flat.name!r}")
     _validate_names(flat)
 
 

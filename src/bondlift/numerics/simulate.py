@@ -57,13 +57,13 @@ def output_grid(t_end: float, dt_out: float, t_start: float = 0.0) -> np.ndarray
                          f"got {t_end}", "t_end")
     if not (np.isfinite(dt_out) and dt_out > 0):
         raise ModelError(f"dt_out must be positive and finite, got {dt_out}", "dt_out")
-    count = int(np.floor((t_end - t_start) / dt_out + 1e-9))
-    if count + 1 > MAX_OUTPUT_POINTS:
+    intervals = float(np.floor((t_end - t_start) / dt_out + 1e-9))  # inf for 1e9 / 1e-300
+    if intervals + 1 > MAX_OUTPUT_POINTS:
         raise ModelError(f"{t_end - t_start:g} s at an output step of {dt_out:g} s is "
-                         f"{count + 1:.3g} output points, more than the limit of "
+                         f"{intervals + 1:.3g} output points, more than the limit of "
                          f"{MAX_OUTPUT_POINTS:.0e} ({MAX_OUTPUT_POINTS * 8 * 2 / 1e9:.1g} GB "
                          "for time and one state); give a larger output step", "dt_out")
-    grid = t_start + dt_out * np.arange(count + 1)
+    grid = t_start + dt_out * np.arange(int(intervals) + 1)
     if t_end - grid[-1] > 1e-9 * max(1.0, abs(t_end)):
         grid = np.append(grid, t_end)
     return grid
@@ -236,8 +236,12 @@ class _CasadiRun:
                 hit = self.advance_to_failure(times, states, segment, x, stop_is_output)
                 if hit is not None:  # the run stops at an event before the failure
                     return self.stopped(times, states, *hit)
+                # the last time reached: an output, or this segment's start (a switching
+                # time ends a segment without an output; its block is empty)
+                last = next((float(block[-1]) for block in reversed(times) if len(block)),
+                            start)
                 return self.result(times, states, "failed",
-                                   _solver_failure(exc, float(times[-1][-1])))
+                                   _solver_failure(exc, max(last, start)))
             self.steps += steps
             values = on_grid[1:]
             if self.event_function is not None:
