@@ -60,10 +60,13 @@ def main() -> int:
                         help="examples per property and round (default 300)")
     arguments = parser.parse_args()
     deadline = time.perf_counter() + 60 * arguments.minutes
-    rounds, failures = 0, []
+    rounds, failures, longest = 0, [], 0.0
     while time.perf_counter() < deadline:
-        left = max(60.0, deadline - time.perf_counter() + 120)
+        # a round's inputs are drawn afresh, so its time varies (33 to 155 s seen at 300
+        # examples): a hang is a round past twice the longest yet, not one past the end
+        left = max(60.0, 2 * longest, deadline - time.perf_counter() + 120)
         passed, output, seconds = one_round(arguments.examples, left)
+        longest = max(longest, seconds)
         rounds += 1
         print(f"round {rounds}: {arguments.examples} examples per property, "
               f"{'passed' if passed else 'FAILED'} in {seconds:.1f} s", flush=True)
